@@ -1,0 +1,86 @@
+//! Benchmarks on the reference film (`scenes/reference.dope`, 1920 x 1080, 240 frames), reported as
+//! frames per second: the whole film to PNG files, and each stage alone on one thread.
+//!
+//! `cargo bench` — throughput lines read "items/s" = frames/s.
+
+use divan::counter::ItemsCount;
+use divan::{Bencher, black_box};
+use inbetween::export::{FramePattern, PngCompression};
+use inbetween::sheet::Sheet;
+use inbetween::{batch, compose, export, raster};
+
+fn main() {
+    divan::main();
+}
+
+fn reference() -> Sheet {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/reference.dope");
+    let text = std::fs::read_to_string(path).expect("scenes/reference.dope is readable");
+    inbetween::check("scenes/reference.dope", &text)
+        .sheet
+        .expect("the reference film is valid")
+}
+
+/// The whole film, every stage, written to PNG files with all cores (what `inbetween render` does).
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn film_to_png_files(bencher: Bencher) {
+    let sheet = reference();
+    let dir = tempfile::tempdir().expect("temporary folder");
+    let pattern = FramePattern::parse(&format!("{}/ref_####.png", dir.path().display())).expect("pattern");
+    let frames = sheet.film.frames;
+    bencher.counter(ItemsCount::new(frames)).bench_local(|| {
+        let job = batch::Job {
+            sheet: &sheet,
+            frames: 0..frames,
+            pattern: &pattern,
+            compression: PngCompression::Fast,
+            threads: None,
+        };
+        batch::render(&job, &|_| {}).expect("render")
+    });
+}
+
+/// Stage 1 alone: tween, camera and compose of every frame, one thread.
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn evaluate_one_thread(bencher: Bencher) {
+    let sheet = reference();
+    let frames = sheet.film.frames;
+    bencher.counter(ItemsCount::new(frames)).bench_local(|| {
+        for n in 0..frames {
+            black_box(compose::frame(&sheet, n));
+        }
+    });
+}
+
+/// Stage 2 alone: rasterising every (pre-composed) frame, one thread.
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn raster_one_thread(bencher: Bencher) {
+    let sheet = reference();
+    let frames: Vec<_> = (0..sheet.film.frames)
+        .step_by(4)
+        .map(|n| compose::frame(&sheet, n))
+        .collect();
+    bencher.counter(ItemsCount::new(frames.len())).bench_local(|| {
+        for f in &frames {
+            black_box(raster::raster(f));
+        }
+    });
+}
+
+/// Stage 3 alone: PNG encoding (fast) of rasterised frames, one thread.
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn encode_png_one_thread(bencher: Bencher) {
+    let sheet = reference();
+    let pixmaps: Vec<_> = (0..sheet.film.frames)
+        .step_by(24)
+        .map(|n| batch::frame_pixmap(&sheet, n))
+        .collect();
+    let mut out = Vec::new();
+    bencher.counter(ItemsCount::new(pixmaps.len())).bench_local(|| {
+        for p in &pixmaps {
+            out.clear();
+            export::encode_png(p, PngCompression::Fast, &mut out).expect("encode");
+            black_box(&out);
+        }
+    });
+}

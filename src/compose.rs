@@ -1,0 +1,87 @@
+//! The sheet at a frame → a [`Frame`]: every visible cel's geometry in frame pixels, in plane order.
+//!
+//! This is where the per-frame stages meet: `tween` gives each cel's drawing, the camera transform moves
+//! it into the frame, and whatever lies wholly outside the frame is dropped so that nothing invisible is
+//! rasterised. Hidden surfaces need no sorting: planes are already bottom to top (the paper's
+//! animator-specified visibility order), and each plane's paint lies under its own ink.
+
+use crate::camera;
+use crate::sheet::{Drawing, Fill, Rgba, Sheet, Stroke};
+use crate::tween;
+use glam::{DAffine2, DVec2};
+
+/// One cel's visible geometry in a frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plane {
+    /// Index into `Sheet::cels`.
+    pub cel: usize,
+    pub fills: Vec<Fill>,
+    pub strokes: Vec<Stroke>,
+}
+
+/// A frame's geometry in frame pixels, ready to rasterise: planes bottom to top.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    pub number: u32,
+    pub width: u32,
+    pub height: u32,
+    pub background: Option<Rgba>,
+    pub planes: Vec<Plane>,
+}
+
+/// Composes frame `number` of the sheet. Pure and infallible.
+pub fn frame(sheet: &Sheet, number: u32) -> Frame {
+    let film = &sheet.film;
+    let t = camera::view_at(&sheet.camera, f64::from(number)).transform(film);
+    let scale = t.matrix2.determinant().abs().sqrt();
+    let bounds = (DVec2::ZERO, DVec2::new(f64::from(film.width), f64::from(film.height)));
+    let planes = sheet
+        .cels
+        .iter()
+        .enumerate()
+        .filter_map(|(index, cel)| {
+            let drawing = tween::cel_at(cel, f64::from(number));
+            let plane = place(index, drawing, &t, scale, bounds);
+            (!plane.fills.is_empty() || !plane.strokes.is_empty()).then_some(plane)
+        })
+        .collect();
+    Frame {
+        number,
+        width: film.width,
+        height: film.height,
+        background: film.background,
+        planes,
+    }
+}
+
+fn place(cel: usize, drawing: Drawing, t: &DAffine2, scale: f64, bounds: (DVec2, DVec2)) -> Plane {
+    let mut fills = drawing.fills;
+    for f in &mut fills {
+        transform(&mut f.points, t);
+    }
+    fills.retain(|f| f.color.a > 0.0 && overlaps(&f.points, 0.0, bounds));
+    let mut strokes = drawing.strokes;
+    for s in &mut strokes {
+        transform(&mut s.points, t);
+        s.width *= scale;
+    }
+    // Round joins and caps reach half a width past the points; one more pixel covers anti-aliasing.
+    strokes.retain(|s| s.color.a > 0.0 && overlaps(&s.points, s.width * 0.5 + 1.0, bounds));
+    Plane { cel, fills, strokes }
+}
+
+fn transform(points: &mut [DVec2], t: &DAffine2) {
+    for p in points {
+        *p = t.transform_point2(*p);
+    }
+}
+
+/// Whether the points' bounding box, grown by `margin`, touches the frame.
+fn overlaps(points: &[DVec2], margin: f64, (lo, hi): (DVec2, DVec2)) -> bool {
+    let (mut min, mut max) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+    for p in points {
+        min = min.min(*p);
+        max = max.max(*p);
+    }
+    min.x - margin < hi.x && max.x + margin > lo.x && min.y - margin < hi.y && max.y + margin > lo.y
+}

@@ -1,0 +1,184 @@
+//! Spans and diagnostics: every user error, from any stage, is a [`Diagnostic`] pointing into a source file.
+//!
+//! Stages build diagnostics; only the CLI decides where they are printed. Rendering uses
+//! codespan-reporting, which shows `file:line:col`, the source line and a caret under the span.
+
+use codespan_reporting::diagnostic::{Diagnostic as CsDiagnostic, Label};
+use codespan_reporting::files::SimpleFiles;
+use codespan_reporting::term::{self, termcolor};
+
+/// Which loaded source a span points into.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct FileId(pub u32);
+
+/// A byte range in one source file. Small and `Copy`, so every AST node and resolved item can keep one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Span {
+    pub file: FileId,
+    pub start: u32,
+    pub end: u32,
+}
+
+impl Span {
+    pub fn new(file: FileId, start: usize, end: usize) -> Self {
+        Span {
+            file,
+            start: start as u32,
+            end: end as u32,
+        }
+    }
+
+    /// The smallest span covering both.
+    pub fn join(self, other: Span) -> Span {
+        Span {
+            file: self.file,
+            start: self.start.min(other.start),
+            end: self.end.max(other.end),
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Severity {
+    Error,
+    Warning,
+}
+
+/// One message for the user: what is wrong, where, and what would be right.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Diagnostic {
+    pub severity: Severity,
+    pub span: Span,
+    /// Lowercase, no trailing period, names in backticks.
+    pub message: String,
+    /// Short text under the caret of the primary span.
+    pub label: String,
+    /// Other places that explain the error (the earlier definition of a duplicate, the other key drawing).
+    pub related: Vec<(Span, String)>,
+    pub hints: Vec<String>,
+}
+
+impl Diagnostic {
+    pub fn error(span: Span, message: impl Into<String>) -> Self {
+        Diagnostic {
+            severity: Severity::Error,
+            span,
+            message: message.into(),
+            label: String::new(),
+            related: Vec::new(),
+            hints: Vec::new(),
+        }
+    }
+
+    pub fn warning(span: Span, message: impl Into<String>) -> Self {
+        Diagnostic {
+            severity: Severity::Warning,
+            ..Diagnostic::error(span, message)
+        }
+    }
+
+    pub fn with_label(mut self, label: impl Into<String>) -> Self {
+        self.label = label.into();
+        self
+    }
+
+    pub fn with_related(mut self, span: Span, label: impl Into<String>) -> Self {
+        self.related.push((span, label.into()));
+        self
+    }
+
+    pub fn with_hint(mut self, hint: impl Into<String>) -> Self {
+        self.hints.push(hint.into());
+        self
+    }
+
+    /// In-place forms of the builders, for diagnostics already pushed onto a list.
+    pub fn label(&mut self, label: impl Into<String>) -> &mut Self {
+        self.label = label.into();
+        self
+    }
+
+    pub fn related_to(&mut self, span: Span, label: impl Into<String>) -> &mut Self {
+        self.related.push((span, label.into()));
+        self
+    }
+
+    pub fn hint(&mut self, hint: impl Into<String>) -> &mut Self {
+        self.hints.push(hint.into());
+        self
+    }
+
+    pub fn is_error(&self) -> bool {
+        self.severity == Severity::Error
+    }
+}
+
+/// The source files of a scene, kept so diagnostics can quote them.
+pub struct Sources {
+    files: SimpleFiles<String, String>,
+}
+
+impl Default for Sources {
+    fn default() -> Self {
+        Sources {
+            files: SimpleFiles::new(),
+        }
+    }
+}
+
+impl Sources {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    pub fn add(&mut self, name: impl Into<String>, text: impl Into<String>) -> FileId {
+        FileId(self.files.add(name.into(), text.into()) as u32)
+    }
+
+    pub fn text(&self, id: FileId) -> &str {
+        self.files.get(id.0 as usize).map(|f| f.source().as_str()).unwrap_or("")
+    }
+
+    /// Renders diagnostics as text, with ANSI colours when `color` is set.
+    pub fn render(&self, diagnostics: &[Diagnostic], color: bool) -> String {
+        let mut buffer = if color {
+            termcolor::Buffer::ansi()
+        } else {
+            termcolor::Buffer::no_color()
+        };
+        self.emit(&mut buffer, diagnostics);
+        String::from_utf8_lossy(buffer.as_slice()).into_owned()
+    }
+
+    /// Writes diagnostics to a terminal stream (colour decided by the stream).
+    pub fn emit(&self, writer: &mut dyn termcolor::WriteColor, diagnostics: &[Diagnostic]) {
+        let config = term::Config::default();
+        for d in diagnostics {
+            let cs = match d.severity {
+                Severity::Error => CsDiagnostic::error(),
+                Severity::Warning => CsDiagnostic::warning(),
+            };
+            let mut labels = vec![
+                Label::primary(d.span.file.0 as usize, d.span.start as usize..d.span.end as usize)
+                    .with_message(d.label.clone()),
+            ];
+            for (span, text) in &d.related {
+                labels.push(
+                    Label::secondary(span.file.0 as usize, span.start as usize..span.end as usize)
+                        .with_message(text.clone()),
+                );
+            }
+            let cs = cs
+                .with_message(d.message.clone())
+                .with_labels(labels)
+                .with_notes(d.hints.iter().map(|h| format!("hint: {h}")).collect());
+            // Writing to an in-memory buffer or stderr: a failure here has nowhere better to be reported.
+            let _ = term::emit(writer, &config, &self.files, &cs);
+        }
+    }
+}
+
+/// Counts errors (not warnings) in a list.
+pub fn error_count(diagnostics: &[Diagnostic]) -> usize {
+    diagnostics.iter().filter(|d| d.is_error()).count()
+}

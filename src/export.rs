@@ -1,0 +1,237 @@
+//! Pixels → files: frame naming, PNG encoding, writing. The only module that writes files.
+//!
+//! Files are written to `NAME.part` and renamed into place, so an interrupted render never leaves a
+//! truncated frame under a final name.
+
+use std::fmt;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use tiny_skia::Pixmap;
+
+/// How hard the PNG encoder works.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PngCompression {
+    /// fdeflate's fast mode with the `Up` filter: about 10x faster than `default`, files ~1.5-2x larger.
+    #[default]
+    Fast,
+    /// zlib level 6 with adaptive filtering.
+    Default,
+    /// zlib level 9 with adaptive filtering: the smallest files (golden references use it).
+    Best,
+}
+
+/// An output file format, from the pattern's extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    Png,
+}
+
+/// A file name pattern with a frame-number placeholder: a run of `#` (`shot_####.png`, width = count) or
+/// printf-style `%04d` / `%d`. Without a placeholder it names a single file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FramePattern {
+    prefix: String,
+    suffix: String,
+    /// Zero-padded width; `None` when there is no placeholder.
+    width: Option<usize>,
+    pub format: Format,
+}
+
+/// Why a pattern cannot be used.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PatternError(pub String);
+
+impl fmt::Display for PatternError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl FramePattern {
+    pub fn parse(pattern: &str) -> Result<FramePattern, PatternError> {
+        let ext = Path::new(pattern)
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        let format = match ext.as_deref() {
+            Some("png") => Format::Png,
+            Some(other) => {
+                return Err(PatternError(format!(
+                    "cannot write `.{other}` files; the output must end in `.png`"
+                )));
+            }
+            None => {
+                return Err(PatternError(format!(
+                    "`{pattern}` has no extension; name the output like `out/shot_####.png`"
+                )));
+            }
+        };
+        let hashes = pattern.find('#').map(|start| {
+            let len = pattern[start..].chars().take_while(|&c| c == '#').count();
+            (start, len)
+        });
+        let printf = find_printf(pattern);
+        let (start, len, width) = match (hashes, printf) {
+            (Some(_), Some(_)) => {
+                return Err(PatternError(format!(
+                    "`{pattern}` has both `#` and `%d` placeholders; use one"
+                )));
+            }
+            (Some((start, len)), None) => {
+                if pattern[start + len..].contains('#') {
+                    return Err(PatternError(format!("`{pattern}` has more than one `#` placeholder")));
+                }
+                (start, len, Some(len))
+            }
+            (None, Some((start, len, width))) => (start, len, Some(width)),
+            (None, None) => {
+                return Ok(FramePattern {
+                    prefix: pattern.to_string(),
+                    suffix: String::new(),
+                    width: None,
+                    format,
+                });
+            }
+        };
+        Ok(FramePattern {
+            prefix: pattern[..start].to_string(),
+            suffix: pattern[start + len..].to_string(),
+            width,
+            format,
+        })
+    }
+
+    /// Whether the pattern numbers its files (and so can hold more than one frame).
+    pub fn is_sequence(&self) -> bool {
+        self.width.is_some()
+    }
+
+    /// The file of one frame.
+    pub fn path(&self, frame: u32) -> PathBuf {
+        match self.width {
+            Some(w) => PathBuf::from(format!("{}{:0w$}{}", self.prefix, frame, self.suffix, w = w)),
+            None => PathBuf::from(&self.prefix),
+        }
+    }
+}
+
+/// Finds `%d` or `%0Nd`: (start, length, width).
+fn find_printf(pattern: &str) -> Option<(usize, usize, usize)> {
+    let bytes = pattern.as_bytes();
+    let mut i = 0;
+    while let Some(off) = pattern[i..].find('%') {
+        let start = i + off;
+        let mut j = start + 1;
+        while j < bytes.len() && bytes[j].is_ascii_digit() {
+            j += 1;
+        }
+        if j < bytes.len() && bytes[j] == b'd' {
+            let digits = &pattern[start + 1..j];
+            let width = digits.trim_start_matches('0').parse().unwrap_or(1).clamp(1, 12);
+            return Some((start, j + 1 - start, width));
+        }
+        i = start + 1;
+    }
+    None
+}
+
+/// Encodes a premultiplied pixmap as an 8-bit RGBA PNG with straight alpha.
+pub fn encode_png(pixmap: &Pixmap, compression: PngCompression, out: &mut Vec<u8>) -> Result<(), png::EncodingError> {
+    let opaque = pixmap.pixels().iter().all(|p| p.alpha() == 255);
+    let straight;
+    // Opaque premultiplied pixels are already straight; others are divided by their alpha.
+    let data: &[u8] = if opaque {
+        pixmap.data()
+    } else {
+        straight = pixmap
+            .pixels()
+            .iter()
+            .flat_map(|p| {
+                let c = p.demultiply();
+                [c.red(), c.green(), c.blue(), c.alpha()]
+            })
+            .collect::<Vec<u8>>();
+        &straight
+    };
+    let mut encoder = png::Encoder::new(&mut *out, pixmap.width(), pixmap.height());
+    encoder.set_color(png::ColorType::Rgba);
+    encoder.set_depth(png::BitDepth::Eight);
+    match compression {
+        PngCompression::Fast => {
+            encoder.set_compression(png::Compression::Fast);
+            encoder.set_filter(png::Filter::Up);
+        }
+        PngCompression::Default => encoder.set_compression(png::Compression::Balanced),
+        PngCompression::Best => encoder.set_compression(png::Compression::High),
+    }
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(data)?;
+    writer.finish()
+}
+
+/// A failure to write output.
+#[derive(Debug)]
+pub struct ExportError {
+    pub path: PathBuf,
+    pub message: String,
+}
+
+impl fmt::Display for ExportError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "cannot write `{}`: {}", self.path.display(), self.message)
+    }
+}
+
+/// Creates the folder a pattern writes into.
+pub fn prepare(pattern: &FramePattern) -> Result<(), ExportError> {
+    let path = pattern.path(0);
+    match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => std::fs::create_dir_all(dir).map_err(|e| ExportError {
+            path: dir.to_path_buf(),
+            message: e.to_string(),
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// Writes a file through a `.part` file and a rename.
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), ExportError> {
+    let err = |e: std::io::Error| ExportError {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    let mut part = path.as_os_str().to_owned();
+    part.push(".part");
+    let part = PathBuf::from(part);
+    let mut file = std::fs::File::create(&part).map_err(err)?;
+    file.write_all(bytes).map_err(err)?;
+    drop(file);
+    std::fs::rename(&part, path).map_err(err)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn patterns_name_frames() {
+        let p = FramePattern::parse("out/shot_####.png").unwrap();
+        assert_eq!(p.path(7), PathBuf::from("out/shot_0007.png"));
+        assert_eq!(p.path(123456), PathBuf::from("out/shot_123456.png"));
+        let p = FramePattern::parse("f%04d.png").unwrap();
+        assert_eq!(p.path(12), PathBuf::from("f0012.png"));
+        let p = FramePattern::parse("f%d.PNG").unwrap();
+        assert_eq!(p.path(12), PathBuf::from("f12.PNG"));
+        let p = FramePattern::parse("still.png").unwrap();
+        assert!(!p.is_sequence());
+        assert_eq!(p.path(3), PathBuf::from("still.png"));
+    }
+
+    #[test]
+    fn bad_patterns_say_why() {
+        assert!(FramePattern::parse("out/shot.tif").unwrap_err().0.contains("`.tif`"));
+        assert!(FramePattern::parse("out/shot").is_err());
+        assert!(FramePattern::parse("a_##_#.png").is_err());
+        assert!(FramePattern::parse("a_##_%02d.png").is_err());
+    }
+}

@@ -1,0 +1,292 @@
+//! The `inbetween` command line: argument parsing, printing and exit codes only.
+
+use clap::{Parser, Subcommand, ValueEnum};
+use codespan_reporting::term::termcolor::{ColorChoice, StandardStream};
+use inbetween::export::{FramePattern, PngCompression};
+use inbetween::{batch, diag};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Exit status for a scene with errors.
+const EXIT_SCENE: u8 = 1;
+/// Exit status for bad usage: arguments, unreadable scene file, unusable output pattern.
+const EXIT_USAGE: u8 = 2;
+/// Exit status when frames could not be written.
+const EXIT_OUTPUT: u8 = 3;
+
+#[derive(Parser)]
+#[command(
+    name = "inbetween",
+    version,
+    about = "Headless key-frame film renderer: dope sheet in, PNG sequence out",
+    long_about = "Headless key-frame film renderer after Burtnyk & Wein (1976).\n\n\
+        Write a dope sheet (a `.dope` text file: film header, drawings, cels of key frames, camera), then \
+        `inbetween check` it and `inbetween render` it to a PNG sequence. The language is described in README.md.",
+    after_help = "Exit status: 0 success, 1 the scene has errors, 2 bad usage, 3 frames could not be written.\n\n\
+        Examples:\n  inbetween check scenes/bouncing_ball.dope\n  \
+        inbetween render scenes/bouncing_ball.dope -o out/ball_####.png\n  \
+        inbetween render scenes/bouncing_ball.dope -o out/ball_%04d.png --frames 10..20 -j 2"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render frames of a scene to numbered image files
+    #[command(
+        after_help = "Exit status: 0 success, 1 the scene has errors, 2 bad usage, 3 frames could not be written."
+    )]
+    Render {
+        /// The scene file (.dope)
+        scene: PathBuf,
+        /// Output file pattern: `####` (one `#` per digit) or `%04d` is replaced by the zero-padded frame
+        /// number, e.g. `out/shot_####.png`; folders are created
+        #[arg(short, long, value_name = "PATTERN")]
+        output: String,
+        /// Frames to render: `10..20` (half-open, 10 to 19), `10..=20`, `10..`, `..20` or one frame `12`;
+        /// default all
+        #[arg(long, value_name = "RANGE", value_parser = parse_range)]
+        frames: Option<FrameRange>,
+        /// Worker threads (default: all cores); output is byte-identical for any count
+        #[arg(short = 'j', long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+        jobs: Option<u16>,
+        /// Print nothing but errors: no warnings, progress bar or summary
+        #[arg(short, long)]
+        quiet: bool,
+        /// PNG encoder effort
+        #[arg(long, value_enum, default_value_t = Compression::Fast)]
+        png_compression: Compression,
+        /// Print the time spent in each stage (evaluate, raster, encode, write)
+        #[arg(long)]
+        perf: bool,
+    },
+    /// Parse and validate a scene without rendering; prints every diagnostic
+    #[command(after_help = "Exit status: 0 the scene is valid (warnings allowed), 1 it has errors, 2 bad usage.")]
+    Check {
+        /// The scene file (.dope)
+        scene: PathBuf,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Compression {
+    /// fdeflate, fastest (default)
+    Fast,
+    /// zlib level 6, adaptive filters
+    Default,
+    /// zlib level 9, smallest files
+    Best,
+}
+
+/// A frame range as written on the command line; open ends are filled from the film.
+#[derive(Clone, Copy, Debug)]
+struct FrameRange {
+    start: Option<u32>,
+    end: Option<u32>,
+}
+
+fn parse_range(text: &str) -> Result<FrameRange, String> {
+    let num = |s: &str| {
+        s.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("`{s}` is not a frame number"))
+    };
+    let opt = |s: &str| {
+        if s.trim().is_empty() {
+            Ok(None)
+        } else {
+            num(s).map(Some)
+        }
+    };
+    if let Some((a, b)) = text.split_once("..=") {
+        let end = num(b)?.checked_add(1).ok_or("frame number too large")?;
+        return Ok(FrameRange {
+            start: opt(a)?,
+            end: Some(end),
+        });
+    }
+    if let Some((a, b)) = text.split_once("..") {
+        return Ok(FrameRange {
+            start: opt(a)?,
+            end: opt(b)?,
+        });
+    }
+    let n = num(text)?;
+    Ok(FrameRange {
+        start: Some(n),
+        end: Some(n.checked_add(1).ok_or("frame number too large")?),
+    })
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Check { scene } => {
+            let Some(checked) = load(&scene) else {
+                return ExitCode::from(EXIT_USAGE);
+            };
+            print_diagnostics(&checked, false);
+            let errors = diag::error_count(&checked.diagnostics);
+            if errors > 0 {
+                eprintln!("{}: {}", scene.display(), plural(errors, "error"));
+                ExitCode::from(EXIT_SCENE)
+            } else {
+                let sheet = checked.sheet.as_ref().expect("no errors means a sheet");
+                let f = &sheet.film;
+                println!(
+                    "{}: ok — \"{}\", {} x {} px, {} frames at {} fps, {}",
+                    scene.display(),
+                    f.title,
+                    f.width,
+                    f.height,
+                    f.frames,
+                    f.rate,
+                    plural(sheet.cels.len(), "cel")
+                );
+                ExitCode::SUCCESS
+            }
+        }
+        Command::Render {
+            scene,
+            output,
+            frames,
+            jobs,
+            quiet,
+            png_compression,
+            perf,
+        } => {
+            let pattern = match FramePattern::parse(&output) {
+                Ok(p) => p,
+                Err(e) => return usage(&e.0),
+            };
+            let Some(checked) = load(&scene) else {
+                return ExitCode::from(EXIT_USAGE);
+            };
+            print_diagnostics(&checked, quiet);
+            let Some(sheet) = checked.sheet.as_ref() else {
+                let errors = diag::error_count(&checked.diagnostics);
+                eprintln!("{}: {}; no frames written", scene.display(), plural(errors, "error"));
+                return ExitCode::from(EXIT_SCENE);
+            };
+            let total = sheet.film.frames;
+            let range = frames.unwrap_or(FrameRange { start: None, end: None });
+            let (start, end) = (range.start.unwrap_or(0), range.end.unwrap_or(total));
+            if start >= end {
+                return usage(&format!("the frame range {start}..{end} is empty"));
+            }
+            if end > total {
+                return usage(&format!(
+                    "the frame range {start}..{end} reaches past the film, which has frames 0..{total}"
+                ));
+            }
+            if end - start > 1 && !pattern.is_sequence() {
+                return usage(&format!(
+                    "`{output}` has no frame number placeholder, so {} frames would overwrite one file; \
+                     use `####` or `%04d`, e.g. `out/shot_####.png`",
+                    end - start
+                ));
+            }
+            let bar = progress(u64::from(end - start), quiet);
+            let job = batch::Job {
+                sheet,
+                frames: start..end,
+                pattern: &pattern,
+                compression: match png_compression {
+                    Compression::Fast => PngCompression::Fast,
+                    Compression::Default => PngCompression::Default,
+                    Compression::Best => PngCompression::Best,
+                },
+                threads: jobs.map(usize::from),
+            };
+            let result = batch::render(&job, &|_| bar.inc(1));
+            bar.finish_and_clear();
+            match result {
+                Ok(stats) => {
+                    if !quiet {
+                        eprintln!(
+                            "wrote {} in {:.2} s ({:.1} frames/s, {} threads) to {}",
+                            plural(stats.frames as usize, "frame"),
+                            stats.elapsed.as_secs_f64(),
+                            stats.frames_per_second(),
+                            stats.threads,
+                            output
+                        );
+                    }
+                    if perf {
+                        let per = |d: std::time::Duration| d.as_secs_f64() * 1000.0 / f64::from(stats.frames);
+                        let s = stats.stages;
+                        eprintln!(
+                            "per frame, one thread: evaluate {:.2} ms, raster {:.2} ms, encode {:.2} ms, write {:.2} ms",
+                            per(s.evaluate),
+                            per(s.raster),
+                            per(s.encode),
+                            per(s.write)
+                        );
+                    }
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(EXIT_OUTPUT)
+                }
+            }
+        }
+    }
+}
+
+fn load(path: &PathBuf) -> Option<inbetween::Checked> {
+    match std::fs::read_to_string(path) {
+        Ok(text) => Some(inbetween::check(&path.display().to_string(), &text)),
+        Err(e) => {
+            eprintln!("error: cannot read `{}`: {e}", path.display());
+            None
+        }
+    }
+}
+
+fn print_diagnostics(checked: &inbetween::Checked, quiet: bool) {
+    let shown: Vec<diag::Diagnostic> = checked
+        .diagnostics
+        .iter()
+        .filter(|d| !quiet || d.is_error())
+        .cloned()
+        .collect();
+    if shown.is_empty() {
+        return;
+    }
+    let choice = if std::io::stderr().is_terminal() {
+        ColorChoice::Auto
+    } else {
+        ColorChoice::Never
+    };
+    let mut stderr = StandardStream::stderr(choice);
+    checked.sources.emit(&mut stderr, &shown);
+}
+
+fn usage(message: &str) -> ExitCode {
+    eprintln!("error: {message}");
+    ExitCode::from(EXIT_USAGE)
+}
+
+fn progress(len: u64, quiet: bool) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
+    if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} frames  {per_sec}  eta {eta}") {
+        bar.set_style(style);
+    }
+    bar
+}
+
+fn plural(n: usize, word: &str) -> String {
+    if n == 1 {
+        format!("1 {word}")
+    } else {
+        format!("{n} {word}s")
+    }
+}

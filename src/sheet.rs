@@ -1,0 +1,1349 @@
+//! AST → the resolved scene ([`Sheet`]): every name resolved, every user error found here.
+//!
+//! The sheet is to inbetween what `usvg::Tree` is to resvg: a checked, self-contained description of the
+//! film that later stages render without failing. Its guarantees:
+//! - the film has a size (1..=16384 px a side, at most 64 Mpx), a positive rate and at least one frame;
+//! - cels are sorted bottom to top by level, levels are distinct, every cel has at least one key;
+//! - keys of a cel (and of the camera) are strictly increasing and inside the film;
+//! - every pair of consecutive keys has corresponding drawings (same stroke and fill counts, same
+//!   closed/open strokes), already resampled to the same point counts ([`Interval`]), so in-betweening a
+//!   frame is a plain weighted sum;
+//! - all numbers are finite, widths positive, zooms positive, laws' parameters valid.
+//!
+//! Units are pixels (y down) and frames; angles are degrees, positive counter-clockwise on screen.
+
+use crate::diag::{Diagnostic, Span};
+use crate::syntax::{
+    CameraAst, CameraStmt, CelAst, DrawingAst, DrawingStmt, FilmAst, FilmStmt, Item, LawAst, SceneAst, SequenceAst,
+    Spanned, Time, TimelineStmt,
+};
+use crate::taper::{Akima, Taper};
+use crate::tween;
+use glam::DVec2;
+use std::collections::HashMap;
+use std::sync::Arc;
+
+/// The largest side of a frame, in pixels.
+pub const MAX_SIDE: u64 = 16384;
+/// The largest frame, in pixels (8192 x 8192).
+pub const MAX_PIXELS: u64 = 64 * 1024 * 1024;
+/// The longest film, in frames.
+pub const MAX_FRAMES: u64 = 1_000_000;
+/// The widest stroke, in pixels.
+pub const MAX_WIDTH: f64 = 10_000.0;
+
+/// A colour in sRGB with straight (not premultiplied) alpha, each channel in `[0, 1]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rgba {
+    pub r: f32,
+    pub g: f32,
+    pub b: f32,
+    pub a: f32,
+}
+
+impl Rgba {
+    pub const BLACK: Rgba = Rgba {
+        r: 0.0,
+        g: 0.0,
+        b: 0.0,
+        a: 1.0,
+    };
+    pub const WHITE: Rgba = Rgba {
+        r: 1.0,
+        g: 1.0,
+        b: 1.0,
+        a: 1.0,
+    };
+
+    /// Channel-wise `self + (other − self)·s`, in sRGB values.
+    pub fn lerp(self, other: Rgba, s: f64) -> Rgba {
+        let s = s as f32;
+        Rgba {
+            r: self.r + (other.r - self.r) * s,
+            g: self.g + (other.g - self.g) * s,
+            b: self.b + (other.b - self.b) * s,
+            a: self.a + (other.a - self.a) * s,
+        }
+    }
+
+    /// Parses `#rgb`, `#rgba`, `#rrggbb` or `#rrggbbaa`.
+    pub fn parse_hex(text: &str) -> Option<Rgba> {
+        let hex = text.strip_prefix('#')?;
+        if !hex.bytes().all(|b| b.is_ascii_hexdigit()) {
+            return None;
+        }
+        let digit = |i: usize| u8::from_str_radix(&hex[i..i + 1], 16).ok();
+        let pair = |i: usize| u8::from_str_radix(&hex[i..i + 2], 16).ok();
+        let (r, g, b, a) = match hex.len() {
+            3 => (digit(0)? * 17, digit(1)? * 17, digit(2)? * 17, 255),
+            4 => (digit(0)? * 17, digit(1)? * 17, digit(2)? * 17, digit(3)? * 17),
+            6 => (pair(0)?, pair(2)?, pair(4)?, 255),
+            8 => (pair(0)?, pair(2)?, pair(4)?, pair(6)?),
+            _ => return None,
+        };
+        let f = |v: u8| f32::from(v) / 255.0;
+        Some(Rgba {
+            r: f(r),
+            g: f(g),
+            b: f(b),
+            a: f(a),
+        })
+    }
+}
+
+/// A polyline: the paper's stroke. Closed strokes join their last point to the first.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stroke {
+    pub points: Vec<DVec2>,
+    pub closed: bool,
+    pub width: f64,
+    pub color: Rgba,
+}
+
+/// A closed surface, filled with the non-zero winding rule.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fill {
+    pub points: Vec<DVec2>,
+    pub color: Rgba,
+}
+
+/// A drawing: ordered strokes (ink) and fills (paint). On a cel, paint is under ink, as on a real cel
+/// where the ink is on the front and the paint on the back.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Drawing {
+    pub strokes: Vec<Stroke>,
+    pub fills: Vec<Fill>,
+}
+
+/// A drawing placed on a key: turned by `angle` degrees about `pivot`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pose {
+    pub drawing: Arc<Drawing>,
+    pub angle: f64,
+    pub pivot: DVec2,
+}
+
+/// A key frame of a cel.
+#[derive(Debug, Clone)]
+pub struct Key {
+    pub frame: u32,
+    pub drawing_name: String,
+    pub pose: Pose,
+    /// The law from this key to the next.
+    pub taper: Taper,
+    pub span: Span,
+}
+
+/// The in-betweens from key `i` to key `i + 1` of a cel: both drawings resampled to corresponding points.
+#[derive(Debug, Clone)]
+pub struct Interval {
+    pub start: u32,
+    pub end: u32,
+    pub taper: Taper,
+    pub from: Drawing,
+    pub to: Drawing,
+    pub angle: (f64, f64),
+    pub pivot: (DVec2, DVec2),
+    /// For `smooth` runs: Akima curves through the run's keys, one per point coordinate (x then y,
+    /// strokes then fills, in order), over absolute frame numbers; `None` for pairwise laws.
+    pub smooth: Option<Arc<SmoothRun>>,
+}
+
+/// Akima curves through three or more keys, for every point of corresponding drawings.
+#[derive(Debug, Clone)]
+pub struct SmoothRun {
+    /// One curve per coordinate, in the order of [`tween::flatten`].
+    pub curves: Vec<Akima>,
+    /// The same resampled layout all keys of the run share (point counts, widths and colours of the
+    /// first key; widths and colours still interpolate pairwise).
+    pub layout: Drawing,
+}
+
+/// One plane of the cel sandwich.
+#[derive(Debug, Clone)]
+pub struct Cel {
+    pub name: String,
+    pub level: u32,
+    pub span: Span,
+    pub keys: Vec<Key>,
+    /// `intervals[i]` runs from `keys[i]` to `keys[i + 1]`.
+    pub intervals: Vec<Interval>,
+}
+
+/// A key of the camera (the animation stand's compound and lens).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CameraKey {
+    pub frame: u32,
+    /// The artwork moves right by `pan` pixels and down by `tilt` pixels.
+    pub pan: f64,
+    pub tilt: f64,
+    /// Magnification about the frame centre (> 0); interpolated geometrically.
+    pub zoom: f64,
+    /// Degrees, counter-clockwise on screen, about the frame centre.
+    pub rotate: f64,
+    pub taper: Taper,
+}
+
+/// The camera's keys; no keys is a still camera.
+#[derive(Debug, Clone, Default)]
+pub struct Camera {
+    pub keys: Vec<CameraKey>,
+    /// Akima curves of (pan, tilt, ln zoom, rotate) over all keys, when any key is `smooth`.
+    pub smooth: Option<[Akima; 4]>,
+}
+
+/// The film header.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Film {
+    pub title: String,
+    pub width: u32,
+    pub height: u32,
+    pub rate: f64,
+    pub frames: u32,
+    /// `None` is transparent.
+    pub background: Option<Rgba>,
+    /// Frames that golden tests compare (`verify`).
+    pub verify: Vec<u32>,
+}
+
+/// The resolved scene: the contract between checking and rendering.
+#[derive(Debug, Clone)]
+pub struct Sheet {
+    pub film: Film,
+    /// Bottom to top.
+    pub cels: Vec<Cel>,
+    pub camera: Camera,
+}
+
+/// What resolving produced: the sheet (when there are no errors) and every diagnostic, warnings included.
+pub struct Resolved {
+    pub sheet: Option<Sheet>,
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+/// Resolves and validates a parsed scene, collecting every error.
+pub fn resolve(ast: &SceneAst) -> Resolved {
+    let mut r = Resolver::default();
+    let sheet = r.scene(ast);
+    let has_errors = r.diags.iter().any(Diagnostic::is_error);
+    Resolved {
+        sheet: if has_errors { None } else { sheet },
+        diagnostics: r.diags,
+    }
+}
+
+#[derive(Default)]
+struct Resolver {
+    diags: Vec<Diagnostic>,
+}
+
+/// A timeline entry after expanding plays and holds, times relative to the timeline's origin.
+#[derive(Debug, Clone)]
+struct KeyEvent {
+    frame: u64,
+    drawing: Spanned<String>,
+    law: Option<Spanned<LawAst>>,
+    rotate: Option<(f64, Option<DVec2>)>,
+    span: Span,
+}
+
+#[derive(Debug, Clone, Default)]
+struct Expanded {
+    keys: Vec<KeyEvent>,
+    /// Where the timeline's cursor ends (after the last key, hold or play).
+    end: u64,
+}
+
+struct Defs<'a> {
+    drawings: HashMap<&'a str, (&'a DrawingAst, Option<Arc<Drawing>>)>,
+    sequences: HashMap<&'a str, &'a SequenceAst>,
+}
+
+impl Resolver {
+    fn error(&mut self, span: Span, message: impl Into<String>) -> &mut Diagnostic {
+        self.diags.push(Diagnostic::error(span, message));
+        self.diags.last_mut().expect("just pushed")
+    }
+
+    fn scene(&mut self, ast: &SceneAst) -> Option<Sheet> {
+        let mut films = Vec::new();
+        let mut cameras: Vec<&CameraAst> = Vec::new();
+        let mut cels: Vec<&CelAst> = Vec::new();
+        let mut drawing_asts: Vec<&DrawingAst> = Vec::new();
+        let mut sequence_asts: Vec<&SequenceAst> = Vec::new();
+        for item in &ast.items {
+            match item {
+                Item::Film(f) => films.push(f),
+                Item::Drawing(d) => drawing_asts.push(d),
+                Item::Sequence(s) => sequence_asts.push(s),
+                Item::Cel(c) => cels.push(c),
+                Item::Camera(c) => cameras.push(c),
+            }
+        }
+
+        let film_ast = match films.as_slice() {
+            [] => {
+                self.error(Span::default(), "the scene has no `film` header")
+                    .label("expected `film \"title\" { size W x H ... }` in this file")
+                    .hints
+                    .push("start the file with `film \"title\" { size 640 x 360  rate 24 }`".into());
+                None
+            }
+            [first, rest @ ..] => {
+                for extra in rest {
+                    self.error(extra.span, "a scene has one `film` header")
+                        .related_to(first.span, "the first `film` header is here");
+                }
+                Some(*first)
+            }
+        };
+        for extra in cameras.iter().skip(1) {
+            let first = cameras[0].span;
+            self.error(extra.span, "a scene has one `camera`")
+                .related_to(first, "the first `camera` is here");
+        }
+
+        let mut defs = Defs {
+            drawings: HashMap::new(),
+            sequences: HashMap::new(),
+        };
+        for d in &drawing_asts {
+            if let Some((prev, _)) = defs.drawings.get(d.name.value.as_str()) {
+                let prev_span = prev.name.span;
+                self.error(d.name.span, format!("the drawing `{}` is defined twice", d.name.value))
+                    .label("second definition")
+                    .related_to(prev_span, "first definition");
+            } else {
+                defs.drawings.insert(&d.name.value, (d, None));
+            }
+        }
+        for s in &sequence_asts {
+            if let Some(prev) = defs.sequences.get(s.name.value.as_str()) {
+                let prev_span = prev.name.span;
+                self.error(s.name.span, format!("the sequence `{}` is defined twice", s.name.value))
+                    .label("second definition")
+                    .related_to(prev_span, "first definition");
+            } else {
+                defs.sequences.insert(&s.name.value, s);
+            }
+        }
+        // Every drawing is checked, used or not, so errors show up while it is being drawn.
+        let mut names: Vec<&str> = defs.drawings.keys().copied().collect();
+        names.sort_by_key(|n| defs.drawings[n].0.span.start);
+        for name in &names {
+            let mut stack = Vec::new();
+            self.drawing(&mut defs, name, &mut stack);
+        }
+
+        let film = film_ast.and_then(|f| self.film_header(f));
+
+        // Timelines first: the film's length may come from them.
+        let mut seq_cache: HashMap<String, Option<Expanded>> = HashMap::new();
+        let mut cel_timelines = Vec::new();
+        for cel in &cels {
+            let mut stack = vec![];
+            let expanded = self.timeline(&cel.stmts, false, &defs, &mut seq_cache, &mut stack);
+            cel_timelines.push(expanded);
+        }
+        for s in &sequence_asts {
+            if !seq_cache.contains_key(&s.name.value) {
+                let mut stack = vec![];
+                let _ = self.sequence(&s.name.value, &defs, &mut seq_cache, &mut stack);
+            }
+        }
+        let camera_keys = cameras.first().map(|c| self.camera_timeline(c));
+
+        let (film_ast, mut film) = (film_ast?, film?);
+        let last_event = cel_timelines
+            .iter()
+            .flatten()
+            .map(|t| t.end.max(t.keys.last().map_or(0, |k| k.frame)))
+            .chain(camera_keys.iter().flatten().map(|c| c.1))
+            .max()
+            .unwrap_or(0);
+        let explicit_frames = film_ast.stmts.iter().find_map(|s| match s {
+            FilmStmt::Frames(n) => Some(n.clone()),
+            _ => None,
+        });
+        match &explicit_frames {
+            Some(n) => film.frames = n.value.clamp(1, MAX_FRAMES) as u32,
+            None => {
+                if last_event >= MAX_FRAMES {
+                    self.error(
+                        film_ast.span,
+                        format!("the film would be {} frames long", last_event + 1),
+                    )
+                    .hint(format!("a film has at most {MAX_FRAMES} frames"));
+                }
+                film.frames = (last_event + 1).min(MAX_FRAMES) as u32;
+            }
+        }
+        let frames_span = explicit_frames.as_ref().map(|n| n.span);
+        for v in film_ast.stmts.iter().filter_map(|s| match s {
+            FilmStmt::Verify { frames, .. } => Some(frames),
+            _ => None,
+        }) {
+            for f in v {
+                if f.value >= u64::from(film.frames) {
+                    self.past_end(f.span, "the verified frame", f.value, film.frames, frames_span);
+                }
+            }
+        }
+
+        let mut resolved_cels = Vec::new();
+        let mut levels: HashMap<u32, Span> = HashMap::new();
+        for (index, (cel, timeline)) in cels.iter().zip(cel_timelines).enumerate() {
+            if let Some(prev) = cels[..index].iter().find(|c| c.name.value == cel.name.value) {
+                let prev_span = prev.name.span;
+                self.error(cel.name.span, format!("the cel `{}` is defined twice", cel.name.value))
+                    .label("second definition")
+                    .related_to(prev_span, "first definition");
+            }
+            let level = cel.level.as_ref().map_or(index as u32, |l| l.value as u32);
+            let level_span = cel.level.as_ref().map_or(cel.name.span, |l| l.span);
+            if let Some(other) = levels.get(&level) {
+                let other = *other;
+                self.error(level_span, format!("two cels are on level {level}"))
+                    .label(format!("`{}` is on level {level}", cel.name.value))
+                    .related_to(other, "another cel is on the same level")
+                    .hint("levels set the plane order (higher hides lower) and must differ; without `level`, a cel's level is its position in the file");
+            } else {
+                levels.insert(level, level_span);
+            }
+            let Some(timeline) = timeline else { continue };
+            if let Some(c) = self.cel(cel, level, timeline, &defs, film.frames, frames_span) {
+                resolved_cels.push(c);
+            }
+        }
+        resolved_cels.sort_by_key(|c| c.level);
+
+        let camera = match (cameras.first(), camera_keys.flatten()) {
+            (Some(_), Some((keys, _))) => self.camera(keys, film.frames, frames_span),
+            _ => Camera::default(),
+        };
+
+        self.unused(&drawing_asts, &sequence_asts, &cels, &defs);
+        Some(Sheet {
+            film,
+            cels: resolved_cels,
+            camera,
+        })
+    }
+
+    fn past_end(&mut self, span: Span, what: &str, frame: u64, frames: u32, frames_span: Option<Span>) {
+        let d = self
+            .error(
+                span,
+                format!(
+                    "{what} {frame} is past the film's last frame {}",
+                    frames.saturating_sub(1)
+                ),
+            )
+            .label(format!("the film has frames 0 to {}", frames.saturating_sub(1)));
+        if let Some(s) = frames_span {
+            d.related.push((s, "the film's length is set here".into()));
+        }
+    }
+
+    fn unused(&mut self, drawings: &[&DrawingAst], sequences: &[&SequenceAst], cels: &[&CelAst], defs: &Defs) {
+        let mut used_drawings = std::collections::HashSet::new();
+        let mut used_sequences = std::collections::HashSet::new();
+        let note_timeline = |stmts: &[TimelineStmt],
+                             ud: &mut std::collections::HashSet<String>,
+                             us: &mut std::collections::HashSet<String>| {
+            for s in stmts {
+                match s {
+                    TimelineStmt::Key(k) => {
+                        ud.insert(k.drawing.value.clone());
+                    }
+                    TimelineStmt::Play { name, .. } => {
+                        us.insert(name.value.clone());
+                    }
+                    TimelineStmt::Hold { .. } => {}
+                }
+            }
+        };
+        for c in cels {
+            note_timeline(&c.stmts, &mut used_drawings, &mut used_sequences);
+        }
+        for s in sequences {
+            note_timeline(&s.stmts, &mut used_drawings, &mut used_sequences);
+        }
+        for d in drawings {
+            for s in &d.stmts {
+                if let DrawingStmt::Use { name, .. } = s {
+                    used_drawings.insert(name.value.clone());
+                }
+            }
+        }
+        for d in drawings {
+            if !used_drawings.contains(&d.name.value) && defs.drawings.contains_key(d.name.value.as_str()) {
+                self.diags.push(
+                    Diagnostic::warning(d.name.span, format!("the drawing `{}` is never used", d.name.value))
+                        .with_label("no key, sequence or `use` names it"),
+                );
+            }
+        }
+        for s in sequences {
+            if !used_sequences.contains(&s.name.value) {
+                self.diags.push(
+                    Diagnostic::warning(s.name.span, format!("the sequence `{}` is never played", s.name.value))
+                        .with_label("no `play` names it"),
+                );
+            }
+        }
+    }
+
+    fn film_header(&mut self, f: &FilmAst) -> Option<Film> {
+        let mut seen: HashMap<&'static str, Span> = HashMap::new();
+        let mut size = None;
+        let mut rate = 24.0;
+        let mut background = Some(Rgba::WHITE);
+        let mut verify = Vec::new();
+        let mut ok = true;
+        for stmt in &f.stmts {
+            let (what, span) = match stmt {
+                FilmStmt::Size { span, .. } => ("size", *span),
+                FilmStmt::Rate(r) => ("rate", r.span),
+                FilmStmt::Frames(n) => ("frames", n.span),
+                FilmStmt::Background(b) => ("background", b.span),
+                FilmStmt::Verify { span, .. } => ("verify", *span),
+            };
+            if let Some(prev) = seen.get(what) {
+                let prev = *prev;
+                self.error(span, format!("the film's `{what}` is given twice"))
+                    .related_to(prev, "first given here");
+                ok = false;
+                continue;
+            }
+            seen.insert(what, span);
+            match stmt {
+                FilmStmt::Size { width, height, .. } => {
+                    let mut good = true;
+                    for side in [width, height] {
+                        if side.value == 0 || side.value > MAX_SIDE {
+                            self.error(
+                                side.span,
+                                format!("a frame side of {} pixels is out of range", side.value),
+                            )
+                            .label(format!("expected 1 to {MAX_SIDE}"));
+                            good = false;
+                        }
+                    }
+                    if good && width.value * height.value > MAX_PIXELS {
+                        self.error(
+                            width.span.join(height.span),
+                            format!("a frame of {} x {} is too large", width.value, height.value),
+                        )
+                        .label(format!("at most {MAX_PIXELS} pixels (8192 x 8192)"));
+                        good = false;
+                    }
+                    if good {
+                        size = Some((width.value as u32, height.value as u32));
+                    } else {
+                        ok = false;
+                    }
+                }
+                FilmStmt::Rate(r) => {
+                    if r.value <= 0.0 || r.value > 1000.0 {
+                        self.error(r.span, format!("a frame rate of {} is out of range", r.value))
+                            .label("expected frames per second, more than 0 and at most 1000");
+                        ok = false;
+                    }
+                    rate = r.value;
+                }
+                FilmStmt::Frames(n) => {
+                    if n.value == 0 || n.value > MAX_FRAMES {
+                        self.error(n.span, format!("a film of {} frames is out of range", n.value))
+                            .label(format!("expected 1 to {MAX_FRAMES}"));
+                        ok = false;
+                    }
+                }
+                FilmStmt::Background(b) => {
+                    background = match &b.value {
+                        None => None,
+                        Some(text) => self.color(&Spanned {
+                            value: text.clone(),
+                            span: b.span,
+                        }),
+                    };
+                }
+                FilmStmt::Verify { frames, .. } => verify = frames.iter().map(|f| f.value as u32).collect(),
+            }
+        }
+        if size.is_none() && !seen.contains_key("size") {
+            self.error(f.title.span, "the film has no `size`")
+                .label("this film")
+                .hint("add `size 640 x 360` (width x height in pixels) inside the `film` block");
+        }
+        let (width, height) = size?;
+        ok.then(|| Film {
+            title: f.title.value.clone(),
+            width,
+            height,
+            rate,
+            frames: 1,
+            background,
+            verify,
+        })
+    }
+
+    fn color(&mut self, c: &Spanned<String>) -> Option<Rgba> {
+        let parsed = Rgba::parse_hex(&c.value);
+        if parsed.is_none() {
+            self.error(c.span, format!("`{}` is not a colour", c.value))
+                .label("expected `#rgb`, `#rgba`, `#rrggbb` or `#rrggbbaa`");
+        }
+        parsed
+    }
+
+    fn width(&mut self, w: &Spanned<f64>) -> Option<f64> {
+        if w.value > 0.0 && w.value <= MAX_WIDTH {
+            Some(w.value)
+        } else {
+            self.error(w.span, format!("a stroke width of {} is out of range", w.value))
+                .label(format!("expected more than 0 and at most {MAX_WIDTH} pixels"));
+            None
+        }
+    }
+
+    /// At most one of a repeated attribute; reports the others.
+    fn single<'v, T>(&mut self, values: &'v [Spanned<T>], what: &str) -> Option<&'v Spanned<T>> {
+        for extra in values.iter().skip(1) {
+            let first = values[0].span;
+            self.error(extra.span, format!("{what} is given twice"))
+                .related_to(first, "first given here");
+        }
+        values.first()
+    }
+
+    /// Resolves a drawing (and the drawings it uses), memoised; `None` if it has errors.
+    fn drawing(&mut self, defs: &mut Defs, name: &str, stack: &mut Vec<String>) -> Option<Arc<Drawing>> {
+        let (ast, done) = defs.drawings.get(name)?;
+        if let Some(d) = done {
+            return Some(d.clone());
+        }
+        let ast: &DrawingAst = ast;
+        stack.push(name.to_string());
+        let mut out = Drawing::default();
+        let mut ok = true;
+        let mut pen_width = 1.0;
+        let mut pen_color = Rgba::BLACK;
+        for stmt in &ast.stmts {
+            match stmt {
+                DrawingStmt::Pen { widths, colors, .. } => {
+                    if let Some(w) = self.single(widths, "the pen's `width`") {
+                        match self.width(&w.clone()) {
+                            Some(w) => pen_width = w,
+                            None => ok = false,
+                        }
+                    }
+                    if let Some(c) = self.single(colors, "the pen's `color`").cloned() {
+                        match self.color(&c) {
+                            Some(c) => pen_color = c,
+                            None => ok = false,
+                        }
+                    }
+                }
+                DrawingStmt::Stroke(s) => {
+                    let min = if s.closed { 3 } else { 2 };
+                    if s.points.len() < min {
+                        let kind = if s.closed { "a closed stroke" } else { "a stroke" };
+                        self.error(s.span, format!("{kind} needs at least {min} points"))
+                            .label(format!(
+                                "{} point{} here",
+                                s.points.len(),
+                                if s.points.len() == 1 { "" } else { "s" }
+                            ));
+                        ok = false;
+                    }
+                    let width = match self.single(&s.widths, "the stroke's `width`").cloned() {
+                        Some(w) => self.width(&w),
+                        None => Some(pen_width),
+                    };
+                    let color = match self.single(&s.colors, "the stroke's `color`").cloned() {
+                        Some(c) => self.color(&c),
+                        None => Some(pen_color),
+                    };
+                    match (width, color) {
+                        (Some(width), Some(color)) => out.strokes.push(Stroke {
+                            points: s.points.iter().map(|p| p.value).collect(),
+                            closed: s.closed,
+                            width,
+                            color,
+                        }),
+                        _ => ok = false,
+                    }
+                }
+                DrawingStmt::Fill(f) => {
+                    if f.points.len() < 3 {
+                        self.error(f.span, "a fill needs at least 3 points").label(format!(
+                            "{} point{} here",
+                            f.points.len(),
+                            if f.points.len() == 1 { "" } else { "s" }
+                        ));
+                        ok = false;
+                    }
+                    let color = match &f.color {
+                        Some(c) => self.color(c),
+                        None => Some(pen_color),
+                    };
+                    match color {
+                        Some(color) => out.fills.push(Fill {
+                            points: f.points.iter().map(|p| p.value).collect(),
+                            color,
+                        }),
+                        None => ok = false,
+                    }
+                }
+                DrawingStmt::Use {
+                    name: used, translate, ..
+                } => {
+                    if stack.contains(&used.value) {
+                        let cycle = stack.join("` → `");
+                        self.error(used.span, format!("the drawing `{}` uses itself", used.value))
+                            .label(format!("`{cycle}` → `{}`", used.value));
+                        ok = false;
+                        continue;
+                    }
+                    if !defs.drawings.contains_key(used.value.as_str()) {
+                        self.unknown(used, "drawing", defs.drawings.keys().copied());
+                        ok = false;
+                        continue;
+                    }
+                    match self.drawing(defs, &used.value, stack) {
+                        Some(d) => {
+                            let offset = translate.as_ref().map_or(DVec2::ZERO, |t| t.value);
+                            out.strokes.extend(d.strokes.iter().map(|s| Stroke {
+                                points: s.points.iter().map(|p| *p + offset).collect(),
+                                ..s.clone()
+                            }));
+                            out.fills.extend(d.fills.iter().map(|f| Fill {
+                                points: f.points.iter().map(|p| *p + offset).collect(),
+                                ..f.clone()
+                            }));
+                        }
+                        None => ok = false,
+                    }
+                }
+            }
+        }
+        stack.pop();
+        let result = ok.then(|| Arc::new(out));
+        if let Some(entry) = defs.drawings.get_mut(name) {
+            entry.1 = result.clone();
+        }
+        // Failed drawings stay `None`; their errors are reported once, here.
+        if result.is_none() {
+            defs.drawings.get_mut(name).expect("present").1 = None;
+        }
+        result
+    }
+
+    fn unknown<'n>(&mut self, name: &Spanned<String>, what: &str, known: impl Iterator<Item = &'n str>) {
+        let mut known: Vec<&str> = known.collect();
+        known.sort();
+        let close = known
+            .iter()
+            .copied()
+            .filter(|k| edit_distance(k, &name.value) <= 2)
+            .min_by_key(|k| edit_distance(k, &name.value));
+        let d = self
+            .error(name.span, format!("there is no {what} named `{}`", name.value))
+            .label(format!("unknown {what}"));
+        if let Some(c) = close {
+            d.hints.push(format!("did you mean `{c}`?"));
+        } else if known.is_empty() {
+            d.hints.push(format!("the scene defines no {what}s"));
+        } else {
+            let list: Vec<String> = known.iter().take(8).map(|k| format!("`{k}`")).collect();
+            d.hints.push(format!("the {what}s are {}", list.join(", ")));
+        }
+    }
+
+    fn sequence(
+        &mut self,
+        name: &str,
+        defs: &Defs,
+        cache: &mut HashMap<String, Option<Expanded>>,
+        stack: &mut Vec<String>,
+    ) -> Option<Expanded> {
+        if let Some(done) = cache.get(name) {
+            return done.clone();
+        }
+        let ast = *defs.sequences.get(name)?;
+        stack.push(name.to_string());
+        let expanded = self.timeline(&ast.stmts, true, defs, cache, stack);
+        stack.pop();
+        let expanded = expanded.and_then(|mut e| {
+            if let Some(len) = &ast.length {
+                if len.value == 0 {
+                    self.error(len.span, "a sequence's length must be at least 1 frame");
+                    return None;
+                }
+                if let Some(k) = e.keys.iter().find(|k| k.frame >= len.value) {
+                    let k_span = k.span;
+                    self.error(
+                        k_span,
+                        format!("this key at frame {} is not inside the sequence's length", k.frame),
+                    )
+                    .related_to(len.span, format!("`{name}` is {} frames long", len.value))
+                    .hints
+                    .push("a sequence's keys are at frames 0 to length - 1; the next play starts at its length".into());
+                    return None;
+                }
+                if e.end > len.value {
+                    self.error(
+                        len.span,
+                        format!(
+                            "the sequence `{name}` runs for {} frames, longer than its length",
+                            e.end
+                        ),
+                    )
+                    .label(format!("length {}", len.value));
+                    return None;
+                }
+                e.end = len.value;
+            }
+            Some(e)
+        });
+        cache.insert(name.to_string(), expanded.clone());
+        expanded
+    }
+
+    /// Flattens keys, holds and plays into key events in time order, checking order and references.
+    fn timeline(
+        &mut self,
+        stmts: &[TimelineStmt],
+        in_sequence: bool,
+        defs: &Defs,
+        cache: &mut HashMap<String, Option<Expanded>>,
+        stack: &mut Vec<String>,
+    ) -> Option<Expanded> {
+        let mut out = Expanded::default();
+        let mut cursor: u64 = 0;
+        let mut ok = true;
+        let mut last_key_span: Option<Span> = None;
+        for stmt in stmts {
+            match stmt {
+                TimelineStmt::Key(k) => {
+                    let frame = match k.time.value {
+                        Time::At(f) => f,
+                        Time::After(d) => cursor + d,
+                    };
+                    if !defs.drawings.contains_key(k.drawing.value.as_str()) {
+                        self.unknown(&k.drawing, "drawing", defs.drawings.keys().copied());
+                        ok = false;
+                    }
+                    let law = self.single(&k.laws, "the key's law").cloned();
+                    let rotate = self.single_rotate(k);
+                    if let Some(prev) = out.keys.last() {
+                        if frame <= prev.frame {
+                            let prev_span = last_key_span.unwrap_or(prev.span);
+                            self.error(
+                                k.time.span,
+                                format!(
+                                    "this key at frame {frame} is not after the previous key at frame {}",
+                                    prev.frame
+                                ),
+                            )
+                            .label("keys must be in increasing frame order")
+                            .related_to(prev_span, format!("the previous key is at frame {}", prev.frame));
+                            ok = false;
+                        }
+                    }
+                    out.keys.push(KeyEvent {
+                        frame,
+                        drawing: k.drawing.clone(),
+                        law,
+                        rotate,
+                        span: k.span,
+                    });
+                    last_key_span = Some(k.span);
+                    cursor = frame;
+                }
+                TimelineStmt::Hold { span, frames } => {
+                    let Some(prev) = out.keys.last().cloned() else {
+                        self.error(*span, "`hold` needs a key before it")
+                            .label("nothing to hold yet")
+                            .hints
+                            .push("put a `key FRAME drawing` before the hold".into());
+                        ok = false;
+                        continue;
+                    };
+                    if frames.value == 0 {
+                        self.error(frames.span, "a hold of 0 frames holds nothing")
+                            .label("expected 1 or more");
+                        ok = false;
+                        continue;
+                    }
+                    // The held image is a copy of the last key at the end of the hold; the law the key had
+                    // applies from there to the next key, and the last key itself now holds.
+                    let end = cursor + frames.value;
+                    let held_law = prev.law.clone();
+                    let last = out.keys.last_mut().expect("checked above");
+                    last.law = Some(Spanned {
+                        value: LawAst::Hold,
+                        span: *span,
+                    });
+                    out.keys.push(KeyEvent {
+                        frame: end,
+                        law: held_law,
+                        span: *span,
+                        ..prev
+                    });
+                    last_key_span = Some(*span);
+                    cursor = end;
+                }
+                TimelineStmt::Play { span, name, at, times } => {
+                    if stack.contains(&name.value) {
+                        let cycle = stack.join("` → `");
+                        self.error(name.span, format!("the sequence `{}` plays itself", name.value))
+                            .label(format!("`{cycle}` → `{}`", name.value));
+                        ok = false;
+                        continue;
+                    }
+                    if !defs.sequences.contains_key(name.value.as_str()) {
+                        self.unknown(name, "sequence", defs.sequences.keys().copied());
+                        ok = false;
+                        continue;
+                    }
+                    let Some(seq) = self.sequence(&name.value, defs, cache, stack) else {
+                        ok = false;
+                        continue;
+                    };
+                    let start = at.as_ref().map_or(cursor, |a| a.value);
+                    let repeat = times.as_ref().map_or(1, |t| t.value);
+                    if repeat == 0 {
+                        let t = times.as_ref().expect("repeat 0 comes from `times`");
+                        self.error(t.span, "`times 0` plays nothing")
+                            .label("expected 1 or more");
+                        ok = false;
+                        continue;
+                    }
+                    if repeat > 1 && seq.end == 0 {
+                        let t = times.as_ref().expect("repeat > 1 comes from `times`");
+                        self.error(t.span, format!("`{}` has no length to repeat by", name.value))
+                            .label("each repetition would start on the same frame")
+                            .hints
+                            .push(format!(
+                                "give the sequence a length: `sequence {} length N {{ ... }}`",
+                                name.value
+                            ));
+                        ok = false;
+                        continue;
+                    }
+                    for r in 0..repeat {
+                        let offset = start + r * seq.end;
+                        for k in &seq.keys {
+                            let frame = offset + k.frame;
+                            if let Some(prev) = out.keys.last() {
+                                if frame <= prev.frame {
+                                    let prev_frame = prev.frame;
+                                    let d = self
+                                        .error(*span, format!(
+                                            "this play puts a key at frame {frame}, not after the previous key at frame {prev_frame}"
+                                        ))
+                                        .label(format!("`{}` starts at frame {offset}", name.value))
+                                        .related_to(k.span, "this key of the sequence");
+                                    if let Some(s) = last_key_span {
+                                        d.related
+                                            .push((s, format!("the previous key is at frame {prev_frame}")));
+                                    }
+                                    if seq.end <= k.frame {
+                                        d.hints.push(format!(
+                                            "give `{}` a `length` so that plays follow each other",
+                                            name.value
+                                        ));
+                                    }
+                                    ok = false;
+                                    break;
+                                }
+                            }
+                            out.keys.push(KeyEvent { frame, ..k.clone() });
+                            last_key_span = Some(*span);
+                        }
+                        if !ok {
+                            break;
+                        }
+                    }
+                    cursor = start + repeat * seq.end;
+                }
+            }
+        }
+        let _ = in_sequence;
+        out.end = cursor;
+        ok.then_some(out)
+    }
+
+    fn single_rotate(&mut self, k: &crate::syntax::KeyAst) -> Option<(f64, Option<DVec2>)> {
+        for extra in k.rotates.iter().skip(1) {
+            let first = k.rotates[0].span;
+            self.error(extra.span, "the key's `rotate` is given twice")
+                .related_to(first, "first given here");
+        }
+        k.rotates
+            .first()
+            .map(|r| (r.degrees.value, r.about.as_ref().map(|p| p.value)))
+    }
+
+    fn taper(&mut self, law: &Option<Spanned<LawAst>>) -> Option<Taper> {
+        let Some(law) = law else { return Some(Taper::Linear) };
+        Some(match &law.value {
+            LawAst::Linear => Taper::Linear,
+            LawAst::Ease => Taper::EASE,
+            LawAst::EaseIn => Taper::EaseIn,
+            LawAst::EaseOut => Taper::EaseOut,
+            LawAst::EaseInOut => Taper::EaseInOut,
+            LawAst::Hold | LawAst::Constant => Taper::Hold,
+            LawAst::Smooth => Taper::Smooth,
+            LawAst::Steps(n) => {
+                if n.value == 0 {
+                    self.error(n.span, "`steps(0)` has no steps")
+                        .label("expected 1 or more");
+                    return None;
+                }
+                Taper::Steps(n.value as u32)
+            }
+            LawAst::CubicBezier([x1, y1, x2, y2]) => {
+                let mut good = true;
+                for x in [x1, x2] {
+                    if !(0.0..=1.0).contains(&x.value) {
+                        self.error(x.span, format!("a cubic-bezier x of {} is out of range", x.value))
+                            .label("x1 and x2 must be between 0 and 1, as in CSS")
+                            .hints
+                            .push("the y values may go outside 0..1 to overshoot".into());
+                        good = false;
+                    }
+                }
+                if !good {
+                    return None;
+                }
+                Taper::CubicBezier {
+                    x1: x1.value,
+                    y1: y1.value,
+                    x2: x2.value,
+                    y2: y2.value,
+                }
+            }
+        })
+    }
+
+    fn cel(
+        &mut self,
+        cel: &CelAst,
+        level: u32,
+        timeline: Expanded,
+        defs: &Defs,
+        frames: u32,
+        frames_span: Option<Span>,
+    ) -> Option<Cel> {
+        if timeline.keys.is_empty() {
+            self.error(cel.name.span, format!("the cel `{}` has no key frames", cel.name.value))
+                .label("nothing to show")
+                .hints
+                .push("give it a drawing: `key 0 drawing_name`".into());
+            return None;
+        }
+        let mut ok = true;
+        let mut keys = Vec::new();
+        // Pivot rule: a key without `about` takes the previous key's pivot, else the next key's that names
+        // one, else the centre of its drawing's bounding box.
+        let named_pivots: Vec<Option<DVec2>> = timeline.keys.iter().map(|k| k.rotate.and_then(|r| r.1)).collect();
+        let mut last_pivot: Option<DVec2> = None;
+        for (i, k) in timeline.keys.iter().enumerate() {
+            if k.frame >= u64::from(frames) {
+                self.past_end(k.span, "the key at frame", k.frame, frames, frames_span);
+                ok = false;
+                continue;
+            }
+            let taper = self.taper(&k.law);
+            let drawing = defs.drawings.get(k.drawing.value.as_str()).and_then(|(_, d)| d.clone());
+            let (Some(taper), Some(drawing)) = (taper, drawing) else {
+                ok = false;
+                continue;
+            };
+            let pivot = named_pivots[i]
+                .or(last_pivot)
+                .or_else(|| named_pivots[i..].iter().flatten().next().copied())
+                .unwrap_or_else(|| bbox_centre(&drawing));
+            last_pivot = Some(pivot);
+            let angle = k.rotate.map_or(0.0, |r| r.0);
+            keys.push(Key {
+                frame: k.frame as u32,
+                drawing_name: k.drawing.value.clone(),
+                pose: Pose { drawing, angle, pivot },
+                taper,
+                span: k.span,
+            });
+        }
+        if !ok {
+            return None;
+        }
+        let mut intervals = Vec::new();
+        for pair in keys.windows(2) {
+            let (a, b) = (&pair[0], &pair[1]);
+            match tween::correspond(&a.pose.drawing, &b.pose.drawing) {
+                Ok((from, to)) => intervals.push(Interval {
+                    start: a.frame,
+                    end: b.frame,
+                    taper: a.taper,
+                    from,
+                    to,
+                    angle: (a.pose.angle, b.pose.angle),
+                    pivot: (a.pose.pivot, b.pose.pivot),
+                    smooth: None,
+                }),
+                Err(mismatch) => {
+                    self.mismatch(a, b, defs, &mismatch);
+                    ok = false;
+                }
+            }
+        }
+        if !ok {
+            return None;
+        }
+        self.smooth_runs(&keys, &mut intervals);
+        Some(Cel {
+            name: cel.name.value.clone(),
+            level,
+            span: cel.span,
+            keys,
+            intervals,
+        })
+    }
+
+    /// Builds Akima curves for each run of consecutive `smooth` intervals over three or more keys whose
+    /// drawings all correspond. Two keys make a straight line, which the pairwise path already draws.
+    fn smooth_runs(&mut self, keys: &[Key], intervals: &mut [Interval]) {
+        let mut i = 0;
+        while i < intervals.len() {
+            if intervals[i].taper != Taper::Smooth {
+                i += 1;
+                continue;
+            }
+            let mut j = i;
+            while j < intervals.len() && intervals[j].taper == Taper::Smooth {
+                j += 1;
+            }
+            // Keys i..=j take part.
+            let drawings: Vec<&Drawing> = keys[i..=j].iter().map(|k| &*k.pose.drawing).collect();
+            if drawings.len() >= 3 {
+                if let Some(run) = tween::smooth_run(
+                    &drawings,
+                    &keys[i..=j].iter().map(|k| f64::from(k.frame)).collect::<Vec<_>>(),
+                ) {
+                    let run = Arc::new(run);
+                    for interval in &mut intervals[i..j] {
+                        interval.smooth = Some(run.clone());
+                    }
+                }
+            }
+            i = j;
+        }
+    }
+
+    fn mismatch(&mut self, a: &Key, b: &Key, defs: &Defs, m: &tween::Mismatch) {
+        let def_span = |name: &str| defs.drawings.get(name).map(|(d, _)| d.name.span);
+        let (na, nb) = (&a.drawing_name, &b.drawing_name);
+        let message = match m {
+            tween::Mismatch::Strokes(x, y) => {
+                format!("the key drawings `{na}` and `{nb}` have different stroke counts ({x} and {y})")
+            }
+            tween::Mismatch::Fills(x, y) => {
+                format!("the key drawings `{na}` and `{nb}` have different fill counts ({x} and {y})")
+            }
+            tween::Mismatch::Closed(k) => format!(
+                "stroke {} is {} in `{na}` but {} in `{nb}`",
+                k + 1,
+                if a.pose.drawing.strokes[*k].closed {
+                    "closed"
+                } else {
+                    "open"
+                },
+                if b.pose.drawing.strokes[*k].closed {
+                    "closed"
+                } else {
+                    "open"
+                },
+            ),
+        };
+        let d = self
+            .error(b.span, message)
+            .label(format!("in-betweening from `{na}` to `{nb}` here"))
+            .related_to(a.span, format!("the previous key shows `{na}`"));
+        if let Some(s) = def_span(na) {
+            d.related.push((s, format!("`{na}` is drawn here")));
+        }
+        if let Some(s) = def_span(nb) {
+            if na != nb {
+                d.related.push((s, format!("`{nb}` is drawn here")));
+            }
+        }
+        d.hints.push(
+            "stroke k of one key drawing is in-betweened with stroke k of the next: draw both with the same strokes and fills, in the same order"
+                .into(),
+        );
+    }
+
+    /// Flattens the camera's keys and holds; returns the keys and where the timeline ends.
+    fn camera_timeline(&mut self, cam: &CameraAst) -> Option<(Vec<CameraEvent>, u64)> {
+        let mut keys: Vec<CameraEvent> = Vec::new();
+        let mut cursor = 0;
+        let mut ok = true;
+        let mut current = CameraKey {
+            frame: 0,
+            pan: 0.0,
+            tilt: 0.0,
+            zoom: 1.0,
+            rotate: 0.0,
+            taper: Taper::Linear,
+        };
+        for stmt in &cam.stmts {
+            match stmt {
+                CameraStmt::Key(k) => {
+                    let frame = match k.time.value {
+                        Time::At(f) => f,
+                        Time::After(d) => cursor + d,
+                    };
+                    if let Some(prev) = keys.last() {
+                        if frame <= prev.0 {
+                            let (pf, ps) = (prev.0, prev.2);
+                            self.error(
+                                k.time.span,
+                                format!("this camera key at frame {frame} is not after the previous key at frame {pf}"),
+                            )
+                            .label("keys must be in increasing frame order")
+                            .related_to(ps, format!("the previous key is at frame {pf}"));
+                            ok = false;
+                        }
+                    }
+                    if let Some(v) = self.single(&k.pans, "the key's `pan`") {
+                        current.pan = v.value;
+                    }
+                    if let Some(v) = self.single(&k.tilts, "the key's `tilt`") {
+                        current.tilt = v.value;
+                    }
+                    if let Some(v) = self.single(&k.zooms, "the key's `zoom`").cloned() {
+                        if v.value <= 0.0 {
+                            self.error(v.span, format!("a zoom of {} is out of range", v.value))
+                                .label("expected a magnification more than 0 (1 is no zoom)");
+                            ok = false;
+                        }
+                        current.zoom = v.value;
+                    }
+                    if let Some(v) = self.single(&k.rotates, "the key's `rotate`") {
+                        current.rotate = v.value;
+                    }
+                    let law = self.single(&k.laws, "the key's law").cloned();
+                    keys.push((frame, current, k.span, law));
+                    cursor = frame;
+                }
+                CameraStmt::Hold { span, frames } => {
+                    let Some(prev) = keys.last().cloned() else {
+                        self.error(*span, "`hold` needs a key before it")
+                            .label("nothing to hold yet");
+                        ok = false;
+                        continue;
+                    };
+                    if frames.value == 0 {
+                        self.error(frames.span, "a hold of 0 frames holds nothing")
+                            .label("expected 1 or more");
+                        ok = false;
+                        continue;
+                    }
+                    let end = cursor + frames.value;
+                    let held_law = prev.3.clone();
+                    keys.last_mut().expect("checked").3 = Some(Spanned {
+                        value: LawAst::Hold,
+                        span: *span,
+                    });
+                    keys.push((end, prev.1, *span, held_law));
+                    cursor = end;
+                }
+            }
+        }
+        ok.then_some((keys, cursor))
+    }
+
+    fn camera(&mut self, keys: Vec<CameraEvent>, frames: u32, frames_span: Option<Span>) -> Camera {
+        let mut out = Vec::new();
+        for (frame, mut key, span, law) in keys {
+            if frame >= u64::from(frames) {
+                self.past_end(span, "the camera key at frame", frame, frames, frames_span);
+                continue;
+            }
+            let Some(taper) = self.taper(&law) else { continue };
+            key.frame = frame as u32;
+            key.taper = taper;
+            out.push(key);
+        }
+        let smooth = (out.len() >= 2 && out.iter().any(|k| k.taper == Taper::Smooth)).then(|| {
+            let x: Vec<f64> = out.iter().map(|k| f64::from(k.frame)).collect();
+            let channel = |f: fn(&CameraKey) -> f64| Akima::new(&x, &out.iter().map(f).collect::<Vec<_>>());
+            [
+                channel(|k| k.pan),
+                channel(|k| k.tilt),
+                channel(|k| k.zoom.ln()),
+                channel(|k| k.rotate),
+            ]
+        });
+        Camera { keys: out, smooth }
+    }
+}
+
+/// The centre of a drawing's bounding box (the default rotation pivot); the origin for an empty drawing.
+pub fn bbox_centre(d: &Drawing) -> DVec2 {
+    let mut lo = DVec2::splat(f64::INFINITY);
+    let mut hi = DVec2::splat(f64::NEG_INFINITY);
+    for p in d
+        .strokes
+        .iter()
+        .flat_map(|s| &s.points)
+        .chain(d.fills.iter().flat_map(|f| &f.points))
+    {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    if lo.x.is_finite() { (lo + hi) * 0.5 } else { DVec2::ZERO }
+}
+
+/// A camera key after expanding holds: frame, settings, where it was written, its law.
+type CameraEvent = (u64, CameraKey, Span, Option<Spanned<LawAst>>);
+
+/// Levenshtein distance, for "did you mean" hints.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hex_colours() {
+        assert_eq!(Rgba::parse_hex("#fff"), Some(Rgba::WHITE));
+        assert_eq!(Rgba::parse_hex("#000000"), Some(Rgba::BLACK));
+        let c = Rgba::parse_hex("#ff000080").unwrap();
+        assert!((c.a - 128.0 / 255.0).abs() < 1e-6 && c.r == 1.0);
+        assert_eq!(Rgba::parse_hex("#12345"), None);
+        assert_eq!(Rgba::parse_hex("#ggg"), None);
+    }
+
+    #[test]
+    fn edit_distance_counts_edits() {
+        assert_eq!(edit_distance("arm_up", "arm_upp"), 1);
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+    }
+}

@@ -1,0 +1,840 @@
+//! Source text → AST with spans. The only module that knows pest: pest types never leave it.
+//!
+//! Parsing recovers at top-level items (`film`, `drawing`, `sequence`, `cel`, `camera`): after an error
+//! it resumes at the next line that starts an item, so one run reports every broken block. The AST keeps
+//! repeated attributes (two `width`s on a stroke) as lists; `sheet` decides what is an error.
+
+use crate::diag::{Diagnostic, FileId, Span};
+use glam::DVec2;
+use pest::Parser;
+use pest::error::{ErrorVariant, InputLocation};
+use pest::iterators::Pair;
+
+#[derive(pest_derive::Parser)]
+#[grammar = "../grammar/dope.pest"]
+struct DopeParser;
+
+/// A value and where it was written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spanned<T> {
+    pub value: T,
+    pub span: Span,
+}
+
+/// A parsed scene file, items in source order.
+#[derive(Debug, Clone, Default)]
+pub struct SceneAst {
+    pub items: Vec<Item>,
+}
+
+#[derive(Debug, Clone)]
+pub enum Item {
+    Film(FilmAst),
+    Drawing(DrawingAst),
+    Sequence(SequenceAst),
+    Cel(CelAst),
+    Camera(CameraAst),
+}
+
+#[derive(Debug, Clone)]
+pub struct FilmAst {
+    pub span: Span,
+    pub title: Spanned<String>,
+    pub stmts: Vec<FilmStmt>,
+}
+
+#[derive(Debug, Clone)]
+pub enum FilmStmt {
+    Size {
+        span: Span,
+        width: Spanned<u64>,
+        height: Spanned<u64>,
+    },
+    Rate(Spanned<f64>),
+    Frames(Spanned<u64>),
+    /// `None` is a transparent background.
+    Background(Spanned<Option<String>>),
+    Verify {
+        span: Span,
+        frames: Vec<Spanned<u64>>,
+    },
+}
+
+#[derive(Debug, Clone)]
+pub struct DrawingAst {
+    pub span: Span,
+    pub name: Spanned<String>,
+    pub stmts: Vec<DrawingStmt>,
+}
+
+#[derive(Debug, Clone)]
+pub enum DrawingStmt {
+    Pen {
+        span: Span,
+        widths: Vec<Spanned<f64>>,
+        colors: Vec<Spanned<String>>,
+    },
+    Stroke(StrokeAst),
+    Fill(FillAst),
+    Use {
+        span: Span,
+        name: Spanned<String>,
+        translate: Option<Spanned<DVec2>>,
+    },
+}
+
+#[derive(Debug, Clone)]
+pub struct StrokeAst {
+    pub span: Span,
+    pub closed: bool,
+    pub points: Vec<Spanned<DVec2>>,
+    pub widths: Vec<Spanned<f64>>,
+    pub colors: Vec<Spanned<String>>,
+}
+
+#[derive(Debug, Clone)]
+pub struct FillAst {
+    pub span: Span,
+    pub points: Vec<Spanned<DVec2>>,
+    pub color: Option<Spanned<String>>,
+}
+
+/// When a key happens: an absolute frame, or a count of frames after the timeline's cursor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Time {
+    At(u64),
+    After(u64),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum LawAst {
+    Linear,
+    Ease,
+    EaseIn,
+    EaseOut,
+    EaseInOut,
+    CubicBezier([Spanned<f64>; 4]),
+    Steps(Spanned<u64>),
+    Hold,
+    Constant,
+    Smooth,
+}
+
+#[derive(Debug, Clone)]
+pub struct RotateAst {
+    pub span: Span,
+    pub degrees: Spanned<f64>,
+    pub about: Option<Spanned<DVec2>>,
+}
+
+#[derive(Debug, Clone)]
+pub struct KeyAst {
+    pub span: Span,
+    pub time: Spanned<Time>,
+    pub drawing: Spanned<String>,
+    pub laws: Vec<Spanned<LawAst>>,
+    pub rotates: Vec<RotateAst>,
+}
+
+#[derive(Debug, Clone)]
+pub enum TimelineStmt {
+    Key(KeyAst),
+    Hold {
+        span: Span,
+        frames: Spanned<u64>,
+    },
+    Play {
+        span: Span,
+        name: Spanned<String>,
+        at: Option<Spanned<u64>>,
+        times: Option<Spanned<u64>>,
+    },
+}
+
+#[derive(Debug, Clone)]
+pub struct SequenceAst {
+    pub span: Span,
+    pub name: Spanned<String>,
+    pub length: Option<Spanned<u64>>,
+    pub stmts: Vec<TimelineStmt>,
+}
+
+#[derive(Debug, Clone)]
+pub struct CelAst {
+    pub span: Span,
+    pub name: Spanned<String>,
+    pub level: Option<Spanned<u64>>,
+    pub stmts: Vec<TimelineStmt>,
+}
+
+#[derive(Debug, Clone)]
+pub struct CameraKeyAst {
+    pub span: Span,
+    pub time: Spanned<Time>,
+    pub pans: Vec<Spanned<f64>>,
+    pub tilts: Vec<Spanned<f64>>,
+    pub zooms: Vec<Spanned<f64>>,
+    pub rotates: Vec<Spanned<f64>>,
+    pub laws: Vec<Spanned<LawAst>>,
+}
+
+#[derive(Debug, Clone)]
+pub enum CameraStmt {
+    Key(CameraKeyAst),
+    Hold { span: Span, frames: Spanned<u64> },
+}
+
+#[derive(Debug, Clone)]
+pub struct CameraAst {
+    pub span: Span,
+    pub stmts: Vec<CameraStmt>,
+}
+
+/// Parses a whole scene. Returns every syntax error found, resuming at the next top-level item after each.
+pub fn parse(file: FileId, src: &str) -> Result<SceneAst, Vec<Diagnostic>> {
+    let mut items = Vec::new();
+    let mut errors = Vec::new();
+    let mut pos = skip_trivia(src, 0);
+    while pos < src.len() {
+        match DopeParser::parse(Rule::item_alone, &src[pos..]) {
+            Ok(mut pairs) => {
+                let alone = pairs.next().expect("item_alone always yields its pair");
+                let end = pos + alone.as_span().end();
+                let mut builder = Builder {
+                    file,
+                    base: pos,
+                    errors: &mut errors,
+                };
+                if let Some(item) = alone.into_inner().next() {
+                    items.push(builder.item(item));
+                }
+                pos = skip_trivia(src, end);
+            }
+            Err(err) => {
+                let at = match err.location {
+                    InputLocation::Pos(p) => pos + p,
+                    InputLocation::Span((s, _)) => pos + s,
+                };
+                errors.push(syntax_error(file, src, at, &err.variant));
+                match resume_point(src, pos, at) {
+                    Some(next) => pos = next,
+                    None => break,
+                }
+            }
+        }
+    }
+    if errors.is_empty() {
+        Ok(SceneAst { items })
+    } else {
+        Err(errors)
+    }
+}
+
+/// Skips whitespace and comments, with the grammar's comment rule.
+fn skip_trivia(src: &str, mut pos: usize) -> usize {
+    let bytes = src.as_bytes();
+    while pos < bytes.len() {
+        match bytes[pos] {
+            b' ' | b'\t' | b'\r' | b'\n' => pos += 1,
+            b'#' if matches!(bytes.get(pos + 1), None | Some(b' ' | b'\t' | b'#' | b'\r' | b'\n')) => {
+                pos = line_end(src, pos)
+            }
+            b'/' if bytes.get(pos + 1) == Some(&b'/') => pos = line_end(src, pos),
+            _ => break,
+        }
+    }
+    pos
+}
+
+fn line_end(src: &str, pos: usize) -> usize {
+    src[pos..].find('\n').map_or(src.len(), |i| pos + i)
+}
+
+const ITEM_KEYWORDS: [&str; 5] = ["film", "drawing", "sequence", "cel", "camera"];
+
+/// The start of the first line at or after the error's line (and after the failed item's start) that
+/// begins with a top-level keyword.
+fn resume_point(src: &str, item_start: usize, error_at: usize) -> Option<usize> {
+    let mut line_start = src[..error_at.min(src.len())].rfind('\n').map_or(0, |i| i + 1);
+    while line_start < src.len() {
+        let rest = &src[line_start..];
+        let trimmed = rest.trim_start_matches([' ', '\t']);
+        let word_at = line_start + (rest.len() - trimmed.len());
+        if word_at > item_start
+            && ITEM_KEYWORDS.iter().any(|kw| {
+                trimmed.starts_with(kw)
+                    && !trimmed[kw.len()..].starts_with(|c: char| c.is_ascii_alphanumeric() || c == '_')
+            })
+        {
+            return Some(word_at);
+        }
+        line_start = line_end(src, line_start) + 1;
+    }
+    None
+}
+
+fn syntax_error(file: FileId, src: &str, at: usize, variant: &ErrorVariant<Rule>) -> Diagnostic {
+    let found = found_token(src, at);
+    let end = if at >= src.len() { at } else { at + found.len().max(1) };
+    let span = Span::new(file, at, end.min(src.len()));
+    let expected = match variant {
+        ErrorVariant::ParsingError { positives, .. } => {
+            let mut words: Vec<&str> = Vec::new();
+            for rule in positives {
+                let w = describe(*rule);
+                if !words.contains(&w) {
+                    words.push(w);
+                }
+            }
+            words
+        }
+        ErrorVariant::CustomError { message } => vec![message.as_str()],
+    };
+    let shown = if at >= src.len() {
+        "the end of the file".to_string()
+    } else {
+        format!("`{found}`")
+    };
+    let message = if expected.is_empty() {
+        format!("unexpected {shown}")
+    } else {
+        format!("expected {}, found {shown}", or_list(&expected))
+    };
+    let mut d = Diagnostic::error(span, message).with_label(if expected.is_empty() {
+        "not understood here".to_string()
+    } else {
+        format!("expected {}", or_list(&expected))
+    });
+    if at >= src.len() {
+        d = d.with_hint("a block may be missing its closing `}`");
+    }
+    d
+}
+
+/// The word or character at a position, for quoting in an error.
+fn found_token(src: &str, at: usize) -> &str {
+    if at >= src.len() {
+        return "";
+    }
+    let rest = &src[at..];
+    let word = rest
+        .char_indices()
+        .find(|&(_, c)| !(c.is_alphanumeric() || c == '_' || c == '-' || c == '.' || c == '#'))
+        .map_or(rest.len(), |(i, _)| i);
+    if word > 0 {
+        &rest[..word.min(40)]
+    } else {
+        &rest[..rest.chars().next().map_or(0, char::len_utf8)]
+    }
+}
+
+fn or_list(words: &[&str]) -> String {
+    match words {
+        [] => String::new(),
+        [one] => one.to_string(),
+        [init @ .., last] => format!("{} or {}", init.join(", "), last),
+    }
+}
+
+/// Human wording of each rule that can appear in "expected ..." (keep in step with `grammar/dope.pest`).
+fn describe(rule: Rule) -> &'static str {
+    match rule {
+        Rule::film => "a `film \"title\" { ... }` header",
+        Rule::drawing => "a `drawing name { ... }`",
+        Rule::sequence => "a `sequence name { ... }`",
+        Rule::cel => "a `cel name { ... }`",
+        Rule::camera => "a `camera { ... }`",
+        Rule::EOI => "the end of the file",
+        Rule::ident => "a name like `arm_up`",
+        Rule::number => "a number",
+        Rule::integer => "a whole number",
+        Rule::string => "a title in double quotes",
+        Rule::color => "a colour like `#c84` or `#f6f1e7`",
+        Rule::point => "a point like `(120, 40)`",
+        Rule::size_stmt => "`size W x H`",
+        Rule::rate_stmt => "`rate FPS`",
+        Rule::frames_stmt => "`frames N`",
+        Rule::background_stmt => "`background #rrggbb`",
+        Rule::verify_stmt => "`verify FRAME...`",
+        Rule::pen_stmt => "`pen width W color #rgb`",
+        Rule::stroke => "a `stroke (x, y) (x, y) ...`",
+        Rule::closed => "`closed`",
+        Rule::fill => "a `fill (x, y) (x, y) (x, y) ...`",
+        Rule::width_attr => "`width W`",
+        Rule::color_attr => "`color #rgb`",
+        Rule::use_stmt => "`use drawing_name`",
+        Rule::key_stmt => "a key frame like `key 12 arm_up`",
+        Rule::rel_time => "a frame count like `+12`",
+        Rule::rotate => "`rotate DEGREES [about (x, y)]`",
+        Rule::hold_stmt => "`hold N`",
+        Rule::play_stmt => "`play sequence_name`",
+        Rule::law
+        | Rule::law_linear
+        | Rule::law_ease
+        | Rule::law_ease_in
+        | Rule::law_ease_out
+        | Rule::law_ease_in_out
+        | Rule::law_cubic
+        | Rule::law_steps
+        | Rule::law_hold
+        | Rule::law_constant
+        | Rule::law_smooth => {
+            "an interpolation law (`linear`, `ease-in`, `ease-out`, `ease-in-out`, `ease`, `cubic-bezier(a, b, c, d)`, `steps(n)`, `hold`, `smooth`)"
+        }
+        Rule::camera_key => "a camera key like `key 24 pan 100 zoom 1.5`",
+        Rule::cam_pan => "`pan X`",
+        Rule::cam_tilt => "`tilt Y`",
+        Rule::cam_zoom => "`zoom Z`",
+        Rule::cam_rotate => "`rotate DEGREES`",
+        Rule::kw_film => "`film`",
+        Rule::kw_size => "`size`",
+        Rule::kw_x => "`x` (as in `640 x 360`)",
+        Rule::kw_none => "`none`",
+        Rule::kw_transparent => "`transparent`",
+        Rule::kw_about => "`about`",
+        Rule::kw_at => "`at`",
+        Rule::kw_times => "`times`",
+        Rule::kw_level => "`level N`",
+        Rule::kw_length => "`length N`",
+        Rule::kw_translate => "`translate (dx, dy)`",
+        Rule::kw_width => "`width`",
+        Rule::kw_color => "`color`",
+        _ => "valid syntax",
+    }
+}
+
+/// Turns pest pairs into AST nodes; positions are offset by `base` because each item is parsed alone.
+struct Builder<'e> {
+    file: FileId,
+    base: usize,
+    errors: &'e mut Vec<Diagnostic>,
+}
+
+impl Builder<'_> {
+    fn span(&self, pair: &Pair<'_, Rule>) -> Span {
+        let s = pair.as_span();
+        Span::new(self.file, self.base + s.start(), self.base + s.end())
+    }
+
+    fn spanned<T>(&self, pair: &Pair<'_, Rule>, value: T) -> Spanned<T> {
+        Spanned {
+            value,
+            span: self.span(pair),
+        }
+    }
+
+    fn ident(&self, pair: Pair<'_, Rule>) -> Spanned<String> {
+        self.spanned(&pair, pair.as_str().to_string())
+    }
+
+    fn number(&mut self, pair: Pair<'_, Rule>) -> Spanned<f64> {
+        let text = pair.as_str();
+        let value = match text.parse::<f64>() {
+            Ok(v) if v.is_finite() => v,
+            _ => {
+                self.errors.push(Diagnostic::error(
+                    self.span(&pair),
+                    format!("the number `{text}` is out of range"),
+                ));
+                0.0
+            }
+        };
+        self.spanned(&pair, value)
+    }
+
+    fn integer(&mut self, pair: Pair<'_, Rule>) -> Spanned<u64> {
+        let text = pair.as_str();
+        let value = match text.parse::<u64>() {
+            Ok(v) if v <= u32::MAX as u64 => v,
+            _ => {
+                self.errors.push(
+                    Diagnostic::error(self.span(&pair), format!("the number `{text}` is too large"))
+                        .with_label(format!("at most {}", u32::MAX)),
+                );
+                0
+            }
+        };
+        self.spanned(&pair, value)
+    }
+
+    fn point(&mut self, pair: Pair<'_, Rule>) -> Spanned<DVec2> {
+        let span = self.span(&pair);
+        let mut inner = pair.into_inner();
+        let x = self.number(inner.next().expect("point has x")).value;
+        let y = self.number(inner.next().expect("point has y")).value;
+        Spanned {
+            value: DVec2::new(x, y),
+            span,
+        }
+    }
+
+    fn time(&mut self, pair: Pair<'_, Rule>) -> Spanned<Time> {
+        let span = self.span(&pair);
+        match pair.as_rule() {
+            Rule::rel_time => {
+                let n = self.integer(pair.into_inner().next().expect("rel_time has a count"));
+                Spanned {
+                    value: Time::After(n.value),
+                    span,
+                }
+            }
+            _ => {
+                let n = self.integer(pair);
+                Spanned {
+                    value: Time::At(n.value),
+                    span,
+                }
+            }
+        }
+    }
+
+    fn item(&mut self, pair: Pair<'_, Rule>) -> Item {
+        match pair.as_rule() {
+            Rule::film => Item::Film(self.film(pair)),
+            Rule::drawing => Item::Drawing(self.drawing(pair)),
+            Rule::sequence => Item::Sequence(self.sequence(pair)),
+            Rule::cel => Item::Cel(self.cel(pair)),
+            Rule::camera => Item::Camera(self.camera(pair)),
+            other => unreachable!("grammar: unexpected item {other:?}"),
+        }
+    }
+
+    fn film(&mut self, pair: Pair<'_, Rule>) -> FilmAst {
+        let span = self.span(&pair);
+        let mut inner = pair.into_inner().skip(1); // kw_film
+        let title_pair = inner.next().expect("film has a title");
+        let title_inner = title_pair.clone().into_inner().next().expect("string has inner");
+        let title = Spanned {
+            value: title_inner.as_str().to_string(),
+            span: self.span(&title_pair),
+        };
+        let mut stmts = Vec::new();
+        for stmt in inner {
+            let stmt_span = self.span(&stmt);
+            let rule = stmt.as_rule();
+            let mut parts = stmt.into_inner().skip(1); // the keyword
+            stmts.push(match rule {
+                Rule::size_stmt => {
+                    let width = self.integer(parts.next().expect("size has width"));
+                    let height = self.integer(parts.nth(1).expect("size has height"));
+                    FilmStmt::Size {
+                        span: stmt_span,
+                        width,
+                        height,
+                    }
+                }
+                Rule::rate_stmt => FilmStmt::Rate(self.number(parts.next().expect("rate has a value"))),
+                Rule::frames_stmt => FilmStmt::Frames(self.integer(parts.next().expect("frames has a count"))),
+                Rule::background_stmt => {
+                    let v = parts.next().expect("background has a value");
+                    let value = (v.as_rule() == Rule::color).then(|| v.as_str().to_string());
+                    FilmStmt::Background(self.spanned(&v, value))
+                }
+                Rule::verify_stmt => {
+                    let frames = parts.map(|p| self.integer(p)).collect();
+                    FilmStmt::Verify {
+                        span: stmt_span,
+                        frames,
+                    }
+                }
+                other => unreachable!("grammar: unexpected film statement {other:?}"),
+            });
+        }
+        FilmAst { span, title, stmts }
+    }
+
+    fn drawing(&mut self, pair: Pair<'_, Rule>) -> DrawingAst {
+        let span = self.span(&pair);
+        let mut inner = pair.into_inner().skip(1);
+        let name = self.ident(inner.next().expect("drawing has a name"));
+        let mut stmts = Vec::new();
+        for stmt in inner {
+            let stmt_span = self.span(&stmt);
+            match stmt.as_rule() {
+                Rule::pen_stmt => {
+                    let (mut widths, mut colors) = (Vec::new(), Vec::new());
+                    for attr in stmt.into_inner().skip(1) {
+                        self.attr(attr, &mut widths, &mut colors);
+                    }
+                    stmts.push(DrawingStmt::Pen {
+                        span: stmt_span,
+                        widths,
+                        colors,
+                    });
+                }
+                Rule::stroke => {
+                    let (mut widths, mut colors, mut points) = (Vec::new(), Vec::new(), Vec::new());
+                    let mut closed = false;
+                    for part in stmt.into_inner().skip(1) {
+                        match part.as_rule() {
+                            Rule::closed => closed = true,
+                            Rule::point => points.push(self.point(part)),
+                            _ => self.attr(part, &mut widths, &mut colors),
+                        }
+                    }
+                    stmts.push(DrawingStmt::Stroke(StrokeAst {
+                        span: stmt_span,
+                        closed,
+                        points,
+                        widths,
+                        colors,
+                    }));
+                }
+                Rule::fill => {
+                    let mut points = Vec::new();
+                    let mut color = None;
+                    for part in stmt.into_inner().skip(1) {
+                        match part.as_rule() {
+                            Rule::point => points.push(self.point(part)),
+                            _ => {
+                                let c = part.into_inner().nth(1).expect("color attr has a colour");
+                                color = Some(self.spanned(&c, c.as_str().to_string()));
+                            }
+                        }
+                    }
+                    stmts.push(DrawingStmt::Fill(FillAst {
+                        span: stmt_span,
+                        points,
+                        color,
+                    }));
+                }
+                Rule::use_stmt => {
+                    let mut parts = stmt.into_inner().skip(1);
+                    let name = self.ident(parts.next().expect("use has a name"));
+                    let translate = parts.nth(1).map(|p| self.point(p));
+                    stmts.push(DrawingStmt::Use {
+                        span: stmt_span,
+                        name,
+                        translate,
+                    });
+                }
+                other => unreachable!("grammar: unexpected drawing statement {other:?}"),
+            }
+        }
+        DrawingAst { span, name, stmts }
+    }
+
+    fn attr(&mut self, attr: Pair<'_, Rule>, widths: &mut Vec<Spanned<f64>>, colors: &mut Vec<Spanned<String>>) {
+        let rule = attr.as_rule();
+        let value = attr.into_inner().nth(1).expect("attribute has a value");
+        match rule {
+            Rule::width_attr => widths.push(self.number(value)),
+            _ => colors.push(self.spanned(&value, value.as_str().to_string())),
+        }
+    }
+
+    fn law(&mut self, pair: Pair<'_, Rule>) -> Spanned<LawAst> {
+        let span = self.span(&pair);
+        let inner = pair.into_inner().next().expect("law has a variant");
+        let value = match inner.as_rule() {
+            Rule::law_linear => LawAst::Linear,
+            Rule::law_ease => LawAst::Ease,
+            Rule::law_ease_in => LawAst::EaseIn,
+            Rule::law_ease_out => LawAst::EaseOut,
+            Rule::law_ease_in_out => LawAst::EaseInOut,
+            Rule::law_hold => LawAst::Hold,
+            Rule::law_constant => LawAst::Constant,
+            Rule::law_smooth => LawAst::Smooth,
+            Rule::law_steps => LawAst::Steps(self.integer(inner.into_inner().next().expect("steps has n"))),
+            Rule::law_cubic => {
+                let v: Vec<Spanned<f64>> = inner.into_inner().map(|p| self.number(p)).collect();
+                let [a, b, c, d]: [Spanned<f64>; 4] = v.try_into().expect("cubic-bezier has four numbers");
+                LawAst::CubicBezier([a, b, c, d])
+            }
+            other => unreachable!("grammar: unexpected law {other:?}"),
+        };
+        Spanned { value, span }
+    }
+
+    fn timeline(&mut self, stmt: Pair<'_, Rule>) -> TimelineStmt {
+        let span = self.span(&stmt);
+        match stmt.as_rule() {
+            Rule::key_stmt => {
+                let mut parts = stmt.into_inner().skip(1);
+                let time = self.time(parts.next().expect("key has a time"));
+                let drawing = self.ident(parts.next().expect("key has a drawing"));
+                let (mut laws, mut rotates) = (Vec::new(), Vec::new());
+                for part in parts {
+                    match part.as_rule() {
+                        Rule::law => laws.push(self.law(part)),
+                        _ => rotates.push(self.rotate(part)),
+                    }
+                }
+                TimelineStmt::Key(KeyAst {
+                    span,
+                    time,
+                    drawing,
+                    laws,
+                    rotates,
+                })
+            }
+            Rule::hold_stmt => {
+                let frames = self.integer(stmt.into_inner().nth(1).expect("hold has a count"));
+                TimelineStmt::Hold { span, frames }
+            }
+            Rule::play_stmt => {
+                let mut parts = stmt.into_inner().skip(1);
+                let name = self.ident(parts.next().expect("play has a name"));
+                let (mut at, mut times) = (None, None);
+                while let Some(kw) = parts.next() {
+                    let value = self.integer(parts.next().expect("play option has a value"));
+                    if kw.as_rule() == Rule::kw_at {
+                        at = Some(value);
+                    } else {
+                        times = Some(value);
+                    }
+                }
+                TimelineStmt::Play { span, name, at, times }
+            }
+            other => unreachable!("grammar: unexpected timeline statement {other:?}"),
+        }
+    }
+
+    fn rotate(&mut self, pair: Pair<'_, Rule>) -> RotateAst {
+        let span = self.span(&pair);
+        let mut parts = pair.into_inner().skip(1);
+        let degrees = self.number(parts.next().expect("rotate has degrees"));
+        let about = parts.nth(1).map(|p| self.point(p));
+        RotateAst { span, degrees, about }
+    }
+
+    fn sequence(&mut self, pair: Pair<'_, Rule>) -> SequenceAst {
+        let span = self.span(&pair);
+        let mut inner = pair.into_inner().skip(1).peekable();
+        let name = self.ident(inner.next().expect("sequence has a name"));
+        let mut length = None;
+        if inner.peek().is_some_and(|p| p.as_rule() == Rule::kw_length) {
+            inner.next();
+            length = Some(self.integer(inner.next().expect("length has a value")));
+        }
+        let stmts = inner.map(|s| self.timeline(s)).collect();
+        SequenceAst {
+            span,
+            name,
+            length,
+            stmts,
+        }
+    }
+
+    fn cel(&mut self, pair: Pair<'_, Rule>) -> CelAst {
+        let span = self.span(&pair);
+        let mut inner = pair.into_inner().skip(1).peekable();
+        let name = self.ident(inner.next().expect("cel has a name"));
+        let mut level = None;
+        if inner.peek().is_some_and(|p| p.as_rule() == Rule::kw_level) {
+            inner.next();
+            level = Some(self.integer(inner.next().expect("level has a value")));
+        }
+        let stmts = inner.map(|s| self.timeline(s)).collect();
+        CelAst {
+            span,
+            name,
+            level,
+            stmts,
+        }
+    }
+
+    fn camera(&mut self, pair: Pair<'_, Rule>) -> CameraAst {
+        let span = self.span(&pair);
+        let mut stmts = Vec::new();
+        for stmt in pair.into_inner().skip(1) {
+            let stmt_span = self.span(&stmt);
+            match stmt.as_rule() {
+                Rule::camera_key => {
+                    let mut parts = stmt.into_inner().skip(1);
+                    let time = self.time(parts.next().expect("camera key has a time"));
+                    let mut key = CameraKeyAst {
+                        span: stmt_span,
+                        time,
+                        pans: Vec::new(),
+                        tilts: Vec::new(),
+                        zooms: Vec::new(),
+                        rotates: Vec::new(),
+                        laws: Vec::new(),
+                    };
+                    for part in parts {
+                        let rule = part.as_rule();
+                        if rule == Rule::law {
+                            key.laws.push(self.law(part));
+                            continue;
+                        }
+                        let value = self.number(part.into_inner().nth(1).expect("camera move has a value"));
+                        match rule {
+                            Rule::cam_pan => key.pans.push(value),
+                            Rule::cam_tilt => key.tilts.push(value),
+                            Rule::cam_zoom => key.zooms.push(value),
+                            _ => key.rotates.push(value),
+                        }
+                    }
+                    stmts.push(CameraStmt::Key(key));
+                }
+                Rule::hold_stmt => {
+                    let frames = self.integer(stmt.into_inner().nth(1).expect("hold has a count"));
+                    stmts.push(CameraStmt::Hold {
+                        span: stmt_span,
+                        frames,
+                    });
+                }
+                other => unreachable!("grammar: unexpected camera statement {other:?}"),
+            }
+        }
+        CameraAst { span, stmts }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ok(src: &str) -> SceneAst {
+        parse(FileId(0), src).unwrap_or_else(|e| panic!("{e:#?}"))
+    }
+
+    #[test]
+    fn hash_colour_is_not_a_comment() {
+        let ast = ok("# a comment\ndrawing a { stroke (0,0) (1,1) color #222 # trailing\n}");
+        let Item::Drawing(d) = &ast.items[0] else { panic!() };
+        let DrawingStmt::Stroke(s) = &d.stmts[0] else { panic!() };
+        assert_eq!(s.colors[0].value, "#222");
+        assert_eq!(s.points.len(), 2);
+    }
+
+    #[test]
+    fn hold_law_and_hold_statement_are_told_apart() {
+        let ast = ok("cel c { key 0 a hold key 10 b hold 5 key +3 a }");
+        let Item::Cel(c) = &ast.items[0] else { panic!() };
+        assert_eq!(c.stmts.len(), 4);
+        let TimelineStmt::Key(k) = &c.stmts[0] else { panic!() };
+        assert_eq!(k.laws[0].value, LawAst::Hold);
+        assert!(matches!(c.stmts[2], TimelineStmt::Hold { .. }));
+        let TimelineStmt::Key(k) = &c.stmts[3] else { panic!() };
+        assert_eq!(k.time.value, Time::After(3));
+    }
+
+    #[test]
+    fn size_reads_with_and_without_spaces() {
+        for src in ["film \"f\" { size 640 x 360 }", "film \"f\" { size 640x360 }"] {
+            let ast = ok(src);
+            let Item::Film(f) = &ast.items[0] else { panic!() };
+            let FilmStmt::Size { width, height, .. } = &f.stmts[0] else {
+                panic!()
+            };
+            assert_eq!((width.value, height.value), (640, 360));
+        }
+    }
+
+    #[test]
+    fn recovery_reports_each_broken_item() {
+        let errors = parse(
+            FileId(0),
+            "cel a { key x }\ndrawing b { stroke (1,) }\ncel c { key 0 d }\n",
+        )
+        .unwrap_err();
+        assert_eq!(errors.len(), 2, "{errors:#?}");
+    }
+
+    #[test]
+    fn numbers_glued_to_names_are_rejected() {
+        assert!(parse(FileId(0), "cel a { key 12abc d }").is_err());
+    }
+}

@@ -1,0 +1,395 @@
+//! Key frames → the in-between drawing of each cel at a frame (before the camera), and the stroke
+//! correspondence that makes it a weighted sum.
+//!
+//! Correspondence (computed once per key pair, in `sheet`): stroke k of one key drawing maps to stroke k
+//! of the next, fill k to fill k. Two polylines with different vertex counts are both resampled at the
+//! union of their normalised arc-length vertex positions (closed outlines include the closing edge), so
+//! each keeps all of its own vertices — and therefore its exact shape on its own key frame — and both
+//! get the same number of points. Per frame, in-betweening is then `p = a + (b − a)·s` with `s` the
+//! interval's taper, and the key's rotation is superimposed: the angle and pivot interpolate with the same
+//! weight and the in-between turns about the pivot, so points travel on arcs.
+
+use crate::sheet::{Cel, Drawing, Fill, Interval, Pose, SmoothRun, Stroke};
+use crate::taper::Akima;
+use glam::DVec2;
+
+/// Why two key drawings cannot be in-betweened.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Mismatch {
+    /// Stroke counts of the earlier and later drawing.
+    Strokes(usize, usize),
+    /// Fill counts of the earlier and later drawing.
+    Fills(usize, usize),
+    /// Stroke index that is closed in one drawing and open in the other.
+    Closed(usize),
+}
+
+/// Positions of vertices at which two parameters count as the same.
+const SAME_PARAM: f64 = 1e-9;
+
+/// Normalised arc-length position of each vertex (and of the closing vertex, for a closed outline).
+/// A polyline of zero length is parameterised by vertex index, so it still resamples deterministically.
+fn arc_params(points: &[DVec2], closed: bool) -> Vec<f64> {
+    let n = points.len();
+    let count = if closed { n + 1 } else { n };
+    let mut params = Vec::with_capacity(count);
+    let mut total = 0.0;
+    params.push(0.0);
+    for i in 1..count {
+        total += points[i % n].distance(points[i - 1]);
+        params.push(total);
+    }
+    if total > 0.0 {
+        for p in &mut params {
+            *p /= total;
+        }
+    } else {
+        let last = (count - 1).max(1) as f64;
+        for (i, p) in params.iter_mut().enumerate() {
+            *p = i as f64 / last;
+        }
+    }
+    params
+}
+
+/// The sorted union of parameter lists, positions closer than [`SAME_PARAM`] merged.
+fn union(lists: &[Vec<f64>]) -> Vec<f64> {
+    let mut all: Vec<f64> = lists.iter().flatten().copied().collect();
+    all.sort_by(f64::total_cmp);
+    let mut out: Vec<f64> = Vec::with_capacity(all.len());
+    for p in all {
+        if out.last().is_none_or(|last| p - last > SAME_PARAM) {
+            out.push(p);
+        }
+    }
+    out
+}
+
+/// Samples a polyline (with its vertex parameters) at the given parameters. For a closed outline the
+/// last parameter (1, the closing vertex) is dropped: the path closes back to the first point.
+fn resample(points: &[DVec2], closed: bool, own: &[f64], at: &[f64]) -> Vec<DVec2> {
+    let n = points.len();
+    let vertex = |i: usize| points[i % n];
+    let take = if closed { at.len() - 1 } else { at.len() };
+    let mut out = Vec::with_capacity(take);
+    let mut seg = 0;
+    for &t in &at[..take] {
+        while seg + 2 < own.len() && own[seg + 1] < t {
+            seg += 1;
+        }
+        let (t0, t1) = (own[seg], own[seg + 1]);
+        let p = if (t - t0).abs() <= SAME_PARAM {
+            vertex(seg)
+        } else if (t - t1).abs() <= SAME_PARAM {
+            vertex(seg + 1)
+        } else {
+            let f = if t1 > t0 { (t - t0) / (t1 - t0) } else { 0.0 };
+            vertex(seg).lerp(vertex(seg + 1), f)
+        };
+        out.push(p);
+    }
+    out
+}
+
+/// Resamples corresponding outlines of several drawings to one shared set of parameters.
+fn resample_all(outlines: &[(&[DVec2], bool)]) -> Vec<Vec<DVec2>> {
+    let params: Vec<Vec<f64>> = outlines.iter().map(|(p, c)| arc_params(p, *c)).collect();
+    let at = union(&params);
+    outlines
+        .iter()
+        .zip(&params)
+        .map(|((p, c), own)| resample(p, *c, own, &at))
+        .collect()
+}
+
+fn check(drawings: &[&Drawing]) -> Result<(), Mismatch> {
+    for pair in drawings.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        if a.strokes.len() != b.strokes.len() {
+            return Err(Mismatch::Strokes(a.strokes.len(), b.strokes.len()));
+        }
+        if a.fills.len() != b.fills.len() {
+            return Err(Mismatch::Fills(a.fills.len(), b.fills.len()));
+        }
+        if let Some(k) = a.strokes.iter().zip(&b.strokes).position(|(x, y)| x.closed != y.closed) {
+            return Err(Mismatch::Closed(k));
+        }
+    }
+    Ok(())
+}
+
+/// Resamples corresponding drawings so that every stroke and fill has the same point count in all of them.
+fn correspond_all(drawings: &[&Drawing]) -> Result<Vec<Drawing>, Mismatch> {
+    check(drawings)?;
+    let mut out: Vec<Drawing> = drawings.iter().map(|_| Drawing::default()).collect();
+    for k in 0..drawings[0].strokes.len() {
+        let outlines: Vec<(&[DVec2], bool)> = drawings
+            .iter()
+            .map(|d| (d.strokes[k].points.as_slice(), d.strokes[k].closed))
+            .collect();
+        for (i, points) in resample_all(&outlines).into_iter().enumerate() {
+            out[i].strokes.push(Stroke {
+                points,
+                ..drawings[i].strokes[k].clone()
+            });
+        }
+    }
+    for k in 0..drawings[0].fills.len() {
+        let outlines: Vec<(&[DVec2], bool)> = drawings.iter().map(|d| (d.fills[k].points.as_slice(), true)).collect();
+        for (i, points) in resample_all(&outlines).into_iter().enumerate() {
+            out[i].fills.push(Fill {
+                points,
+                color: drawings[i].fills[k].color,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// Corresponds two key drawings: both resampled so stroke k (and fill k) have equal point counts.
+pub fn correspond(a: &Drawing, b: &Drawing) -> Result<(Drawing, Drawing), Mismatch> {
+    let mut both = correspond_all(&[a, b])?;
+    let to = both.pop().expect("two drawings in");
+    let from = both.pop().expect("two drawings in");
+    Ok((from, to))
+}
+
+/// Every point coordinate of a drawing in one list: strokes then fills, x then y per point.
+pub fn flatten(d: &Drawing) -> Vec<f64> {
+    d.strokes
+        .iter()
+        .flat_map(|s| &s.points)
+        .chain(d.fills.iter().flat_map(|f| &f.points))
+        .flat_map(|p| [p.x, p.y])
+        .collect()
+}
+
+/// Akima curves through three or more corresponding key drawings at the given frames.
+pub fn smooth_run(drawings: &[&Drawing], frames: &[f64]) -> Option<SmoothRun> {
+    let resampled = correspond_all(drawings).ok()?;
+    let coords: Vec<Vec<f64>> = resampled.iter().map(flatten).collect();
+    let curves = (0..coords[0].len())
+        .map(|c| Akima::new(frames, &coords.iter().map(|k| k[c]).collect::<Vec<_>>()))
+        .collect();
+    Some(SmoothRun {
+        curves,
+        layout: resampled.into_iter().next().expect("three or more drawings"),
+    })
+}
+
+/// Turns points about a pivot, counter-clockwise on screen (y down) for positive degrees.
+fn rotate_points<'a>(points: impl Iterator<Item = &'a mut DVec2>, degrees: f64, pivot: DVec2) {
+    if degrees == 0.0 {
+        return;
+    }
+    let (sin, cos) = degrees.to_radians().sin_cos();
+    for p in points {
+        let d = *p - pivot;
+        *p = pivot + DVec2::new(cos * d.x + sin * d.y, -sin * d.x + cos * d.y);
+    }
+}
+
+fn posed(pose: &Pose) -> Drawing {
+    let mut d = (*pose.drawing).clone();
+    rotate(&mut d, pose.angle, pose.pivot);
+    d
+}
+
+fn rotate(d: &mut Drawing, degrees: f64, pivot: DVec2) {
+    let points = d
+        .strokes
+        .iter_mut()
+        .flat_map(|s| &mut s.points)
+        .chain(d.fills.iter_mut().flat_map(|f| &mut f.points));
+    rotate_points(points, degrees, pivot);
+}
+
+fn lerp(a: f64, b: f64, s: f64) -> f64 {
+    a + (b - a) * s
+}
+
+/// The weighted sum of two corresponding drawings.
+fn blend(from: &Drawing, to: &Drawing, s: f64) -> Drawing {
+    Drawing {
+        strokes: from
+            .strokes
+            .iter()
+            .zip(&to.strokes)
+            .map(|(a, b)| Stroke {
+                points: a.points.iter().zip(&b.points).map(|(p, q)| p.lerp(*q, s)).collect(),
+                closed: a.closed,
+                width: lerp(a.width, b.width, s),
+                color: a.color.lerp(b.color, s),
+            })
+            .collect(),
+        fills: from
+            .fills
+            .iter()
+            .zip(&to.fills)
+            .map(|(a, b)| Fill {
+                points: a.points.iter().zip(&b.points).map(|(p, q)| p.lerp(*q, s)).collect(),
+                color: a.color.lerp(b.color, s),
+            })
+            .collect(),
+    }
+}
+
+/// Points from a smooth run's curves; widths and colours from the interval's keys at weight `u`.
+fn smooth_at(run: &SmoothRun, interval: &Interval, frame: f64, u: f64) -> Drawing {
+    let mut coords = run.curves.iter().map(|c| c.eval(frame));
+    let mut next = || DVec2::new(coords.next().unwrap_or(0.0), coords.next().unwrap_or(0.0));
+    let mut d = run.layout.clone();
+    for (k, s) in d.strokes.iter_mut().enumerate() {
+        for p in &mut s.points {
+            *p = next();
+        }
+        s.width = lerp(interval.from.strokes[k].width, interval.to.strokes[k].width, u);
+        s.color = interval.from.strokes[k].color.lerp(interval.to.strokes[k].color, u);
+    }
+    for (k, f) in d.fills.iter_mut().enumerate() {
+        for p in &mut f.points {
+            *p = next();
+        }
+        f.color = interval.from.fills[k].color.lerp(interval.to.fills[k].color, u);
+    }
+    d
+}
+
+/// The cel's drawing at a frame, in scene pixels: a key's own image on its frame, the first key's before
+/// it, the last key's after it, an in-between elsewhere.
+pub fn cel_at(cel: &Cel, frame: f64) -> Drawing {
+    let first = &cel.keys[0];
+    let last = &cel.keys[cel.keys.len() - 1];
+    if frame <= f64::from(first.frame) {
+        return posed(&first.pose);
+    }
+    if frame >= f64::from(last.frame) {
+        return posed(&last.pose);
+    }
+    let i = cel.intervals.partition_point(|iv| f64::from(iv.end) <= frame);
+    let iv = &cel.intervals[i];
+    let u = (frame - f64::from(iv.start)) / f64::from(iv.end - iv.start);
+    let (s, mut drawing) = match &iv.smooth {
+        Some(run) => (u, smooth_at(run, iv, frame, u)),
+        None => {
+            let s = iv.taper.weight(u);
+            (s, blend(&iv.from, &iv.to, s))
+        }
+    };
+    let angle = lerp(iv.angle.0, iv.angle.1, s);
+    let pivot = iv.pivot.0.lerp(iv.pivot.1, s);
+    rotate(&mut drawing, angle, pivot);
+    drawing
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sheet::Rgba;
+
+    fn stroke(points: &[(f64, f64)], closed: bool) -> Stroke {
+        Stroke {
+            points: points.iter().map(|&(x, y)| DVec2::new(x, y)).collect(),
+            closed,
+            width: 2.0,
+            color: Rgba::BLACK,
+        }
+    }
+
+    #[test]
+    fn resampling_keeps_both_keys_vertices() {
+        let a = Drawing {
+            strokes: vec![stroke(&[(0.0, 0.0), (10.0, 0.0)], false)],
+            fills: vec![],
+        };
+        let b = Drawing {
+            strokes: vec![stroke(&[(0.0, 0.0), (5.0, 5.0), (10.0, 0.0), (20.0, 0.0)], false)],
+            fills: vec![],
+        };
+        let (ra, rb) = correspond(&a, &b).unwrap();
+        assert_eq!(ra.strokes[0].points.len(), rb.strokes[0].points.len());
+        for v in &b.strokes[0].points {
+            assert!(rb.strokes[0].points.contains(v), "lost vertex {v}");
+        }
+        for v in &a.strokes[0].points {
+            assert!(ra.strokes[0].points.contains(v), "lost vertex {v}");
+        }
+        // Every added point of `a` lies on its only segment.
+        assert!(
+            ra.strokes[0]
+                .points
+                .iter()
+                .all(|p| p.y == 0.0 && (0.0..=10.0).contains(&p.x))
+        );
+    }
+
+    #[test]
+    fn closed_outlines_resample_around_the_closing_edge() {
+        let square = stroke(&[(0.0, 0.0), (10.0, 0.0), (10.0, 10.0), (0.0, 10.0)], true);
+        let tri = stroke(&[(0.0, 0.0), (10.0, 0.0), (5.0, 8.0)], true);
+        let (a, b) = correspond(
+            &Drawing {
+                strokes: vec![square.clone()],
+                fills: vec![],
+            },
+            &Drawing {
+                strokes: vec![tri.clone()],
+                fills: vec![],
+            },
+        )
+        .unwrap();
+        assert_eq!(a.strokes[0].points.len(), b.strokes[0].points.len());
+        assert_eq!(a.strokes[0].points[0], square.points[0]);
+        for v in &square.points {
+            assert!(a.strokes[0].points.contains(v));
+        }
+        for v in &tri.points {
+            assert!(b.strokes[0].points.contains(v));
+        }
+    }
+
+    #[test]
+    fn mismatches_are_reported() {
+        let one = Drawing {
+            strokes: vec![stroke(&[(0.0, 0.0), (1.0, 0.0)], false)],
+            fills: vec![],
+        };
+        let two = Drawing {
+            strokes: vec![one.strokes[0].clone(), one.strokes[0].clone()],
+            fills: vec![],
+        };
+        assert_eq!(correspond(&one, &two).unwrap_err(), Mismatch::Strokes(1, 2));
+        let closed = Drawing {
+            strokes: vec![stroke(&[(0.0, 0.0), (1.0, 0.0), (1.0, 1.0)], true)],
+            fills: vec![],
+        };
+        assert_eq!(correspond(&one, &closed).unwrap_err(), Mismatch::Closed(0));
+    }
+
+    #[test]
+    fn zero_length_strokes_resample_by_index() {
+        let dot = stroke(&[(3.0, 3.0), (3.0, 3.0)], false);
+        let line = stroke(&[(0.0, 0.0), (1.0, 0.0), (2.0, 0.0)], false);
+        let (a, b) = correspond(
+            &Drawing {
+                strokes: vec![dot],
+                fills: vec![],
+            },
+            &Drawing {
+                strokes: vec![line],
+                fills: vec![],
+            },
+        )
+        .unwrap();
+        assert_eq!(a.strokes[0].points.len(), b.strokes[0].points.len());
+        assert!(a.strokes[0].points.iter().all(|p| *p == DVec2::new(3.0, 3.0)));
+    }
+
+    #[test]
+    fn rotation_is_counter_clockwise_on_screen() {
+        let mut p = [DVec2::new(10.0, 0.0)];
+        rotate_points(p.iter_mut(), 90.0, DVec2::ZERO);
+        // y down: counter-clockwise on screen takes +x to −y (up).
+        assert!((p[0] - DVec2::new(0.0, -10.0)).length() < 1e-12);
+    }
+}

@@ -1,0 +1,250 @@
+//! The command line: exit codes, what is written, what is printed.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+const GOOD: &str = r#"film "t" { size 64 x 48 frames 12 background #fff }
+drawing a { stroke (4,4) (30,20) width 3 color #222 }
+drawing b { stroke (10,30) (20,40) (60,10) width 2 color #c84 }
+cel c { key 0 a ease-in-out  key 11 b }
+"#;
+
+const BAD: &str = r#"film "t" { size 64 x 48 frames 12 }
+drawing a { stroke (4,4) (30,20) }
+cel c { key 0 a  key 4 missing  key 2 a }
+"#;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_inbetween"))
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("run inbetween")
+}
+
+fn scene(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.display().to_string()
+}
+
+fn files(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .map(|r| {
+            r.map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn check_accepts_a_good_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(dir.path(), "good.dope", GOOD);
+    let o = run(&["check", &s]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("ok"));
+}
+
+#[test]
+fn check_reports_every_error_with_its_location() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(dir.path(), "bad.dope", BAD);
+    let o = run(&["check", &s]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(err.contains("bad.dope:3:24"), "unknown drawing located: {err}");
+    assert!(err.contains("there is no drawing named `missing`"), "{err}");
+    assert!(
+        err.contains("not after the previous key"),
+        "both errors in one run: {err}"
+    );
+    assert!(err.contains("2 errors"), "{err}");
+}
+
+#[test]
+fn render_writes_each_frame_and_a_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(dir.path(), "good.dope", GOOD);
+    let out = dir.path().join("out");
+    let o = run(&["render", &s, "-o", &format!("{}/f_####.png", out.display())]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let names = files(&out);
+    assert_eq!(names.len(), 12);
+    assert_eq!(names[0], "f_0000.png");
+    assert_eq!(names[11], "f_0011.png");
+    let err = stderr(&o);
+    assert!(err.contains("wrote 12 frames in") && err.contains("frames/s"), "{err}");
+    let png = std::fs::read(out.join("f_0005.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+}
+
+#[test]
+fn frame_ranges_render_part_of_the_film() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(dir.path(), "good.dope", GOOD);
+    for (range, expected) in [
+        ("3..5", vec!["f_03.png", "f_04.png"]),
+        ("7", vec!["f_07.png"]),
+        ("9..", vec!["f_09.png", "f_10.png", "f_11.png"]),
+        ("..=1", vec!["f_00.png", "f_01.png"]),
+    ] {
+        let out = dir
+            .path()
+            .join(format!("out{}", range.replace('.', "_").replace('=', "e")));
+        let o = run(&[
+            "render",
+            &s,
+            "-q",
+            "--frames",
+            range,
+            "-o",
+            &format!("{}/f_%02d.png", out.display()),
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{range}: {}", stderr(&o));
+        assert!(o.stderr.is_empty(), "--quiet prints nothing: {}", stderr(&o));
+        assert_eq!(files(&out), expected, "{range}");
+    }
+}
+
+#[test]
+fn an_invalid_scene_writes_no_frames() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(dir.path(), "bad.dope", BAD);
+    let out = dir.path().join("out");
+    let o = run(&["render", &s, "-o", &format!("{}/f_####.png", out.display())]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("no frames written"));
+    assert!(!out.exists(), "no output folder for an invalid scene");
+}
+
+#[test]
+fn bad_usage_exits_2_with_a_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(dir.path(), "good.dope", GOOD);
+    let out = |p: &str| format!("{}/{p}", dir.path().display());
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (
+            vec![
+                "render".into(),
+                s.clone(),
+                "-o".into(),
+                out("f_####.png"),
+                "--frames".into(),
+                "5..40".into(),
+            ],
+            "reaches past the film",
+        ),
+        (
+            vec![
+                "render".into(),
+                s.clone(),
+                "-o".into(),
+                out("f_####.png"),
+                "--frames".into(),
+                "5..5".into(),
+            ],
+            "is empty",
+        ),
+        (
+            vec![
+                "render".into(),
+                s.clone(),
+                "-o".into(),
+                out("f_####.png"),
+                "--frames".into(),
+                "x".into(),
+            ],
+            "not a frame number",
+        ),
+        (
+            vec!["render".into(), s.clone(), "-o".into(), out("still.png")],
+            "placeholder",
+        ),
+        (
+            vec!["render".into(), s.clone(), "-o".into(), out("f_####.tif")],
+            "`.tif`",
+        ),
+        (
+            vec![
+                "render".into(),
+                s.clone(),
+                "-o".into(),
+                out("f_####.png"),
+                "-j".into(),
+                "0".into(),
+            ],
+            "0",
+        ),
+        (
+            vec!["render".into(), out("nope.dope"), "-o".into(), out("f_####.png")],
+            "cannot read",
+        ),
+        (vec!["check".into(), out("nope.dope")], "cannot read"),
+        (vec!["render".into(), s.clone()], "--output"),
+    ];
+    for (args, needle) in cases {
+        let o = bin().args(&args).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));
+    }
+    assert!(
+        files(dir.path()).iter().all(|f| f == "good.dope"),
+        "usage errors write nothing"
+    );
+}
+
+#[test]
+fn one_frame_may_be_written_without_a_placeholder() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(dir.path(), "good.dope", GOOD);
+    let still = dir.path().join("still.png");
+    let o = run(&["render", &s, "-q", "--frames", "4", "-o", &still.display().to_string()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(still.exists());
+}
+
+#[test]
+fn unwritable_output_exits_3() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(dir.path(), "good.dope", GOOD);
+    // A file where the output folder should be.
+    std::fs::write(dir.path().join("blocked"), b"").unwrap();
+    let o = run(&[
+        "render",
+        &s,
+        "-o",
+        &format!("{}/blocked/f_####.png", dir.path().display()),
+    ]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(stderr(&o).contains("cannot write"), "{}", stderr(&o));
+}
+
+#[test]
+fn help_is_complete_enough_to_use() {
+    let o = run(&["--help"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    for word in ["render", "check", "Exit status"] {
+        assert!(text.contains(word), "--help mentions {word}: {text}");
+    }
+    let o = run(&["render", "--help"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    for word in [
+        "--output",
+        "####",
+        "--frames",
+        "10..20",
+        "--jobs",
+        "--quiet",
+        "--png-compression",
+        "--perf",
+    ] {
+        assert!(text.contains(word), "render --help mentions {word}: {text}");
+    }
+}

@@ -1,0 +1,56 @@
+//! The same scene gives byte-identical files for any thread count and on every run.
+
+use inbetween::batch;
+use inbetween::export::{FramePattern, PngCompression};
+use std::path::Path;
+
+fn render_to(dir: &Path, threads: usize) -> Vec<(String, Vec<u8>)> {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/reference.dope");
+    let text = std::fs::read_to_string(path).expect("reference scene");
+    let sheet = inbetween::check("scenes/reference.dope", &text)
+        .sheet
+        .expect("valid reference scene");
+    let pattern = FramePattern::parse(&format!("{}/f_####.png", dir.display())).expect("pattern");
+    let job = batch::Job {
+        sheet: &sheet,
+        // Around the middle key: in-betweens under a moving, rotating, zooming camera.
+        frames: 110..126,
+        pattern: &pattern,
+        compression: PngCompression::Fast,
+        threads: Some(threads),
+    };
+    let stats = batch::render(&job, &|_| {}).expect("render");
+    assert_eq!(stats.frames, 16);
+    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .expect("output folder")
+        .map(|e| {
+            let p = e.expect("entry").path();
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                std::fs::read(&p).expect("read frame"),
+            )
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+#[test]
+fn one_and_four_threads_write_the_same_bytes() {
+    let (a, b, c) = (
+        tempfile::tempdir().unwrap(),
+        tempfile::tempdir().unwrap(),
+        tempfile::tempdir().unwrap(),
+    );
+    let one = render_to(a.path(), 1);
+    let four = render_to(b.path(), 4);
+    let again = render_to(c.path(), 4);
+    assert_eq!(one.len(), 16);
+    assert!(
+        one.iter()
+            .all(|(name, _)| name.starts_with("f_0") && name.ends_with(".png")),
+        "no stray .part files"
+    );
+    assert!(one == four, "1 and 4 threads differ");
+    assert!(four == again, "two runs differ");
+}
