@@ -4,10 +4,9 @@
 //! turned by `rotate` degrees (counter-clockwise on screen) about it, then moved by `pan` pixels right
 //! and `tilt` pixels down. Zoom interpolates geometrically (in `ln zoom`), so a zoom from 1 to 4 reaches
 //! 2 halfway, as the eye expects; the other moves interpolate linearly in their taper's weight, or on
-//! Akima curves through all keys for `smooth`.
+//! Akima curves through the keys of a run of three or more `smooth` keys.
 
 use crate::sheet::{Camera, CameraKey, Film};
-use crate::taper::Taper;
 use glam::{DAffine2, DMat2, DVec2};
 
 /// The camera's settings at one frame.
@@ -62,15 +61,14 @@ pub fn view_at(camera: &Camera, frame: f64) -> View {
     }
     let i = keys.partition_point(|k| f64::from(k.frame) <= frame) - 1;
     let (a, b) = (&keys[i], &keys[i + 1]);
-    if a.taper == Taper::Smooth {
-        if let Some([pan, tilt, zoom, rotate]) = &camera.smooth {
-            return View {
-                pan: pan.eval(frame),
-                tilt: tilt.eval(frame),
-                zoom: zoom.eval(frame).exp(),
-                rotate: rotate.eval(frame),
-            };
-        }
+    if let Some(Some(curves)) = camera.smooth.get(i) {
+        let [pan, tilt, zoom, rotate] = &**curves;
+        return View {
+            pan: pan.eval(frame),
+            tilt: tilt.eval(frame),
+            zoom: zoom.eval(frame).exp(),
+            rotate: rotate.eval(frame),
+        };
     }
     let u = (frame - f64::from(a.frame)) / f64::from(b.frame - a.frame);
     let s = a.taper.weight(u);
@@ -86,6 +84,7 @@ pub fn view_at(camera: &Camera, frame: f64) -> View {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::taper::Taper;
 
     fn film() -> Film {
         Film {
@@ -137,10 +136,31 @@ mod tests {
         };
         let cam = Camera {
             keys: vec![key(0, 1.0), key(10, 4.0)],
-            smooth: None,
+            smooth: vec![None],
         };
         assert!((view_at(&cam, 5.0).zoom - 2.0).abs() < 1e-12);
         assert_eq!(view_at(&cam, -3.0).zoom, 1.0);
         assert_eq!(view_at(&cam, 30.0).zoom, 4.0);
+    }
+
+    #[test]
+    fn a_two_key_smooth_run_is_straight_and_other_laws_do_not_bend_it() {
+        let key = |frame, pan, taper| CameraKey {
+            frame,
+            pan,
+            tilt: 0.0,
+            zoom: 1.0,
+            rotate: 0.0,
+            taper,
+        };
+        let text = r#"film "t" { size 200 x 40 frames 21 }
+            drawing dot { fill (98,18) (102,18) (102,22) }
+            cel c { key 0 dot }
+            camera { key 0 pan 0 linear  key 10 pan 50 smooth  key 20 pan 50 }"#;
+        let sheet = crate::check("t.dope", text).sheet.expect("valid");
+        assert_eq!(sheet.camera.keys[1], key(10, 50.0, Taper::Smooth));
+        for f in 10..=20 {
+            assert_eq!(view_at(&sheet.camera, f64::from(f)).pan, 50.0, "frame {f}");
+        }
     }
 }

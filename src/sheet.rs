@@ -12,7 +12,7 @@
 //!
 //! Units are pixels (y down) and frames; angles are degrees, positive counter-clockwise on screen.
 
-use crate::diag::{Diagnostic, Span};
+use crate::diag::{Diagnostic, Span, edit_distance};
 use crate::syntax::{
     CameraAst, CameraStmt, CelAst, DrawingAst, DrawingStmt, FilmAst, FilmStmt, Item, LawAst, SceneAst, SequenceAst,
     Spanned, Time, TimelineStmt,
@@ -131,7 +131,10 @@ pub struct Key {
     pub pose: Pose,
     /// The law from this key to the next.
     pub taper: Taper,
+    /// The key statement (inside a sequence, for played keys).
     pub span: Span,
+    /// Where the key lands in the cel's timeline: the key itself, or the `play` that brought it.
+    pub placed: Span,
 }
 
 /// The in-betweens from key `i` to key `i + 1` of a cel: both drawings resampled to corresponding points.
@@ -188,8 +191,9 @@ pub struct CameraKey {
 #[derive(Debug, Clone, Default)]
 pub struct Camera {
     pub keys: Vec<CameraKey>,
-    /// Akima curves of (pan, tilt, ln zoom, rotate) over all keys, when any key is `smooth`.
-    pub smooth: Option<[Akima; 4]>,
+    /// Per interval (from key `i` to `i + 1`): Akima curves of (pan, tilt, ln zoom, rotate) through the
+    /// keys of its run of three or more `smooth` keys, if it is in one.
+    pub smooth: Vec<Option<Arc<[Akima; 4]>>>,
 }
 
 /// The film header.
@@ -225,6 +229,8 @@ pub struct Resolved {
 pub fn resolve(ast: &SceneAst) -> Resolved {
     let mut r = Resolver::default();
     let sheet = r.scene(ast);
+    // In reading order, whatever order the checks ran in.
+    r.diags.sort_by_key(|d| (d.span.file.0, d.span.start));
     let has_errors = r.diags.iter().any(Diagnostic::is_error);
     Resolved {
         sheet: if has_errors { None } else { sheet },
@@ -242,9 +248,15 @@ struct Resolver {
 struct KeyEvent {
     frame: u64,
     drawing: Spanned<String>,
-    law: Option<Spanned<LawAst>>,
+    /// The law from this key on; `None` when it was invalid (already reported).
+    taper: Option<Taper>,
     rotate: Option<(f64, Option<DVec2>)>,
-    span: Span,
+    /// The key statement (or the hold that copied it).
+    origin: Span,
+    /// Where it lands in this timeline: the key itself, or the `play` that brought it.
+    placed: Span,
+    /// Made by a `hold`.
+    held: bool,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -252,10 +264,15 @@ struct Expanded {
     keys: Vec<KeyEvent>,
     /// Where the timeline's cursor ends (after the last key, hold or play).
     end: u64,
+    /// The sequence's length was written (`length N`).
+    explicit_length: bool,
 }
 
+/// A drawing's resolution state: not yet visited, or done (`None` when it had errors, reported once).
+type DrawingSlot<'a> = (&'a DrawingAst, Option<Option<Arc<Drawing>>>);
+
 struct Defs<'a> {
-    drawings: HashMap<&'a str, (&'a DrawingAst, Option<Arc<Drawing>>)>,
+    drawings: HashMap<&'a str, DrawingSlot<'a>>,
     sequences: HashMap<&'a str, &'a SequenceAst>,
 }
 
@@ -292,6 +309,7 @@ impl Resolver {
             [first, rest @ ..] => {
                 for extra in rest {
                     self.error(extra.span, "a scene has one `film` header")
+                        .label("a second `film` header")
                         .related_to(first.span, "the first `film` header is here");
                 }
                 Some(*first)
@@ -300,6 +318,7 @@ impl Resolver {
         for extra in cameras.iter().skip(1) {
             let first = cameras[0].span;
             self.error(extra.span, "a scene has one `camera`")
+                .label("a second `camera`")
                 .related_to(first, "the first `camera` is here");
         }
 
@@ -342,7 +361,7 @@ impl Resolver {
         let mut cel_timelines = Vec::new();
         for cel in &cels {
             let mut stack = vec![];
-            let expanded = self.timeline(&cel.stmts, false, &defs, &mut seq_cache, &mut stack);
+            let expanded = self.timeline(&cel.stmts, &defs, &mut seq_cache, &mut stack);
             cel_timelines.push(expanded);
         }
         for s in &sequence_asts {
@@ -353,33 +372,51 @@ impl Resolver {
         }
         let camera_keys = cameras.first().map(|c| self.camera_timeline(c));
 
-        let (film_ast, mut film) = (film_ast?, film?);
-        let last_event = cel_timelines
+        // A broken or missing header still lets every cel be checked, against the frames it would have.
+        let header_ok = film.is_some();
+        let mut film = film.unwrap_or(Film {
+            title: String::new(),
+            width: 1,
+            height: 1,
+            rate: 24.0,
+            frames: 1,
+            background: None,
+            verify: Vec::new(),
+        });
+        // The film's length without `frames`: past the last key of any timeline, or the end of its last play.
+        let derived = cel_timelines
             .iter()
             .flatten()
-            .map(|t| t.end.max(t.keys.last().map_or(0, |k| k.frame)))
-            .chain(camera_keys.iter().flatten().map(|c| c.1))
+            .map(|t| t.end.max(t.keys.last().map_or(0, |k| k.frame + 1)))
+            .chain(
+                camera_keys
+                    .iter()
+                    .flatten()
+                    .map(|c| c.1.max(c.0.last().map_or(0, |k| k.0 + 1))),
+            )
             .max()
-            .unwrap_or(0);
-        let explicit_frames = film_ast.stmts.iter().find_map(|s| match s {
-            FilmStmt::Frames(n) => Some(n.clone()),
-            _ => None,
+            .unwrap_or(1)
+            .max(1);
+        let explicit_frames = film_ast.and_then(|f| {
+            f.stmts.iter().find_map(|s| match s {
+                FilmStmt::Frames(n) if (1..=MAX_FRAMES).contains(&n.value) => Some(n.clone()),
+                _ => None,
+            })
         });
-        match &explicit_frames {
-            Some(n) => film.frames = n.value.clamp(1, MAX_FRAMES) as u32,
+        film.frames = match &explicit_frames {
+            Some(n) => n.value as u32,
             None => {
-                if last_event >= MAX_FRAMES {
-                    self.error(
-                        film_ast.span,
-                        format!("the film would be {} frames long", last_event + 1),
-                    )
-                    .hint(format!("a film has at most {MAX_FRAMES} frames"));
+                if derived > MAX_FRAMES {
+                    let span = film_ast.map_or(Span::default(), |f| f.title.span);
+                    self.error(span, format!("the film would be {derived} frames long"))
+                        .label(format!("its timelines run to frame {}", derived - 1))
+                        .hint(format!("a film has at most {MAX_FRAMES} frames"));
                 }
-                film.frames = (last_event + 1).min(MAX_FRAMES) as u32;
+                derived.min(MAX_FRAMES) as u32
             }
-        }
+        };
         let frames_span = explicit_frames.as_ref().map(|n| n.span);
-        for v in film_ast.stmts.iter().filter_map(|s| match s {
+        for v in film_ast.iter().flat_map(|f| &f.stmts).filter_map(|s| match s {
             FilmStmt::Verify { frames, .. } => Some(frames),
             _ => None,
         }) {
@@ -423,6 +460,9 @@ impl Resolver {
         };
 
         self.unused(&drawing_asts, &sequence_asts, &cels, &defs);
+        if !header_ok {
+            return None;
+        }
         Some(Sheet {
             film,
             cels: resolved_cels,
@@ -512,6 +552,7 @@ impl Resolver {
             if let Some(prev) = seen.get(what) {
                 let prev = *prev;
                 self.error(span, format!("the film's `{what}` is given twice"))
+                    .label("given again here")
                     .related_to(prev, "first given here");
                 ok = false;
                 continue;
@@ -612,6 +653,7 @@ impl Resolver {
         for extra in values.iter().skip(1) {
             let first = values[0].span;
             self.error(extra.span, format!("{what} is given twice"))
+                .label("given again here")
                 .related_to(first, "first given here");
         }
         values.first()
@@ -621,7 +663,7 @@ impl Resolver {
     fn drawing(&mut self, defs: &mut Defs, name: &str, stack: &mut Vec<String>) -> Option<Arc<Drawing>> {
         let (ast, done) = defs.drawings.get(name)?;
         if let Some(d) = done {
-            return Some(d.clone());
+            return d.clone();
         }
         let ast: &DrawingAst = ast;
         stack.push(name.to_string());
@@ -731,11 +773,7 @@ impl Resolver {
         stack.pop();
         let result = ok.then(|| Arc::new(out));
         if let Some(entry) = defs.drawings.get_mut(name) {
-            entry.1 = result.clone();
-        }
-        // Failed drawings stay `None`; their errors are reported once, here.
-        if result.is_none() {
-            defs.drawings.get_mut(name).expect("present").1 = None;
+            entry.1 = Some(result.clone());
         }
         result
     }
@@ -773,49 +811,68 @@ impl Resolver {
         }
         let ast = *defs.sequences.get(name)?;
         stack.push(name.to_string());
-        let expanded = self.timeline(&ast.stmts, true, defs, cache, stack);
+        let expanded = self.timeline(&ast.stmts, defs, cache, stack);
         stack.pop();
         let expanded = expanded.and_then(|mut e| {
-            if let Some(len) = &ast.length {
-                if len.value == 0 {
-                    self.error(len.span, "a sequence's length must be at least 1 frame");
-                    return None;
-                }
-                if let Some(k) = e.keys.iter().find(|k| k.frame >= len.value) {
-                    let k_span = k.span;
-                    self.error(
-                        k_span,
-                        format!("this key at frame {} is not inside the sequence's length", k.frame),
-                    )
-                    .related_to(len.span, format!("`{name}` is {} frames long", len.value))
-                    .hints
-                    .push("a sequence's keys are at frames 0 to length - 1; the next play starts at its length".into());
-                    return None;
-                }
-                if e.end > len.value {
-                    self.error(
-                        len.span,
-                        format!(
-                            "the sequence `{name}` runs for {} frames, longer than its length",
-                            e.end
-                        ),
-                    )
-                    .label(format!("length {}", len.value));
-                    return None;
-                }
-                e.end = len.value;
+            let Some(len) = &ast.length else { return Some(e) };
+            if len.value == 0 {
+                self.error(len.span, "a sequence's length must be at least 1 frame")
+                    .label("expected 1 or more");
+                return None;
             }
+            if let Some(k) = e.keys.iter().find(|k| k.frame >= len.value) {
+                let (span, frame) = (k.placed, k.frame);
+                let what = if k.held {
+                    "this hold runs to frame"
+                } else {
+                    "this key at frame"
+                };
+                self.error(
+                    span,
+                    format!("{what} {frame}, outside the sequence's length of {} frames", len.value),
+                )
+                .label(format!("frame {frame} of `{name}`"))
+                .related_to(len.span, format!("`{name}` is {} frames long", len.value))
+                .hint("a sequence's keys lie at frames 0 to length - 1; the next play starts at its length");
+                return None;
+            }
+            if e.end > len.value {
+                self.error(
+                    len.span,
+                    format!(
+                        "the sequence `{name}` runs for {} frames, longer than its length",
+                        e.end
+                    ),
+                )
+                .label(format!("length {}", len.value));
+                return None;
+            }
+            e.end = len.value;
+            e.explicit_length = true;
             Some(e)
         });
         cache.insert(name.to_string(), expanded.clone());
         expanded
     }
 
+    /// Reports a timeline reaching past the longest film; true when `frame` is still inside it.
+    fn within_limit(&mut self, frame: u64, span: Span) -> bool {
+        if frame < MAX_FRAMES {
+            return true;
+        }
+        self.error(
+            span,
+            format!("this reaches frame {frame}, past the longest film ({MAX_FRAMES} frames)"),
+        )
+        .label("too far");
+        false
+    }
+
     /// Flattens keys, holds and plays into key events in time order, checking order and references.
+    /// Laws are checked here, once per statement, however often a sequence is played.
     fn timeline(
         &mut self,
         stmts: &[TimelineStmt],
-        in_sequence: bool,
         defs: &Defs,
         cache: &mut HashMap<String, Option<Expanded>>,
         stack: &mut Vec<String>,
@@ -823,7 +880,6 @@ impl Resolver {
         let mut out = Expanded::default();
         let mut cursor: u64 = 0;
         let mut ok = true;
-        let mut last_key_span: Option<Span> = None;
         for stmt in stmts {
             match stmt {
                 TimelineStmt::Key(k) => {
@@ -836,38 +892,41 @@ impl Resolver {
                         ok = false;
                     }
                     let law = self.single(&k.laws, "the key's law").cloned();
+                    let taper = self.taper(&law);
                     let rotate = self.single_rotate(k);
                     if let Some(prev) = out.keys.last() {
                         if frame <= prev.frame {
-                            let prev_span = last_key_span.unwrap_or(prev.span);
+                            let (prev_frame, prev_span) = (prev.frame, prev.placed);
                             self.error(
                                 k.time.span,
                                 format!(
-                                    "this key at frame {frame} is not after the previous key at frame {}",
-                                    prev.frame
+                                    "this key at frame {frame} is not after the previous key at frame {prev_frame}"
                                 ),
                             )
                             .label("keys must be in increasing frame order")
-                            .related_to(prev_span, format!("the previous key is at frame {}", prev.frame));
+                            .related_to(prev_span, format!("the previous key is at frame {prev_frame}"));
                             ok = false;
                         }
+                    }
+                    if !self.within_limit(frame, k.time.span) {
+                        return None;
                     }
                     out.keys.push(KeyEvent {
                         frame,
                         drawing: k.drawing.clone(),
-                        law,
+                        taper,
                         rotate,
-                        span: k.span,
+                        origin: k.span,
+                        placed: k.span,
+                        held: false,
                     });
-                    last_key_span = Some(k.span);
                     cursor = frame;
                 }
                 TimelineStmt::Hold { span, frames } => {
                     let Some(prev) = out.keys.last().cloned() else {
                         self.error(*span, "`hold` needs a key before it")
                             .label("nothing to hold yet")
-                            .hints
-                            .push("put a `key FRAME drawing` before the hold".into());
+                            .hint("put a `key FRAME drawing` before the hold");
                         ok = false;
                         continue;
                     };
@@ -880,19 +939,17 @@ impl Resolver {
                     // The held image is a copy of the last key at the end of the hold; the law the key had
                     // applies from there to the next key, and the last key itself now holds.
                     let end = cursor + frames.value;
-                    let held_law = prev.law.clone();
-                    let last = out.keys.last_mut().expect("checked above");
-                    last.law = Some(Spanned {
-                        value: LawAst::Hold,
-                        span: *span,
-                    });
+                    if !self.within_limit(end, *span) {
+                        return None;
+                    }
+                    out.keys.last_mut().expect("checked above").taper = Some(Taper::Hold);
                     out.keys.push(KeyEvent {
                         frame: end,
-                        law: held_law,
-                        span: *span,
+                        origin: *span,
+                        placed: *span,
+                        held: true,
                         ..prev
                     });
-                    last_key_span = Some(*span);
                     cursor = end;
                 }
                 TimelineStmt::Play { span, name, at, times } => {
@@ -925,53 +982,57 @@ impl Resolver {
                         let t = times.as_ref().expect("repeat > 1 comes from `times`");
                         self.error(t.span, format!("`{}` has no length to repeat by", name.value))
                             .label("each repetition would start on the same frame")
-                            .hints
-                            .push(format!(
+                            .hint(format!(
                                 "give the sequence a length: `sequence {} length N {{ ... }}`",
                                 name.value
                             ));
                         ok = false;
                         continue;
                     }
-                    for r in 0..repeat {
+                    // Checked before expanding, so a huge `times` costs nothing.
+                    let end = start + repeat * seq.end;
+                    let last = start + (repeat - 1) * seq.end + seq.keys.last().map_or(0, |k| k.frame);
+                    if !self.within_limit(end.max(last), *span) {
+                        return None;
+                    }
+                    'plays: for r in 0..repeat {
                         let offset = start + r * seq.end;
                         for k in &seq.keys {
                             let frame = offset + k.frame;
                             if let Some(prev) = out.keys.last() {
                                 if frame <= prev.frame {
-                                    let prev_frame = prev.frame;
+                                    let (prev_frame, prev_span) = (prev.frame, prev.placed);
                                     let d = self
-                                        .error(*span, format!(
-                                            "this play puts a key at frame {frame}, not after the previous key at frame {prev_frame}"
-                                        ))
+                                        .error(
+                                            *span,
+                                            format!(
+                                                "this play puts a key at frame {frame}, not after the previous key at frame {prev_frame}"
+                                            ),
+                                        )
                                         .label(format!("`{}` starts at frame {offset}", name.value))
-                                        .related_to(k.span, "this key of the sequence");
-                                    if let Some(s) = last_key_span {
-                                        d.related
-                                            .push((s, format!("the previous key is at frame {prev_frame}")));
-                                    }
-                                    if seq.end <= k.frame {
+                                        .related_to(k.origin, "this key of the sequence")
+                                        .related_to(prev_span, format!("the previous key is at frame {prev_frame}"));
+                                    if !seq.explicit_length {
                                         d.hints.push(format!(
                                             "give `{}` a `length` so that plays follow each other",
                                             name.value
                                         ));
                                     }
                                     ok = false;
-                                    break;
+                                    break 'plays;
                                 }
                             }
-                            out.keys.push(KeyEvent { frame, ..k.clone() });
-                            last_key_span = Some(*span);
-                        }
-                        if !ok {
-                            break;
+                            out.keys.push(KeyEvent {
+                                frame,
+                                placed: *span,
+                                ..k.clone()
+                            });
                         }
                     }
-                    cursor = start + repeat * seq.end;
+                    cursor = end;
                 }
             }
         }
-        let _ = in_sequence;
         out.end = cursor;
         ok.then_some(out)
     }
@@ -980,6 +1041,7 @@ impl Resolver {
         for extra in k.rotates.iter().skip(1) {
             let first = k.rotates[0].span;
             self.error(extra.span, "the key's `rotate` is given twice")
+                .label("given again here")
                 .related_to(first, "first given here");
         }
         k.rotates
@@ -1047,19 +1109,30 @@ impl Resolver {
         }
         let mut ok = true;
         let mut keys = Vec::new();
+        let past: Vec<&KeyEvent> = timeline.keys.iter().filter(|k| k.frame >= u64::from(frames)).collect();
+        if let Some(first) = past.first() {
+            let (span, frame) = (first.placed, first.frame);
+            self.past_end(span, "the key at frame", frame, frames, frames_span);
+            if past.len() > 1 {
+                self.diags.last_mut().expect("just reported").hints.push(format!(
+                    "{} more key{} of `{}` come after it",
+                    past.len() - 1,
+                    if past.len() == 2 { "" } else { "s" },
+                    cel.name.value
+                ));
+            }
+            return None;
+        }
         // Pivot rule: a key without `about` takes the previous key's pivot, else the next key's that names
         // one, else the centre of its drawing's bounding box.
         let named_pivots: Vec<Option<DVec2>> = timeline.keys.iter().map(|k| k.rotate.and_then(|r| r.1)).collect();
         let mut last_pivot: Option<DVec2> = None;
         for (i, k) in timeline.keys.iter().enumerate() {
-            if k.frame >= u64::from(frames) {
-                self.past_end(k.span, "the key at frame", k.frame, frames, frames_span);
-                ok = false;
-                continue;
-            }
-            let taper = self.taper(&k.law);
-            let drawing = defs.drawings.get(k.drawing.value.as_str()).and_then(|(_, d)| d.clone());
-            let (Some(taper), Some(drawing)) = (taper, drawing) else {
+            let drawing = defs
+                .drawings
+                .get(k.drawing.value.as_str())
+                .and_then(|(_, d)| d.clone().flatten());
+            let (Some(taper), Some(drawing)) = (k.taper, drawing) else {
                 ok = false;
                 continue;
             };
@@ -1074,13 +1147,15 @@ impl Resolver {
                 drawing_name: k.drawing.value.clone(),
                 pose: Pose { drawing, angle, pivot },
                 taper,
-                span: k.span,
+                span: k.origin,
+                placed: k.placed,
             });
         }
         if !ok {
             return None;
         }
         let mut intervals = Vec::new();
+        let mut reported: Vec<(Span, Span)> = Vec::new();
         for pair in keys.windows(2) {
             let (a, b) = (&pair[0], &pair[1]);
             match tween::correspond(&a.pose.drawing, &b.pose.drawing) {
@@ -1095,7 +1170,11 @@ impl Resolver {
                     smooth: None,
                 }),
                 Err(mismatch) => {
-                    self.mismatch(a, b, defs, &mismatch);
+                    // A sequence played many times repeats the same pair: report it once.
+                    if !reported.contains(&(a.span, b.span)) {
+                        reported.push((a.span, b.span));
+                        self.mismatch(a, b, defs, &mismatch);
+                    }
                     ok = false;
                 }
             }
@@ -1113,33 +1192,18 @@ impl Resolver {
         })
     }
 
-    /// Builds Akima curves for each run of consecutive `smooth` intervals over three or more keys whose
-    /// drawings all correspond. Two keys make a straight line, which the pairwise path already draws.
+    /// Builds Akima curves for each run of `smooth` keys (see [`crate::taper::smooth_runs`]).
     fn smooth_runs(&mut self, keys: &[Key], intervals: &mut [Interval]) {
-        let mut i = 0;
-        while i < intervals.len() {
-            if intervals[i].taper != Taper::Smooth {
-                i += 1;
-                continue;
-            }
-            let mut j = i;
-            while j < intervals.len() && intervals[j].taper == Taper::Smooth {
-                j += 1;
-            }
-            // Keys i..=j take part.
+        let tapers: Vec<Taper> = intervals.iter().map(|iv| iv.taper).collect();
+        for (i, j) in crate::taper::smooth_runs(&tapers) {
             let drawings: Vec<&Drawing> = keys[i..=j].iter().map(|k| &*k.pose.drawing).collect();
-            if drawings.len() >= 3 {
-                if let Some(run) = tween::smooth_run(
-                    &drawings,
-                    &keys[i..=j].iter().map(|k| f64::from(k.frame)).collect::<Vec<_>>(),
-                ) {
-                    let run = Arc::new(run);
-                    for interval in &mut intervals[i..j] {
-                        interval.smooth = Some(run.clone());
-                    }
+            let frames: Vec<f64> = keys[i..=j].iter().map(|k| f64::from(k.frame)).collect();
+            if let Some(run) = tween::smooth_run(&drawings, &frames) {
+                let run = Arc::new(run);
+                for interval in &mut intervals[i..j] {
+                    interval.smooth = Some(run.clone());
                 }
             }
-            i = j;
         }
     }
 
@@ -1172,6 +1236,9 @@ impl Resolver {
             .error(b.span, message)
             .label(format!("in-betweening from `{na}` to `{nb}` here"))
             .related_to(a.span, format!("the previous key shows `{na}`"));
+        if b.placed != b.span {
+            d.related.push((b.placed, "played here".into()));
+        }
         if let Some(s) = def_span(na) {
             d.related.push((s, format!("`{na}` is drawn here")));
         }
@@ -1278,16 +1345,22 @@ impl Resolver {
             key.taper = taper;
             out.push(key);
         }
-        let smooth = (out.len() >= 2 && out.iter().any(|k| k.taper == Taper::Smooth)).then(|| {
-            let x: Vec<f64> = out.iter().map(|k| f64::from(k.frame)).collect();
-            let channel = |f: fn(&CameraKey) -> f64| Akima::new(&x, &out.iter().map(f).collect::<Vec<_>>());
-            [
+        let tapers: Vec<Taper> = out.iter().skip(1).zip(&out).map(|(_, a)| a.taper).collect();
+        let mut smooth: Vec<Option<Arc<[Akima; 4]>>> = vec![None; tapers.len()];
+        for (i, j) in crate::taper::smooth_runs(&tapers) {
+            let run = &out[i..=j];
+            let x: Vec<f64> = run.iter().map(|k| f64::from(k.frame)).collect();
+            let channel = |f: fn(&CameraKey) -> f64| Akima::new(&x, &run.iter().map(f).collect::<Vec<_>>());
+            let curves = Arc::new([
                 channel(|k| k.pan),
                 channel(|k| k.tilt),
                 channel(|k| k.zoom.ln()),
                 channel(|k| k.rotate),
-            ]
-        });
+            ]);
+            for slot in &mut smooth[i..j] {
+                *slot = Some(curves.clone());
+            }
+        }
         Camera { keys: out, smooth }
     }
 }
@@ -1311,22 +1384,6 @@ pub fn bbox_centre(d: &Drawing) -> DVec2 {
 /// A camera key after expanding holds: frame, settings, where it was written, its law.
 type CameraEvent = (u64, CameraKey, Span, Option<Spanned<LawAst>>);
 
-/// Levenshtein distance, for "did you mean" hints.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut prev = row[0];
-        row[0] = i + 1;
-        for (j, cb) in b.iter().enumerate() {
-            let cur = row[j + 1];
-            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(cur + 1);
-            prev = cur;
-        }
-    }
-    row[b.len()]
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1339,11 +1396,5 @@ mod tests {
         assert!((c.a - 128.0 / 255.0).abs() < 1e-6 && c.r == 1.0);
         assert_eq!(Rgba::parse_hex("#12345"), None);
         assert_eq!(Rgba::parse_hex("#ggg"), None);
-    }
-
-    #[test]
-    fn edit_distance_counts_edits() {
-        assert_eq!(edit_distance("arm_up", "arm_upp"), 1);
-        assert_eq!(edit_distance("kitten", "sitting"), 3);
     }
 }

@@ -4,7 +4,7 @@
 //! it resumes at the next line that starts an item, so one run reports every broken block. The AST keeps
 //! repeated attributes (two `width`s on a stroke) as lists; `sheet` decides what is an error.
 
-use crate::diag::{Diagnostic, FileId, Span};
+use crate::diag::{Diagnostic, FileId, Span, edit_distance};
 use glam::DVec2;
 use pest::Parser;
 use pest::error::{ErrorVariant, InputLocation};
@@ -286,15 +286,24 @@ fn syntax_error(file: FileId, src: &str, at: usize, variant: &ErrorVariant<Rule>
                     words.push(w);
                 }
             }
+            // The closing brace reads best last: "expected `key`, `hold` or `}`".
+            words.sort_by_key(|w| *w == describe(Rule::close));
             words
         }
         ErrorVariant::CustomError { message } => vec![message.as_str()],
     };
-    let shown = if at >= src.len() {
+    let at_end = at >= src.len();
+    let shown = if at_end {
         "the end of the file".to_string()
     } else {
         format!("`{found}`")
     };
+    // An unterminated title: the string rule fails at its opening quote.
+    if found.starts_with('"') && expected.contains(&describe(Rule::string)) {
+        return Diagnostic::error(span, "the title is missing its closing `\"`")
+            .with_label("this title")
+            .with_hint("a title is written on one line: `film \"my film\" { ... }`");
+    }
     let message = if expected.is_empty() {
         format!("unexpected {shown}")
     } else {
@@ -305,8 +314,53 @@ fn syntax_error(file: FileId, src: &str, at: usize, variant: &ErrorVariant<Rule>
     } else {
         format!("expected {}", or_list(&expected))
     });
-    if at >= src.len() {
-        d = d.with_hint("a block may be missing its closing `}`");
+    let starts_item = ITEM_KEYWORDS.contains(&found);
+    if at_end || (starts_item && expected.contains(&describe(Rule::close))) {
+        d = d.with_hint("the block before may be missing its closing `}`");
+    }
+    const LAWS: [&str; 9] = [
+        "linear",
+        "ease-in",
+        "ease-out",
+        "ease-in-out",
+        "ease",
+        "steps",
+        "hold",
+        "constant",
+        "smooth",
+    ];
+    let laws = if expected.contains(&describe(Rule::law)) {
+        &LAWS[..]
+    } else {
+        &[]
+    };
+    let items = if expected.contains(&describe(Rule::item_alone)) {
+        &ITEM_KEYWORDS[..]
+    } else {
+        &[]
+    };
+    // "Did you mean": only for a misspelt word, never for punctuation or a keyword in the wrong place.
+    let word = found.len() >= 2 && found.chars().all(|c| c.is_ascii_alphabetic() || c == '-') && !starts_item;
+    let keyword = expected
+        .iter()
+        .filter_map(|w| w.strip_prefix('`').and_then(|w| w.strip_suffix('`')))
+        .chain(laws.iter().copied())
+        .chain(items.iter().copied())
+        .filter(|w| w.len() >= 2 && w.chars().all(|c| c.is_ascii_lowercase() || c == '-'))
+        .filter(|w| word && edit_distance(w, found) <= (w.len().min(found.len()) / 2).clamp(1, 2))
+        .min_by_key(|w| edit_distance(w, found));
+    if found.starts_with('#') && !expected.contains(&describe(Rule::color)) {
+        d = d.with_hint(
+            "a comment starts with `# ` (a hash and a space) or `//`; `#` directly followed by hex digits is a colour",
+        );
+    }
+    if let Some(k) = keyword {
+        d = d.with_hint(format!("did you mean `{k}`?"));
+    }
+    if !at_end && expected.contains(&describe(Rule::law)) {
+        d = d.with_hint(
+            "the laws are `linear`, `ease-in`, `ease-out`, `ease-in-out`, `ease`, `cubic-bezier(x1, y1, x2, y2)`, `steps(n)`, `hold` and `smooth`",
+        );
     }
     d
 }
@@ -321,11 +375,14 @@ fn found_token(src: &str, at: usize) -> &str {
         .char_indices()
         .find(|&(_, c)| !(c.is_alphanumeric() || c == '_' || c == '-' || c == '.' || c == '#'))
         .map_or(rest.len(), |(i, _)| i);
-    if word > 0 {
-        &rest[..word.min(40)]
-    } else {
-        &rest[..rest.chars().next().map_or(0, char::len_utf8)]
+    if word == 0 {
+        return &rest[..rest.chars().next().map_or(0, char::len_utf8)];
     }
+    let mut end = word.min(40);
+    while !rest.is_char_boundary(end) {
+        end -= 1;
+    }
+    &rest[..end]
 }
 
 fn or_list(words: &[&str]) -> String {
@@ -378,9 +435,7 @@ fn describe(rule: Rule) -> &'static str {
         | Rule::law_steps
         | Rule::law_hold
         | Rule::law_constant
-        | Rule::law_smooth => {
-            "an interpolation law (`linear`, `ease-in`, `ease-out`, `ease-in-out`, `ease`, `cubic-bezier(a, b, c, d)`, `steps(n)`, `hold`, `smooth`)"
-        }
+        | Rule::law_smooth => "an interpolation law",
         Rule::camera_key => "a camera key like `key 24 pan 100 zoom 1.5`",
         Rule::cam_pan => "`pan X`",
         Rule::cam_tilt => "`tilt Y`",
@@ -388,19 +443,90 @@ fn describe(rule: Rule) -> &'static str {
         Rule::cam_rotate => "`rotate DEGREES`",
         Rule::kw_film => "`film`",
         Rule::kw_size => "`size`",
-        Rule::kw_x => "`x` (as in `640 x 360`)",
+        Rule::kw_x => "`x`",
+        Rule::kw_rate => "`rate`",
+        Rule::kw_frames => "`frames`",
+        Rule::kw_background => "`background`",
         Rule::kw_none => "`none`",
         Rule::kw_transparent => "`transparent`",
-        Rule::kw_about => "`about`",
-        Rule::kw_at => "`at`",
-        Rule::kw_times => "`times`",
-        Rule::kw_level => "`level N`",
-        Rule::kw_length => "`length N`",
-        Rule::kw_translate => "`translate (dx, dy)`",
+        Rule::kw_verify => "`verify`",
+        Rule::kw_drawing => "`drawing`",
+        Rule::kw_pen => "`pen`",
+        Rule::kw_stroke => "`stroke`",
+        Rule::kw_closed => "`closed`",
+        Rule::kw_fill => "`fill`",
         Rule::kw_width => "`width`",
         Rule::kw_color => "`color`",
-        _ => "valid syntax",
+        Rule::kw_use => "`use`",
+        Rule::kw_translate => "`translate`",
+        Rule::kw_key => "`key`",
+        Rule::kw_rotate => "`rotate`",
+        Rule::kw_about => "`about`",
+        Rule::kw_hold => "`hold`",
+        Rule::kw_play => "`play`",
+        Rule::kw_at => "`at`",
+        Rule::kw_times => "`times`",
+        Rule::kw_sequence => "`sequence`",
+        Rule::kw_length => "`length`",
+        Rule::kw_cel => "`cel`",
+        Rule::kw_level => "`level`",
+        Rule::kw_camera => "`camera`",
+        Rule::kw_pan => "`pan`",
+        Rule::kw_tilt => "`tilt`",
+        Rule::kw_zoom => "`zoom`",
+        Rule::item_alone => "a `film`, `drawing`, `sequence`, `cel` or `camera` block",
+        Rule::open => "`{`",
+        Rule::lparen => "`(`",
+        Rule::rparen => "`)`",
+        Rule::comma => "`,`",
+        Rule::close => "`}`",
+        _ => "more",
     }
+}
+
+/// A long number shortened for quoting: its first digits and an ellipsis.
+fn abbreviate(text: &str) -> String {
+    if text.len() > 24 {
+        format!("{}… ({} digits)", &text[..16], text.len())
+    } else {
+        text.to_string()
+    }
+}
+
+/// Text without its trailing whitespace and comments. A `#` or `//` inside a quoted title is not a comment.
+fn trim_trivia_end(text: &str) -> &str {
+    let mut t = text.trim_end();
+    loop {
+        let line_start = t.rfind('\n').map_or(0, |i| i + 1);
+        let line = &t[line_start..];
+        let mut in_string = false;
+        let mut cut = None;
+        let bytes = line.as_bytes();
+        for (i, &b) in bytes.iter().enumerate() {
+            match b {
+                b'"' => in_string = !in_string,
+                b'#' if !in_string && matches!(bytes.get(i + 1), None | Some(b' ' | b'\t' | b'#' | b'\r')) => {
+                    cut = Some(i);
+                    break;
+                }
+                b'/' if !in_string && bytes.get(i + 1) == Some(&b'/') => {
+                    cut = Some(i);
+                    break;
+                }
+                _ => {}
+            }
+        }
+        match cut {
+            Some(i) => t = t[..line_start + i].trim_end(),
+            None => return t,
+        }
+    }
+}
+
+/// The parts of a block, without its braces.
+fn block(pair: Pair<'_, Rule>) -> impl Iterator<Item = Pair<'_, Rule>> {
+    pair.into_inner()
+        .filter(|p| !matches!(p.as_rule(), Rule::open | Rule::close))
 }
 
 /// Turns pest pairs into AST nodes; positions are offset by `base` because each item is parsed alone.
@@ -411,9 +537,12 @@ struct Builder<'e> {
 }
 
 impl Builder<'_> {
+    /// A pair's span without the whitespace and comments pest keeps at its end (an optional tail that
+    /// matched nothing still consumed them), so carets underline only the statement.
     fn span(&self, pair: &Pair<'_, Rule>) -> Span {
         let s = pair.as_span();
-        Span::new(self.file, self.base + s.start(), self.base + s.end())
+        let end = s.start() + trim_trivia_end(s.as_str()).len();
+        Span::new(self.file, self.base + s.start(), self.base + end)
     }
 
     fn spanned<T>(&self, pair: &Pair<'_, Rule>, value: T) -> Spanned<T> {
@@ -434,7 +563,7 @@ impl Builder<'_> {
             _ => {
                 self.errors.push(Diagnostic::error(
                     self.span(&pair),
-                    format!("the number `{text}` is out of range"),
+                    format!("the number `{}` is out of range", abbreviate(text)),
                 ));
                 0.0
             }
@@ -448,8 +577,11 @@ impl Builder<'_> {
             Ok(v) if v <= u32::MAX as u64 => v,
             _ => {
                 self.errors.push(
-                    Diagnostic::error(self.span(&pair), format!("the number `{text}` is too large"))
-                        .with_label(format!("at most {}", u32::MAX)),
+                    Diagnostic::error(
+                        self.span(&pair),
+                        format!("the number `{}` is too large", abbreviate(text)),
+                    )
+                    .with_label(format!("at most {}", u32::MAX)),
                 );
                 0
             }
@@ -459,7 +591,7 @@ impl Builder<'_> {
 
     fn point(&mut self, pair: Pair<'_, Rule>) -> Spanned<DVec2> {
         let span = self.span(&pair);
-        let mut inner = pair.into_inner();
+        let mut inner = pair.into_inner().filter(|p| p.as_rule() == Rule::number);
         let x = self.number(inner.next().expect("point has x")).value;
         let y = self.number(inner.next().expect("point has y")).value;
         Spanned {
@@ -501,7 +633,7 @@ impl Builder<'_> {
 
     fn film(&mut self, pair: Pair<'_, Rule>) -> FilmAst {
         let span = self.span(&pair);
-        let mut inner = pair.into_inner().skip(1); // kw_film
+        let mut inner = block(pair).skip(1); // kw_film
         let title_pair = inner.next().expect("film has a title");
         let title_inner = title_pair.clone().into_inner().next().expect("string has inner");
         let title = Spanned {
@@ -545,7 +677,7 @@ impl Builder<'_> {
 
     fn drawing(&mut self, pair: Pair<'_, Rule>) -> DrawingAst {
         let span = self.span(&pair);
-        let mut inner = pair.into_inner().skip(1);
+        let mut inner = block(pair).skip(1);
         let name = self.ident(inner.next().expect("drawing has a name"));
         let mut stmts = Vec::new();
         for stmt in inner {
@@ -635,9 +767,19 @@ impl Builder<'_> {
             Rule::law_hold => LawAst::Hold,
             Rule::law_constant => LawAst::Constant,
             Rule::law_smooth => LawAst::Smooth,
-            Rule::law_steps => LawAst::Steps(self.integer(inner.into_inner().next().expect("steps has n"))),
+            Rule::law_steps => {
+                let n = inner
+                    .into_inner()
+                    .find(|p| p.as_rule() == Rule::integer)
+                    .expect("steps has n");
+                LawAst::Steps(self.integer(n))
+            }
             Rule::law_cubic => {
-                let v: Vec<Spanned<f64>> = inner.into_inner().map(|p| self.number(p)).collect();
+                let v: Vec<Spanned<f64>> = inner
+                    .into_inner()
+                    .filter(|p| p.as_rule() == Rule::number)
+                    .map(|p| self.number(p))
+                    .collect();
                 let [a, b, c, d]: [Spanned<f64>; 4] = v.try_into().expect("cubic-bezier has four numbers");
                 LawAst::CubicBezier([a, b, c, d])
             }
@@ -700,7 +842,7 @@ impl Builder<'_> {
 
     fn sequence(&mut self, pair: Pair<'_, Rule>) -> SequenceAst {
         let span = self.span(&pair);
-        let mut inner = pair.into_inner().skip(1).peekable();
+        let mut inner = block(pair).skip(1).peekable();
         let name = self.ident(inner.next().expect("sequence has a name"));
         let mut length = None;
         if inner.peek().is_some_and(|p| p.as_rule() == Rule::kw_length) {
@@ -718,7 +860,7 @@ impl Builder<'_> {
 
     fn cel(&mut self, pair: Pair<'_, Rule>) -> CelAst {
         let span = self.span(&pair);
-        let mut inner = pair.into_inner().skip(1).peekable();
+        let mut inner = block(pair).skip(1).peekable();
         let name = self.ident(inner.next().expect("cel has a name"));
         let mut level = None;
         if inner.peek().is_some_and(|p| p.as_rule() == Rule::kw_level) {
@@ -737,7 +879,7 @@ impl Builder<'_> {
     fn camera(&mut self, pair: Pair<'_, Rule>) -> CameraAst {
         let span = self.span(&pair);
         let mut stmts = Vec::new();
-        for stmt in pair.into_inner().skip(1) {
+        for stmt in block(pair).skip(1) {
             let stmt_span = self.span(&stmt);
             match stmt.as_rule() {
                 Rule::camera_key => {
@@ -831,6 +973,24 @@ mod tests {
         )
         .unwrap_err();
         assert_eq!(errors.len(), 2, "{errors:#?}");
+    }
+
+    #[test]
+    fn spans_end_at_the_last_token() {
+        assert_eq!(trim_trivia_end("key 0 a   # note\n  // more\n  "), "key 0 a");
+        assert_eq!(trim_trivia_end("film \"a # b\" { }"), "film \"a # b\" { }");
+        assert_eq!(trim_trivia_end("stroke (1,2) color #222 "), "stroke (1,2) color #222");
+        let ast = ok("cel c { key 0 a   # why\n}");
+        let Item::Cel(c) = &ast.items[0] else { panic!() };
+        let TimelineStmt::Key(k) = &c.stmts[0] else { panic!() };
+        assert_eq!((k.span.start, k.span.end), (8, 15));
+    }
+
+    #[test]
+    fn long_and_non_ascii_tokens_are_quoted_safely() {
+        let long = format!("cel c {{ key 0 a {}é }}", "é".repeat(30));
+        assert!(parse(FileId(0), &long).is_err());
+        assert!(parse(FileId(0), "cel c { ключ 0 a }").is_err());
     }
 
     #[test]

@@ -116,6 +116,29 @@ fn cubic_bezier(x1: f64, y1: f64, x2: f64, y2: f64, u: f64) -> f64 {
     ((ay * t + by) * t + cy) * t
 }
 
+/// The runs of consecutive `smooth` intervals that span three or more keys, as `(first, last)` key
+/// indices (interval `i` joins keys `i` and `i + 1`). A run of one interval (two keys) is a straight
+/// line, which the pairwise weight `s = u` already draws.
+pub fn smooth_runs(intervals: &[Taper]) -> Vec<(usize, usize)> {
+    let mut runs = Vec::new();
+    let mut i = 0;
+    while i < intervals.len() {
+        if intervals[i] != Taper::Smooth {
+            i += 1;
+            continue;
+        }
+        let mut j = i;
+        while j < intervals.len() && intervals[j] == Taper::Smooth {
+            j += 1;
+        }
+        if j - i >= 2 {
+            runs.push((i, j));
+        }
+        i = j;
+    }
+    runs
+}
+
 /// Akima's (1970) piecewise cubic through points `(x_i, y_i)`, `x` strictly increasing.
 ///
 /// Matches `scipy.interpolate.Akima1DInterpolator(method="akima")`, including its end rule: two
@@ -361,6 +384,13 @@ mod tests {
                 18.619024080220328,
             ],
         );
+    }
+
+    #[test]
+    fn smooth_runs_need_three_keys() {
+        use Taper::{Linear as L, Smooth as S};
+        assert_eq!(smooth_runs(&[L, S, L, S, S, S, L, S, S]), vec![(3, 6), (7, 9)]);
+        assert_eq!(smooth_runs(&[S]), vec![]);
     }
 
     #[test]

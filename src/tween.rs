@@ -268,11 +268,22 @@ pub fn cel_at(cel: &Cel, frame: f64) -> Drawing {
     }
     let i = cel.intervals.partition_point(|iv| f64::from(iv.end) <= frame);
     let iv = &cel.intervals[i];
+    if frame == f64::from(iv.start) {
+        // On a key, its own drawing: exact, without the points resampling added.
+        return posed(&cel.keys[i].pose);
+    }
     let u = (frame - f64::from(iv.start)) / f64::from(iv.end - iv.start);
     let (s, mut drawing) = match &iv.smooth {
         Some(run) => (u, smooth_at(run, iv, frame, u)),
         None => {
             let s = iv.taper.weight(u);
+            // Held or stepped to a key's image: that key's own drawing, exactly.
+            if s == 0.0 {
+                return posed(&cel.keys[i].pose);
+            }
+            if s == 1.0 {
+                return posed(&cel.keys[i + 1].pose);
+            }
             (s, blend(&iv.from, &iv.to, s))
         }
     };
