@@ -8,8 +8,10 @@ use crate::compose;
 use crate::export::{self, ExportError, FramePattern, PngCompression};
 use crate::raster;
 use crate::sheet::Sheet;
+use crate::verify::{self, FrameResult, Tolerance, Verdict};
 use rayon::prelude::*;
 use std::ops::Range;
+use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 use tiny_skia::Pixmap;
@@ -117,4 +119,112 @@ pub fn render(job: &Job<'_>, on_frame: &(dyn Fn(u32) + Sync)) -> Result<Stats, E
         },
         threads: pool.current_num_threads(),
     })
+}
+
+/// What `verify` checks: frames of one scene against a golden folder.
+#[derive(Debug, Clone)]
+pub struct VerifyJob<'a> {
+    pub sheet: &'a Sheet,
+    /// The scene's name: its goldens are `golden/<scene>/<frame>.png`.
+    pub scene: &'a str,
+    pub frames: Vec<u32>,
+    /// The frames are the scene's own `verify` list, so any other golden of the scene is stale.
+    pub frames_from_scene: bool,
+    pub golden: &'a Path,
+    /// Where diff images of failing frames go (`<diff_dir>/<scene>/<frame>.png`).
+    pub diff_dir: &'a Path,
+    pub tolerance: Tolerance,
+    /// Write missing and differing goldens (and remove stale ones) instead of failing.
+    pub update: bool,
+    pub threads: Option<usize>,
+}
+
+/// Renders the job's frames in parallel and judges each against its golden, writing diff images of
+/// failing frames (and goldens, with `update`). Results come in frame order, stale goldens last.
+pub fn verify(job: &VerifyJob<'_>) -> Result<Vec<FrameResult>, ExportError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(job.threads.unwrap_or(0))
+        .build()
+        .map_err(|e| ExportError {
+            path: job.golden.to_path_buf(),
+            message: e.to_string(),
+        })?;
+    let mut results: Vec<FrameResult> = pool.install(|| {
+        job.frames
+            .par_iter()
+            .map(|&frame| verify_frame(job, frame))
+            .collect::<Result<Vec<_>, ExportError>>()
+    })?;
+    if job.frames_from_scene {
+        for path in verify::stale_goldens(job.golden, job.scene, &job.frames) {
+            let verdict = if job.update {
+                export::remove_file(&path)?;
+                Verdict::Removed
+            } else {
+                Verdict::Stale
+            };
+            results.push(FrameResult {
+                scene: job.scene.to_string(),
+                frame: None,
+                golden: path,
+                verdict,
+                images: None,
+            });
+        }
+    }
+    Ok(results)
+}
+
+fn verify_frame(job: &VerifyJob<'_>, frame: u32) -> Result<FrameResult, ExportError> {
+    let actual = verify::straight(&frame_pixmap(job.sheet, frame));
+    let golden = verify::golden_path(job.golden, job.scene, frame);
+    let result = |verdict, images| FrameResult {
+        scene: job.scene.to_string(),
+        frame: Some(frame),
+        golden: golden.clone(),
+        verdict,
+        images,
+    };
+    let expected = match std::fs::read(&golden) {
+        Ok(bytes) => image::load_from_memory(&bytes)
+            .map(|i| i.to_rgba8())
+            .map_err(|e| e.to_string()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            if job.update {
+                export::write_file_creating(&golden, &verify::png_bytes(&actual))?;
+                return Ok(result(Verdict::Updated { was: None }, None));
+            }
+            return Ok(result(Verdict::Missing, None));
+        }
+        Err(e) => Err(e.to_string()),
+    };
+    let expected = match expected {
+        Ok(img) => img,
+        Err(e) if job.update => {
+            let _ = e;
+            export::write_file_creating(&golden, &verify::png_bytes(&actual))?;
+            return Ok(result(Verdict::Updated { was: None }, None));
+        }
+        Err(e) => return Ok(result(Verdict::Unreadable(e), None)),
+    };
+    let verdict = verify::judge(&expected, &actual, &job.tolerance);
+    if job.update && !verdict.passed() {
+        let was = match verdict {
+            Verdict::Fail { difference, .. } => Some(difference),
+            _ => None,
+        };
+        export::write_file_creating(&golden, &verify::png_bytes(&actual))?;
+        return Ok(result(Verdict::Updated { was }, None));
+    }
+    match verdict {
+        Verdict::Fail { difference, ssim, .. } => {
+            let diff = job.diff_dir.join(job.scene).join(format!("{frame:04}.png"));
+            let sheet = verify::diff_image(&expected, &actual, job.tolerance.channel);
+            let diff_png = verify::png_bytes(&sheet);
+            export::write_file_creating(&diff, &diff_png)?;
+            let images = [verify::png_bytes(&expected), diff_png, verify::png_bytes(&actual)];
+            Ok(result(Verdict::Fail { difference, ssim, diff }, Some(images)))
+        }
+        other => Ok(result(other, None)),
+    }
 }

@@ -209,6 +209,25 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), ExportError> {
     std::fs::rename(&part, path).map_err(err)
 }
 
+/// Writes a file, creating its folder first.
+pub fn write_file_creating(path: &Path, bytes: &[u8]) -> Result<(), ExportError> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| ExportError {
+            path: dir.to_path_buf(),
+            message: e.to_string(),
+        })?;
+    }
+    write_file(path, bytes)
+}
+
+/// Removes a file (a stale golden reference).
+pub fn remove_file(path: &Path) -> Result<(), ExportError> {
+    std::fs::remove_file(path).map_err(|e| ExportError {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -16,6 +16,7 @@ pub mod sheet;
 pub mod syntax;
 pub mod taper;
 pub mod tween;
+pub mod verify;
 
 use diag::{Diagnostic, Sources};
 use sheet::Sheet;

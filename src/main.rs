@@ -3,7 +3,7 @@
 use clap::{Parser, Subcommand, ValueEnum};
 use codespan_reporting::term::termcolor::{ColorChoice, StandardStream};
 use inbetween::export::{FramePattern, PngCompression};
-use inbetween::{batch, diag};
+use inbetween::{batch, diag, export, verify};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -64,6 +64,56 @@ enum Command {
         #[arg(long)]
         perf: bool,
     },
+    /// Render chosen frames and compare them with golden reference images
+    #[command(
+        long_about = "Render chosen frames of each scene and compare them with golden references \
+            `GOLDEN/<scene>/<frame>.png` (4-digit frame numbers). Frames come from `--frames`, or from the \
+            scene's own `verify` list, in which case any other golden of the scene is reported as stale. \
+            Pixels are compared after un-premultiplying alpha; a failing frame writes expected | diff | actual \
+            to `--diff-dir`.",
+        after_help = "Exit status: 0 every frame passes, 1 a frame differs or a golden is missing or stale, \
+            2 bad usage or a scene with errors.\n\nExamples:\n  inbetween verify scenes/*.dope --golden golden\n  \
+            inbetween verify scenes/ball.dope --golden golden --frames 0,12..16 --report report.html --junit junit.xml\n  \
+            inbetween verify scenes/*.dope --golden golden --update     # bless: write the references anew"
+    )]
+    Verify {
+        /// The scene files (.dope)
+        #[arg(required = true)]
+        scenes: Vec<PathBuf>,
+        /// The folder of golden references: `DIR/<scene>/<frame>.png`
+        #[arg(long, value_name = "DIR")]
+        golden: PathBuf,
+        /// Frames to verify, e.g. `0,12,24` or `0..4,12` (default: the scene's `verify` frames)
+        #[arg(long, value_name = "LIST", value_parser = parse_frame_list)]
+        frames: Option<FrameList>,
+        /// The largest per-channel difference (0-255) that still counts a pixel as equal
+        #[arg(long, value_name = "N", default_value_t = 1)]
+        tolerance: u8,
+        /// How many pixels may differ beyond the tolerance: a count, or a percentage like `0.1%`
+        #[arg(long, value_name = "N|P%", value_parser = verify::Allowance::parse, default_value = "0")]
+        max_diff_pixels: verify::Allowance,
+        /// Also pass frames whose structural similarity (SSIM, 1 = identical) is at least this
+        #[arg(long, value_name = "MIN", value_parser = parse_unit)]
+        ssim: Option<f64>,
+        /// Write missing and differing references (and remove stale ones) instead of failing
+        #[arg(long, env = "INBETWEEN_BLESS", value_parser = clap::builder::FalseyValueParser::new())]
+        update: bool,
+        /// Write a self-contained HTML report (expected | diff | actual for each failing frame)
+        #[arg(long, value_name = "FILE")]
+        report: Option<PathBuf>,
+        /// Write a JUnit XML report, for CI systems that read it
+        #[arg(long, value_name = "FILE")]
+        junit: Option<PathBuf>,
+        /// Where diff images of failing frames are written (`DIR/<scene>/<frame>.png`)
+        #[arg(long, value_name = "DIR", default_value = "verify-diff")]
+        diff_dir: PathBuf,
+        /// Worker threads (default: all cores)
+        #[arg(short = 'j', long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+        jobs: Option<u16>,
+        /// Print only failures and the summary
+        #[arg(short, long)]
+        quiet: bool,
+    },
     /// Parse and validate a scene without rendering; prints every diagnostic
     #[command(after_help = "Exit status: 0 the scene is valid (warnings allowed), 1 it has errors, 2 bad usage.")]
     Check {
@@ -87,6 +137,35 @@ enum Compression {
 struct FrameRange {
     start: Option<u32>,
     end: Option<u32>,
+}
+
+/// Frames listed on the command line, sorted, without repeats.
+#[derive(Clone, Debug)]
+struct FrameList(Vec<u32>);
+
+fn parse_frame_list(text: &str) -> Result<FrameList, String> {
+    let mut frames = Vec::new();
+    for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let r = parse_range(part)?;
+        match (r.start, r.end) {
+            (Some(a), Some(b)) if b > a && b - a <= 1_000_000 => frames.extend(a..b),
+            (Some(_), Some(_)) => return Err(format!("`{part}` is an empty or too long range")),
+            _ => return Err(format!("`{part}` needs both ends, like `0..12`")),
+        }
+    }
+    if frames.is_empty() {
+        return Err("no frames listed".into());
+    }
+    frames.sort_unstable();
+    frames.dedup();
+    Ok(FrameList(frames))
+}
+
+fn parse_unit(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if (0.0..=1.0).contains(&v) => Ok(v),
+        _ => Err(format!("`{text}` is not a number from 0 to 1")),
+    }
 }
 
 fn parse_range(text: &str) -> Result<FrameRange, String> {
@@ -148,6 +227,117 @@ fn main() -> ExitCode {
                     plural(sheet.cels.len(), "cel")
                 );
                 ExitCode::SUCCESS
+            }
+        }
+        Command::Verify {
+            scenes,
+            golden,
+            frames,
+            tolerance,
+            max_diff_pixels,
+            ssim,
+            update,
+            report,
+            junit,
+            diff_dir,
+            jobs,
+            quiet,
+        } => {
+            let tolerance = verify::Tolerance {
+                channel: tolerance,
+                max_diff_pixels,
+                min_ssim: ssim,
+            };
+            let mut results = Vec::new();
+            let mut scene_errors = 0;
+            for scene in &scenes {
+                let Some(checked) = load(scene) else {
+                    scene_errors += 1;
+                    continue;
+                };
+                print_diagnostics(&checked, true);
+                let Some(sheet) = checked.sheet.as_ref() else {
+                    let errors = diag::error_count(&checked.diagnostics);
+                    eprintln!("{}: {}; not verified", scene.display(), plural(errors, "error"));
+                    scene_errors += 1;
+                    continue;
+                };
+                let name = scene
+                    .file_stem()
+                    .map_or_else(|| "scene".into(), |s| s.to_string_lossy().into_owned());
+                let (list, from_scene) = match &frames {
+                    Some(FrameList(list)) => (list.clone(), false),
+                    None => (sheet.film.verify.clone(), true),
+                };
+                if list.is_empty() {
+                    eprintln!(
+                        "error: {} has no `verify` frames; add `verify 0 12` to its film header or pass --frames",
+                        scene.display()
+                    );
+                    scene_errors += 1;
+                    continue;
+                }
+                if let Some(bad) = list.iter().find(|&&f| f >= sheet.film.frames) {
+                    eprintln!(
+                        "error: frame {bad} is past the end of {}, which has frames 0..{}",
+                        scene.display(),
+                        sheet.film.frames
+                    );
+                    scene_errors += 1;
+                    continue;
+                }
+                if !golden.join(&name).exists() && !update {
+                    if let Some(similar) = verify::similar_folder(&golden, &name) {
+                        eprintln!(
+                            "note: {} has no folder `{name}`; was the scene called `{similar}`?",
+                            golden.display()
+                        );
+                    }
+                }
+                let job = batch::VerifyJob {
+                    sheet,
+                    scene: &name,
+                    frames: list,
+                    frames_from_scene: from_scene,
+                    golden: &golden,
+                    diff_dir: &diff_dir,
+                    tolerance,
+                    update,
+                    threads: jobs.map(usize::from),
+                };
+                match batch::verify(&job) {
+                    Ok(scene_results) => {
+                        for r in &scene_results {
+                            if !quiet || !r.verdict.passed() {
+                                println!("{}", verify::describe(r));
+                            }
+                        }
+                        results.extend(scene_results);
+                    }
+                    Err(e) => {
+                        eprintln!("error: {e}");
+                        return ExitCode::from(EXIT_OUTPUT);
+                    }
+                }
+            }
+            for (path, text) in [
+                (report.as_ref(), verify::html_report(&results)),
+                (junit.as_ref(), verify::junit(&results)),
+            ] {
+                if let Some(path) = path {
+                    if let Err(e) = export::write_file_creating(path, text.as_bytes()) {
+                        eprintln!("error: {e}");
+                        return ExitCode::from(EXIT_OUTPUT);
+                    }
+                }
+            }
+            println!("verify: {}", verify::summary(&results));
+            if scene_errors > 0 {
+                ExitCode::from(EXIT_USAGE)
+            } else if results.iter().all(|r| r.verdict.passed()) {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(EXIT_SCENE)
             }
         }
         Command::Render {

@@ -37,8 +37,8 @@ fn each_outside_crate_stays_in_its_stage() {
     assert_eq!(users("rayon"), ["batch.rs"], "only batch knows rayon");
     assert_eq!(
         users("tiny_skia::"),
-        ["batch.rs", "export.rs", "raster.rs"],
-        "pixels live in raster, export and batch"
+        ["batch.rs", "export.rs", "raster.rs", "verify.rs"],
+        "pixels live in raster, export, verify and batch"
     );
     assert_eq!(
         users("codespan_reporting"),
@@ -46,11 +46,24 @@ fn each_outside_crate_stays_in_its_stage() {
         "only diag renders and the CLI prints"
     );
     assert_eq!(users("indicatif"), ["main.rs"], "only the CLI draws progress");
+    assert_eq!(
+        users("image::"),
+        ["batch.rs", "verify.rs"],
+        "golden images are decoded for verify only"
+    );
 }
 
 #[test]
 fn only_export_writes_files() {
-    for needle in ["fs::write", "File::create", "create_dir", "fs::rename", "OpenOptions"] {
+    for needle in [
+        "fs::write",
+        "File::create",
+        "create_dir",
+        "fs::rename",
+        "fs::remove_file",
+        "OpenOptions",
+        ".save(",
+    ] {
         let found = users(needle);
         assert!(
             found.iter().all(|f| f == "export.rs"),
