@@ -40,7 +40,8 @@ pub fn frame(sheet: &Sheet, number: u32) -> Frame {
         .iter()
         .enumerate()
         .filter_map(|(index, cel)| {
-            let drawing = tween::cel_at(cel, f64::from(number));
+            let skeleton = tween::skeleton_at(cel, f64::from(number));
+            let drawing = tween::cel_at(cel, f64::from(number), skeleton.as_ref());
             let plane = place(index, drawing, &t, scale, bounds);
             (!plane.fills.is_empty() || !plane.strokes.is_empty()).then_some(plane)
         })

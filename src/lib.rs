@@ -13,6 +13,7 @@ pub mod diag;
 pub mod export;
 pub mod raster;
 pub mod sheet;
+pub mod skeleton;
 pub mod syntax;
 pub mod taper;
 pub mod tween;

@@ -13,9 +13,10 @@
 //! Units are pixels (y down) and frames; angles are degrees, positive counter-clockwise on screen.
 
 use crate::diag::{Diagnostic, Span, edit_distance};
+use crate::skeleton::{Control, ControlKey, Piece, Rel, Skeleton};
 use crate::syntax::{
-    CameraAst, CameraStmt, CelAst, DrawingAst, DrawingStmt, FilmAst, FilmStmt, Item, LawAst, SceneAst, SequenceAst,
-    Spanned, Time, TimelineStmt,
+    CameraAst, CameraStmt, CelAst, ControlAst, ControlStmt, DrawingAst, DrawingStmt, FilmAst, FilmStmt, Item, LawAst,
+    PieceAst, PoseAst, SceneAst, SequenceAst, SkeletonAst, Spanned, Time, TimelineStmt,
 };
 use crate::taper::{Akima, Taper};
 use crate::tween;
@@ -135,6 +136,16 @@ pub struct Key {
     pub span: Span,
     /// Where the key lands in the cel's timeline: the key itself, or the `play` that brought it.
     pub placed: Span,
+    /// For a skeleton-bound cel: the key drawing's reference skeleton and the relative coordinates of
+    /// its points on it (in [`tween::flatten`] order), converted once here.
+    pub bound: Option<Bound>,
+}
+
+/// A drawing's points in relative coordinates on its reference skeleton.
+#[derive(Debug, Clone)]
+pub struct Bound {
+    pub reference: Arc<Skeleton>,
+    pub rel: Arc<Vec<Rel>>,
 }
 
 /// The in-betweens from key `i` to key `i + 1` of a cel: both drawings resampled to corresponding points.
@@ -150,6 +161,9 @@ pub struct Interval {
     /// For `smooth` runs: Akima curves through the run's keys, one per point coordinate (x then y,
     /// strokes then fills, in order), over absolute frame numbers; `None` for pairwise laws.
     pub smooth: Option<Arc<SmoothRun>>,
+    /// For a skeleton-bound cel: relative coordinates of `from` and `to` on their keys' reference
+    /// skeletons, and those skeletons (a cel without a control sequence shows their in-between).
+    pub bound: Option<(Bound, Bound)>,
 }
 
 /// Akima curves through three or more keys, for every point of corresponding drawings.
@@ -171,6 +185,10 @@ pub struct Cel {
     pub keys: Vec<Key>,
     /// `intervals[i]` runs from `keys[i]` to `keys[i + 1]`.
     pub intervals: Vec<Interval>,
+    /// The control sequence giving a skeleton-bound cel's skeleton at every frame.
+    pub control: Option<Arc<Control>>,
+    /// Whether the cel is bound to a skeleton (then every key has `bound`).
+    pub rigged: bool,
 }
 
 /// A key of the camera (the animation stand's compound and lens).
@@ -257,6 +275,8 @@ struct KeyEvent {
     placed: Span,
     /// Made by a `hold`.
     held: bool,
+    /// `skeleton name` on the key: its drawing's own reference skeleton.
+    skeleton: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -276,6 +296,15 @@ struct Defs<'a> {
     sequences: HashMap<&'a str, &'a SequenceAst>,
 }
 
+/// Resolved skeletons and control sequences by name (`None`: had errors, already reported).
+struct Rigs<'a> {
+    skeletons: &'a HashMap<String, (Span, Option<Arc<Skeleton>>)>,
+    controls: &'a HashMap<String, Option<Arc<Control>>>,
+}
+
+/// A control frame after expanding holds: frame, pose, where it was written, its law.
+type ControlEvent = (u64, Arc<Skeleton>, Span, Option<Taper>);
+
 impl Resolver {
     fn error(&mut self, span: Span, message: impl Into<String>) -> &mut Diagnostic {
         self.diags.push(Diagnostic::error(span, message));
@@ -288,6 +317,8 @@ impl Resolver {
         let mut cels: Vec<&CelAst> = Vec::new();
         let mut drawing_asts: Vec<&DrawingAst> = Vec::new();
         let mut sequence_asts: Vec<&SequenceAst> = Vec::new();
+        let mut skeleton_asts: Vec<&SkeletonAst> = Vec::new();
+        let mut control_asts: Vec<&ControlAst> = Vec::new();
         for item in &ast.items {
             match item {
                 Item::Film(f) => films.push(f),
@@ -295,6 +326,8 @@ impl Resolver {
                 Item::Sequence(s) => sequence_asts.push(s),
                 Item::Cel(c) => cels.push(c),
                 Item::Camera(c) => cameras.push(c),
+                Item::Skeleton(k) => skeleton_asts.push(k),
+                Item::Control(c) => control_asts.push(c),
             }
         }
 
@@ -355,6 +388,34 @@ impl Resolver {
         }
 
         let film = film_ast.and_then(|f| self.film_header(f));
+
+        let mut skeletons: HashMap<String, (Span, Option<Arc<Skeleton>>)> = HashMap::new();
+        for k in &skeleton_asts {
+            if let Some((prev, _)) = skeletons.get(&k.name.value) {
+                let prev = *prev;
+                self.error(k.name.span, format!("the skeleton `{}` is defined twice", k.name.value))
+                    .label("second definition")
+                    .related_to(prev, "first definition");
+                continue;
+            }
+            let resolved = self.pieces(&k.pieces, k.name.span, &format!("the skeleton `{}`", k.name.value));
+            skeletons.insert(k.name.value.clone(), (k.name.span, resolved.map(Arc::new)));
+        }
+        let mut control_events = Vec::new();
+        for (i, c) in control_asts.iter().enumerate() {
+            if let Some(prev) = control_asts[..i].iter().find(|p| p.name.value == c.name.value) {
+                let prev = prev.name.span;
+                self.error(
+                    c.name.span,
+                    format!("the control sequence `{}` is defined twice", c.name.value),
+                )
+                .label("second definition")
+                .related_to(prev, "first definition");
+                control_events.push(None);
+                continue;
+            }
+            control_events.push(self.control_timeline(c, &skeletons));
+        }
 
         // Timelines first: the film's length may come from them.
         let mut seq_cache: HashMap<String, Option<Expanded>> = HashMap::new();
@@ -427,6 +488,19 @@ impl Resolver {
             }
         }
 
+        let mut controls: HashMap<String, Option<Arc<Control>>> = HashMap::new();
+        for (c, events) in control_asts.iter().zip(control_events) {
+            if controls.contains_key(&c.name.value) {
+                continue;
+            }
+            let control = events.and_then(|(events, _)| self.control(c, events, film.frames, frames_span));
+            controls.insert(c.name.value.clone(), control.map(Arc::new));
+        }
+        let rigs = Rigs {
+            skeletons: &skeletons,
+            controls: &controls,
+        };
+
         let mut resolved_cels = Vec::new();
         let mut levels: HashMap<u32, Span> = HashMap::new();
         for (index, (cel, timeline)) in cels.iter().zip(cel_timelines).enumerate() {
@@ -436,8 +510,9 @@ impl Resolver {
                     .label("second definition")
                     .related_to(prev_span, "first definition");
             }
-            let level = cel.level.as_ref().map_or(index as u32, |l| l.value as u32);
-            let level_span = cel.level.as_ref().map_or(cel.name.span, |l| l.span);
+            let level_ast = self.single(&cel.levels, "the cel's `level`").cloned();
+            let level = level_ast.as_ref().map_or(index as u32, |l| l.value as u32);
+            let level_span = level_ast.as_ref().map_or(cel.name.span, |l| l.span);
             if let Some(other) = levels.get(&level) {
                 let other = *other;
                 self.error(level_span, format!("two cels are on level {level}"))
@@ -448,7 +523,7 @@ impl Resolver {
                 levels.insert(level, level_span);
             }
             let Some(timeline) = timeline else { continue };
-            if let Some(c) = self.cel(cel, level, timeline, &defs, film.frames, frames_span) {
+            if let Some(c) = self.cel(cel, level, timeline, &defs, &rigs, film.frames, frames_span) {
                 resolved_cels.push(c);
             }
         }
@@ -460,6 +535,7 @@ impl Resolver {
         };
 
         self.unused(&drawing_asts, &sequence_asts, &cels, &defs);
+        self.unused_rigs(&skeleton_asts, &control_asts, &cels);
         if !header_ok {
             return None;
         }
@@ -894,6 +970,7 @@ impl Resolver {
                     let law = self.single(&k.laws, "the key's law").cloned();
                     let taper = self.taper(&law);
                     let rotate = self.single_rotate(k);
+                    let skeleton = self.single(&k.skeletons, "the key's `skeleton`").cloned();
                     if let Some(prev) = out.keys.last() {
                         if frame <= prev.frame {
                             let (prev_frame, prev_span) = (prev.frame, prev.placed);
@@ -919,6 +996,7 @@ impl Resolver {
                         origin: k.span,
                         placed: k.span,
                         held: false,
+                        skeleton,
                     });
                     cursor = frame;
                 }
@@ -1097,6 +1175,7 @@ impl Resolver {
         level: u32,
         timeline: Expanded,
         defs: &Defs,
+        rigs: &Rigs,
         frames: u32,
         frames_span: Option<Span>,
     ) -> Option<Cel> {
@@ -1149,26 +1228,46 @@ impl Resolver {
                 taper,
                 span: k.origin,
                 placed: k.placed,
+                bound: None,
             });
         }
         if !ok {
             return None;
         }
+        let control = self.bind(cel, &timeline, rigs, &mut keys)?;
+        let rigged = keys.iter().all(|k| k.bound.is_some());
         let mut intervals = Vec::new();
         let mut reported: Vec<(Span, Span)> = Vec::new();
         for pair in keys.windows(2) {
             let (a, b) = (&pair[0], &pair[1]);
             match tween::correspond(&a.pose.drawing, &b.pose.drawing) {
-                Ok((from, to)) => intervals.push(Interval {
-                    start: a.frame,
-                    end: b.frame,
-                    taper: a.taper,
-                    from,
-                    to,
-                    angle: (a.pose.angle, b.pose.angle),
-                    pivot: (a.pose.pivot, b.pose.pivot),
-                    smooth: None,
-                }),
+                Ok((from, to)) => {
+                    // Bound cels in-between in relative coordinates: the resampled points converted once.
+                    let bound = match (&a.bound, &b.bound) {
+                        (Some(ba), Some(bb)) => Some((
+                            Bound {
+                                reference: ba.reference.clone(),
+                                rel: Arc::new(relative(&from, &ba.reference)),
+                            },
+                            Bound {
+                                reference: bb.reference.clone(),
+                                rel: Arc::new(relative(&to, &bb.reference)),
+                            },
+                        )),
+                        _ => None,
+                    };
+                    intervals.push(Interval {
+                        start: a.frame,
+                        end: b.frame,
+                        taper: a.taper,
+                        from,
+                        to,
+                        angle: (a.pose.angle, b.pose.angle),
+                        pivot: (a.pose.pivot, b.pose.pivot),
+                        smooth: None,
+                        bound,
+                    })
+                }
                 Err(mismatch) => {
                     // A sequence played many times repeats the same pair: report it once.
                     if !reported.contains(&(a.span, b.span)) {
@@ -1182,13 +1281,29 @@ impl Resolver {
         if !ok {
             return None;
         }
-        self.smooth_runs(&keys, &mut intervals);
+        if rigged {
+            if let Some(k) = keys
+                .iter()
+                .take(keys.len().saturating_sub(1))
+                .find(|k| k.taper == Taper::Smooth)
+            {
+                self.diags.push(
+                    Diagnostic::warning(k.placed, "`smooth` keys of a skeleton-bound cel in-between linearly")
+                        .with_label("bound to a skeleton")
+                        .with_hint("smooth the motion in the cel's control sequence: `key F pose smooth`"),
+                );
+            }
+        } else {
+            self.smooth_runs(&keys, &mut intervals);
+        }
         Some(Cel {
             name: cel.name.value.clone(),
             level,
             span: cel.span,
             keys,
             intervals,
+            control,
+            rigged,
         })
     }
 
@@ -1205,6 +1320,370 @@ impl Resolver {
                 }
             }
         }
+    }
+
+    /// Checks skeleton pieces: equal node counts (at least 2) in core and boundaries, no degenerate quad.
+    fn pieces(&mut self, pieces: &[PieceAst], span: Span, what: &str) -> Option<Skeleton> {
+        if pieces.is_empty() {
+            self.error(span, format!("{what} has no core"))
+                .label("no `core … plus … minus …`")
+                .hint("write `core (x,y) (x,y)  plus (x,y) (x,y)  minus (x,y) (x,y)`, the boundary on the W = +1 side first");
+            return None;
+        }
+        let mut ok = true;
+        let mut out = Skeleton::default();
+        for p in pieces {
+            let (n, np, nm) = (p.core.len(), p.plus.len(), p.minus.len());
+            if n < 2 {
+                self.error(
+                    p.span,
+                    format!("a skeleton core needs at least 2 nodes, {what} has {n}"),
+                )
+                .label("one bone needs two nodes");
+                ok = false;
+                continue;
+            }
+            if np != n || nm != n {
+                self.error(
+                    p.span,
+                    format!("{what}: the core has {n} nodes but `plus` has {np} and `minus` {nm}"),
+                )
+                .label("core and boundaries must have the same node count")
+                .hint("boundary node i lies across the core from core node i, on each side");
+                ok = false;
+                continue;
+            }
+            let v = |pts: &[Spanned<DVec2>]| pts.iter().map(|p| p.value).collect::<Vec<_>>();
+            out.pieces.push(Piece {
+                core: v(&p.core),
+                plus: v(&p.plus),
+                minus: v(&p.minus),
+            });
+        }
+        if !ok {
+            return None;
+        }
+        let degenerate = out.degenerate_quads();
+        if let Some(&(piece, i, plus)) = degenerate.first() {
+            let side = if plus { "plus" } else { "minus" };
+            self.error(
+                pieces[piece].span,
+                format!(
+                    "{what} has a degenerate quad between nodes {i} and {} on the `{side}` side",
+                    i + 1
+                ),
+            )
+            .label("its four corners are collinear, so points inside it have no coordinates")
+            .hint("each boundary node must lie off the core line, on its own side");
+            return None;
+        }
+        Some(out)
+    }
+
+    /// Flattens a control sequence's keys and holds; returns them and where the timeline ends.
+    fn control_timeline(
+        &mut self,
+        c: &ControlAst,
+        skeletons: &HashMap<String, (Span, Option<Arc<Skeleton>>)>,
+    ) -> Option<(Vec<ControlEvent>, u64)> {
+        let mut out: Vec<ControlEvent> = Vec::new();
+        let mut cursor = 0;
+        let mut ok = true;
+        for stmt in &c.stmts {
+            match stmt {
+                ControlStmt::Key { span, time, pose, laws } => {
+                    let frame = match time.value {
+                        Time::At(f) => f,
+                        Time::After(d) => cursor + d,
+                    };
+                    if let Some(prev) = out.last() {
+                        if frame <= prev.0 {
+                            let (pf, ps) = (prev.0, prev.2);
+                            self.error(
+                                time.span,
+                                format!(
+                                    "this control frame at frame {frame} is not after the previous one at frame {pf}"
+                                ),
+                            )
+                            .label("control frames must be in increasing frame order")
+                            .related_to(ps, format!("the previous control frame is at frame {pf}"));
+                            ok = false;
+                        }
+                    }
+                    if !self.within_limit(frame, time.span) {
+                        return None;
+                    }
+                    let law = self.single(laws, "the control frame's law").cloned();
+                    let taper = self.taper(&law);
+                    let skeleton = match pose {
+                        PoseAst::Named(name) => match skeletons.get(&name.value) {
+                            Some((_, resolved)) => resolved.clone(),
+                            None => {
+                                self.unknown(name, "skeleton", skeletons.keys().map(String::as_str));
+                                None
+                            }
+                        },
+                        PoseAst::Inline { span, pieces } => self
+                            .pieces(pieces, *span, &format!("this pose of `{}`", c.name.value))
+                            .map(Arc::new),
+                    };
+                    match skeleton {
+                        Some(sk) => {
+                            if let Some(first) = out.first() {
+                                if first.1.shape() != sk.shape() {
+                                    let (fs, shape) = (first.2, first.1.shape());
+                                    self.error(
+                                        *span,
+                                        format!(
+                                            "this pose has {} but the first pose of `{}` has {}",
+                                            describe_shape(&sk.shape()),
+                                            c.name.value,
+                                            describe_shape(&shape)
+                                        ),
+                                    )
+                                    .label("poses of a control sequence must match node for node")
+                                    .related_to(fs, "the first pose");
+                                    ok = false;
+                                }
+                            }
+                            out.push((frame, sk, *span, taper));
+                        }
+                        None => ok = false,
+                    }
+                    cursor = frame;
+                }
+                ControlStmt::Hold { span, frames } => {
+                    let Some(prev) = out.last().cloned() else {
+                        self.error(*span, "`hold` needs a control frame before it")
+                            .label("nothing to hold yet");
+                        ok = false;
+                        continue;
+                    };
+                    if frames.value == 0 {
+                        self.error(frames.span, "a hold of 0 frames holds nothing")
+                            .label("expected 1 or more");
+                        ok = false;
+                        continue;
+                    }
+                    let end = cursor + frames.value;
+                    if !self.within_limit(end, *span) {
+                        return None;
+                    }
+                    out.last_mut().expect("checked").3 = Some(Taper::Hold);
+                    out.push((end, prev.1, *span, prev.3));
+                    cursor = end;
+                }
+            }
+        }
+        if out.is_empty() && ok {
+            self.error(
+                c.name.span,
+                format!("the control sequence `{}` has no control frames", c.name.value),
+            )
+            .label("no skeleton poses")
+            .hint("give it poses: `key 0 rest_pose  key 24 end_pose`");
+            ok = false;
+        }
+        ok.then_some((out, cursor))
+    }
+
+    fn control(
+        &mut self,
+        c: &ControlAst,
+        events: Vec<ControlEvent>,
+        frames: u32,
+        frames_span: Option<Span>,
+    ) -> Option<Control> {
+        if let Some(e) = events.iter().find(|e| e.0 >= u64::from(frames)) {
+            let (span, frame) = (e.2, e.0);
+            self.past_end(span, "the control frame at frame", frame, frames, frames_span);
+            return None;
+        }
+        let mut keys = Vec::new();
+        for (frame, pose, _, taper) in events {
+            keys.push(ControlKey {
+                frame: frame as u32,
+                pose,
+                taper: taper?,
+            });
+        }
+        Some(Control::new(c.name.value.clone(), keys))
+    }
+
+    fn unused_rigs(&mut self, skeletons: &[&SkeletonAst], controls: &[&ControlAst], cels: &[&CelAst]) {
+        let mut used_skeletons: Vec<&str> = Vec::new();
+        let mut used_controls: Vec<&str> = Vec::new();
+        for c in cels {
+            used_skeletons.extend(c.skeletons.iter().map(|s| s.value.as_str()));
+            used_controls.extend(c.controls.iter().map(|s| s.value.as_str()));
+            for stmt in &c.stmts {
+                if let TimelineStmt::Key(k) = stmt {
+                    used_skeletons.extend(k.skeletons.iter().map(|s| s.value.as_str()));
+                }
+            }
+        }
+        for c in controls {
+            for stmt in &c.stmts {
+                if let ControlStmt::Key {
+                    pose: PoseAst::Named(n),
+                    ..
+                } = stmt
+                {
+                    used_skeletons.push(&n.value);
+                }
+            }
+        }
+        for k in skeletons {
+            if !used_skeletons.contains(&k.name.value.as_str()) {
+                self.diags.push(
+                    Diagnostic::warning(k.name.span, format!("the skeleton `{}` is never used", k.name.value))
+                        .with_label("no cel, key or control frame names it"),
+                );
+            }
+        }
+        for c in controls {
+            if !used_controls.contains(&c.name.value.as_str()) {
+                self.diags.push(
+                    Diagnostic::warning(
+                        c.name.span,
+                        format!("the control sequence `{}` drives no cel", c.name.value),
+                    )
+                    .with_label("no cel names it with `control`"),
+                );
+            }
+        }
+    }
+
+    /// Binds a cel's keys to their reference skeletons: every key drawing (and every resampled pair)
+    /// converted to relative coordinates once. `None` when there are errors (reported).
+    fn bind(
+        &mut self,
+        cel: &CelAst,
+        timeline: &Expanded,
+        rigs: &Rigs,
+        keys: &mut [Key],
+    ) -> Option<Option<Arc<Control>>> {
+        let cel_skeleton = self.single(&cel.skeletons, "the cel's `skeleton`").cloned();
+        let control_name = self.single(&cel.controls, "the cel's `control`").cloned();
+        let keyed = timeline.keys.iter().any(|k| k.skeleton.is_some());
+        if cel_skeleton.is_none() && control_name.is_none() && !keyed {
+            return Some(None);
+        }
+        let lookup = |name: &Spanned<String>, this: &mut Resolver| -> Option<Arc<Skeleton>> {
+            match rigs.skeletons.get(&name.value) {
+                Some((_, s)) => s.clone(),
+                None => {
+                    this.unknown(name, "skeleton", rigs.skeletons.keys().map(String::as_str));
+                    None
+                }
+            }
+        };
+        let mut ok = true;
+        let reference = match &cel_skeleton {
+            Some(n) => {
+                let r = lookup(n, self);
+                ok &= r.is_some();
+                r
+            }
+            None => None,
+        };
+        let control = match &control_name {
+            Some(n) => match rigs.controls.get(&n.value) {
+                Some(c) => {
+                    ok &= c.is_some();
+                    c.clone()
+                }
+                None => {
+                    self.unknown(n, "control sequence", rigs.controls.keys().map(String::as_str));
+                    ok = false;
+                    None
+                }
+            },
+            None => None,
+        };
+        if !ok {
+            return None;
+        }
+        // Without `skeleton`, the reference is the control sequence's first pose.
+        let reference = reference.or_else(|| control.as_ref().map(|c| c.keys[0].pose.clone()));
+        let shape_span = cel_skeleton.as_ref().map_or(cel.name.span, |s| s.span);
+        if let (Some(r), Some(c), Some(cn)) = (&reference, &control, &control_name) {
+            if r.shape() != c.keys[0].pose.shape() {
+                self.error(
+                    cn.span,
+                    format!(
+                        "the control sequence `{}` poses {} but the cel's skeleton has {}",
+                        cn.value,
+                        describe_shape(&c.keys[0].pose.shape()),
+                        describe_shape(&r.shape())
+                    ),
+                )
+                .label("not compatible with the cel's skeleton")
+                .related_to(shape_span, "the cel's reference skeleton");
+                return None;
+            }
+        }
+        let mut any_inside = false;
+        for (key, event) in keys.iter_mut().zip(&timeline.keys) {
+            let own = match &event.skeleton {
+                Some(n) => {
+                    let Some(s) = lookup(n, self) else {
+                        ok = false;
+                        continue;
+                    };
+                    if let Some(r) = &reference {
+                        if r.shape() != s.shape() {
+                            self.error(
+                                n.span,
+                                format!(
+                                    "the skeleton `{}` has {} but the cel's has {}",
+                                    n.value,
+                                    describe_shape(&s.shape()),
+                                    describe_shape(&r.shape())
+                                ),
+                            )
+                            .label("a key's skeleton must match the cel's node for node")
+                            .related_to(shape_span, "the cel's reference skeleton");
+                            ok = false;
+                            continue;
+                        }
+                    }
+                    Some(s)
+                }
+                None => reference.clone(),
+            };
+            let Some(own) = own else {
+                self.error(event.placed, "this key has no reference skeleton")
+                    .label("other keys of the cel are bound to skeletons")
+                    .hint("give the cel one: `cel name skeleton rest_pose { ... }`, or the key: `key F drawing skeleton rest_pose`");
+                ok = false;
+                continue;
+            };
+            // Rubber-sheet mapping moves points, so long straight segments are split first: then lines
+            // bend with the skeleton instead of cutting across its bends. Once per key, here.
+            let step = (own.shortest_bone() / 8.0).max(1.0);
+            key.pose.drawing = Arc::new(tween::densify(&key.pose.drawing, step));
+            let rel = relative(&key.pose.drawing, &own);
+            any_inside |= rel.iter().any(|r| matches!(r, Rel::Inside { .. }));
+            key.bound = Some(Bound {
+                reference: own,
+                rel: Arc::new(rel),
+            });
+        }
+        if !ok {
+            return None;
+        }
+        if !any_inside {
+            self.diags.push(
+                Diagnostic::warning(
+                    cel.name.span,
+                    format!("no point of `{}` lies inside its skeleton", cel.name.value),
+                )
+                .with_label("skeleton control moves nothing here")
+                .with_hint("points outside every quad of the reference skeleton stay where they are"),
+            );
+        }
+        Some(control)
     }
 
     fn mismatch(&mut self, a: &Key, b: &Key, defs: &Defs, m: &tween::Mismatch) {
@@ -1362,6 +1841,28 @@ impl Resolver {
             }
         }
         Camera { keys: out, smooth }
+    }
+}
+
+/// Relative coordinates of every point of a drawing (in [`tween::flatten`] order) on a skeleton.
+pub fn relative(d: &Drawing, skeleton: &Skeleton) -> Vec<Rel> {
+    d.strokes
+        .iter()
+        .flat_map(|s| &s.points)
+        .chain(d.fills.iter().flat_map(|f| &f.points))
+        .map(|p| skeleton.to_relative(*p))
+        .collect()
+}
+
+/// "3 pieces of 4, 2 and 2 nodes", for shape mismatches.
+fn describe_shape(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("{n} nodes"),
+        _ => format!(
+            "{} pieces of {} nodes",
+            shape.len(),
+            shape.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")
+        ),
     }
 }
 

@@ -32,6 +32,8 @@ pub enum Item {
     Film(FilmAst),
     Drawing(DrawingAst),
     Sequence(SequenceAst),
+    Skeleton(SkeletonAst),
+    Control(ControlAst),
     Cel(CelAst),
     Camera(CameraAst),
 }
@@ -134,6 +136,8 @@ pub struct KeyAst {
     pub drawing: Spanned<String>,
     pub laws: Vec<Spanned<LawAst>>,
     pub rotates: Vec<RotateAst>,
+    /// `skeleton name`: the key drawing's own reference skeleton.
+    pub skeletons: Vec<Spanned<String>>,
 }
 
 #[derive(Debug, Clone)]
@@ -163,8 +167,55 @@ pub struct SequenceAst {
 pub struct CelAst {
     pub span: Span,
     pub name: Spanned<String>,
-    pub level: Option<Spanned<u64>>,
+    /// Repeated options are kept so `sheet` can report them.
+    pub levels: Vec<Spanned<u64>>,
+    pub skeletons: Vec<Spanned<String>>,
+    pub controls: Vec<Spanned<String>>,
     pub stmts: Vec<TimelineStmt>,
+}
+
+/// One `core … plus … minus …` triple of a skeleton.
+#[derive(Debug, Clone)]
+pub struct PieceAst {
+    pub span: Span,
+    pub core: Vec<Spanned<DVec2>>,
+    pub plus: Vec<Spanned<DVec2>>,
+    pub minus: Vec<Spanned<DVec2>>,
+}
+
+#[derive(Debug, Clone)]
+pub struct SkeletonAst {
+    pub span: Span,
+    pub name: Spanned<String>,
+    pub pieces: Vec<PieceAst>,
+}
+
+/// A control frame's pose: a named skeleton, or one written in place.
+#[derive(Debug, Clone)]
+pub enum PoseAst {
+    Named(Spanned<String>),
+    Inline { span: Span, pieces: Vec<PieceAst> },
+}
+
+#[derive(Debug, Clone)]
+pub enum ControlStmt {
+    Key {
+        span: Span,
+        time: Spanned<Time>,
+        pose: PoseAst,
+        laws: Vec<Spanned<LawAst>>,
+    },
+    Hold {
+        span: Span,
+        frames: Spanned<u64>,
+    },
+}
+
+#[derive(Debug, Clone)]
+pub struct ControlAst {
+    pub span: Span,
+    pub name: Spanned<String>,
+    pub stmts: Vec<ControlStmt>,
 }
 
 #[derive(Debug, Clone)]
@@ -250,7 +301,7 @@ fn line_end(src: &str, pos: usize) -> usize {
     src[pos..].find('\n').map_or(src.len(), |i| pos + i)
 }
 
-const ITEM_KEYWORDS: [&str; 5] = ["film", "drawing", "sequence", "cel", "camera"];
+const ITEM_KEYWORDS: [&str; 7] = ["film", "drawing", "skeleton", "control", "sequence", "cel", "camera"];
 
 /// The start of the first line at or after the error's line (and after the failed item's start) that
 /// begins with a top-level keyword.
@@ -474,7 +525,21 @@ fn describe(rule: Rule) -> &'static str {
         Rule::kw_pan => "`pan`",
         Rule::kw_tilt => "`tilt`",
         Rule::kw_zoom => "`zoom`",
-        Rule::item_alone => "a `film`, `drawing`, `sequence`, `cel` or `camera` block",
+        Rule::item_alone => "a `film`, `drawing`, `skeleton`, `control`, `sequence`, `cel` or `camera` block",
+        Rule::skeleton => "a `skeleton name { core ... plus ... minus ... }`",
+        Rule::control => "a `control name { key F pose ... }`",
+        Rule::skeleton_piece => "a skeleton piece `core (x, y)... plus (x, y)... minus (x, y)...`",
+        Rule::control_key => "a control frame like `key 12 arm_pose`",
+        Rule::inline_skeleton => "a pose `{ core ... plus ... minus ... }`",
+        Rule::key_skeleton => "`skeleton name`",
+        Rule::cel_level => "`level N`",
+        Rule::cel_skeleton => "`skeleton name`",
+        Rule::cel_control => "`control name`",
+        Rule::kw_skeleton => "`skeleton`",
+        Rule::kw_control => "`control`",
+        Rule::kw_core => "`core`",
+        Rule::kw_plus => "`plus`",
+        Rule::kw_minus => "`minus`",
         Rule::open => "`{`",
         Rule::lparen => "`(`",
         Rule::rparen => "`)`",
@@ -625,6 +690,8 @@ impl Builder<'_> {
             Rule::film => Item::Film(self.film(pair)),
             Rule::drawing => Item::Drawing(self.drawing(pair)),
             Rule::sequence => Item::Sequence(self.sequence(pair)),
+            Rule::skeleton => Item::Skeleton(self.skeleton(pair)),
+            Rule::control => Item::Control(self.control(pair)),
             Rule::cel => Item::Cel(self.cel(pair)),
             Rule::camera => Item::Camera(self.camera(pair)),
             other => unreachable!("grammar: unexpected item {other:?}"),
@@ -795,10 +862,13 @@ impl Builder<'_> {
                 let mut parts = stmt.into_inner().skip(1);
                 let time = self.time(parts.next().expect("key has a time"));
                 let drawing = self.ident(parts.next().expect("key has a drawing"));
-                let (mut laws, mut rotates) = (Vec::new(), Vec::new());
+                let (mut laws, mut rotates, mut skeletons) = (Vec::new(), Vec::new(), Vec::new());
                 for part in parts {
                     match part.as_rule() {
                         Rule::law => laws.push(self.law(part)),
+                        Rule::key_skeleton => {
+                            skeletons.push(self.ident(part.into_inner().nth(1).expect("skeleton has a name")))
+                        }
                         _ => rotates.push(self.rotate(part)),
                     }
                 }
@@ -808,6 +878,7 @@ impl Builder<'_> {
                     drawing,
                     laws,
                     rotates,
+                    skeletons,
                 })
             }
             Rule::hold_stmt => {
@@ -862,18 +933,99 @@ impl Builder<'_> {
         let span = self.span(&pair);
         let mut inner = block(pair).skip(1).peekable();
         let name = self.ident(inner.next().expect("cel has a name"));
-        let mut level = None;
-        if inner.peek().is_some_and(|p| p.as_rule() == Rule::kw_level) {
-            inner.next();
-            level = Some(self.integer(inner.next().expect("level has a value")));
+        let (mut levels, mut skeletons, mut controls) = (Vec::new(), Vec::new(), Vec::new());
+        while let Some(opt) =
+            inner.next_if(|p| matches!(p.as_rule(), Rule::cel_level | Rule::cel_skeleton | Rule::cel_control))
+        {
+            let rule = opt.as_rule();
+            let value = opt.into_inner().nth(1).expect("cel option has a value");
+            match rule {
+                Rule::cel_level => levels.push(self.integer(value)),
+                Rule::cel_skeleton => skeletons.push(self.ident(value)),
+                _ => controls.push(self.ident(value)),
+            }
         }
         let stmts = inner.map(|s| self.timeline(s)).collect();
         CelAst {
             span,
             name,
-            level,
+            levels,
+            skeletons,
+            controls,
             stmts,
         }
+    }
+
+    fn piece(&mut self, pair: Pair<'_, Rule>) -> PieceAst {
+        let span = self.span(&pair);
+        let (mut core, mut plus, mut minus) = (Vec::new(), Vec::new(), Vec::new());
+        let mut side = 0;
+        for part in pair.into_inner() {
+            match part.as_rule() {
+                Rule::kw_core => side = 0,
+                Rule::kw_plus => side = 1,
+                Rule::kw_minus => side = 2,
+                _ => {
+                    let p = self.point(part);
+                    [&mut core, &mut plus, &mut minus][side].push(p);
+                }
+            }
+        }
+        PieceAst {
+            span,
+            core,
+            plus,
+            minus,
+        }
+    }
+
+    fn skeleton(&mut self, pair: Pair<'_, Rule>) -> SkeletonAst {
+        let span = self.span(&pair);
+        let mut inner = block(pair).skip(1);
+        let name = self.ident(inner.next().expect("skeleton has a name"));
+        let pieces = inner.map(|p| self.piece(p)).collect();
+        SkeletonAst { span, name, pieces }
+    }
+
+    fn control(&mut self, pair: Pair<'_, Rule>) -> ControlAst {
+        let span = self.span(&pair);
+        let mut inner = block(pair).skip(1);
+        let name = self.ident(inner.next().expect("control has a name"));
+        let mut stmts = Vec::new();
+        for stmt in inner {
+            let stmt_span = self.span(&stmt);
+            match stmt.as_rule() {
+                Rule::control_key => {
+                    let mut parts = stmt.into_inner().skip(1);
+                    let time = self.time(parts.next().expect("control key has a time"));
+                    let pose_pair = parts.next().expect("control key has a pose");
+                    let pose = if pose_pair.as_rule() == Rule::ident {
+                        PoseAst::Named(self.ident(pose_pair))
+                    } else {
+                        let pose_span = self.span(&pose_pair);
+                        PoseAst::Inline {
+                            span: pose_span,
+                            pieces: block(pose_pair).map(|p| self.piece(p)).collect(),
+                        }
+                    };
+                    let laws = parts.map(|p| self.law(p)).collect();
+                    stmts.push(ControlStmt::Key {
+                        span: stmt_span,
+                        time,
+                        pose,
+                        laws,
+                    });
+                }
+                _ => {
+                    let frames = self.integer(stmt.into_inner().nth(1).expect("hold has a count"));
+                    stmts.push(ControlStmt::Hold {
+                        span: stmt_span,
+                        frames,
+                    });
+                }
+            }
+        }
+        ControlAst { span, name, stmts }
     }
 
     fn camera(&mut self, pair: Pair<'_, Rule>) -> CameraAst {

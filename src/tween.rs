@@ -9,7 +9,8 @@
 //! interval's taper, and the key's rotation is superimposed: the angle and pivot interpolate with the same
 //! weight and the in-between turns about the pivot, so points travel on arcs.
 
-use crate::sheet::{Cel, Drawing, Fill, Interval, Pose, SmoothRun, Stroke};
+use crate::sheet::{Bound, Cel, Drawing, Fill, Interval, Key, SmoothRun, Stroke};
+use crate::skeleton::{Rel, Skeleton};
 use crate::taper::Akima;
 use glam::DVec2;
 
@@ -154,6 +155,45 @@ pub fn correspond(a: &Drawing, b: &Drawing) -> Result<(Drawing, Drawing), Mismat
     Ok((from, to))
 }
 
+/// The same drawing with every segment longer than `step` split evenly into segments of at most `step`
+/// (the closing edge of closed outlines too). The shape is unchanged; only points are added.
+pub fn densify(d: &Drawing, step: f64) -> Drawing {
+    let split = |points: &[DVec2], closed: bool| -> Vec<DVec2> {
+        let n = points.len();
+        let mut out = Vec::with_capacity(n);
+        let edges = if closed { n } else { n.saturating_sub(1) };
+        for i in 0..n {
+            out.push(points[i]);
+            if i < edges {
+                let (a, b) = (points[i], points[(i + 1) % n]);
+                let parts = (a.distance(b) / step).ceil().min(10_000.0) as usize;
+                for k in 1..parts {
+                    out.push(a.lerp(b, k as f64 / parts as f64));
+                }
+            }
+        }
+        out
+    };
+    Drawing {
+        strokes: d
+            .strokes
+            .iter()
+            .map(|s| Stroke {
+                points: split(&s.points, s.closed),
+                ..s.clone()
+            })
+            .collect(),
+        fills: d
+            .fills
+            .iter()
+            .map(|f| Fill {
+                points: split(&f.points, true),
+                color: f.color,
+            })
+            .collect(),
+    }
+}
+
 /// Every point coordinate of a drawing in one list: strokes then fills, x then y per point.
 pub fn flatten(d: &Drawing) -> Vec<f64> {
     d.strokes
@@ -189,10 +229,86 @@ fn rotate_points<'a>(points: impl Iterator<Item = &'a mut DVec2>, degrees: f64, 
     }
 }
 
-fn posed(pose: &Pose) -> Drawing {
-    let mut d = (*pose.drawing).clone();
-    rotate(&mut d, pose.angle, pose.pivot);
+/// A key's own image: its drawing (mapped through the frame's skeleton when bound), turned.
+fn posed(key: &Key, skeleton: Option<&Skeleton>) -> Drawing {
+    let mut d = (*key.pose.drawing).clone();
+    if let (Some(bound), Some(sk)) = (&key.bound, skeleton) {
+        for (p, r) in points_mut(&mut d).zip(bound.rel.iter()) {
+            *p = display(sk, *r, *p);
+        }
+    }
+    rotate(&mut d, key.pose.angle, key.pose.pivot);
     d
+}
+
+fn points_mut(d: &mut Drawing) -> impl Iterator<Item = &mut DVec2> {
+    d.strokes
+        .iter_mut()
+        .flat_map(|s| &mut s.points)
+        .chain(d.fills.iter_mut().flat_map(|f| &mut f.points))
+}
+
+/// Where a point drawn at `p` with relative coordinates `r` shows on a skeleton (outside points stay).
+fn display(sk: &Skeleton, r: Rel, p: DVec2) -> DVec2 {
+    match r {
+        Rel::Inside { piece, l, w } => sk.to_display(piece, l, w),
+        Rel::Outside => p,
+    }
+}
+
+/// The in-between of a bound cel: points inside the same skeleton piece at both keys interpolate their
+/// relative `(L, W)` and are mapped through the frame's skeleton; any other point (outside at either key,
+/// or in two pieces) interpolates between its two displayed positions.
+fn blend_bound(iv: &Interval, (a, b): &(Bound, Bound), s: f64, sk: &Skeleton) -> Drawing {
+    let mut d = blend(&iv.from, &iv.to, s);
+    let from = flatten_points(&iv.from);
+    let to = flatten_points(&iv.to);
+    for (k, p) in points_mut(&mut d).enumerate() {
+        *p = match (a.rel[k], b.rel[k]) {
+            (
+                Rel::Inside { piece, l: la, w: wa },
+                Rel::Inside {
+                    piece: pb,
+                    l: lb,
+                    w: wb,
+                },
+            ) if piece == pb => sk.to_display(piece, lerp(la, lb, s), lerp(wa, wb, s)),
+            (ra, rb) => display(sk, ra, from[k]).lerp(display(sk, rb, to[k]), s),
+        };
+    }
+    d
+}
+
+fn flatten_points(d: &Drawing) -> Vec<DVec2> {
+    d.strokes
+        .iter()
+        .flat_map(|s| s.points.iter().copied())
+        .chain(d.fills.iter().flat_map(|f| f.points.iter().copied()))
+        .collect()
+}
+
+/// The skeleton a bound cel is shown on at a frame: its control sequence's pose, or else the in-between
+/// of its keys' reference skeletons (with the keys' laws). `None` for a cel without skeleton control.
+pub fn skeleton_at(cel: &Cel, frame: f64) -> Option<Skeleton> {
+    if !cel.rigged {
+        return None;
+    }
+    if let Some(control) = &cel.control {
+        return Some(control.pose_at(frame));
+    }
+    let reference = |k: &Key| k.bound.as_ref().map(|b| (*b.reference).clone());
+    let (first, last) = (&cel.keys[0], &cel.keys[cel.keys.len() - 1]);
+    if frame <= f64::from(first.frame) {
+        return reference(first);
+    }
+    if frame >= f64::from(last.frame) {
+        return reference(last);
+    }
+    let i = cel.intervals.partition_point(|iv| f64::from(iv.end) <= frame);
+    let iv = &cel.intervals[i];
+    let u = (frame - f64::from(iv.start)) / f64::from(iv.end - iv.start);
+    let (a, b) = iv.bound.as_ref()?;
+    Some(a.reference.lerp(&b.reference, iv.taper.weight(u)))
 }
 
 fn rotate(d: &mut Drawing, degrees: f64, pivot: DVec2) {
@@ -256,35 +372,39 @@ fn smooth_at(run: &SmoothRun, interval: &Interval, frame: f64, u: f64) -> Drawin
 }
 
 /// The cel's drawing at a frame, in scene pixels: a key's own image on its frame, the first key's before
-/// it, the last key's after it, an in-between elsewhere.
-pub fn cel_at(cel: &Cel, frame: f64) -> Drawing {
+/// it, the last key's after it, an in-between elsewhere. A skeleton-bound cel is shown on `skeleton`
+/// (from [`skeleton_at`]).
+pub fn cel_at(cel: &Cel, frame: f64, skeleton: Option<&Skeleton>) -> Drawing {
     let first = &cel.keys[0];
     let last = &cel.keys[cel.keys.len() - 1];
     if frame <= f64::from(first.frame) {
-        return posed(&first.pose);
+        return posed(first, skeleton);
     }
     if frame >= f64::from(last.frame) {
-        return posed(&last.pose);
+        return posed(last, skeleton);
     }
     let i = cel.intervals.partition_point(|iv| f64::from(iv.end) <= frame);
     let iv = &cel.intervals[i];
     if frame == f64::from(iv.start) {
         // On a key, its own drawing: exact, without the points resampling added.
-        return posed(&cel.keys[i].pose);
+        return posed(&cel.keys[i], skeleton);
     }
     let u = (frame - f64::from(iv.start)) / f64::from(iv.end - iv.start);
-    let (s, mut drawing) = match &iv.smooth {
-        Some(run) => (u, smooth_at(run, iv, frame, u)),
-        None => {
+    let (s, mut drawing) = match (&iv.smooth, &iv.bound, skeleton) {
+        (Some(run), _, _) => (u, smooth_at(run, iv, frame, u)),
+        (None, bound, sk) => {
             let s = iv.taper.weight(u);
             // Held or stepped to a key's image: that key's own drawing, exactly.
             if s == 0.0 {
-                return posed(&cel.keys[i].pose);
+                return posed(&cel.keys[i], skeleton);
             }
             if s == 1.0 {
-                return posed(&cel.keys[i + 1].pose);
+                return posed(&cel.keys[i + 1], skeleton);
             }
-            (s, blend(&iv.from, &iv.to, s))
+            match (bound, sk) {
+                (Some(pair), Some(sk)) => (s, blend_bound(iv, pair, s, sk)),
+                _ => (s, blend(&iv.from, &iv.to, s)),
+            }
         }
     };
     let angle = lerp(iv.angle.0, iv.angle.1, s);
@@ -394,6 +514,22 @@ mod tests {
         .unwrap();
         assert_eq!(a.strokes[0].points.len(), b.strokes[0].points.len());
         assert!(a.strokes[0].points.iter().all(|p| *p == DVec2::new(3.0, 3.0)));
+    }
+
+    #[test]
+    fn densify_splits_long_segments_only() {
+        let d = Drawing {
+            strokes: vec![stroke(&[(0.0, 0.0), (10.0, 0.0), (10.0, 1.0)], false)],
+            fills: vec![],
+        };
+        let dense = densify(&d, 2.5);
+        assert_eq!(dense.strokes[0].points.len(), 6);
+        assert_eq!(dense.strokes[0].points[2], DVec2::new(5.0, 0.0));
+        let square = Drawing {
+            strokes: vec![stroke(&[(0.0, 0.0), (4.0, 0.0), (4.0, 4.0), (0.0, 4.0)], true)],
+            fills: vec![],
+        };
+        assert_eq!(densify(&square, 2.0).strokes[0].points.len(), 8, "the closing edge too");
     }
 
     #[test]

@@ -7,6 +7,11 @@ use inbetween::sheet::{Rgba, Sheet};
 use inbetween::tween;
 use std::fmt::Write;
 
+/// A cel's drawing at a frame, on its skeleton if it has one (what `compose` does).
+fn cel_at(cel: &inbetween::sheet::Cel, frame: f64) -> inbetween::sheet::Drawing {
+    tween::cel_at(cel, frame, tween::skeleton_at(cel, frame).as_ref())
+}
+
 fn sheet(text: &str) -> Sheet {
     let checked = inbetween::check("test.dope", text);
     checked
@@ -94,7 +99,7 @@ fn key_frames_are_exact_and_holds_hold() {
     assert_eq!(frames, [0, 10, 15, 20, 30, 40, 45, 50, 55]);
     for key in &cel.keys {
         assert_eq!(
-            tween::cel_at(cel, f64::from(key.frame)),
+            cel_at(cel, f64::from(key.frame)),
             *key.pose.drawing,
             "key at {}",
             key.frame
@@ -102,20 +107,20 @@ fn key_frames_are_exact_and_holds_hold() {
     }
     let b = &*cel.keys[1].pose.drawing;
     for f in 10..=15 {
-        assert_eq!(tween::cel_at(cel, f64::from(f)), *b, "held at {f}");
+        assert_eq!(cel_at(cel, f64::from(f)), *b, "held at {f}");
     }
     // Before the first key and after the last, the end keys' images.
-    assert_eq!(tween::cel_at(cel, 59.0), *cel.keys[8].pose.drawing);
+    assert_eq!(cel_at(cel, 59.0), *cel.keys[8].pose.drawing);
     // steps(2) from 20 to 30: a until 25, then halfway, then b at 30.
-    assert_eq!(tween::cel_at(cel, 24.0), *cel.keys[3].pose.drawing);
-    let mid = tween::cel_at(cel, 25.0);
+    assert_eq!(cel_at(cel, 24.0), *cel.keys[3].pose.drawing);
+    let mid = cel_at(cel, 25.0);
     assert!((mid.strokes[0].width - 3.0).abs() < 1e-12, "halfway width at the step");
 }
 
 #[test]
 fn ease_in_weights_the_interval() {
     let s = sheet(KEYS);
-    let d = tween::cel_at(&s.cels[0], 5.0);
+    let d = cel_at(&s.cels[0], 5.0);
     // u = 0.5, s = 0.25: width 2 → 4 gives 2.5.
     assert!((d.strokes[0].width - 2.5).abs() < 1e-12);
     assert_eq!(
@@ -134,18 +139,18 @@ fn rotation_moves_points_on_arcs() {
     );
     let cel = &s.cels[0];
     for f in 0..=10 {
-        let tip = tween::cel_at(cel, f64::from(f)).strokes[0].points[1];
+        let tip = cel_at(cel, f64::from(f)).strokes[0].points[1];
         assert!(
             (tip.distance(DVec2::new(100.0, 100.0)) - 50.0).abs() < 1e-9,
             "frame {f}: on the arc"
         );
     }
-    let end = tween::cel_at(cel, 10.0).strokes[0].points[1];
+    let end = cel_at(cel, 10.0).strokes[0].points[1];
     assert!(
         (end - DVec2::new(100.0, 50.0)).length() < 1e-9,
         "90° counter-clockwise on screen points up"
     );
-    let half = tween::cel_at(cel, 5.0).strokes[0].points[1];
+    let half = cel_at(cel, 5.0).strokes[0].points[1];
     let expected = DVec2::new(
         100.0 + 50.0 * 45f64.to_radians().cos(),
         100.0 - 50.0 * 45f64.to_radians().sin(),
@@ -167,7 +172,7 @@ fn smooth_keys_move_points_on_akima_curves() {
     };
     let smooth = sheet(&src("smooth"));
     let linear = sheet(&src("linear"));
-    let at = |s: &Sheet, f: f64| tween::cel_at(&s.cels[0], f).strokes[0].points[0];
+    let at = |s: &Sheet, f: f64| cel_at(&s.cels[0], f).strokes[0].points[0];
     for (f, x, y) in [
         (0.0, 0.0, 0.0),
         (10.0, 50.0, 80.0),
