@@ -1,5 +1,6 @@
 //! Benchmarks on the reference film (`scenes/reference.dope`, 1920 x 1080, 240 frames), reported as
-//! frames per second: the whole film to PNG files, and each stage alone on one thread.
+//! frames per second: the whole film to PNG files (with and without skeleton control), and each stage
+//! alone on one thread.
 //!
 //! `cargo bench` — throughput lines read "items/s" = frames/s.
 
@@ -13,18 +14,27 @@ fn main() {
     divan::main();
 }
 
-fn reference() -> Sheet {
+fn reference_text() -> String {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/reference.dope");
-    let text = std::fs::read_to_string(path).expect("scenes/reference.dope is readable");
-    inbetween::check("scenes/reference.dope", &text)
+    std::fs::read_to_string(path).expect("scenes/reference.dope is readable")
+}
+
+fn reference() -> Sheet {
+    inbetween::check("scenes/reference.dope", &reference_text())
         .sheet
         .expect("the reference film is valid")
 }
 
-/// The whole film, every stage, written to PNG files with all cores (what `inbetween render` does).
-#[divan::bench(sample_count = 5, sample_size = 1)]
-fn film_to_png_files(bencher: Bencher) {
-    let sheet = reference();
+/// The same film with the tube's skeleton binding removed: a static tube.
+fn reference_without_skeletons() -> Sheet {
+    let text = reference_text().replace(" skeleton tube_rest control tube_motion", "");
+    assert!(!text.contains("skeleton tube_rest control"), "the binding was removed");
+    inbetween::check("scenes/reference.dope", &text)
+        .sheet
+        .expect("the film without skeletons is valid")
+}
+
+fn render_all(bencher: Bencher, sheet: Sheet) {
     let dir = tempfile::tempdir().expect("temporary folder");
     let pattern = FramePattern::parse(&format!("{}/ref_####.png", dir.path().display())).expect("pattern");
     let frames = sheet.film.frames;
@@ -35,12 +45,37 @@ fn film_to_png_files(bencher: Bencher) {
             pattern: &pattern,
             compression: PngCompression::Fast,
             threads: None,
+            show_skeletons: false,
         };
         batch::render(&job, &|_| {}).expect("render")
     });
 }
 
-/// Stage 1 alone: tween, camera and compose of every frame, one thread.
+/// The whole film, every stage, written to PNG files with all cores (what `inbetween render` does).
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn film_to_png_files(bencher: Bencher) {
+    render_all(bencher, reference());
+}
+
+/// The same film without skeleton control (the tube static), to measure what skeletons cost.
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn film_to_png_files_without_skeletons(bencher: Bencher) {
+    render_all(bencher, reference_without_skeletons());
+}
+
+/// Evaluation alone (tween, skeleton, camera, compose) of every frame, one thread, without skeletons.
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn evaluate_one_thread_without_skeletons(bencher: Bencher) {
+    let sheet = reference_without_skeletons();
+    let frames = sheet.film.frames;
+    bencher.counter(ItemsCount::new(frames)).bench_local(|| {
+        for n in 0..frames {
+            black_box(compose::frame(&sheet, n));
+        }
+    });
+}
+
+/// Stage 1 alone: tween, skeleton, camera and compose of every frame, one thread.
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn evaluate_one_thread(bencher: Bencher) {
     let sheet = reference();

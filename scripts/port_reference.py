@@ -3,9 +3,10 @@
 
     python3 scripts/port_reference.py ../shared/bench/reference-scene.json > scenes/reference.dope
 
-The JSON is plain geometry in pixels. Everything maps one to one onto the language except the tube's
-skeleton control sequence: until skeleton control lands, the tube is written as its rest drawing (a
-static cel), and its rest skeleton and control frames are kept as comments.
+The JSON is plain geometry in pixels and maps one to one onto the language: cels with their levels,
+key drawings and laws, the tube's rest skeleton and its control sequence (smooth), and the camera.
+The benchmark also renders the same film with the tube's skeleton binding removed, to measure what
+skeleton control costs.
 """
 import json
 import sys
@@ -18,6 +19,10 @@ def num(v):
 
 def pts(points):
     return " ".join(f"({num(x)}, {num(y)})" for x, y in points)
+
+
+def skeleton(s):
+    return f"core {pts(s['core'])}  plus {pts(s['plus'])}  minus {pts(s['minus'])}"
 
 
 def drawing(name, d, out):
@@ -50,13 +55,19 @@ def main():
             drawing(cel["name"], cel["drawing"], out)
         for name, d in cel.get("drawings", {}).items():
             drawing(f"{cel['name']}_{name}", d, out)
+        rig = ""
         if "rest_skeleton" in cel:
-            out.append(f"# {cel['name']} rest skeleton: {json.dumps(cel['rest_skeleton'])}")
-            for cf in cel.get("control_frames", []):
-                out.append(f"# {cel['name']} control frame {cf['frame']}: {json.dumps(cf['skeleton'])}")
-            out.append(f"# {cel['name']} control law: {cel.get('law')}")
+            name = cel["name"]
+            out.append(f"skeleton {name}_rest {{ {skeleton(cel['rest_skeleton'])} }}")
             out.append("")
-        out.append(f"cel {cel['name']} level {cel['level']} {{")
+            out.append(f"control {name}_motion {{")
+            law = cel.get("law", "linear")
+            for cf in cel.get("control_frames", []):
+                out.append(f"  key {cf['frame']} {{ {skeleton(cf['skeleton'])} }} {law}")
+            out.append("}")
+            out.append("")
+            rig = f" skeleton {name}_rest control {name}_motion"
+        out.append(f"cel {cel['name']} level {cel['level']}{rig} {{")
         if "keys" in cel:
             for k in cel["keys"]:
                 law = f" {k['law']}" if "law" in k else ""

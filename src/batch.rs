@@ -25,6 +25,8 @@ pub struct Job<'a> {
     pub compression: PngCompression,
     /// Worker threads; `None` uses every core.
     pub threads: Option<usize>,
+    /// Draw skeleton-bound cels' skeletons over the frames.
+    pub show_skeletons: bool,
 }
 
 /// Time spent in each stage, summed over all workers.
@@ -91,7 +93,11 @@ pub fn render(job: &Job<'_>, on_frame: &(dyn Fn(u32) + Sync)) -> Result<Stats, E
             .into_par_iter()
             .try_for_each_init(Vec::new, |png, number| {
                 let t = Instant::now();
-                let frame = compose::frame(job.sheet, number);
+                let options = compose::Options {
+                    cull: true,
+                    skeletons: job.show_skeletons,
+                };
+                let frame = compose::frame_with(job.sheet, number, options);
                 let t = timers.add(0, t);
                 let pixmap = raster::raster(&frame);
                 let t = timers.add(1, t);

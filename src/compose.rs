@@ -7,6 +7,7 @@
 
 use crate::camera;
 use crate::sheet::{Drawing, Fill, Rgba, Sheet, Stroke};
+use crate::skeleton::{Piece, Skeleton};
 use crate::tween;
 use glam::{DAffine2, DVec2};
 
@@ -17,6 +18,25 @@ pub struct Plane {
     pub cel: usize,
     pub fills: Vec<Fill>,
     pub strokes: Vec<Stroke>,
+    /// The cel's skeleton in frame pixels, for a skeleton-bound cel when [`Options::skeletons`] is set.
+    pub skeleton: Option<Skeleton>,
+}
+
+/// What a frame is composed for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Options {
+    /// Drop geometry wholly outside the frame (for rasterising; `eval` keeps everything).
+    pub cull: bool,
+    /// Keep each bound cel's skeleton (for `--show-skeletons` and `eval`).
+    pub skeletons: bool,
+}
+
+impl Options {
+    /// For rendering: culled, no skeletons.
+    pub const RENDER: Options = Options {
+        cull: true,
+        skeletons: false,
+    };
 }
 
 /// A frame's geometry in frame pixels, ready to rasterise: planes bottom to top.
@@ -29,8 +49,13 @@ pub struct Frame {
     pub planes: Vec<Plane>,
 }
 
-/// Composes frame `number` of the sheet. Pure and infallible.
+/// Composes frame `number` of the sheet for rendering. Pure and infallible.
 pub fn frame(sheet: &Sheet, number: u32) -> Frame {
+    frame_with(sheet, number, Options::RENDER)
+}
+
+/// Composes frame `number` with the given options.
+pub fn frame_with(sheet: &Sheet, number: u32, options: Options) -> Frame {
     let film = &sheet.film;
     let t = camera::view_at(&sheet.camera, f64::from(number)).transform(film);
     let scale = t.matrix2.determinant().abs().sqrt();
@@ -42,8 +67,12 @@ pub fn frame(sheet: &Sheet, number: u32) -> Frame {
         .filter_map(|(index, cel)| {
             let skeleton = tween::skeleton_at(cel, f64::from(number));
             let drawing = tween::cel_at(cel, f64::from(number), skeleton.as_ref());
-            let plane = place(index, drawing, &t, scale, bounds);
-            (!plane.fills.is_empty() || !plane.strokes.is_empty()).then_some(plane)
+            let mut plane = place(index, drawing, &t, scale, options.cull.then_some(bounds));
+            if options.skeletons {
+                plane.skeleton = skeleton.map(|sk| transformed(&sk, &t));
+            }
+            let empty = plane.fills.is_empty() && plane.strokes.is_empty() && plane.skeleton.is_none();
+            (!empty || !options.cull).then_some(plane)
         })
         .collect();
     Frame {
@@ -55,20 +84,44 @@ pub fn frame(sheet: &Sheet, number: u32) -> Frame {
     }
 }
 
-fn place(cel: usize, drawing: Drawing, t: &DAffine2, scale: f64, bounds: (DVec2, DVec2)) -> Plane {
+fn transformed(sk: &Skeleton, t: &DAffine2) -> Skeleton {
+    let map = |pts: &[DVec2]| pts.iter().map(|p| t.transform_point2(*p)).collect();
+    Skeleton {
+        pieces: sk
+            .pieces
+            .iter()
+            .map(|p| Piece {
+                core: map(&p.core),
+                plus: map(&p.plus),
+                minus: map(&p.minus),
+            })
+            .collect(),
+    }
+}
+
+fn place(cel: usize, drawing: Drawing, t: &DAffine2, scale: f64, bounds: Option<(DVec2, DVec2)>) -> Plane {
     let mut fills = drawing.fills;
     for f in &mut fills {
         transform(&mut f.points, t);
     }
-    fills.retain(|f| f.color.a > 0.0 && overlaps(&f.points, 0.0, bounds));
+    if let Some(bounds) = bounds {
+        fills.retain(|f| f.color.a > 0.0 && overlaps(&f.points, 0.0, bounds));
+    }
     let mut strokes = drawing.strokes;
     for s in &mut strokes {
         transform(&mut s.points, t);
         s.width *= scale;
     }
     // Round joins and caps reach half a width past the points; one more pixel covers anti-aliasing.
-    strokes.retain(|s| s.color.a > 0.0 && overlaps(&s.points, s.width * 0.5 + 1.0, bounds));
-    Plane { cel, fills, strokes }
+    if let Some(bounds) = bounds {
+        strokes.retain(|s| s.color.a > 0.0 && overlaps(&s.points, s.width * 0.5 + 1.0, bounds));
+    }
+    Plane {
+        cel,
+        fills,
+        strokes,
+        skeleton: None,
+    }
 }
 
 fn transform(points: &mut [DVec2], t: &DAffine2) {

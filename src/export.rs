@@ -169,6 +169,187 @@ pub fn encode_png(pixmap: &Pixmap, compression: PngCompression, out: &mut Vec<u8
     writer.finish()
 }
 
+/// `#rrggbbaa` of a colour, channels rounded to 8 bits.
+fn hex(c: crate::sheet::Rgba) -> String {
+    let b = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+    format!("#{:02x}{:02x}{:02x}{:02x}", b(c.r), b(c.g), b(c.b), b(c.a))
+}
+
+fn json_string(s: &str) -> String {
+    let mut out = String::from("\"");
+    for ch in s.chars() {
+        match ch {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
+fn json_points(points: &[glam::DVec2]) -> String {
+    let items: Vec<String> = points.iter().map(|p| format!("[{}, {}]", p.x, p.y)).collect();
+    format!("[{}]", items.join(", "))
+}
+
+/// The evaluated geometry of a frame as JSON (the schema is in README.md, "inbetween eval").
+/// Numbers are in frame pixels after the camera, printed in their shortest exact form.
+pub fn frame_json(sheet: &crate::sheet::Sheet, frame: &crate::compose::Frame) -> String {
+    let f = &sheet.film;
+    let mut out = String::new();
+    out.push_str(&format!(
+        "{{\n  \"film\": {{\"title\": {}, \"width\": {}, \"height\": {}, \"rate\": {}, \"frames\": {}}},\n",
+        json_string(&f.title),
+        f.width,
+        f.height,
+        f.rate,
+        f.frames
+    ));
+    out.push_str(&format!("  \"frame\": {},\n", frame.number));
+    out.push_str(&format!(
+        "  \"background\": {},\n  \"cels\": [",
+        frame.background.map_or("null".to_string(), |c| json_string(&hex(c)))
+    ));
+    for (i, plane) in frame.planes.iter().enumerate() {
+        let cel = &sheet.cels[plane.cel];
+        out.push_str(if i == 0 { "\n" } else { ",\n" });
+        out.push_str(&format!(
+            "    {{\"name\": {}, \"level\": {},\n",
+            json_string(&cel.name),
+            cel.level
+        ));
+        let fills: Vec<String> = plane
+            .fills
+            .iter()
+            .map(|fl| {
+                format!(
+                    "{{\"color\": {}, \"points\": {}}}",
+                    json_string(&hex(fl.color)),
+                    json_points(&fl.points)
+                )
+            })
+            .collect();
+        out.push_str(&format!("     \"fills\": [{}],\n", fills.join(", ")));
+        let strokes: Vec<String> = plane
+            .strokes
+            .iter()
+            .map(|s| {
+                format!(
+                    "{{\"closed\": {}, \"width\": {}, \"color\": {}, \"points\": {}}}",
+                    s.closed,
+                    s.width,
+                    json_string(&hex(s.color)),
+                    json_points(&s.points)
+                )
+            })
+            .collect();
+        out.push_str(&format!("     \"strokes\": [{}],\n", strokes.join(", ")));
+        let skeleton = plane.skeleton.as_ref().map_or("null".to_string(), |sk| {
+            let pieces: Vec<String> = sk
+                .pieces
+                .iter()
+                .map(|p| {
+                    format!(
+                        "{{\"core\": {}, \"plus\": {}, \"minus\": {}}}",
+                        json_points(&p.core),
+                        json_points(&p.plus),
+                        json_points(&p.minus)
+                    )
+                })
+                .collect();
+            format!("{{\"pieces\": [{}]}}", pieces.join(", "))
+        });
+        out.push_str(&format!("     \"skeleton\": {}}}", skeleton));
+    }
+    out.push_str("\n  ]\n}\n");
+    out
+}
+
+/// A number at 3 decimals without trailing zeros: SVG coordinates a thousandth of a pixel apart are
+/// indistinguishable, and the files stay small.
+fn short(v: f64) -> String {
+    let s = format!("{v:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".to_string() } else { s.to_string() }
+}
+
+/// A frame as an SVG document: one group per cel in plane order (lower cels first), paint under ink,
+/// skeletons (if composed with them) on top.
+pub fn frame_svg(sheet: &crate::sheet::Sheet, frame: &crate::compose::Frame) -> String {
+    let d = |points: &[glam::DVec2], closed: bool| {
+        let mut s = String::new();
+        for (i, p) in points.iter().enumerate() {
+            s.push_str(&format!(
+                "{}{} {} ",
+                if i == 0 { "M" } else { "L" },
+                short(p.x),
+                short(p.y)
+            ));
+        }
+        if closed {
+            s.push('Z');
+        }
+        s.trim_end().to_string()
+    };
+    let paint = |c: crate::sheet::Rgba| {
+        let h = hex(c);
+        (
+            h[..7].to_string(),
+            format!("{}", (f64::from(c.a.clamp(0.0, 1.0)) * 1000.0).round() / 1000.0),
+        )
+    };
+    let mut out = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} {1}\">\n",
+        frame.width, frame.height
+    );
+    if let Some(bg) = frame.background {
+        let (c, a) = paint(bg);
+        out.push_str(&format!(
+            "  <rect width=\"100%\" height=\"100%\" fill=\"{c}\" fill-opacity=\"{a}\"/>\n"
+        ));
+    }
+    for plane in &frame.planes {
+        let cel = &sheet.cels[plane.cel];
+        out.push_str(&format!("  <g id=\"cel-{}\">\n", cel.name));
+        for f in &plane.fills {
+            let (c, a) = paint(f.color);
+            out.push_str(&format!(
+                "    <path d=\"{}\" fill=\"{c}\" fill-opacity=\"{a}\" fill-rule=\"nonzero\"/>\n",
+                d(&f.points, true)
+            ));
+        }
+        for s in &plane.strokes {
+            let (c, a) = paint(s.color);
+            out.push_str(&format!(
+                "    <path d=\"{}\" fill=\"none\" stroke=\"{c}\" stroke-opacity=\"{a}\" stroke-width=\"{}\" stroke-linecap=\"round\" stroke-linejoin=\"round\"/>\n",
+                d(&s.points, s.closed),
+                short(s.width)
+            ));
+        }
+        out.push_str("  </g>\n");
+    }
+    for (plane, sk) in frame.planes.iter().filter_map(|p| p.skeleton.as_ref().map(|s| (p, s))) {
+        out.push_str(&format!(
+            "  <g id=\"skeleton-{}\" fill=\"none\" stroke=\"#e8402a\">\n",
+            sheet.cels[plane.cel].name
+        ));
+        for p in &sk.pieces {
+            for b in [&p.plus, &p.minus] {
+                out.push_str(&format!(
+                    "    <path d=\"{}\" stroke-width=\"1\" stroke-opacity=\"0.55\"/>\n",
+                    d(b, false)
+                ));
+            }
+            out.push_str(&format!("    <path d=\"{}\" stroke-width=\"2\"/>\n", d(&p.core, false)));
+        }
+        out.push_str("  </g>\n");
+    }
+    out.push_str("</svg>\n");
+    out
+}
+
 /// A failure to write output.
 #[derive(Debug)]
 pub struct ExportError {

@@ -3,7 +3,7 @@
 use clap::{Parser, Subcommand, ValueEnum};
 use codespan_reporting::term::termcolor::{ColorChoice, StandardStream};
 use inbetween::export::{FramePattern, PngCompression};
-use inbetween::{batch, diag, export, verify};
+use inbetween::{batch, compose, diag, export, verify};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -63,6 +63,9 @@ enum Command {
         /// Print the time spent in each stage (evaluate, raster, encode, write)
         #[arg(long)]
         perf: bool,
+        /// Draw the skeletons of skeleton-bound cels (core, nodes and boundaries) over the frames
+        #[arg(long)]
+        show_skeletons: bool,
     },
     /// Render chosen frames and compare them with golden reference images
     #[command(
@@ -113,6 +116,31 @@ enum Command {
         /// Print only failures and the summary
         #[arg(short, long)]
         quiet: bool,
+    },
+    /// Print a frame's evaluated geometry as JSON, or write it as SVG
+    #[command(
+        long_about = "Evaluate one frame and print its geometry as JSON (the default, or --json): every cel in \
+            plane order with its fills' and strokes' points in frame pixels after the camera, and the skeleton \
+            of skeleton-bound cels. The schema is in README.md. With --svg FILE the frame is written as SVG.",
+        after_help = "Exit status: 0 success, 1 the scene has errors, 2 bad usage, 3 the SVG could not be written.\n\n\
+            Examples:\n  inbetween eval scenes/limb_smooth.dope --frame 7 --json > frame7.json\n  \
+            inbetween eval scenes/limb_smooth.dope --frame 7 --svg frame7.svg --show-skeletons"
+    )]
+    Eval {
+        /// The scene file (.dope)
+        scene: PathBuf,
+        /// The frame to evaluate
+        #[arg(long, value_name = "N")]
+        frame: u32,
+        /// Print the geometry as JSON on standard output (the default)
+        #[arg(long)]
+        json: bool,
+        /// Write the frame as an SVG file
+        #[arg(long, value_name = "FILE")]
+        svg: Option<PathBuf>,
+        /// Draw skeletons in the SVG
+        #[arg(long)]
+        show_skeletons: bool,
     },
     /// Parse and validate a scene without rendering; prints every diagnostic
     #[command(after_help = "Exit status: 0 the scene is valid (warnings allowed), 1 it has errors, 2 bad usage.")]
@@ -228,6 +256,52 @@ fn main() -> ExitCode {
                 );
                 ExitCode::SUCCESS
             }
+        }
+        Command::Eval {
+            scene,
+            frame,
+            json,
+            svg,
+            show_skeletons,
+        } => {
+            let Some(checked) = load(&scene) else {
+                return ExitCode::from(EXIT_USAGE);
+            };
+            print_diagnostics(&checked, true);
+            let Some(sheet) = checked.sheet.as_ref() else {
+                let errors = diag::error_count(&checked.diagnostics);
+                eprintln!("{}: {}", scene.display(), plural(errors, "error"));
+                return ExitCode::from(EXIT_SCENE);
+            };
+            if frame >= sheet.film.frames {
+                return usage(&format!(
+                    "frame {frame} is past the film, which has frames 0..{}",
+                    sheet.film.frames
+                ));
+            }
+            if json || svg.is_none() {
+                let geometry = compose::frame_with(
+                    sheet,
+                    frame,
+                    compose::Options {
+                        cull: false,
+                        skeletons: true,
+                    },
+                );
+                print!("{}", export::frame_json(sheet, &geometry));
+            }
+            if let Some(path) = svg {
+                let options = compose::Options {
+                    cull: true,
+                    skeletons: show_skeletons,
+                };
+                let geometry = compose::frame_with(sheet, frame, options);
+                if let Err(e) = export::write_file_creating(&path, export::frame_svg(sheet, &geometry).as_bytes()) {
+                    eprintln!("error: {e}");
+                    return ExitCode::from(EXIT_OUTPUT);
+                }
+            }
+            ExitCode::SUCCESS
         }
         Command::Verify {
             scenes,
@@ -348,6 +422,7 @@ fn main() -> ExitCode {
             quiet,
             png_compression,
             perf,
+            show_skeletons,
         } => {
             let pattern = match FramePattern::parse(&output) {
                 Ok(p) => p,
@@ -391,6 +466,7 @@ fn main() -> ExitCode {
                     Compression::Best => PngCompression::Best,
                 },
                 threads: jobs.map(usize::from),
+                show_skeletons,
             };
             let result = batch::render(&job, &|_| bar.inc(1));
             bar.finish_and_clear();

@@ -39,7 +39,38 @@ pub fn raster(frame: &Frame) -> Pixmap {
             }
         }
     }
+    // Skeleton overlays (`--show-skeletons`) lie over every plane.
+    for sk in frame.planes.iter().filter_map(|p| p.skeleton.as_ref()) {
+        skeleton_overlay(&mut pixmap, sk, &mut paint);
+    }
     pixmap
+}
+
+/// Boundaries thin, the core thicker, its nodes as dots: the paper's stick figure over the image.
+fn skeleton_overlay(pixmap: &mut Pixmap, sk: &crate::skeleton::Skeleton, paint: &mut Paint) {
+    let line = |width: f32| SkStroke {
+        width,
+        line_cap: LineCap::Round,
+        line_join: LineJoin::Round,
+        ..SkStroke::default()
+    };
+    for piece in &sk.pieces {
+        paint.set_color(Color::from_rgba8(232, 64, 42, 140));
+        for boundary in [&piece.plus, &piece.minus] {
+            if let Some(p) = path(boundary, false) {
+                pixmap.stroke_path(&p, paint, &line(1.0), Transform::identity(), None);
+            }
+        }
+        paint.set_color(Color::from_rgba8(232, 64, 42, 255));
+        if let Some(p) = path(&piece.core, false) {
+            pixmap.stroke_path(&p, paint, &line(2.0), Transform::identity(), None);
+        }
+        for node in &piece.core {
+            if let Some(dot) = PathBuilder::from_circle(node.x as f32, node.y as f32, 3.0) {
+                pixmap.fill_path(&dot, paint, FillRule::Winding, Transform::identity(), None);
+            }
+        }
+    }
 }
 
 fn color(c: Rgba) -> Color {

@@ -455,6 +455,12 @@ impl Resolver {
                     .flatten()
                     .map(|c| c.1.max(c.0.last().map_or(0, |k| k.0 + 1))),
             )
+            .chain(
+                control_events
+                    .iter()
+                    .flatten()
+                    .map(|c| c.1.max(c.0.last().map_or(0, |k| k.0 + 1))),
+            )
             .max()
             .unwrap_or(1)
             .max(1);
@@ -523,7 +529,7 @@ impl Resolver {
                 levels.insert(level, level_span);
             }
             let Some(timeline) = timeline else { continue };
-            if let Some(c) = self.cel(cel, level, timeline, &defs, &rigs, film.frames, frames_span) {
+            if let Some(c) = self.cel(cel, level, timeline, &defs, &rigs, (film.frames, frames_span)) {
                 resolved_cels.push(c);
             }
         }
@@ -535,7 +541,7 @@ impl Resolver {
         };
 
         self.unused(&drawing_asts, &sequence_asts, &cels, &defs);
-        self.unused_rigs(&skeleton_asts, &control_asts, &cels);
+        self.unused_rigs(&skeleton_asts, &control_asts, &cels, &sequence_asts);
         if !header_ok {
             return None;
         }
@@ -1176,8 +1182,7 @@ impl Resolver {
         timeline: Expanded,
         defs: &Defs,
         rigs: &Rigs,
-        frames: u32,
-        frames_span: Option<Span>,
+        (frames, frames_span): (u32, Option<Span>),
     ) -> Option<Cel> {
         if timeline.keys.is_empty() {
             self.error(cel.name.span, format!("the cel `{}` has no key frames", cel.name.value))
@@ -1363,20 +1368,6 @@ impl Resolver {
         if !ok {
             return None;
         }
-        let degenerate = out.degenerate_quads();
-        if let Some(&(piece, i, plus)) = degenerate.first() {
-            let side = if plus { "plus" } else { "minus" };
-            self.error(
-                pieces[piece].span,
-                format!(
-                    "{what} has a degenerate quad between nodes {i} and {} on the `{side}` side",
-                    i + 1
-                ),
-            )
-            .label("its four corners are collinear, so points inside it have no coordinates")
-            .hint("each boundary node must lie off the core line, on its own side");
-            return None;
-        }
         Some(out)
     }
 
@@ -1510,13 +1501,21 @@ impl Resolver {
         Some(Control::new(c.name.value.clone(), keys))
     }
 
-    fn unused_rigs(&mut self, skeletons: &[&SkeletonAst], controls: &[&ControlAst], cels: &[&CelAst]) {
+    fn unused_rigs(
+        &mut self,
+        skeletons: &[&SkeletonAst],
+        controls: &[&ControlAst],
+        cels: &[&CelAst],
+        sequences: &[&SequenceAst],
+    ) {
         let mut used_skeletons: Vec<&str> = Vec::new();
         let mut used_controls: Vec<&str> = Vec::new();
         for c in cels {
             used_skeletons.extend(c.skeletons.iter().map(|s| s.value.as_str()));
             used_controls.extend(c.controls.iter().map(|s| s.value.as_str()));
-            for stmt in &c.stmts {
+        }
+        for stmts in cels.iter().map(|c| &c.stmts).chain(sequences.iter().map(|s| &s.stmts)) {
+            for stmt in stmts {
                 if let TimelineStmt::Key(k) = stmt {
                     used_skeletons.extend(k.skeletons.iter().map(|s| s.value.as_str()));
                 }
@@ -1569,19 +1568,12 @@ impl Resolver {
         if cel_skeleton.is_none() && control_name.is_none() && !keyed {
             return Some(None);
         }
-        let lookup = |name: &Spanned<String>, this: &mut Resolver| -> Option<Arc<Skeleton>> {
-            match rigs.skeletons.get(&name.value) {
-                Some((_, s)) => s.clone(),
-                None => {
-                    this.unknown(name, "skeleton", rigs.skeletons.keys().map(String::as_str));
-                    None
-                }
-            }
-        };
         let mut ok = true;
+        // Errors about a key's `skeleton` are reported once per statement, however often it is played.
+        let mut reported: Vec<Span> = Vec::new();
         let reference = match &cel_skeleton {
             Some(n) => {
-                let r = lookup(n, self);
+                let r = self.skeleton_named(n, rigs, &mut reported);
                 ok &= r.is_some();
                 r
             }
@@ -1604,58 +1596,97 @@ impl Resolver {
         if !ok {
             return None;
         }
-        // Without `skeleton`, the reference is the control sequence's first pose.
-        let reference = reference.or_else(|| control.as_ref().map(|c| c.keys[0].pose.clone()));
-        let shape_span = cel_skeleton.as_ref().map_or(cel.name.span, |s| s.span);
-        if let (Some(r), Some(c), Some(cn)) = (&reference, &control, &control_name) {
-            if r.shape() != c.keys[0].pose.shape() {
+        // What every skeleton of the cel must match: the control sequence's poses, else the cel's
+        // skeleton, else the first key's own. Described for messages as (what, where).
+        let mut standard: Option<(Vec<usize>, String, Span)> = match (&control, &control_name, &cel_skeleton) {
+            (Some(c), Some(cn), _) => Some((
+                c.keys[0].pose.shape(),
+                format!("the control sequence `{}` poses", cn.value),
+                cn.span,
+            )),
+            (_, _, Some(sn)) => reference
+                .as_ref()
+                .map(|r| (r.shape(), format!("the cel's skeleton `{}` has", sn.value), sn.span)),
+            _ => None,
+        };
+        if let (Some(r), Some((shape, what, span)), Some(sn)) = (&reference, &standard, &cel_skeleton) {
+            if r.shape() != *shape {
                 self.error(
-                    cn.span,
+                    sn.span,
                     format!(
-                        "the control sequence `{}` poses {} but the cel's skeleton has {}",
-                        cn.value,
-                        describe_shape(&c.keys[0].pose.shape()),
-                        describe_shape(&r.shape())
+                        "the skeleton `{}` has {} but {what} {}",
+                        sn.value,
+                        describe_shape(&r.shape()),
+                        describe_shape(shape)
                     ),
                 )
-                .label("not compatible with the cel's skeleton")
-                .related_to(shape_span, "the cel's reference skeleton");
+                .label("not compatible with the cel's control sequence")
+                .related_to(*span, "the control sequence");
                 return None;
             }
+        }
+        // Without `skeleton`, the reference is the control sequence's first pose.
+        let reference = reference.or_else(|| control.as_ref().map(|c| c.keys[0].pose.clone()));
+        if let Some(r) = &reference {
+            let span = cel_skeleton
+                .as_ref()
+                .or(control_name.as_ref())
+                .map_or(cel.name.span, |n| n.span);
+            ok &= self.convertible(r, span);
         }
         let mut any_inside = false;
         for (key, event) in keys.iter_mut().zip(&timeline.keys) {
             let own = match &event.skeleton {
                 Some(n) => {
-                    let Some(s) = lookup(n, self) else {
+                    let Some(s) = self.skeleton_named(n, rigs, &mut reported) else {
                         ok = false;
                         continue;
                     };
-                    if let Some(r) = &reference {
-                        if r.shape() != s.shape() {
-                            self.error(
-                                n.span,
-                                format!(
-                                    "the skeleton `{}` has {} but the cel's has {}",
-                                    n.value,
-                                    describe_shape(&s.shape()),
-                                    describe_shape(&r.shape())
-                                ),
-                            )
-                            .label("a key's skeleton must match the cel's node for node")
-                            .related_to(shape_span, "the cel's reference skeleton");
+                    match &standard {
+                        Some((shape, what, span)) if s.shape() != *shape => {
+                            if !reported.contains(&n.span) {
+                                reported.push(n.span);
+                                self.error(
+                                    n.span,
+                                    format!(
+                                        "the skeleton `{}` has {} but {what} {}",
+                                        n.value,
+                                        describe_shape(&s.shape()),
+                                        describe_shape(shape)
+                                    ),
+                                )
+                                .label("the skeletons of a cel must match node for node")
+                                .related_to(*span, "the skeleton it must match");
+                            }
                             ok = false;
                             continue;
                         }
+                        Some(_) => {}
+                        None => {
+                            standard = Some((s.shape(), format!("the first key's skeleton `{}` has", n.value), n.span))
+                        }
+                    }
+                    if !reported.contains(&n.span) && !self.convertible(&s, n.span) {
+                        reported.push(n.span);
+                        ok = false;
+                        continue;
                     }
                     Some(s)
                 }
                 None => reference.clone(),
             };
             let Some(own) = own else {
-                self.error(event.placed, "this key has no reference skeleton")
-                    .label("other keys of the cel are bound to skeletons")
-                    .hint("give the cel one: `cel name skeleton rest_pose { ... }`, or the key: `key F drawing skeleton rest_pose`");
+                if !reported.contains(&event.placed) {
+                    reported.push(event.placed);
+                    let first = timeline.keys.iter().find_map(|k| k.skeleton.as_ref().map(|s| s.span));
+                    let d = self
+                        .error(event.placed, "this key has no reference skeleton")
+                        .label("other keys of the cel are bound to skeletons")
+                        .hint("give the cel one: `cel name skeleton rest_pose { ... }`, or the key: `key F drawing skeleton rest_pose`");
+                    if let Some(f) = first {
+                        d.related.push((f, "this key is bound".into()));
+                    }
+                }
                 ok = false;
                 continue;
             };
@@ -1684,6 +1715,58 @@ impl Resolver {
             );
         }
         Some(control)
+    }
+
+    /// A skeleton by name; an unknown name is reported once per place.
+    fn skeleton_named(
+        &mut self,
+        name: &Spanned<String>,
+        rigs: &Rigs,
+        reported: &mut Vec<Span>,
+    ) -> Option<Arc<Skeleton>> {
+        match rigs.skeletons.get(&name.value) {
+            Some((_, s)) => s.clone(),
+            None => {
+                if !reported.contains(&name.span) {
+                    reported.push(name.span);
+                    self.unknown(name, "skeleton", rigs.skeletons.keys().map(String::as_str));
+                }
+                None
+            }
+        }
+    }
+
+    /// Whether drawings can be converted to relative coordinates on this reference skeleton: no quad
+    /// may be flat (collinear corners) or twisted (a boundary edge crossing its bone). Poses need not be
+    /// convertible — a boundary squashed onto its bone at a control frame is fine.
+    fn convertible(&mut self, sk: &Skeleton, used_at: Span) -> bool {
+        let Some(&(piece, i, plus, twisted)) = sk.bad_quads().first() else {
+            return true;
+        };
+        let side = if plus { "plus" } else { "minus" };
+        let (what, why) = if twisted {
+            (
+                "twisted",
+                "its boundary edge crosses its bone, so the quad folds over itself",
+            )
+        } else {
+            (
+                "degenerate",
+                "its four corners are collinear, so points inside it have no coordinates",
+            )
+        };
+        let piece = if sk.pieces.len() > 1 {
+            format!(" of piece {}", piece + 1)
+        } else {
+            String::new()
+        };
+        self.error(used_at, format!(
+            "this reference skeleton has a {what} quad between nodes {i} and {}{piece} on the `{side}` side",
+            i + 1
+        ))
+        .label(why)
+        .hint("each boundary node must lie off the core line, on its own side; drawings are converted on the reference skeleton");
+        false
     }
 
     fn mismatch(&mut self, a: &Key, b: &Key, defs: &Defs, m: &tween::Mismatch) {

@@ -123,19 +123,30 @@ impl Skeleton {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// The quads whose vertices are (nearly) collinear, as (piece, core edge, positive side).
-    pub fn degenerate_quads(&self) -> Vec<(usize, usize, bool)> {
+    /// The quads that cannot carry relative coordinates, as (piece, core edge, positive side, twisted):
+    /// flat ones (corners nearly collinear) and twisted ones (the boundary edge crosses the bone, or the
+    /// two cross edges cross each other: a bow tie).
+    pub fn bad_quads(&self) -> Vec<(usize, usize, bool, bool)> {
         let mut out = Vec::new();
         for (pi, p) in self.pieces.iter().enumerate() {
             for i in 0..p.core.len().saturating_sub(1) {
                 for (side, b) in [(true, &p.plus), (false, &p.minus)] {
-                    let quad = [p.core[i], p.core[i + 1], b[i + 1], b[i]];
-                    let area = 0.5 * (0..4).map(|k| cross(quad[k], quad[(k + 1) % 4])).sum::<f64>().abs();
-                    let scale = (0..4)
-                        .map(|k| quad[k].distance_squared(quad[(k + 1) % 4]))
-                        .fold(0.0, f64::max);
-                    if area <= 1e-9 * scale.max(1e-300) {
-                        out.push((pi, i, side));
+                    let (c0, c1, b0, b1) = (p.core[i], p.core[i + 1], b[i], b[i + 1]);
+                    // Both triangles of the quad flat: the corners are collinear.
+                    let flat = (cross(c1 - c0, b1 - c0).abs() + cross(b1 - c0, b0 - c0).abs())
+                        + (cross(c1 - c0, b0 - c0).abs() + cross(b1 - c1, b0 - c1).abs());
+                    let scale = [
+                        c0.distance_squared(c1),
+                        c1.distance_squared(b1),
+                        b1.distance_squared(b0),
+                        b0.distance_squared(c0),
+                    ]
+                    .into_iter()
+                    .fold(0.0, f64::max);
+                    if flat <= 1e-9 * scale.max(1e-300) {
+                        out.push((pi, i, side, false));
+                    } else if crosses(c0, c1, b0, b1) || crosses(c0, b0, c1, b1) {
+                        out.push((pi, i, side, true));
                     }
                 }
             }
@@ -183,6 +194,15 @@ impl Skeleton {
         let p6 = b[i].lerp(b[i + 1], f);
         p5.lerp(p6, w.abs())
     }
+}
+
+/// Whether segments `a0 a1` and `b0 b1` cross at a point inside both (touching ends do not count).
+fn crosses(a0: DVec2, a1: DVec2, b0: DVec2, b1: DVec2) -> bool {
+    let d1 = cross(a1 - a0, b0 - a0);
+    let d2 = cross(a1 - a0, b1 - a0);
+    let d3 = cross(b1 - b0, a0 - b0);
+    let d4 = cross(b1 - b0, a1 - b0);
+    d1 * d2 < 0.0 && d3 * d4 < 0.0
 }
 
 /// `(l, w)` of `p` in the quad `p1 p2` (core edge) / `p3 p4` (boundary edge), if it lies inside.
@@ -354,6 +374,26 @@ mod tests {
         round_trip(v(0.0, 0.0), v(10.0, 0.0), v(30.0, 5.0), v(40.0, 5.0));
     }
 
+    /// The paper's variables: with its printed linear coefficient `CF − DE − AH − BG` the true `l` is not
+    /// a root; with `CF + DE − AH − BG` it is (and that equation is ours times −1).
+    #[test]
+    fn the_printed_linear_coefficient_has_a_sign_error() {
+        let (p1, p2, p3, p4) = (v(0.0, 0.0), v(10.0, 2.0), v(-1.0, 9.0), v(12.0, 11.0));
+        let (l, w) = (0.3, 0.6);
+        let p = p1.lerp(p2, l).lerp(p3.lerp(p4, l), w);
+        let (a, e, b, f) = (p.x - p1.x, p.x - p3.x, p2.x - p1.x, p4.x - p3.x);
+        let (c, g, d, h) = (p.y - p1.y, p.y - p3.y, p2.y - p1.y, p4.y - p3.y);
+        let quadratic = |linear: f64| (b * h - d * f) * l * l + linear * l + (a * g - c * e);
+        assert!(
+            quadratic(c * f + d * e - a * h - b * g).abs() < 1e-9,
+            "corrected coefficient"
+        );
+        assert!(
+            quadratic(c * f - d * e - a * h - b * g).abs() > 1.0,
+            "printed coefficient"
+        );
+    }
+
     #[test]
     fn the_quadratic_solves_the_papers_definition() {
         // P = (0.75, 0.5) in the unit square is l = 0.75, w = 0.5.
@@ -439,11 +479,11 @@ mod tests {
         // Nearer the second bone's core (x = 100) than the first's (y = 0).
         assert!(l >= 1.0, "second bone: l = {l}");
         assert!((sk.to_display(0, l, w) - p).length() < 1e-9);
-        assert!(sk.degenerate_quads().is_empty());
+        assert!(sk.bad_quads().is_empty());
     }
 
     #[test]
-    fn degenerate_quads_are_found() {
+    fn flat_and_twisted_quads_are_found() {
         let sk = Skeleton {
             pieces: vec![Piece {
                 core: vec![v(0.0, 0.0), v(10.0, 0.0)],
@@ -451,7 +491,16 @@ mod tests {
                 minus: vec![v(0.0, -5.0), v(10.0, -5.0)],
             }],
         };
-        assert_eq!(sk.degenerate_quads(), vec![(0, 0, true)]);
+        assert_eq!(sk.bad_quads(), vec![(0, 0, true, false)]);
+        let twisted = Skeleton {
+            pieces: vec![Piece {
+                core: vec![v(10.0, 100.0), v(110.0, 100.0)],
+                plus: vec![v(10.0, 80.0), v(110.0, 130.0)],
+                minus: vec![v(10.0, 120.0), v(110.0, 120.0)],
+            }],
+        };
+        assert_eq!(twisted.bad_quads(), vec![(0, 0, true, true)]);
+        assert!(limb().bad_quads().is_empty());
     }
 
     #[test]

@@ -18,6 +18,7 @@ fn render_to(dir: &Path, threads: usize) -> Vec<(String, Vec<u8>)> {
         pattern: &pattern,
         compression: PngCompression::Fast,
         threads: Some(threads),
+        show_skeletons: false,
     };
     let stats = batch::render(&job, &|_| {}).expect("render");
     assert_eq!(stats.frames, 16);
