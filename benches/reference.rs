@@ -45,7 +45,7 @@ fn render_all(bencher: Bencher, sheet: Sheet) {
             pattern: &pattern,
             compression: PngCompression::Fast,
             threads: None,
-            show_skeletons: false,
+            look: Default::default(),
         };
         batch::render(&job, &|_| {}).expect("render")
     });

@@ -6,7 +6,7 @@
 
 use crate::compose;
 use crate::export::{self, ExportError, FramePattern, PngCompression};
-use crate::raster;
+use crate::raster::{self, Pass};
 use crate::sheet::Sheet;
 use crate::verify::{self, FrameResult, Tolerance, Verdict};
 use rayon::prelude::*;
@@ -25,8 +25,45 @@ pub struct Job<'a> {
     pub compression: PngCompression,
     /// Worker threads; `None` uses every core.
     pub threads: Option<usize>,
+    /// Which pass, which cels, what background, overlays.
+    pub look: Look,
+}
+
+/// How frames look beyond the scene itself: the render options of the command line.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Look {
+    pub pass: Pass,
+    /// Only these cels (indices into `Sheet::cels`); `None` is every cel.
+    pub cels: Option<Vec<usize>>,
+    /// Cels outside `cels` still hide those below them (`--no-occlusion` turns this off).
+    pub no_occlusion: bool,
+    /// Render on a transparent background instead of the film's.
+    pub transparent: bool,
     /// Draw skeleton-bound cels' skeletons over the frames.
     pub show_skeletons: bool,
+}
+
+impl Look {
+    /// The compose options and raster pass of this look.
+    fn options(&self) -> (compose::Options<'_>, Pass) {
+        let options = compose::Options {
+            cull: true,
+            skeletons: self.show_skeletons,
+            only: self.cels.as_deref(),
+            occlusion: !self.no_occlusion,
+        };
+        (options, self.pass)
+    }
+}
+
+/// One frame's pixels with a look applied.
+pub fn frame_pixmap_with(sheet: &Sheet, number: u32, look: &Look) -> Pixmap {
+    let (options, pass) = look.options();
+    let mut frame = compose::frame_with(sheet, number, options);
+    if look.transparent {
+        frame.background = None;
+    }
+    raster::raster_pass(&frame, pass)
 }
 
 /// Time spent in each stage, summed over all workers.
@@ -93,13 +130,13 @@ pub fn render(job: &Job<'_>, on_frame: &(dyn Fn(u32) + Sync)) -> Result<Stats, E
             .into_par_iter()
             .try_for_each_init(Vec::new, |png, number| {
                 let t = Instant::now();
-                let options = compose::Options {
-                    cull: true,
-                    skeletons: job.show_skeletons,
-                };
-                let frame = compose::frame_with(job.sheet, number, options);
+                let (options, pass) = job.look.options();
+                let mut frame = compose::frame_with(job.sheet, number, options);
+                if job.look.transparent {
+                    frame.background = None;
+                }
                 let t = timers.add(0, t);
-                let pixmap = raster::raster(&frame);
+                let pixmap = raster::raster_pass(&frame, pass);
                 let t = timers.add(1, t);
                 png.clear();
                 let path = job.pattern.path(number);

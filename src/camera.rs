@@ -37,7 +37,12 @@ impl View {
 
     /// Scene pixels → frame pixels.
     pub fn transform(&self, film: &Film) -> DAffine2 {
-        let centre = DVec2::new(f64::from(film.width), f64::from(film.height)) * 0.5;
+        self.transform_about(DVec2::new(f64::from(film.width), f64::from(film.height)) * 0.5)
+    }
+
+    /// Zoom and rotation about `centre`, then pan and tilt (a control sequence's camera turns about
+    /// its pivot).
+    pub fn transform_about(&self, centre: DVec2) -> DAffine2 {
         let (sin, cos) = self.rotate.to_radians().sin_cos();
         // y down: counter-clockwise on screen maps +x to −y.
         let turn = DMat2::from_cols(DVec2::new(cos, -sin), DVec2::new(sin, cos)) * self.zoom;

@@ -20,22 +20,30 @@ pub struct Plane {
     pub strokes: Vec<Stroke>,
     /// The cel's skeleton in frame pixels, for a skeleton-bound cel when [`Options::skeletons`] is set.
     pub skeleton: Option<Skeleton>,
+    /// A cel outside the chosen subset (`--cels`): its paint only hides what is below it.
+    pub occluder: bool,
 }
 
 /// What a frame is composed for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Options {
+pub struct Options<'a> {
     /// Drop geometry wholly outside the frame (for rasterising; `eval` keeps everything).
     pub cull: bool,
     /// Keep each bound cel's skeleton (for `--show-skeletons` and `eval`).
     pub skeletons: bool,
+    /// With a subset of cels (indices into `Sheet::cels`), the others are left out, or kept as
+    /// occluders when `occlusion` is set.
+    pub only: Option<&'a [usize]>,
+    pub occlusion: bool,
 }
 
-impl Options {
-    /// For rendering: culled, no skeletons.
-    pub const RENDER: Options = Options {
+impl Options<'_> {
+    /// For rendering: culled, no skeletons, every cel.
+    pub const RENDER: Options<'static> = Options {
         cull: true,
         skeletons: false,
+        only: None,
+        occlusion: true,
     };
 }
 
@@ -55,7 +63,7 @@ pub fn frame(sheet: &Sheet, number: u32) -> Frame {
 }
 
 /// Composes frame `number` with the given options.
-pub fn frame_with(sheet: &Sheet, number: u32, options: Options) -> Frame {
+pub fn frame_with(sheet: &Sheet, number: u32, options: Options<'_>) -> Frame {
     let film = &sheet.film;
     let t = camera::view_at(&sheet.camera, f64::from(number)).transform(film);
     let scale = t.matrix2.determinant().abs().sqrt();
@@ -65,11 +73,19 @@ pub fn frame_with(sheet: &Sheet, number: u32, options: Options) -> Frame {
         .iter()
         .enumerate()
         .filter_map(|(index, cel)| {
+            let chosen = options.only.is_none_or(|only| only.contains(&index));
+            if !chosen && !options.occlusion {
+                return None;
+            }
             let skeleton = tween::skeleton_at(cel, f64::from(number));
             let drawing = tween::cel_at(cel, f64::from(number), skeleton.as_ref());
             let mut plane = place(index, drawing, &t, scale, options.cull.then_some(bounds));
-            if options.skeletons {
+            if options.skeletons && chosen {
                 plane.skeleton = skeleton.map(|sk| transformed(&sk, &t));
+            }
+            if !chosen {
+                plane.occluder = true;
+                plane.strokes.clear();
             }
             let empty = plane.fills.is_empty() && plane.strokes.is_empty() && plane.skeleton.is_none();
             (!empty || !options.cull).then_some(plane)
@@ -121,6 +137,7 @@ fn place(cel: usize, drawing: Drawing, t: &DAffine2, scale: f64, bounds: Option<
         fills,
         strokes,
         skeleton: None,
+        occluder: false,
     }
 }
 

@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand, ValueEnum};
 use codespan_reporting::term::termcolor::{ColorChoice, StandardStream};
 use inbetween::export::{FramePattern, PngCompression};
+use inbetween::raster::Pass;
 use inbetween::{batch, compose, diag, export, verify};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
@@ -66,6 +67,19 @@ enum Command {
         /// Draw the skeletons of skeleton-bound cels (core, nodes and boundaries) over the frames
         #[arg(long)]
         show_skeletons: bool,
+        /// Which image: the composite, only the lines (hidden lines removed: a cel's fills still hide the
+        /// strokes below it), or only the surfaces (fills)
+        #[arg(long, value_enum, default_value_t = PassArg::Composite)]
+        pass: PassArg,
+        /// Render only these cels, e.g. `--cels arm,body`; the cels above them still hide them
+        #[arg(long, value_name = "NAMES")]
+        cels: Option<String>,
+        /// With --cels, leave the other cels out entirely instead of letting them hide the chosen ones
+        #[arg(long, requires = "cels")]
+        no_occlusion: bool,
+        /// Render on a transparent background (straight alpha in the PNG) instead of the film's
+        #[arg(long)]
+        transparent: bool,
     },
     /// Render chosen frames and compare them with golden reference images
     #[command(
@@ -151,6 +165,16 @@ enum Command {
 }
 
 #[derive(Clone, Copy, ValueEnum)]
+enum PassArg {
+    /// paint and ink of every cel
+    Composite,
+    /// ink only, hidden lines removed by the cels' paint
+    Lines,
+    /// paint only
+    Surfaces,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
 enum Compression {
     /// fdeflate, fastest (default)
     Fast,
@@ -187,6 +211,27 @@ fn parse_frame_list(text: &str) -> Result<FrameList, String> {
     frames.sort_unstable();
     frames.dedup();
     Ok(FrameList(frames))
+}
+
+/// Cel names → indices into `Sheet::cels`, or a message naming the unknown one and the cels there are.
+fn choose_cels(sheet: &inbetween::sheet::Sheet, names: &str) -> Result<Vec<usize>, String> {
+    let mut chosen = Vec::new();
+    for name in names.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+        match sheet.cels.iter().position(|c| c.name == name) {
+            Some(i) => chosen.push(i),
+            None => {
+                let known: Vec<String> = sheet.cels.iter().map(|c| format!("`{}`", c.name)).collect();
+                return Err(format!(
+                    "there is no cel named `{name}`; the cels are {}",
+                    known.join(", ")
+                ));
+            }
+        }
+    }
+    if chosen.is_empty() {
+        return Err("--cels names no cel".into());
+    }
+    Ok(chosen)
 }
 
 fn parse_unit(text: &str) -> Result<f64, String> {
@@ -286,6 +331,8 @@ fn main() -> ExitCode {
                     compose::Options {
                         cull: false,
                         skeletons: true,
+                        only: None,
+                        occlusion: true,
                     },
                 );
                 print!("{}", export::frame_json(sheet, &geometry));
@@ -294,6 +341,8 @@ fn main() -> ExitCode {
                 let options = compose::Options {
                     cull: true,
                     skeletons: show_skeletons,
+                    only: None,
+                    occlusion: true,
                 };
                 let geometry = compose::frame_with(sheet, frame, options);
                 if let Err(e) = export::write_file_creating(&path, export::frame_svg(sheet, &geometry).as_bytes()) {
@@ -423,6 +472,10 @@ fn main() -> ExitCode {
             png_compression,
             perf,
             show_skeletons,
+            pass,
+            cels,
+            no_occlusion,
+            transparent,
         } => {
             let pattern = match FramePattern::parse(&output) {
                 Ok(p) => p,
@@ -455,6 +508,10 @@ fn main() -> ExitCode {
                     end - start
                 ));
             }
+            let chosen = match cels.as_deref().map(|names| choose_cels(sheet, names)).transpose() {
+                Ok(c) => c,
+                Err(message) => return usage(&message),
+            };
             let bar = progress(u64::from(end - start), quiet);
             let job = batch::Job {
                 sheet,
@@ -466,7 +523,17 @@ fn main() -> ExitCode {
                     Compression::Best => PngCompression::Best,
                 },
                 threads: jobs.map(usize::from),
-                show_skeletons,
+                look: batch::Look {
+                    pass: match pass {
+                        PassArg::Composite => Pass::Composite,
+                        PassArg::Lines => Pass::Lines,
+                        PassArg::Surfaces => Pass::Surfaces,
+                    },
+                    cels: chosen,
+                    no_occlusion,
+                    transparent,
+                    show_skeletons,
+                },
             };
             let result = batch::render(&job, &|_| bar.inc(1));
             bar.finish_and_clear();

@@ -206,7 +206,7 @@ pub struct CameraKey {
 }
 
 /// The camera's keys; no keys is a still camera.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct Camera {
     pub keys: Vec<CameraKey>,
     /// Per interval (from key `i` to `i + 1`): Akima curves of (pan, tilt, ln zoom, rotate) through the
@@ -1498,7 +1498,26 @@ impl Resolver {
                 taper: taper?,
             });
         }
-        Some(Control::new(c.name.value.clone(), keys))
+        let mut control = Control::new(c.name.value.clone(), keys);
+        for extra in c.cameras.iter().skip(1) {
+            let first = c.cameras[0].span;
+            self.error(
+                extra.span,
+                format!("the control sequence `{}` has one `camera`", c.name.value),
+            )
+            .label("a second `camera`")
+            .related_to(first, "the first `camera` is here");
+        }
+        if let Some(cam) = c.cameras.first() {
+            let (events, _) = self.camera_timeline(cam)?;
+            let camera = self.camera(events, frames, frames_span);
+            let pivot = cam
+                .about
+                .as_ref()
+                .map_or_else(|| control.keys[0].pose.pieces[0].core[0], |p| p.value);
+            control.camera = Some(crate::skeleton::ControlCamera { camera, pivot });
+        }
+        Some(control)
     }
 
     fn unused_rigs(

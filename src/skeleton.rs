@@ -270,6 +270,16 @@ pub struct Control {
     /// Per interval: Akima curves of every node coordinate through its run of three or more `smooth`
     /// control frames, if it is in one.
     pub smooth: Vec<Option<Arc<Vec<Akima>>>>,
+    /// Camera moves applied to the skeleton (the paper's proposed extension): the poses are moved,
+    /// so every image bound to the sequence follows without its drawings being touched.
+    pub camera: Option<ControlCamera>,
+}
+
+/// A camera on a control sequence: its keys, and the pivot its zoom and rotation turn about.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ControlCamera {
+    pub camera: crate::sheet::Camera,
+    pub pivot: DVec2,
 }
 
 impl Control {
@@ -289,11 +299,35 @@ impl Control {
                 *slot = Some(curves.clone());
             }
         }
-        Control { name, keys, smooth }
+        Control {
+            name,
+            keys,
+            smooth,
+            camera: None,
+        }
     }
 
-    /// The skeleton at a frame: the first pose before the first control frame, the last after the last.
+    /// The skeleton at a frame: the first pose before the first control frame, the last after the
+    /// last; moved by the sequence's camera, if it has one.
     pub fn pose_at(&self, frame: f64) -> Skeleton {
+        let pose = self.interpolated(frame);
+        let Some(cam) = &self.camera else { return pose };
+        let t = crate::camera::view_at(&cam.camera, frame).transform_about(cam.pivot);
+        let map = |pts: &[DVec2]| pts.iter().map(|p| t.transform_point2(*p)).collect();
+        Skeleton {
+            pieces: pose
+                .pieces
+                .iter()
+                .map(|p| Piece {
+                    core: map(&p.core),
+                    plus: map(&p.plus),
+                    minus: map(&p.minus),
+                })
+                .collect(),
+        }
+    }
+
+    fn interpolated(&self, frame: f64) -> Skeleton {
         let (first, last) = (&self.keys[0], &self.keys[self.keys.len() - 1]);
         if frame <= f64::from(first.frame) {
             return (*first.pose).clone();

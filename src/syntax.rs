@@ -216,6 +216,8 @@ pub struct ControlAst {
     pub span: Span,
     pub name: Spanned<String>,
     pub stmts: Vec<ControlStmt>,
+    /// Camera blocks on the skeleton (one is allowed; `sheet` reports more).
+    pub cameras: Vec<CameraAst>,
 }
 
 #[derive(Debug, Clone)]
@@ -238,6 +240,8 @@ pub enum CameraStmt {
 #[derive(Debug, Clone)]
 pub struct CameraAst {
     pub span: Span,
+    /// The pivot of a control sequence's camera (`camera about (x, y)`); the film's camera has none.
+    pub about: Option<Spanned<DVec2>>,
     pub stmts: Vec<CameraStmt>,
 }
 
@@ -535,6 +539,7 @@ fn describe(rule: Rule) -> &'static str {
         Rule::cel_level => "`level N`",
         Rule::cel_skeleton => "`skeleton name`",
         Rule::cel_control => "`control name`",
+        Rule::control_camera => "a `camera { key ... }` on the skeleton",
         Rule::kw_skeleton => "`skeleton`",
         Rule::kw_control => "`control`",
         Rule::kw_core => "`core`",
@@ -992,9 +997,11 @@ impl Builder<'_> {
         let mut inner = block(pair).skip(1);
         let name = self.ident(inner.next().expect("control has a name"));
         let mut stmts = Vec::new();
+        let mut cameras = Vec::new();
         for stmt in inner {
             let stmt_span = self.span(&stmt);
             match stmt.as_rule() {
+                Rule::control_camera => cameras.push(self.camera(stmt)),
                 Rule::control_key => {
                     let mut parts = stmt.into_inner().skip(1);
                     let time = self.time(parts.next().expect("control key has a time"));
@@ -1025,15 +1032,23 @@ impl Builder<'_> {
                 }
             }
         }
-        ControlAst { span, name, stmts }
+        ControlAst {
+            span,
+            name,
+            stmts,
+            cameras,
+        }
     }
 
     fn camera(&mut self, pair: Pair<'_, Rule>) -> CameraAst {
         let span = self.span(&pair);
         let mut stmts = Vec::new();
+        let mut about = None;
         for stmt in block(pair).skip(1) {
             let stmt_span = self.span(&stmt);
             match stmt.as_rule() {
+                Rule::kw_about => {}
+                Rule::point => about = Some(self.point(stmt)),
                 Rule::camera_key => {
                     let mut parts = stmt.into_inner().skip(1);
                     let time = self.time(parts.next().expect("camera key has a time"));
@@ -1072,7 +1087,7 @@ impl Builder<'_> {
                 other => unreachable!("grammar: unexpected camera statement {other:?}"),
             }
         }
-        CameraAst { span, stmts }
+        CameraAst { span, about, stmts }
     }
 }
 

@@ -18,7 +18,7 @@ fn render_to(dir: &Path, threads: usize) -> Vec<(String, Vec<u8>)> {
         pattern: &pattern,
         compression: PngCompression::Fast,
         threads: Some(threads),
-        show_skeletons: false,
+        look: Default::default(),
     };
     let stats = batch::render(&job, &|_| {}).expect("render");
     assert_eq!(stats.frames, 16);
@@ -54,4 +54,42 @@ fn one_and_four_threads_write_the_same_bytes() {
     );
     assert!(one == four, "1 and 4 threads differ");
     assert!(four == again, "two runs differ");
+}
+
+#[test]
+fn passes_and_subsets_are_deterministic_too() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/two_cels.dope");
+    let text = std::fs::read_to_string(path).expect("two_cels scene");
+    let sheet = inbetween::check("scenes/two_cels.dope", &text)
+        .sheet
+        .expect("valid scene");
+    let render = |threads: usize| {
+        let dir = tempfile::tempdir().unwrap();
+        let pattern = FramePattern::parse(&format!("{}/f_####.png", dir.path().display())).expect("pattern");
+        let job = batch::Job {
+            sheet: &sheet,
+            frames: 0..sheet.film.frames,
+            pattern: &pattern,
+            compression: PngCompression::Fast,
+            threads: Some(threads),
+            look: batch::Look {
+                pass: inbetween::raster::Pass::Lines,
+                cels: Some(vec![0]),
+                transparent: true,
+                ..Default::default()
+            },
+        };
+        batch::render(&job, &|_| {}).expect("render");
+        let files: Vec<Vec<u8>> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect::<std::collections::BTreeSet<_>>()
+            .into_iter()
+            .map(|p| std::fs::read(p).unwrap())
+            .collect();
+        files
+    };
+    let (one, four) = (render(1), render(4));
+    assert_eq!(one.len(), sheet.film.frames as usize);
+    assert!(one == four, "lines pass of a subset differs between 1 and 4 threads");
 }

@@ -799,3 +799,41 @@ fn key_skeleton_errors_in_a_sequence_played_many_times_are_reported_once() {
         "one unknown skeleton, one shape mismatch:\n{rendered}"
     );
 }
+
+/// The paper's proposed extension: a camera on the control sequence turns only the skeleton, and the
+/// bound image follows exactly, rotated about the pivot.
+#[test]
+fn a_camera_on_a_control_sequence_turns_the_bound_image() {
+    let scene = |camera: &str| {
+        format!(
+            r#"film "cc" {{ size 300 x 300 frames 11 }}
+            skeleton rest {{ core (150,250) (150,150) (150,50)  plus (130,250) (130,150) (130,50)  minus (170,250) (170,150) (170,50) }}
+            control c {{ key 0 rest  key 10 rest {camera} }}
+            drawing d {{ stroke (150,240) (145,200) (155,160) (150,120) (148,80) width 2  stroke (10,10) (20,20) }}
+            cel x control c {{ key 0 d }}"#
+        )
+    };
+    let turned = inbetween::check(
+        "t.dope",
+        &scene("camera about (150,250) { key 0 rotate 0  key 10 rotate 90 }"),
+    );
+    let plain = inbetween::check("p.dope", &scene(""));
+    let (turned, plain) = (turned.sheet.expect("valid"), plain.sheet.expect("valid"));
+    let at = |s: &inbetween::sheet::Sheet, f: f64| {
+        let cel = &s.cels[0];
+        inbetween::tween::cel_at(cel, f, inbetween::tween::skeleton_at(cel, f).as_ref())
+    };
+    let (a, b) = (at(&plain, 10.0), at(&turned, 10.0));
+    let pivot = glam::DVec2::new(150.0, 250.0);
+    for (p, q) in a.strokes[0].points.iter().zip(&b.strokes[0].points) {
+        let d = *p - pivot;
+        // 90° counter-clockwise on screen (y down): (dx, dy) → (dy, −dx).
+        let expected = pivot + glam::DVec2::new(d.y, -d.x);
+        assert!((*q - expected).length() < 1e-9, "{q} vs {expected}");
+    }
+    assert_eq!(
+        a.strokes[1].points, b.strokes[1].points,
+        "points outside the skeleton stay put"
+    );
+    assert_eq!(at(&plain, 0.0), at(&turned, 0.0), "no turn at frame 0");
+}
