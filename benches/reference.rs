@@ -35,8 +35,12 @@ fn reference_without_skeletons() -> Sheet {
 }
 
 fn render_all(bencher: Bencher, sheet: Sheet) {
+    render_as(bencher, sheet, "png", Default::default());
+}
+
+fn render_as(bencher: Bencher, sheet: Sheet, extension: &str, look: batch::Look) {
     let dir = tempfile::tempdir().expect("temporary folder");
-    let pattern = FramePattern::parse(&format!("{}/ref_####.png", dir.path().display())).expect("pattern");
+    let pattern = FramePattern::parse(&format!("{}/ref_####.{extension}", dir.path().display())).expect("pattern");
     let frames = sheet.film.frames;
     bencher.counter(ItemsCount::new(frames)).bench_local(|| {
         let job = batch::Job {
@@ -45,10 +49,26 @@ fn render_all(bencher: Bencher, sheet: Sheet) {
             pattern: &pattern,
             compression: PngCompression::Fast,
             threads: None,
-            look: Default::default(),
+            look: look.clone(),
         };
         batch::render(&job, &|_| {}).expect("render")
     });
+}
+
+/// The whole film to OpenEXR (half floats, ZIP), all cores.
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn film_to_exr_files(bencher: Bencher) {
+    render_as(bencher, reference(), "exr", Default::default());
+}
+
+/// The hidden-line pass of the whole film to SVG (geometric hidden-line removal), all cores.
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn film_lines_to_svg_files(bencher: Bencher) {
+    let look = batch::Look {
+        pass: inbetween::raster::Pass::Lines,
+        ..Default::default()
+    };
+    render_as(bencher, reference(), "svg", look);
 }
 
 /// The whole film, every stage, written to PNG files with all cores (what `inbetween render` does).

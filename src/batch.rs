@@ -5,7 +5,7 @@
 //! are the same for any number of threads.
 
 use crate::compose;
-use crate::export::{self, ExportError, FramePattern, PngCompression};
+use crate::export::{self, ExportError, ExrLayer, Format, FramePattern, PngCompression};
 use crate::raster::{self, Pass};
 use crate::sheet::Sheet;
 use crate::verify::{self, FrameResult, Tolerance, Verdict};
@@ -41,6 +41,10 @@ pub struct Look {
     pub transparent: bool,
     /// Draw skeleton-bound cels' skeletons over the frames.
     pub show_skeletons: bool,
+    /// EXR: also write the lines and surfaces passes and one layer per cel.
+    pub layers: bool,
+    /// EXR: 32-bit floats instead of half floats.
+    pub float: bool,
 }
 
 impl Look {
@@ -54,6 +58,29 @@ impl Look {
         };
         (options, self.pass)
     }
+}
+
+/// The images of one EXR file: the look's pass, and with `--layers` the lines and surfaces passes and
+/// each cel alone (unoccluded, on transparency, so a compositor can re-stack them).
+fn exr_images(job: &Job<'_>, frame: &compose::Frame, number: u32, pass: Pass) -> Vec<(String, Pixmap)> {
+    let mut images = vec![(String::new(), raster::raster_pass(frame, pass))];
+    if job.look.layers {
+        images.push(("lines".into(), raster::raster_pass(frame, Pass::Lines)));
+        images.push(("surfaces".into(), raster::raster_pass(frame, Pass::Surfaces)));
+        for (index, cel) in job.sheet.cels.iter().enumerate() {
+            let only = [index];
+            let options = compose::Options {
+                cull: true,
+                skeletons: false,
+                only: Some(&only),
+                occlusion: false,
+            };
+            let mut alone = compose::frame_with(job.sheet, number, options);
+            alone.background = None;
+            images.push((format!("cel_{}", cel.name), raster::raster(&alone)));
+        }
+    }
+    images
 }
 
 /// One frame's pixels with a look applied.
@@ -128,7 +155,7 @@ pub fn render(job: &Job<'_>, on_frame: &(dyn Fn(u32) + Sync)) -> Result<Stats, E
         job.frames
             .clone()
             .into_par_iter()
-            .try_for_each_init(Vec::new, |png, number| {
+            .try_for_each_init(Vec::new, |bytes, number| {
                 let t = Instant::now();
                 let (options, pass) = job.look.options();
                 let mut frame = compose::frame_with(job.sheet, number, options);
@@ -136,16 +163,41 @@ pub fn render(job: &Job<'_>, on_frame: &(dyn Fn(u32) + Sync)) -> Result<Stats, E
                     frame.background = None;
                 }
                 let t = timers.add(0, t);
-                let pixmap = raster::raster_pass(&frame, pass);
-                let t = timers.add(1, t);
-                png.clear();
                 let path = job.pattern.path(number);
-                export::encode_png(&pixmap, job.compression, png).map_err(|e| ExportError {
+                let failed = |message: String| ExportError {
                     path: path.clone(),
-                    message: e.to_string(),
-                })?;
+                    message,
+                };
+                bytes.clear();
+                let t = match job.pattern.format {
+                    Format::Png => {
+                        let pixmap = raster::raster_pass(&frame, pass);
+                        let t = timers.add(1, t);
+                        export::encode_png(&pixmap, job.compression, bytes).map_err(|e| failed(e.to_string()))?;
+                        t
+                    }
+                    Format::Exr => {
+                        let pixmaps = exr_images(job, &frame, number, pass);
+                        let t = timers.add(1, t);
+                        let layers: Vec<ExrLayer<'_>> = pixmaps
+                            .iter()
+                            .map(|(prefix, pixmap)| ExrLayer {
+                                prefix: prefix.clone(),
+                                pixmap,
+                            })
+                            .collect();
+                        *bytes =
+                            export::encode_exr(&layers, job.sheet.film.rate, number, job.look.float).map_err(failed)?;
+                        t
+                    }
+                    Format::Svg => {
+                        *bytes = export::frame_svg_pass(job.sheet, &frame, pass).into_bytes();
+                        t
+                    }
+                };
                 let t = timers.add(2, t);
-                export::write_file(&path, png)?;
+                // A placeholder may be in a folder name (`shot_##/frame.png`): each frame makes its own.
+                export::write_file_creating(&path, bytes)?;
                 timers.add(3, t);
                 on_frame(number);
                 Ok(())

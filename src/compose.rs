@@ -130,7 +130,8 @@ fn place(cel: usize, drawing: Drawing, t: &DAffine2, scale: f64, bounds: Option<
     }
     // Round joins and caps reach half a width past the points; one more pixel covers anti-aliasing.
     if let Some(bounds) = bounds {
-        strokes.retain(|s| s.color.a > 0.0 && overlaps(&s.points, s.width * 0.5 + 1.0, bounds));
+        // Strokes thinner than a thousandth of a pixel are invisible (tiny-skia would draw a hairline).
+        strokes.retain(|s| s.color.a > 0.0 && s.width >= 1e-3 && overlaps(&s.points, s.width * 0.5 + 1.0, bounds));
     }
     Plane {
         cel,

@@ -24,6 +24,10 @@ pub enum PngCompression {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
     Png,
+    /// OpenEXR: linear light, premultiplied alpha, ZIP compression.
+    Exr,
+    /// SVG vector frames.
+    Svg,
 }
 
 /// A file name pattern with a frame-number placeholder: a run of `#` (`shot_####.png`, width = count) or
@@ -55,9 +59,11 @@ impl FramePattern {
             .map(str::to_ascii_lowercase);
         let format = match ext.as_deref() {
             Some("png") => Format::Png,
+            Some("exr") => Format::Exr,
+            Some("svg") => Format::Svg,
             Some(other) => {
                 return Err(PatternError(format!(
-                    "cannot write `.{other}` files; the output must end in `.png`"
+                    "cannot write `.{other}` files; the output must end in `.png`, `.exr` or `.svg`"
                 )));
             }
             None => {
@@ -133,6 +139,115 @@ fn find_printf(pattern: &str) -> Option<(usize, usize, usize)> {
         i = start + 1;
     }
     None
+}
+
+/// One image of an EXR file: its channel-name prefix (empty for the main RGBA) and its pixels.
+pub struct ExrLayer<'a> {
+    pub prefix: String,
+    pub pixmap: &'a Pixmap,
+}
+
+/// The sRGB transfer function inverted: 8-bit sRGB value → linear light.
+fn srgb_to_linear_table() -> [f32; 256] {
+    let mut t = [0.0; 256];
+    for (i, v) in t.iter_mut().enumerate() {
+        let c = i as f64 / 255.0;
+        *v = if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        } as f32;
+    }
+    t
+}
+
+/// A frame rate as an exact rational where it is one of the NTSC rates (`23.976` is `24000/1001`).
+fn rational_rate(rate: f64) -> (i32, u32) {
+    let ntsc = rate * 1.001;
+    if (rate - rate.round()).abs() < 1e-9 {
+        (rate.round() as i32, 1)
+    } else if (ntsc - ntsc.round()).abs() < 1e-3 {
+        ((ntsc.round() * 1000.0) as i32, 1001)
+    } else {
+        ((rate * 1000.0).round() as i32, 1000)
+    }
+}
+
+/// Encodes images as one OpenEXR file: linear-light values (the sRGB colours decoded), premultiplied
+/// alpha, half floats (or f32 with `float`), ZIP compression, one scan-line part whose channels are
+/// `R G B A` for the first image and `PREFIX.R …` for the others (the layer naming Nuke, Blender and
+/// DaVinci Resolve read). The header holds the frame rate (`framesPerSecond`), the frame number
+/// (`frameNumber`) and, for integer rates up to 30, a SMPTE time code.
+pub fn encode_exr(layers: &[ExrLayer<'_>], rate: f64, frame: u32, float: bool) -> Result<Vec<u8>, String> {
+    use exr::prelude::*;
+    let first = layers.first().ok_or("no image to write")?;
+    let (w, h) = (first.pixmap.width() as usize, first.pixmap.height() as usize);
+    let lut = srgb_to_linear_table();
+    let mut channels: Vec<AnyChannel<FlatSamples>> = Vec::new();
+    for layer in layers {
+        let n = w * h;
+        let mut planes = [
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        ];
+        for p in layer.pixmap.pixels() {
+            let c = p.demultiply();
+            let a = f32::from(c.alpha()) / 255.0;
+            planes[0].push(lut[usize::from(c.red())] * a);
+            planes[1].push(lut[usize::from(c.green())] * a);
+            planes[2].push(lut[usize::from(c.blue())] * a);
+            planes[3].push(a);
+        }
+        for (name, values) in ["R", "G", "B", "A"].iter().zip(planes) {
+            let full = if layer.prefix.is_empty() {
+                name.to_string()
+            } else {
+                format!("{}.{name}", layer.prefix)
+            };
+            let samples = if float {
+                FlatSamples::F32(values)
+            } else {
+                FlatSamples::F16(values.into_iter().map(f16::from_f32).collect())
+            };
+            channels.push(AnyChannel::new(full.as_str(), samples));
+        }
+    }
+    let mut attributes = LayerAttributes {
+        frames_per_second: Some(rational_rate(rate)),
+        software_name: Some(Text::from("inbetween")),
+        ..LayerAttributes::default()
+    };
+    attributes.other.insert(
+        Text::from("frameNumber"),
+        exr::meta::attribute::AttributeValue::I32(frame as i32),
+    );
+    let encoding = Encoding {
+        compression: Compression::ZIP16,
+        blocks: Blocks::ScanLines,
+        line_order: LineOrder::Increasing,
+    };
+    let layer = Layer::new((w, h), attributes, encoding, AnyChannels::sort(channels.into()));
+    let mut image = Image::from_layer(layer);
+    if (rate - rate.round()).abs() < 1e-9 && (1.0..=30.0).contains(&rate) {
+        let fps = rate.round() as u32;
+        let seconds = frame / fps;
+        image.attributes.time_code = Some(exr::meta::attribute::TimeCode {
+            hours: ((seconds / 3600) % 24) as u8,
+            minutes: ((seconds / 60) % 60) as u8,
+            seconds: (seconds % 60) as u8,
+            frame: (frame % fps) as u8,
+            drop_frame: false,
+            color_frame: false,
+            field_phase: false,
+            binary_group_flags: [false; 3],
+            binary_groups: [0; 8],
+        });
+    }
+    let mut out = std::io::Cursor::new(Vec::new());
+    image.write().to_buffered(&mut out).map_err(|e| e.to_string())?;
+    Ok(out.into_inner())
 }
 
 /// Encodes a premultiplied pixmap as an 8-bit RGBA PNG with straight alpha.
@@ -264,6 +379,77 @@ pub fn frame_json(sheet: &crate::sheet::Sheet, frame: &crate::compose::Frame) ->
         out.push_str(&format!("     \"skeleton\": {}}}", skeleton));
     }
     out.push_str("\n  ]\n}\n");
+    out
+}
+
+/// A frame as SVG for a pass: the composite (plane order), the surfaces (fills only), or the lines with
+/// hidden parts removed geometrically (only the visible segments, for plotters and vector editors).
+pub fn frame_svg_pass(sheet: &crate::sheet::Sheet, frame: &crate::compose::Frame, pass: crate::raster::Pass) -> String {
+    use crate::raster::Pass;
+    match pass {
+        Pass::Composite => frame_svg(sheet, frame),
+        Pass::Surfaces => {
+            let mut surfaces = frame.clone();
+            for p in &mut surfaces.planes {
+                p.strokes.clear();
+            }
+            frame_svg(sheet, &surfaces)
+        }
+        Pass::Lines => lines_svg(sheet, frame),
+    }
+}
+
+/// The hidden-line image as SVG: each visible piece of each stroke is a path, grouped by cel.
+fn lines_svg(sheet: &crate::sheet::Sheet, frame: &crate::compose::Frame) -> String {
+    let visible = crate::vector::visible_lines(frame);
+    let mut out = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} {1}\">\n",
+        frame.width, frame.height
+    );
+    if let Some(bg) = frame.background {
+        let h = hex(bg);
+        out.push_str(&format!(
+            "  <rect width=\"100%\" height=\"100%\" fill=\"{}\" fill-opacity=\"{}\"/>\n",
+            &h[..7],
+            short(f64::from(bg.a))
+        ));
+    }
+    let mut current: Option<usize> = None;
+    for v in &visible {
+        if current != Some(v.plane) {
+            if current.is_some() {
+                out.push_str("  </g>\n");
+            }
+            out.push_str(&format!(
+                "  <g id=\"cel-{}\">\n",
+                sheet.cels[frame.planes[v.plane].cel].name
+            ));
+            current = Some(v.plane);
+        }
+        let h = hex(v.color);
+        for line in &v.polylines {
+            let mut d = String::new();
+            for (i, p) in line.iter().enumerate() {
+                d.push_str(&format!(
+                    "{}{} {} ",
+                    if i == 0 { "M" } else { "L" },
+                    short(p.x),
+                    short(p.y)
+                ));
+            }
+            out.push_str(&format!(
+                "    <path d=\"{}\" fill=\"none\" stroke=\"{}\" stroke-opacity=\"{}\" stroke-width=\"{}\" stroke-linecap=\"round\" stroke-linejoin=\"round\"/>\n",
+                d.trim_end(),
+                &h[..7],
+                short(f64::from(v.color.a)),
+                short(v.width)
+            ));
+        }
+    }
+    if current.is_some() {
+        out.push_str("  </g>\n");
+    }
+    out.push_str("</svg>\n");
     out
 }
 

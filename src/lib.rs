@@ -17,6 +17,7 @@ pub mod skeleton;
 pub mod syntax;
 pub mod taper;
 pub mod tween;
+pub mod vector;
 pub mod verify;
 
 use diag::{Diagnostic, Sources};

@@ -45,7 +45,8 @@ enum Command {
         /// The scene file (.dope)
         scene: PathBuf,
         /// Output file pattern: `####` (one `#` per digit) or `%04d` is replaced by the zero-padded frame
-        /// number, e.g. `out/shot_####.png`; folders are created
+        /// number, e.g. `out/shot_####.png`; `.png`, `.exr` (OpenEXR, linear, half floats, ZIP) or `.svg`
+        /// (vector; the lines pass has hidden lines removed geometrically); folders are created
         #[arg(short, long, value_name = "PATTERN")]
         output: String,
         /// Frames to render: `10..20` (half-open, 10 to 19), `10..=20`, `10..`, `..20` or one frame `12`;
@@ -80,6 +81,13 @@ enum Command {
         /// Render on a transparent background (straight alpha in the PNG) instead of the film's
         #[arg(long)]
         transparent: bool,
+        /// EXR: write one multi-layer file per frame: the composite (R G B A), `lines.*`, `surfaces.*` and
+        /// one `cel_NAME.*` layer per cel (each cel alone)
+        #[arg(long)]
+        layers: bool,
+        /// EXR: 32-bit float channels instead of half floats
+        #[arg(long)]
+        float: bool,
     },
     /// Render chosen frames and compare them with golden reference images
     #[command(
@@ -152,8 +160,8 @@ enum Command {
         /// Write the frame as an SVG file
         #[arg(long, value_name = "FILE")]
         svg: Option<PathBuf>,
-        /// Draw skeletons in the SVG
-        #[arg(long)]
+        /// Draw skeletons in the SVG (the JSON always lists them)
+        #[arg(long, requires = "svg")]
         show_skeletons: bool,
     },
     /// Parse and validate a scene without rendering; prints every diagnostic
@@ -476,11 +484,19 @@ fn main() -> ExitCode {
             cels,
             no_occlusion,
             transparent,
+            layers,
+            float,
         } => {
             let pattern = match FramePattern::parse(&output) {
                 Ok(p) => p,
                 Err(e) => return usage(&e.0),
             };
+            if (layers || float) && pattern.format != export::Format::Exr {
+                let flag = if layers { "--layers" } else { "--float" };
+                return usage(&format!(
+                    "{flag} is for EXR output; name the output like `out/shot_####.exr`"
+                ));
+            }
             let Some(checked) = load(&scene) else {
                 return ExitCode::from(EXIT_USAGE);
             };
@@ -533,6 +549,8 @@ fn main() -> ExitCode {
                     no_occlusion,
                     transparent,
                     show_skeletons,
+                    layers,
+                    float,
                 },
             };
             let result = batch::render(&job, &|_| bar.inc(1));

@@ -30,6 +30,14 @@ pub const MAX_SIDE: u64 = 16384;
 pub const MAX_PIXELS: u64 = 64 * 1024 * 1024;
 /// The longest film, in frames.
 pub const MAX_FRAMES: u64 = 1_000_000;
+/// The range of a camera's zoom: beyond it geometry leaves the rasteriser's exact range, or vanishes.
+pub const MIN_ZOOM: f64 = 0.001;
+pub const MAX_ZOOM: f64 = 100.0;
+/// The range of a cubic-bezier law's y values (overshoot), so in-betweens stay near their keys.
+pub const MAX_OVERSHOOT: f64 = 10.0;
+/// The most points a drawing may have after being split for skeleton control.
+pub const MAX_BOUND_POINTS: usize = 1_000_000;
+
 /// The widest stroke, in pixels.
 pub const MAX_WIDTH: f64 = 10_000.0;
 
@@ -416,6 +424,16 @@ impl Resolver {
             }
             control_events.push(self.control_timeline(c, &skeletons));
         }
+        // A control sequence's camera keys count towards the film's length too.
+        let control_camera_ends: Vec<u64> = control_asts
+            .iter()
+            .flat_map(|c| c.cameras.first())
+            .filter_map(|cam| {
+                let mut probe = Resolver::default();
+                let (events, end) = probe.camera_timeline(cam)?;
+                Some(end.max(events.last().map_or(0, |e| e.0 + 1)))
+            })
+            .collect();
 
         // Timelines first: the film's length may come from them.
         let mut seq_cache: HashMap<String, Option<Expanded>> = HashMap::new();
@@ -461,6 +479,7 @@ impl Resolver {
                     .flatten()
                     .map(|c| c.1.max(c.0.last().map_or(0, |k| k.0 + 1))),
             )
+            .chain(control_camera_ends.iter().copied())
             .max()
             .unwrap_or(1)
             .max(1);
@@ -691,7 +710,18 @@ impl Resolver {
                         }),
                     };
                 }
-                FilmStmt::Verify { frames, .. } => verify = frames.iter().map(|f| f.value as u32).collect(),
+                FilmStmt::Verify { frames, .. } => {
+                    for (i, f) in frames.iter().enumerate() {
+                        if let Some(first) = frames[..i].iter().find(|g| g.value == f.value) {
+                            let first = first.span;
+                            self.error(f.span, format!("frame {} is listed twice in `verify`", f.value))
+                                .label("listed again here")
+                                .related_to(first, "first listed here");
+                            ok = false;
+                        }
+                    }
+                    verify = frames.iter().map(|f| f.value as u32).collect();
+                }
             }
         }
         if size.is_none() && !seen.contains_key("size") {
@@ -1162,6 +1192,13 @@ impl Resolver {
                         good = false;
                     }
                 }
+                for y in [y1, y2] {
+                    if y.value.abs() > MAX_OVERSHOOT {
+                        self.error(y.span, format!("a cubic-bezier y of {} is out of range", y.value))
+                            .label(format!("y1 and y2 may overshoot, but stay within ±{MAX_OVERSHOOT}"));
+                        good = false;
+                    }
+                }
                 if !good {
                     return None;
                 }
@@ -1503,7 +1540,7 @@ impl Resolver {
             let first = c.cameras[0].span;
             self.error(
                 extra.span,
-                format!("the control sequence `{}` has one `camera`", c.name.value),
+                format!("the control sequence `{}` can have only one `camera`", c.name.value),
             )
             .label("a second `camera`")
             .related_to(first, "the first `camera` is here");
@@ -1711,7 +1748,12 @@ impl Resolver {
             };
             // Rubber-sheet mapping moves points, so long straight segments are split first: then lines
             // bend with the skeleton instead of cutting across its bends. Once per key, here.
-            let step = (own.shortest_bone() / 8.0).max(1.0);
+            // At most an eighth of the shortest bone, at least a pixel, and never more than a million points
+            // per drawing (a longer drawing gets proportionally longer pieces).
+            let length = tween::total_length(&key.pose.drawing);
+            let step = (own.shortest_bone() / 8.0)
+                .max(1.0)
+                .max(length / MAX_BOUND_POINTS as f64);
             key.pose.drawing = Arc::new(tween::densify(&key.pose.drawing, step));
             let rel = relative(&key.pose.drawing, &own);
             any_inside |= rel.iter().any(|r| matches!(r, Rel::Inside { .. }));
@@ -1873,9 +1915,11 @@ impl Resolver {
                         current.tilt = v.value;
                     }
                     if let Some(v) = self.single(&k.zooms, "the key's `zoom`").cloned() {
-                        if v.value <= 0.0 {
+                        if !(MIN_ZOOM..=MAX_ZOOM).contains(&v.value) {
                             self.error(v.span, format!("a zoom of {} is out of range", v.value))
-                                .label("expected a magnification more than 0 (1 is no zoom)");
+                                .label(format!(
+                                    "expected a magnification from {MIN_ZOOM} to {MAX_ZOOM} (1 is no zoom)"
+                                ));
                             ok = false;
                         }
                         current.zoom = v.value;

@@ -143,7 +143,8 @@ impl Skeleton {
                     ]
                     .into_iter()
                     .fold(0.0, f64::max);
-                    if flat <= 1e-9 * scale.max(1e-300) {
+                    let bone = c0.distance_squared(c1);
+                    if flat <= 1e-9 * scale.max(1e-300) || bone <= 1e-12 * scale.max(1e-300) {
                         out.push((pi, i, side, false));
                     } else if crosses(c0, c1, b0, b1) || crosses(c0, b0, c1, b1) {
                         out.push((pi, i, side, true));

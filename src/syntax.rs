@@ -14,6 +14,10 @@ use pest::iterators::Pair;
 #[grammar = "../grammar/dope.pest"]
 struct DopeParser;
 
+/// The largest number a scene may write (coordinates, moves, angles): beyond it geometry would leave
+/// the range where rasterising and in-betweening stay exact.
+pub const MAX_NUMBER: f64 = 1_000_000.0;
+
 /// A value and where it was written.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Spanned<T> {
@@ -629,12 +633,15 @@ impl Builder<'_> {
     fn number(&mut self, pair: Pair<'_, Rule>) -> Spanned<f64> {
         let text = pair.as_str();
         let value = match text.parse::<f64>() {
-            Ok(v) if v.is_finite() => v,
+            Ok(v) if v.abs() <= MAX_NUMBER => v,
             _ => {
-                self.errors.push(Diagnostic::error(
-                    self.span(&pair),
-                    format!("the number `{}` is out of range", abbreviate(text)),
-                ));
+                self.errors.push(
+                    Diagnostic::error(
+                        self.span(&pair),
+                        format!("the number `{}` is out of range", abbreviate(text)),
+                    )
+                    .with_label(format!("numbers are at most {MAX_NUMBER} in size")),
+                );
                 0.0
             }
         };

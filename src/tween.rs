@@ -166,7 +166,7 @@ pub fn densify(d: &Drawing, step: f64) -> Drawing {
             out.push(points[i]);
             if i < edges {
                 let (a, b) = (points[i], points[(i + 1) % n]);
-                let parts = (a.distance(b) / step).ceil().min(10_000.0) as usize;
+                let parts = (a.distance(b) / step).ceil() as usize;
                 for k in 1..parts {
                     out.push(a.lerp(b, k as f64 / parts as f64));
                 }
@@ -192,6 +192,21 @@ pub fn densify(d: &Drawing, step: f64) -> Drawing {
             })
             .collect(),
     }
+}
+
+/// The summed length of every stroke and fill outline of a drawing.
+pub fn total_length(d: &Drawing) -> f64 {
+    let outline = |points: &[DVec2], closed: bool| {
+        let open: f64 = points.windows(2).map(|w| w[0].distance(w[1])).sum();
+        let close = if closed && points.len() > 1 {
+            points[points.len() - 1].distance(points[0])
+        } else {
+            0.0
+        };
+        open + close
+    };
+    d.strokes.iter().map(|s| outline(&s.points, s.closed)).sum::<f64>()
+        + d.fills.iter().map(|f| outline(&f.points, true)).sum::<f64>()
 }
 
 /// Every point coordinate of a drawing in one list: strokes then fills, x then y per point.
@@ -334,7 +349,8 @@ fn blend(from: &Drawing, to: &Drawing, s: f64) -> Drawing {
             .map(|(a, b)| Stroke {
                 points: a.points.iter().zip(&b.points).map(|(p, q)| p.lerp(*q, s)).collect(),
                 closed: a.closed,
-                width: lerp(a.width, b.width, s),
+                // An overshooting law can take a width below 0: no ink rather than a negative width.
+                width: lerp(a.width, b.width, s).max(0.0),
                 color: a.color.lerp(b.color, s),
             })
             .collect(),
@@ -359,7 +375,7 @@ fn smooth_at(run: &SmoothRun, interval: &Interval, frame: f64, u: f64) -> Drawin
         for p in &mut s.points {
             *p = next();
         }
-        s.width = lerp(interval.from.strokes[k].width, interval.to.strokes[k].width, u);
+        s.width = lerp(interval.from.strokes[k].width, interval.to.strokes[k].width, u).max(0.0);
         s.color = interval.from.strokes[k].color.lerp(interval.to.strokes[k].color, u);
     }
     for (k, f) in d.fills.iter_mut().enumerate() {
