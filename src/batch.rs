@@ -231,6 +231,8 @@ pub struct VerifyJob<'a> {
     pub tolerance: Tolerance,
     /// Write missing and differing goldens (and remove stale ones) instead of failing.
     pub update: bool,
+    /// New references are EXR files (compared as floats) instead of PNG.
+    pub exr: bool,
     pub threads: Option<usize>,
 }
 
@@ -271,8 +273,19 @@ pub fn verify(job: &VerifyJob<'_>) -> Result<Vec<FrameResult>, ExportError> {
 }
 
 fn verify_frame(job: &VerifyJob<'_>, frame: u32) -> Result<FrameResult, ExportError> {
+    let png_golden = verify::golden_path(job.golden, job.scene, frame);
+    let exr_golden = verify::golden_exr_path(job.golden, job.scene, frame);
+    // An existing PNG golden wins, then an EXR one; a new reference takes the job's format.
+    let use_exr = if png_golden.exists() {
+        false
+    } else {
+        exr_golden.exists() || job.exr
+    };
+    if use_exr {
+        return verify_frame_exr(job, frame, exr_golden);
+    }
     let actual = verify::straight(&frame_pixmap(job.sheet, frame));
-    let golden = verify::golden_path(job.golden, job.scene, frame);
+    let golden = png_golden;
     let result = |verdict, images| FrameResult {
         scene: job.scene.to_string(),
         frame: Some(frame),
@@ -318,6 +331,65 @@ fn verify_frame(job: &VerifyJob<'_>, frame: u32) -> Result<FrameResult, ExportEr
             let diff_png = verify::png_bytes(&sheet);
             export::write_file_creating(&diff, &diff_png)?;
             let images = [verify::png_bytes(&expected), diff_png, verify::png_bytes(&actual)];
+            Ok(result(Verdict::Fail { difference, ssim, diff }, Some(images)))
+        }
+        other => Ok(result(other, None)),
+    }
+}
+
+/// Like [`verify_frame`], against an EXR golden compared as linear-light floats.
+fn verify_frame_exr(job: &VerifyJob<'_>, frame: u32, golden: std::path::PathBuf) -> Result<FrameResult, ExportError> {
+    let pixmap = frame_pixmap(job.sheet, frame);
+    let actual = verify::Linear::from_pixmap(&pixmap);
+    let result = |verdict, images| FrameResult {
+        scene: job.scene.to_string(),
+        frame: Some(frame),
+        golden: golden.clone(),
+        verdict,
+        images,
+    };
+    let write = || -> Result<(), ExportError> {
+        let layers = [ExrLayer {
+            prefix: String::new(),
+            pixmap: &pixmap,
+        }];
+        let bytes = export::encode_exr(&layers, job.sheet.film.rate, frame, false).map_err(|message| ExportError {
+            path: golden.clone(),
+            message,
+        })?;
+        export::write_file_creating(&golden, &bytes)
+    };
+    if !golden.exists() {
+        if job.update {
+            write()?;
+            return Ok(result(Verdict::Updated { was: None }, None));
+        }
+        return Ok(result(Verdict::Missing, None));
+    }
+    let expected = match verify::read_exr(&golden) {
+        Ok(e) => e,
+        Err(_) if job.update => {
+            write()?;
+            return Ok(result(Verdict::Updated { was: None }, None));
+        }
+        Err(e) => return Ok(result(Verdict::Unreadable(e), None)),
+    };
+    let verdict = verify::judge_linear(&expected, &actual, &job.tolerance);
+    if job.update && !verdict.passed() {
+        let was = match verdict {
+            Verdict::Fail { difference, .. } => Some(difference),
+            _ => None,
+        };
+        write()?;
+        return Ok(result(Verdict::Updated { was }, None));
+    }
+    match verdict {
+        Verdict::Fail { difference, ssim, .. } => {
+            let (e, a) = (expected.to_image(), actual.to_image());
+            let diff = job.diff_dir.join(job.scene).join(format!("{frame:04}.png"));
+            let diff_png = verify::png_bytes(&verify::diff_image(&e, &a, 0));
+            export::write_file_creating(&diff, &diff_png)?;
+            let images = [verify::png_bytes(&e), diff_png, verify::png_bytes(&a)];
             Ok(result(Verdict::Fail { difference, ssim, diff }, Some(images)))
         }
         other => Ok(result(other, None)),

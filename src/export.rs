@@ -161,6 +161,27 @@ fn srgb_to_linear_table() -> [f32; 256] {
     t
 }
 
+/// A pixmap's pixels in linear light with premultiplied alpha, as four planes R, G, B, A.
+pub fn linear_premultiplied(pixmap: &Pixmap) -> [Vec<f32>; 4] {
+    let lut = srgb_to_linear_table();
+    let n = pixmap.pixels().len();
+    let mut planes = [
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+    ];
+    for p in pixmap.pixels() {
+        let c = p.demultiply();
+        let a = f32::from(c.alpha()) / 255.0;
+        planes[0].push(lut[usize::from(c.red())] * a);
+        planes[1].push(lut[usize::from(c.green())] * a);
+        planes[2].push(lut[usize::from(c.blue())] * a);
+        planes[3].push(a);
+    }
+    planes
+}
+
 /// A frame rate as an exact rational where it is one of the NTSC rates (`23.976` is `24000/1001`).
 fn rational_rate(rate: f64) -> (i32, u32) {
     let ntsc = rate * 1.001;
@@ -182,24 +203,9 @@ pub fn encode_exr(layers: &[ExrLayer<'_>], rate: f64, frame: u32, float: bool) -
     use exr::prelude::*;
     let first = layers.first().ok_or("no image to write")?;
     let (w, h) = (first.pixmap.width() as usize, first.pixmap.height() as usize);
-    let lut = srgb_to_linear_table();
     let mut channels: Vec<AnyChannel<FlatSamples>> = Vec::new();
     for layer in layers {
-        let n = w * h;
-        let mut planes = [
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-        ];
-        for p in layer.pixmap.pixels() {
-            let c = p.demultiply();
-            let a = f32::from(c.alpha()) / 255.0;
-            planes[0].push(lut[usize::from(c.red())] * a);
-            planes[1].push(lut[usize::from(c.green())] * a);
-            planes[2].push(lut[usize::from(c.blue())] * a);
-            planes[3].push(a);
-        }
+        let planes = linear_premultiplied(layer.pixmap);
         for (name, values) in ["R", "G", "B", "A"].iter().zip(planes) {
             let full = if layer.prefix.is_empty() {
                 name.to_string()

@@ -120,6 +120,13 @@ enum Command {
         /// Also pass frames whose structural similarity (SSIM, 1 = identical) is at least this
         #[arg(long, value_name = "MIN", value_parser = parse_unit)]
         ssim: Option<f64>,
+        /// With --update, write new references as EXR (`FFFF.exr`, compared as linear-light floats);
+        /// existing EXR goldens are always compared so
+        #[arg(long)]
+        exr: bool,
+        /// For EXR goldens: the largest difference of a linear-light sample that still counts as equal
+        #[arg(long, value_name = "E", default_value_t = 0.002, value_parser = parse_unit)]
+        epsilon: f64,
         /// Write missing and differing references (and remove stale ones) instead of failing
         #[arg(long, env = "INBETWEEN_BLESS", value_parser = clap::builder::FalseyValueParser::new())]
         update: bool,
@@ -373,8 +380,11 @@ fn main() -> ExitCode {
             diff_dir,
             jobs,
             quiet,
+            exr,
+            epsilon,
         } => {
             let tolerance = verify::Tolerance {
+                epsilon,
                 channel: tolerance,
                 max_diff_pixels,
                 min_ssim: ssim,
@@ -434,6 +444,7 @@ fn main() -> ExitCode {
                     diff_dir: &diff_dir,
                     tolerance,
                     update,
+                    exr,
                     threads: jobs.map(usize::from),
                 };
                 match batch::verify(&job) {

@@ -22,6 +22,8 @@ pub struct Tolerance {
     /// With a value, a frame whose pixels differ still passes when its SSIM (structural similarity,
     /// 1 = identical) is at least this: a perceptual measure for rigs whose anti-aliasing may change.
     pub min_ssim: Option<f64>,
+    /// For EXR goldens: the largest difference of a linear-light sample that still counts as equal.
+    pub epsilon: f64,
 }
 
 impl Default for Tolerance {
@@ -29,6 +31,7 @@ impl Default for Tolerance {
         Tolerance {
             channel: 1,
             max_diff_pixels: Allowance::Pixels(0),
+            epsilon: 0.002,
             min_ssim: None,
         }
     }
@@ -73,6 +76,8 @@ pub struct Difference {
     /// The largest channel difference anywhere.
     pub largest: u8,
     pub total: u64,
+    /// For EXR goldens: the largest difference of a linear-light sample (`largest` is it in 8-bit steps).
+    pub linear: Option<f64>,
 }
 
 /// Compares two same-sized straight-alpha images channel by channel.
@@ -90,6 +95,110 @@ pub fn difference(expected: &RgbaImage, actual: &RgbaImage, channel: u8) -> Diff
         pixels,
         largest,
         total: u64::from(expected.width()) * u64::from(expected.height()),
+        linear: None,
+    }
+}
+
+/// A frame in linear light with premultiplied alpha, as an EXR holds it: four planes R, G, B, A.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Linear {
+    pub width: u32,
+    pub height: u32,
+    pub planes: [Vec<f32>; 4],
+}
+
+impl Linear {
+    pub fn from_pixmap(pixmap: &Pixmap) -> Linear {
+        Linear {
+            width: pixmap.width(),
+            height: pixmap.height(),
+            planes: crate::export::linear_premultiplied(pixmap),
+        }
+    }
+
+    /// Back to 8-bit straight sRGB, for diff images and reports.
+    pub fn to_image(&self) -> RgbaImage {
+        let encode = |v: f32| {
+            let v = f64::from(v.clamp(0.0, 1.0));
+            let s = if v <= 0.0031308 {
+                v * 12.92
+            } else {
+                1.055 * v.powf(1.0 / 2.4) - 0.055
+            };
+            (s * 255.0).round() as u8
+        };
+        let [r, g, b, a] = &self.planes;
+        RgbaImage::from_fn(self.width, self.height, |x, y| {
+            let i = (y * self.width + x) as usize;
+            let alpha = a[i];
+            let straight = |v: f32| if alpha > 0.0 { encode(v / alpha) } else { 0 };
+            Rgba([
+                straight(r[i]),
+                straight(g[i]),
+                straight(b[i]),
+                (alpha.clamp(0.0, 1.0) * 255.0).round() as u8,
+            ])
+        })
+    }
+}
+
+/// Reads the `R G B A` channels of an EXR golden (its first layer) as floats.
+pub fn read_exr(path: &Path) -> std::result::Result<Linear, String> {
+    use exr::prelude::read_all_flat_layers_from_file;
+    let image = read_all_flat_layers_from_file(path).map_err(|e| e.to_string())?;
+    let layer = image.layer_data.first().ok_or("the file has no layer")?;
+    let plane = |name: &str| -> std::result::Result<Vec<f32>, String> {
+        layer
+            .channel_data
+            .list
+            .iter()
+            .find(|c| c.name == *name)
+            .map(|c| c.sample_data.values_as_f32().collect())
+            .ok_or_else(|| format!("the file has no `{name}` channel"))
+    };
+    let size = layer.size;
+    Ok(Linear {
+        width: size.0 as u32,
+        height: size.1 as u32,
+        planes: [plane("R")?, plane("G")?, plane("B")?, plane("A")?],
+    })
+}
+
+/// Decides a frame against an EXR golden: samples (linear light) differing by more than `epsilon` count
+/// their pixel as differing.
+pub fn judge_linear(expected: &Linear, actual: &Linear, tolerance: &Tolerance) -> Verdict {
+    if (expected.width, expected.height) != (actual.width, actual.height) {
+        return Verdict::SizeChanged {
+            expected: (expected.width, expected.height),
+            actual: (actual.width, actual.height),
+        };
+    }
+    let n = (expected.width * expected.height) as usize;
+    let mut pixels = 0;
+    let mut worst = 0.0f64;
+    for i in 0..n {
+        let d = (0..4)
+            .map(|c| f64::from((expected.planes[c][i] - actual.planes[c][i]).abs()))
+            .fold(0.0, f64::max);
+        worst = worst.max(d);
+        if d > tolerance.epsilon {
+            pixels += 1;
+        }
+    }
+    let difference = Difference {
+        pixels,
+        largest: (worst * 255.0).round().min(255.0) as u8,
+        total: n as u64,
+        linear: Some(worst),
+    };
+    if tolerance.max_diff_pixels.allows(pixels, n as u64) {
+        Verdict::Pass { difference, ssim: None }
+    } else {
+        Verdict::Fail {
+            difference,
+            ssim: None,
+            diff: PathBuf::new(),
+        }
     }
 }
 
@@ -146,6 +255,11 @@ pub struct FrameResult {
 /// The golden of a frame: `DIR/<scene>/<frame, 4 digits>.png`.
 pub fn golden_path(dir: &Path, scene: &str, frame: u32) -> PathBuf {
     dir.join(scene).join(format!("{frame:04}.png"))
+}
+
+/// The EXR golden of a frame: `DIR/<scene>/<frame, 4 digits>.exr`, compared as floats.
+pub fn golden_exr_path(dir: &Path, scene: &str, frame: u32) -> PathBuf {
+    dir.join(scene).join(format!("{frame:04}.exr"))
 }
 
 /// A premultiplied pixmap as a straight-alpha image.
@@ -241,9 +355,13 @@ pub fn describe(r: &FrameResult) -> String {
             s
         }
         Verdict::Fail { difference, ssim, diff } => format!(
-            "FAIL     {at}: {} (largest channel difference {}{}); diff written to {}",
+            "FAIL     {at}: {} (largest {}{}); diff written to {}",
             pixels_differ(difference.pixels),
-            difference.largest,
+            difference
+                .linear
+                .map_or(format!("channel difference {}", difference.largest), |v| format!(
+                    "linear difference {v:.5}"
+                )),
             ssim.map_or(String::new(), |v| format!(", ssim {v:.5}")),
             diff.display()
         ),
@@ -398,7 +516,11 @@ pub fn stale_goldens(dir: &Path, scene: &str, frames: &[u32]) -> Vec<PathBuf> {
         .flatten()
         .flatten()
         .map(|e| e.path())
-        .filter(|p| !frames.iter().any(|&f| golden_path(dir, scene, f) == *p))
+        .filter(|p| {
+            !frames
+                .iter()
+                .any(|&f| golden_path(dir, scene, f) == *p || golden_exr_path(dir, scene, f) == *p)
+        })
         .collect();
     stale.sort();
     stale
@@ -490,6 +612,7 @@ mod tests {
                     pixels: 0,
                     largest: 0,
                     total: 1,
+                    linear: None,
                 },
                 ssim: None,
             },

@@ -54,6 +54,7 @@ fn every_scene_matches_its_golden_frames() {
             diff_dir: &diff_dir,
             tolerance: Tolerance::default(),
             update: bless,
+            exr: false,
             threads: None,
         };
         for r in batch::verify(&job).expect("verify writes its diff images") {

@@ -229,3 +229,29 @@ fn the_bless_variable_updates_like_the_flag() {
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     assert!(p.path("golden/shot/0000.png").exists());
 }
+
+#[test]
+fn exr_goldens_are_compared_as_floats() {
+    let p = Project::new();
+    let o = p.verify(&["--update", "--exr"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(p.path("golden/shot/0000.exr").exists() && !p.path("golden/shot/0000.png").exists());
+    let o = p.verify(&[]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "existing EXR goldens are used without --exr: {}",
+        text(&o)
+    );
+    assert!(!text(&o).contains("verified by no frame"), "EXR goldens are not stale");
+    p.write_scene(&SCENE.replace("#c84", "#0c4"));
+    let o = p.verify(&[]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o).contains("(largest linear difference 0."), "{}", text(&o));
+    assert!(p.path("verify-diff/shot/0000.png").exists());
+    assert_eq!(
+        p.verify(&["--epsilon", "1"]).status.code(),
+        Some(0),
+        "everything within epsilon 1"
+    );
+}
