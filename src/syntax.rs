@@ -408,6 +408,11 @@ fn syntax_error(file: FileId, src: &str, at: usize, variant: &ErrorVariant<Rule>
         .filter(|w| w.len() >= 2 && w.chars().all(|c| c.is_ascii_lowercase() || c == '-'))
         .filter(|w| word && edit_distance(w, found) <= (w.len().min(found.len()) / 2).clamp(1, 2))
         .min_by_key(|w| edit_distance(w, found));
+    if !found.is_ascii() {
+        d = d.with_hint(
+            "names are ASCII letters, digits and `_` (not starting with a digit); titles in quotes may hold any text",
+        );
+    }
     if found.starts_with('#') && !expected.contains(&describe(Rule::color)) {
         d = d.with_hint(
             "a comment starts with `# ` (a hash and a space) or `//`; `#` directly followed by hex digits is a colour",
