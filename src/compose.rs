@@ -7,7 +7,7 @@
 
 use crate::camera;
 use crate::sheet::{Drawing, Fill, Rgba, Sheet, Stroke};
-use crate::skeleton::{Piece, Skeleton};
+use crate::skeleton::Skeleton;
 use crate::tween;
 use glam::{DAffine2, DVec2};
 
@@ -81,7 +81,7 @@ pub fn frame_with(sheet: &Sheet, number: u32, options: Options<'_>) -> Frame {
             let drawing = tween::cel_at(cel, f64::from(number), skeleton.as_ref());
             let mut plane = place(index, drawing, &t, scale, options.cull.then_some(bounds));
             if options.skeletons && chosen {
-                plane.skeleton = skeleton.map(|sk| transformed(&sk, &t));
+                plane.skeleton = skeleton.map(|sk| sk.transformed(&t));
             }
             if !chosen {
                 plane.occluder = true;
@@ -97,21 +97,6 @@ pub fn frame_with(sheet: &Sheet, number: u32, options: Options<'_>) -> Frame {
         height: film.height,
         background: film.background,
         planes,
-    }
-}
-
-fn transformed(sk: &Skeleton, t: &DAffine2) -> Skeleton {
-    let map = |pts: &[DVec2]| pts.iter().map(|p| t.transform_point2(*p)).collect();
-    Skeleton {
-        pieces: sk
-            .pieces
-            .iter()
-            .map(|p| Piece {
-                core: map(&p.core),
-                plus: map(&p.plus),
-                minus: map(&p.minus),
-            })
-            .collect(),
     }
 }
 

@@ -115,6 +115,22 @@ impl Skeleton {
         }
     }
 
+    /// Every node moved by an affine transform.
+    pub fn transformed(&self, t: &glam::DAffine2) -> Skeleton {
+        let map = |pts: &[DVec2]| pts.iter().map(|p| t.transform_point2(*p)).collect();
+        Skeleton {
+            pieces: self
+                .pieces
+                .iter()
+                .map(|p| Piece {
+                    core: map(&p.core),
+                    plus: map(&p.plus),
+                    minus: map(&p.minus),
+                })
+                .collect(),
+        }
+    }
+
     /// The length of the shortest core edge (bone).
     pub fn shortest_bone(&self) -> f64 {
         self.pieces
@@ -313,19 +329,7 @@ impl Control {
     pub fn pose_at(&self, frame: f64) -> Skeleton {
         let pose = self.interpolated(frame);
         let Some(cam) = &self.camera else { return pose };
-        let t = crate::camera::view_at(&cam.camera, frame).transform_about(cam.pivot);
-        let map = |pts: &[DVec2]| pts.iter().map(|p| t.transform_point2(*p)).collect();
-        Skeleton {
-            pieces: pose
-                .pieces
-                .iter()
-                .map(|p| Piece {
-                    core: map(&p.core),
-                    plus: map(&p.plus),
-                    minus: map(&p.minus),
-                })
-                .collect(),
-        }
+        pose.transformed(&crate::camera::view_at(&cam.camera, frame).transform_about(cam.pivot))
     }
 
     fn interpolated(&self, frame: f64) -> Skeleton {
