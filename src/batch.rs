@@ -14,7 +14,7 @@ use std::ops::Range;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
-use tiny_skia::Pixmap;
+pub use tiny_skia::Pixmap;
 
 /// What to render and how.
 #[derive(Debug, Clone)]
@@ -394,4 +394,38 @@ fn verify_frame_exr(job: &VerifyJob<'_>, frame: u32, golden: std::path::PathBuf)
         }
         other => Ok(result(other, None)),
     }
+}
+
+/// Renders frames in order into an animated preview: frames are rendered in parallel a batch at a time
+/// and pushed in order, so memory holds one batch whatever the film's length.
+pub fn preview(
+    sheet: &Sheet,
+    frames: Range<u32>,
+    scale: f64,
+    threads: Option<usize>,
+    preview: &mut crate::animate::Preview,
+    on_frame: &(dyn Fn(u32) + Sync),
+) -> Result<(), String> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| e.to_string())?;
+    let batch = (pool.current_num_threads() * 2).max(1);
+    let all: Vec<u32> = frames.collect();
+    for chunk in all.chunks(batch) {
+        let pixmaps: Vec<Pixmap> = pool.install(|| {
+            chunk
+                .par_iter()
+                .map(|&n| {
+                    let p = crate::animate::scale(&frame_pixmap(sheet, n), scale);
+                    on_frame(n);
+                    p
+                })
+                .collect()
+        });
+        for p in &pixmaps {
+            preview.push(p)?;
+        }
+    }
+    Ok(())
 }

@@ -593,6 +593,29 @@ pub fn write_file_creating(path: &Path, bytes: &[u8]) -> Result<(), ExportError>
     write_file(path, bytes)
 }
 
+/// Writes one image as PNG with the smallest encoding (sheets are looked at and kept, not streamed).
+pub fn write_image(path: &Path, pixmap: &Pixmap) -> Result<(), ExportError> {
+    let mut bytes = Vec::new();
+    encode_png(pixmap, PngCompression::Best, &mut bytes).map_err(|e| ExportError {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    write_file_creating(path, &bytes)
+}
+
+/// Opens a file for a stream of bytes (an animated preview), creating its folder.
+pub fn create_stream(path: &Path) -> Result<Box<dyn Write + Send>, ExportError> {
+    let err = |p: &Path, e: std::io::Error| ExportError {
+        path: p.to_path_buf(),
+        message: e.to_string(),
+    };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| err(dir, e))?;
+    }
+    let file = std::fs::File::create(path).map_err(|e| err(path, e))?;
+    Ok(Box::new(std::io::BufWriter::new(file)))
+}
+
 /// Removes a file (a stale golden reference).
 pub fn remove_file(path: &Path) -> Result<(), ExportError> {
     std::fs::remove_file(path).map_err(|e| ExportError {

@@ -6,11 +6,13 @@
 //! [`compose::Frame`] in plane order) → `raster` (tiny-skia) → `export` (files); `batch` runs frames in
 //! parallel. `diag` carries spans and diagnostics across all of them; `taper` holds the laws.
 
+pub mod animate;
 pub mod batch;
 pub mod camera;
 pub mod compose;
 pub mod diag;
 pub mod export;
+pub mod overview;
 pub mod raster;
 pub mod sheet;
 pub mod skeleton;

@@ -4,7 +4,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use codespan_reporting::term::termcolor::{ColorChoice, StandardStream};
 use inbetween::export::{FramePattern, PngCompression};
 use inbetween::raster::Pass;
-use inbetween::{batch, compose, diag, export, verify};
+use inbetween::{animate, batch, compose, diag, export, overview, verify};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -171,6 +171,118 @@ enum Command {
         #[arg(long, requires = "svg")]
         show_skeletons: bool,
     },
+    /// Superimpose many frames on one image, key and control frames strong and labelled (INBETWEEN)
+    #[command(
+        long_about = "The paper's INBETWEEN display as an image: the chosen frames superimposed, in-betweens in a \
+            light tone, key frames and control frames drawn strong and labelled with their frame number. Skeleton \
+            boundaries are hidden unless --boundaries.",
+        after_help = "Exit status: 0 success, 1 the scene has errors, 2 bad usage, 3 the image could not be written.\n\n\
+            Example:\n  inbetween onion scenes/limb_smooth.dope --frames 0..33 --skeletons-only --trails -o onion.png"
+    )]
+    Onion {
+        /// The scene file (.dope)
+        scene: PathBuf,
+        /// The PNG file to write
+        #[arg(short, long, value_name = "FILE")]
+        output: PathBuf,
+        /// Frames to superimpose (default all), as for render
+        #[arg(long, value_name = "RANGE", value_parser = parse_range)]
+        frames: Option<FrameRange>,
+        /// Only these cels, e.g. `arm,body`
+        #[arg(long, value_name = "NAMES")]
+        cels: Option<String>,
+        /// Draw only the skeletons (stick figures) of bound cels
+        #[arg(long)]
+        skeletons_only: bool,
+        /// Also draw skeleton boundaries
+        #[arg(long)]
+        boundaries: bool,
+        /// Draw every Nth frame (key and control frames always)
+        #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+        skip: u32,
+        /// Shift each successive frame by DX,DY pixels, to untangle motion on the spot
+        #[arg(long, value_name = "DX,DY", value_parser = parse_offset, allow_hyphen_values = true)]
+        offset: Option<(f64, f64)>,
+        /// Join successive positions of skeleton nodes (and stroke ends) with smooth paths
+        #[arg(long)]
+        trails: bool,
+    },
+    /// Loop the film at its frame rate in an animated GIF or APNG, or an MP4/MOV through ffmpeg (ANIMATE)
+    #[command(
+        after_help = "Exit status: 0 success, 1 the scene has errors, 2 bad usage, 3 the preview could not be written.\n\n\
+        Examples:\n  inbetween preview scenes/bouncing_ball.dope -o ball.gif --scale 0.5\n  \
+        inbetween preview scenes/bouncing_ball.dope -o ball.apng\n  inbetween preview scenes/bouncing_ball.dope -o ball.mp4   # needs ffmpeg"
+    )]
+    Preview {
+        /// The scene file (.dope)
+        scene: PathBuf,
+        /// The preview file: `.gif`, `.apng` or `.png` (animated PNG), `.mp4` or `.mov` (through ffmpeg)
+        #[arg(short, long, value_name = "FILE")]
+        output: PathBuf,
+        /// Frames to play (default all), as for render
+        #[arg(long, value_name = "RANGE", value_parser = parse_range)]
+        frames: Option<FrameRange>,
+        /// Downscale by this factor, e.g. 0.5
+        #[arg(long, value_name = "F", default_value_t = 1.0, value_parser = parse_scale)]
+        scale: f64,
+        /// Worker threads (default: all cores)
+        #[arg(short = 'j', long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+        jobs: Option<u16>,
+        /// Print nothing but errors
+        #[arg(short, long)]
+        quiet: bool,
+    },
+    /// Lay out thumbnails of frames with their numbers on one contact sheet
+    #[command(
+        after_help = "Exit status: 0 success, 1 the scene has errors, 2 bad usage, 3 the image could not be written.\n\n\
+        Example:\n  inbetween sheet scenes/bouncing_ball.dope --frames 0..60 --every 4 --columns 6 -o contact.png"
+    )]
+    Sheet {
+        /// The scene file (.dope)
+        scene: PathBuf,
+        /// The PNG file to write
+        #[arg(short, long, value_name = "FILE")]
+        output: PathBuf,
+        /// Frames to show (default all), as for render
+        #[arg(long, value_name = "RANGE", value_parser = parse_range)]
+        frames: Option<FrameRange>,
+        /// Show every Nth frame of the range
+        #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+        every: u32,
+        /// Thumbnails per row
+        #[arg(long, value_name = "N", default_value_t = 6, value_parser = clap::value_parser!(u32).range(1..=64))]
+        columns: u32,
+        /// Thumbnail size as a fraction of the frame
+        #[arg(long, value_name = "F", default_value_t = 0.25, value_parser = parse_scale)]
+        scale: f64,
+    },
+    /// Re-render whenever the scene file changes, printing diagnostics instead of stopping on errors
+    #[command(
+        long_about = "Watch a scene file: render it once, then again each time it changes (checked four times a \
+            second). Errors are printed and the last good output stays. An output ending in .gif, .apng, .mp4 or \
+            .mov renders a preview; any other is a frame pattern as for render. Stop with Ctrl-C.",
+        after_help = "Examples:\n  inbetween watch scenes/bouncing_ball.dope -o out/ball_####.png --frames 0..12\n  \
+            inbetween watch scenes/bouncing_ball.dope -o ball.gif --scale 0.5"
+    )]
+    Watch {
+        /// The scene file (.dope)
+        scene: PathBuf,
+        /// A frame pattern (`out/shot_####.png`) or a preview file (`.gif`, `.apng`, `.mp4`, `.mov`)
+        #[arg(short, long, value_name = "PATTERN")]
+        output: String,
+        /// Frames to render (default all), as for render
+        #[arg(long, value_name = "RANGE", value_parser = parse_range)]
+        frames: Option<FrameRange>,
+        /// Preview downscale factor
+        #[arg(long, value_name = "F", default_value_t = 1.0, value_parser = parse_scale)]
+        scale: f64,
+        /// Worker threads (default: all cores)
+        #[arg(short = 'j', long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+        jobs: Option<u16>,
+        /// Stop after this many renders (for scripts and tests); default: watch until interrupted
+        #[arg(long, value_name = "N")]
+        exit_after: Option<u32>,
+    },
     /// Parse and validate a scene without rendering; prints every diagnostic
     #[command(after_help = "Exit status: 0 the scene is valid (warnings allowed), 1 it has errors, 2 bad usage.")]
     Check {
@@ -249,6 +361,93 @@ fn choose_cels(sheet: &inbetween::sheet::Sheet, names: &str) -> Result<Vec<usize
     Ok(chosen)
 }
 
+fn parse_offset(text: &str) -> Result<(f64, f64), String> {
+    let (a, b) = text
+        .split_once(',')
+        .ok_or_else(|| format!("`{text}` is not DX,DY like `6,0`"))?;
+    let num = |s: &str| {
+        s.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite() && v.abs() <= 100_000.0)
+    };
+    match (num(a), num(b)) {
+        (Some(x), Some(y)) => Ok((x, y)),
+        _ => Err(format!("`{text}` is not DX,DY like `6,0`")),
+    }
+}
+
+fn parse_scale(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v > 0.0 && v <= 4.0 => Ok(v),
+        _ => Err(format!("`{text}` is not a scale factor more than 0 and at most 4")),
+    }
+}
+
+/// A checked scene, or the exit code already decided (diagnostics printed).
+fn sheet_of(scene: &PathBuf, quiet: bool) -> Result<inbetween::Checked, ExitCode> {
+    let Some(checked) = load(scene) else {
+        return Err(ExitCode::from(EXIT_USAGE));
+    };
+    print_diagnostics(&checked, quiet);
+    if checked.sheet.is_none() {
+        let errors = diag::error_count(&checked.diagnostics);
+        eprintln!("{}: {}", scene.display(), plural(errors, "error"));
+        return Err(ExitCode::from(EXIT_SCENE));
+    }
+    Ok(checked)
+}
+
+/// A command-line frame range resolved against the film.
+fn resolve_range(range: Option<FrameRange>, total: u32) -> Result<std::ops::Range<u32>, String> {
+    let range = range.unwrap_or(FrameRange { start: None, end: None });
+    let (start, end) = (range.start.unwrap_or(0), range.end.unwrap_or(total));
+    if start >= end {
+        return Err(format!("the frame range {start}..{end} is empty"));
+    }
+    if end > total {
+        return Err(format!(
+            "the frame range {start}..{end} reaches past the film, which has frames 0..{total}"
+        ));
+    }
+    Ok(start..end)
+}
+
+/// Writes one image (a sheet) as PNG, reporting a failure.
+fn write_png(path: &std::path::Path, pixmap: &batch::Pixmap) -> ExitCode {
+    match export::write_image(path, pixmap) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(EXIT_OUTPUT)
+        }
+    }
+}
+
+/// Renders a preview file; errors as messages.
+fn run_preview(
+    sheet: &inbetween::sheet::Sheet,
+    output: &std::path::Path,
+    frames: std::ops::Range<u32>,
+    scale: f64,
+    jobs: Option<u16>,
+    bar: &ProgressBar,
+) -> Result<(), (u8, String)> {
+    let format = animate::PreviewFormat::from_path(output).map_err(|e| (EXIT_USAGE, e))?;
+    let out = export::create_stream(output).map_err(|e| (EXIT_OUTPUT, e.to_string()))?;
+    let (w, h) = (
+        ((f64::from(sheet.film.width) * scale).round() as u32).max(1),
+        ((f64::from(sheet.film.height) * scale).round() as u32).max(1),
+    );
+    let mut preview = animate::Preview::start(format, out, output, w, h, sheet.film.rate, frames.len() as u32)
+        .map_err(|e| (EXIT_OUTPUT, e))?;
+    batch::preview(sheet, frames, scale, jobs.map(usize::from), &mut preview, &|_| {
+        bar.inc(1)
+    })
+    .map_err(|e| (EXIT_OUTPUT, e))?;
+    preview.finish().map_err(|e| (EXIT_OUTPUT, e))
+}
+
 fn parse_unit(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(v) if (0.0..=1.0).contains(&v) => Ok(v),
@@ -292,6 +491,131 @@ fn parse_range(text: &str) -> Result<FrameRange, String> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Onion {
+            scene,
+            output,
+            frames,
+            cels,
+            skeletons_only,
+            boundaries,
+            skip,
+            offset,
+            trails,
+        } => {
+            let checked = match sheet_of(&scene, false) {
+                Ok(c) => c,
+                Err(code) => return code,
+            };
+            let sheet = checked.sheet.as_ref().expect("checked");
+            let range = match resolve_range(frames, sheet.film.frames) {
+                Ok(r) => r,
+                Err(e) => return usage(&e),
+            };
+            let chosen = match cels.as_deref().map(|names| choose_cels(sheet, names)).transpose() {
+                Ok(c) => c,
+                Err(e) => return usage(&e),
+            };
+            // Every Nth frame, and always the key and control frames of the cels shown.
+            let keys: Vec<u32> = sheet
+                .cels
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| chosen.as_ref().is_none_or(|c| c.contains(i)))
+                .flat_map(|(_, c)| {
+                    c.keys
+                        .iter()
+                        .map(|k| k.frame)
+                        .chain(c.control.iter().flat_map(|ctl| ctl.keys.iter().map(|k| k.frame)))
+                })
+                .collect();
+            let list: Vec<u32> = range
+                .clone()
+                .filter(|f| (f - range.start) % skip == 0 || keys.contains(f) || *f == range.end - 1)
+                .collect();
+            let options = overview::OnionOptions {
+                frames: list,
+                cels: chosen,
+                skeletons_only,
+                boundaries,
+                offset: offset.map_or(glam::DVec2::ZERO, |(x, y)| glam::DVec2::new(x, y)),
+                trails,
+            };
+            write_png(&output, &overview::onion(sheet, &options))
+        }
+        Command::Sheet {
+            scene,
+            output,
+            frames,
+            every,
+            columns,
+            scale,
+        } => {
+            let checked = match sheet_of(&scene, false) {
+                Ok(c) => c,
+                Err(code) => return code,
+            };
+            let sheet = checked.sheet.as_ref().expect("checked");
+            let range = match resolve_range(frames, sheet.film.frames) {
+                Ok(r) => r,
+                Err(e) => return usage(&e),
+            };
+            let list: Vec<u32> = range.step_by(every as usize).collect();
+            if list.len() > 10_000 {
+                return usage(&format!(
+                    "{} thumbnails are too many for one sheet; use --every",
+                    list.len()
+                ));
+            }
+            write_png(&output, &overview::contact_sheet(sheet, &list, columns, scale))
+        }
+        Command::Preview {
+            scene,
+            output,
+            frames,
+            scale,
+            jobs,
+            quiet,
+        } => {
+            let checked = match sheet_of(&scene, quiet) {
+                Ok(c) => c,
+                Err(code) => return code,
+            };
+            let sheet = checked.sheet.as_ref().expect("checked");
+            let range = match resolve_range(frames, sheet.film.frames) {
+                Ok(r) => r,
+                Err(e) => return usage(&e),
+            };
+            let count = range.len();
+            let bar = progress(count as u64, quiet);
+            let start = std::time::Instant::now();
+            let result = run_preview(sheet, &output, range, scale, jobs, &bar);
+            bar.finish_and_clear();
+            match result {
+                Ok(()) => {
+                    if !quiet {
+                        eprintln!(
+                            "wrote a preview of {} in {:.2} s to {}",
+                            plural(count, "frame"),
+                            start.elapsed().as_secs_f64(),
+                            output.display()
+                        );
+                    }
+                    ExitCode::SUCCESS
+                }
+                Err((code, message)) => {
+                    eprintln!("error: {message}");
+                    ExitCode::from(code)
+                }
+            }
+        }
+        Command::Watch {
+            scene,
+            output,
+            frames,
+            scale,
+            jobs,
+            exit_after,
+        } => watch(&scene, &output, frames, scale, jobs, exit_after),
         Command::Check { scene } => {
             let Some(checked) = load(&scene) else {
                 return ExitCode::from(EXIT_USAGE);
@@ -597,6 +921,85 @@ fn main() -> ExitCode {
                 }
             }
         }
+    }
+}
+
+/// The watch loop: render, then poll the scene file and render again on each change.
+fn watch(
+    scene: &PathBuf,
+    output: &str,
+    frames: Option<FrameRange>,
+    scale: f64,
+    jobs: Option<u16>,
+    exit_after: Option<u32>,
+) -> ExitCode {
+    // `.png` is a frame pattern here (an animated PNG preview is written as `.apng`).
+    let extension = std::path::Path::new(output)
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    let is_preview = matches!(extension.as_deref(), Some("gif" | "apng" | "mp4" | "mov"));
+    let pattern = if is_preview {
+        None
+    } else {
+        match FramePattern::parse(output) {
+            Ok(p) => Some(p),
+            Err(e) => return usage(&e.0),
+        }
+    };
+    let mut last: Option<Vec<u8>> = None;
+    let mut renders = 0;
+    eprintln!("watching {} (Ctrl-C to stop)", scene.display());
+    loop {
+        let text = std::fs::read(scene).ok();
+        if text.is_some() && text != last {
+            last = text;
+            renders += 1;
+            let stamp = std::time::Instant::now();
+            match sheet_of(scene, false) {
+                Err(_) => eprintln!("waiting for the scene to be fixed…"),
+                Ok(checked) => {
+                    let sheet = checked.sheet.as_ref().expect("checked");
+                    match resolve_range(frames, sheet.film.frames) {
+                        Err(e) => eprintln!("error: {e}"),
+                        Ok(range) => {
+                            let count = range.len();
+                            let hidden = ProgressBar::hidden();
+                            let outcome = match &pattern {
+                                None => run_preview(sheet, std::path::Path::new(output), range, scale, jobs, &hidden)
+                                    .map_err(|(_, m)| m),
+                                Some(pattern) if count > 1 && !pattern.is_sequence() => {
+                                    Err(format!("`{output}` has no frame number placeholder"))
+                                }
+                                Some(pattern) => {
+                                    let job = batch::Job {
+                                        sheet,
+                                        frames: range,
+                                        pattern,
+                                        compression: PngCompression::Fast,
+                                        threads: jobs.map(usize::from),
+                                        look: batch::Look::default(),
+                                    };
+                                    batch::render(&job, &|_| {}).map(|_| ()).map_err(|e| e.to_string())
+                                }
+                            };
+                            match outcome {
+                                Ok(()) => eprintln!(
+                                    "rendered {} in {:.2} s to {output}",
+                                    plural(count, "frame"),
+                                    stamp.elapsed().as_secs_f64()
+                                ),
+                                Err(e) => eprintln!("error: {e}"),
+                            }
+                        }
+                    }
+                }
+            }
+            if exit_after.is_some_and(|n| renders >= n) {
+                return ExitCode::SUCCESS;
+            }
+        }
+        std::thread::sleep(std::time::Duration::from_millis(250));
     }
 }
 

@@ -143,7 +143,7 @@ fn color(c: Rgba) -> Color {
 }
 
 /// A polyline path; `None` when it has no extent tiny-skia can draw (a single point, non-finite values).
-fn path(points: &[DVec2], closed: bool) -> Option<tiny_skia::Path> {
+pub fn path(points: &[DVec2], closed: bool) -> Option<tiny_skia::Path> {
     let (first, rest) = points.split_first()?;
     let mut pb = PathBuilder::with_capacity(points.len() + 1, points.len() + 1);
     pb.move_to(first.x as f32, first.y as f32);

@@ -69,7 +69,8 @@ fn every_scene_matches_its_golden_frames() {
     }
     for dir in std::fs::read_dir(&golden).expect("golden/ exists").flatten() {
         let folder = dir.file_name().to_string_lossy().into_owned();
-        if !names.contains(&folder) {
+        // `golden/sheets/` holds the onion and contact sheets of tests/previews.rs.
+        if !names.contains(&folder) && folder != "sheets" {
             failures.push(format!(
                 "golden/{folder}: no scene `scenes/{folder}.dope` verifies these references"
             ));

@@ -37,8 +37,15 @@ fn each_outside_crate_stays_in_its_stage() {
     assert_eq!(users("rayon"), ["batch.rs"], "only batch knows rayon");
     assert_eq!(
         users("tiny_skia::"),
-        ["batch.rs", "export.rs", "raster.rs", "verify.rs"],
-        "pixels live in raster, export, verify and batch"
+        [
+            "animate.rs",
+            "batch.rs",
+            "export.rs",
+            "overview.rs",
+            "raster.rs",
+            "verify.rs"
+        ],
+        "pixels live in raster, overview, animate, export, verify and batch"
     );
     assert_eq!(
         users("codespan_reporting"),
@@ -48,8 +55,8 @@ fn each_outside_crate_stays_in_its_stage() {
     assert_eq!(users("indicatif"), ["main.rs"], "only the CLI draws progress");
     assert_eq!(
         users("image::"),
-        ["batch.rs", "verify.rs"],
-        "golden images are decoded for verify only"
+        ["animate.rs", "batch.rs", "verify.rs"],
+        "image encodes GIF previews and decodes goldens"
     );
 }
 

@@ -1,0 +1,848 @@
+//! Frames in order → an animated preview (GIF, APNG) streamed to a writer, or piped to ffmpeg (MP4/MOV).
+//!
+//! The paper's ANIMATE display: the sequence cycling at the cine rate. Frames are pushed one at a time
+//! and encoded as they come, so memory holds one frame whatever the film's length.
+//!
+//! - **GIF** loops forever. Delays are whole centiseconds, accumulated exactly (frame `i` lasts
+//!   `round((i+1)·100/rate) − round(i·100/rate)`), so the loop's total duration is right even when one
+//!   frame is not a whole number of centiseconds. Colours are quantised per frame by the gif crate:
+//!   frames of at most 256 colours are exact, others go through NeuQuant at speed [`GIF_SPEED`], which
+//!   is deterministic (no randomness, no threads), so the same frames give the same bytes. GIF keeps
+//!   1-bit transparency only: fully transparent pixels stay transparent, any other alpha becomes opaque.
+//! - **APNG** (`.apng`, or an animated `.png`) loops forever; each frame lasts exactly one frame at the
+//!   rate (`1/24`, or `1001/24000` for 23.976), straight 8-bit RGBA, lossless.
+//! - **MP4 / MOV** pipe raw frames to an `ffmpeg` process (the program can be overridden with the
+//!   `INBETWEEN_FFMPEG` environment variable) that encodes `yuv420p`, padding odd sizes to even. Video
+//!   has no alpha, so frames are sent as their premultiplied colours (the frame over black).
+
+use std::io::{self, Write};
+use std::path::Path;
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use tiny_skia::Pixmap;
+
+/// NeuQuant's speed for GIF frames of more than 256 colours (1 = best and slowest, 30 = fastest): 10 is
+/// the gif crate's suggested balance.
+pub const GIF_SPEED: i32 = 10;
+
+/// The environment variable naming the ffmpeg program (default `ffmpeg`, found on `PATH`).
+pub const FFMPEG_ENV: &str = "INBETWEEN_FFMPEG";
+
+/// A preview's encoding, from the output's extension.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum PreviewFormat {
+    Gif,
+    /// Animated PNG.
+    Apng,
+    /// Encoded by an `ffmpeg` process into `container` (`mp4` or `mov`).
+    Ffmpeg {
+        container: String,
+    },
+}
+
+impl PreviewFormat {
+    /// The format of `path` by its extension: `.gif`, `.apng` or `.png` (animated PNG), `.mp4`, `.mov`.
+    pub fn from_path(path: &Path) -> Result<PreviewFormat, String> {
+        const SUPPORTED: &str = "`.gif`, `.apng` (or `.png`), `.mp4` or `.mov`";
+        let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("gif") => Ok(PreviewFormat::Gif),
+            Some("apng" | "png") => Ok(PreviewFormat::Apng),
+            Some(c @ ("mp4" | "mov")) => Ok(PreviewFormat::Ffmpeg {
+                container: c.to_string(),
+            }),
+            Some("webp") => Err(format!(
+                "cannot write an animated `.webp` preview: no well-kept animated WebP encoder is available \
+                 to inbetween; the preview must end in {SUPPORTED}"
+            )),
+            Some(other) => Err(format!(
+                "cannot write a `.{other}` preview; the preview must end in {SUPPORTED}"
+            )),
+            None => Err(format!(
+                "`{}` has no extension; the preview must end in {SUPPORTED}",
+                path.display()
+            )),
+        }
+    }
+}
+
+/// An animated preview being written: [`Preview::start`], then [`Preview::push`] every frame in order,
+/// then [`Preview::finish`].
+pub struct Preview {
+    width: u32,
+    height: u32,
+    /// Frames promised at `start`.
+    frames: u32,
+    /// Frames pushed so far.
+    pushed: u32,
+    rate: f64,
+    encoder: Encoder,
+}
+
+enum Encoder {
+    Gif {
+        /// `None` only while finishing.
+        encoder: Option<image::codecs::gif::GifEncoder<Sink>>,
+        /// The same writer as the encoder's, to flush it and see its errors after the encoder is gone.
+        sink: Sink,
+    },
+    Apng {
+        writer: png::Writer<Box<dyn Write + Send>>,
+        /// Straight RGBA of the frame being written, reused.
+        rgba: Vec<u8>,
+    },
+    Ffmpeg(Ffmpeg),
+}
+
+struct Ffmpeg {
+    program: String,
+    child: Child,
+    /// `None` once closed (at finish, or after a failed write).
+    stdin: Option<ChildStdin>,
+    /// Collects ffmpeg's error output (read on a thread so a chatty ffmpeg never blocks on a full pipe).
+    stderr: Option<JoinHandle<String>>,
+}
+
+impl Preview {
+    /// Starts a preview of `frames` frames of `width` x `height` at `rate` frames per second.
+    ///
+    /// `out` is where GIF/APNG bytes go (the caller opens the file; a `BufWriter` is advisable); for
+    /// [`PreviewFormat::Ffmpeg`] `out` is unused and `path` is where ffmpeg writes (overwriting it).
+    pub fn start(
+        format: PreviewFormat,
+        out: Box<dyn Write + Send>,
+        path: &Path,
+        width: u32,
+        height: u32,
+        rate: f64,
+        frames: u32,
+    ) -> Result<Preview, String> {
+        let program = std::env::var(FFMPEG_ENV).unwrap_or_else(|_| "ffmpeg".to_string());
+        Preview::start_with(format, out, path, width, height, rate, frames, &program)
+    }
+
+    /// [`Preview::start`] with the ffmpeg program given.
+    #[allow(clippy::too_many_arguments)]
+    fn start_with(
+        format: PreviewFormat,
+        out: Box<dyn Write + Send>,
+        path: &Path,
+        width: u32,
+        height: u32,
+        rate: f64,
+        frames: u32,
+        program: &str,
+    ) -> Result<Preview, String> {
+        if width == 0 || height == 0 {
+            return Err(format!("cannot animate {width}x{height} frames"));
+        }
+        if !(rate.is_finite() && rate > 0.0) {
+            return Err(format!("cannot animate at {rate} frames per second"));
+        }
+        if frames == 0 {
+            return Err("cannot animate a film of no frames".to_string());
+        }
+        let encoder = match format {
+            PreviewFormat::Gif => {
+                if width > u32::from(u16::MAX) || height > u32::from(u16::MAX) {
+                    return Err(format!(
+                        "a GIF is at most 65535x65535 pixels; the frames are {width}x{height} (scale them down)"
+                    ));
+                }
+                let sink = Sink(Arc::new(Mutex::new(SinkState { out, error: None })));
+                let mut encoder = image::codecs::gif::GifEncoder::new_with_speed(sink.clone(), GIF_SPEED);
+                encoder
+                    .set_repeat(image::codecs::gif::Repeat::Infinite)
+                    .map_err(|e| e.to_string())?;
+                Encoder::Gif {
+                    encoder: Some(encoder),
+                    sink,
+                }
+            }
+            PreviewFormat::Apng => {
+                let (num, den) = frame_delay(rate);
+                let mut encoder = png::Encoder::new(out, width, height);
+                encoder.set_color(png::ColorType::Rgba);
+                encoder.set_depth(png::BitDepth::Eight);
+                encoder.set_compression(png::Compression::Balanced);
+                let png_err = |e: png::EncodingError| e.to_string();
+                encoder.set_animated(frames, 0).map_err(png_err)?;
+                encoder.set_frame_delay(num, den).map_err(png_err)?;
+                let writer = encoder.write_header().map_err(png_err)?;
+                Encoder::Apng {
+                    writer,
+                    rgba: Vec::with_capacity(width as usize * height as usize * 4),
+                }
+            }
+            PreviewFormat::Ffmpeg { container } => {
+                Encoder::Ffmpeg(Ffmpeg::spawn(program, &container, path, width, height, rate)?)
+            }
+        };
+        Ok(Preview {
+            width,
+            height,
+            frames,
+            pushed: 0,
+            rate,
+            encoder,
+        })
+    }
+
+    /// Encodes the next frame: `width` x `height`, premultiplied (as tiny-skia renders).
+    pub fn push(&mut self, frame: &Pixmap) -> Result<(), String> {
+        if frame.width() != self.width || frame.height() != self.height {
+            return Err(format!(
+                "frame {} is {}x{}; the preview is {}x{}",
+                self.pushed,
+                frame.width(),
+                frame.height(),
+                self.width,
+                self.height
+            ));
+        }
+        if self.pushed == self.frames {
+            return Err(format!(
+                "the preview was started for {} frames; this is one more",
+                self.frames
+            ));
+        }
+        let index = self.pushed;
+        match &mut self.encoder {
+            Encoder::Gif { encoder, .. } => {
+                let mut rgba = Vec::with_capacity(frame.data().len());
+                straight_rgba(frame, &mut rgba);
+                let buffer = image::RgbaImage::from_raw(self.width, self.height, rgba)
+                    .ok_or("frame buffer of the wrong size")?;
+                let delay = image::Delay::from_numer_denom_ms(10 * gif_delay_cs(index, self.rate), 1);
+                let encoder = encoder.as_mut().ok_or("the GIF encoder is gone")?;
+                encoder
+                    .encode_frame(image::Frame::from_parts(buffer, 0, 0, delay))
+                    .map_err(|e| e.to_string())?;
+            }
+            Encoder::Apng { writer, rgba } => {
+                straight_rgba(frame, rgba);
+                writer.write_image_data(rgba).map_err(|e| e.to_string())?;
+            }
+            Encoder::Ffmpeg(ffmpeg) => ffmpeg.write(frame.data())?,
+        }
+        self.pushed += 1;
+        Ok(())
+    }
+
+    /// Ends the preview: writes the trailer and flushes (GIF, APNG), or closes ffmpeg's input and waits for
+    /// it, reporting its failure.
+    pub fn finish(self) -> Result<(), String> {
+        let short = self.pushed != self.frames;
+        let shortfall = || {
+            format!(
+                "the preview was started for {} frames but got {}",
+                self.frames, self.pushed
+            )
+        };
+        match self.encoder {
+            Encoder::Gif { mut encoder, sink } => {
+                // Dropping the encoder writes the GIF trailer (errors land in the sink).
+                drop(encoder.take());
+                let mut state = sink.0.lock().unwrap_or_else(|p| p.into_inner());
+                if let Some(e) = state.error.take() {
+                    return Err(e.to_string());
+                }
+                state.out.flush().map_err(|e| e.to_string())?;
+                if short {
+                    return Err(shortfall());
+                }
+                Ok(())
+            }
+            Encoder::Apng { writer, .. } => {
+                if short {
+                    // The APNG header promised `frames` frames; what was written is not a valid file.
+                    return Err(shortfall());
+                }
+                writer.finish().map_err(|e| e.to_string())
+            }
+            Encoder::Ffmpeg(ffmpeg) => {
+                let result = ffmpeg.finish();
+                if result.is_ok() && short {
+                    return Err(shortfall());
+                }
+                result
+            }
+        }
+    }
+}
+
+/// The duration of GIF frame `index` in centiseconds: exact accumulation of `100/rate`, so frame `i`
+/// ends at `round((i+1)·100/rate)` cs.
+fn gif_delay_cs(index: u32, rate: f64) -> u32 {
+    let end = |i: u32| (f64::from(i) * 100.0 / rate).round();
+    // A GIF delay is 16 bits; the encoder saturates there.
+    (end(index + 1) - end(index)).clamp(0.0, f64::from(u16::MAX)) as u32
+}
+
+/// A frame rate as an exact rational `num/den` (NTSC rates like `23.976` are `24000/1001`), as in the
+/// EXR header written by `export`.
+fn rational_rate(rate: f64) -> (u64, u64) {
+    let ntsc = rate * 1.001;
+    if (rate - rate.round()).abs() < 1e-9 {
+        (rate.round() as u64, 1)
+    } else if (ntsc - ntsc.round()).abs() < 1e-3 {
+        (ntsc.round() as u64 * 1000, 1001)
+    } else {
+        ((rate * 1000.0).round() as u64, 1000)
+    }
+}
+
+/// One frame's duration in seconds as APNG's `(numerator, denominator)`: the rate's rational inverted and
+/// reduced, or, where that does not fit 16 bits, its last continued-fraction convergent that does.
+fn frame_delay(rate: f64) -> (u16, u16) {
+    let (rate_num, rate_den) = rational_rate(rate);
+    let (num, den) = (rate_den, rate_num.max(1));
+    let max = u64::from(u16::MAX);
+    // Convergents h/k of num/den: exact at the end, the best approximations of their size on the way.
+    let (mut a, mut b) = (num, den);
+    let (mut h, mut h1, mut k, mut k1) = (1u64, 0u64, 0u64, 1u64);
+    let mut best = (0u64, 1u64);
+    while b != 0 {
+        let q = a / b;
+        let (h2, k2) = (
+            q.saturating_mul(h).saturating_add(h1),
+            q.saturating_mul(k).saturating_add(k1),
+        );
+        if h2 > max || k2 > max {
+            break;
+        }
+        (h1, h, k1, k) = (h, h2, k, k2);
+        best = (h, k);
+        (a, b) = (b, a % b);
+    }
+    if best.0 == 0 {
+        // Shorter than 1/65535 s: the shortest delay there is.
+        best = (1, max);
+    }
+    (best.0 as u16, best.1 as u16)
+}
+
+/// A premultiplied pixmap's pixels as straight RGBA bytes, into `out` (cleared first).
+fn straight_rgba(pixmap: &Pixmap, out: &mut Vec<u8>) {
+    out.clear();
+    out.extend(pixmap.pixels().iter().flat_map(|p| {
+        let c = p.demultiply();
+        [c.red(), c.green(), c.blue(), c.alpha()]
+    }));
+}
+
+/// The caller's writer shared between the GIF encoder and the preview, so that the trailer the encoder
+/// writes when dropped can still be flushed and its errors reported.
+#[derive(Clone)]
+struct Sink(Arc<Mutex<SinkState>>);
+
+struct SinkState {
+    out: Box<dyn Write + Send>,
+    /// The first write error; later writes fail without touching `out`.
+    error: Option<io::Error>,
+}
+
+impl Write for Sink {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        let mut state = self.0.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(e) = &state.error {
+            return Err(io::Error::new(e.kind(), e.to_string()));
+        }
+        state.out.write(buf).inspect_err(|e| {
+            if e.kind() != io::ErrorKind::Interrupted {
+                let copy = io::Error::new(e.kind(), e.to_string());
+                state.error = Some(copy);
+            }
+        })
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        let mut state = self.0.lock().unwrap_or_else(|p| p.into_inner());
+        state.out.flush()
+    }
+}
+
+impl Ffmpeg {
+    fn spawn(
+        program: &str,
+        container: &str,
+        path: &Path,
+        width: u32,
+        height: u32,
+        rate: f64,
+    ) -> Result<Ffmpeg, String> {
+        let (num, den) = rational_rate(rate);
+        let mut command = Command::new(program);
+        command
+            .args(["-y", "-loglevel", "error", "-f", "rawvideo"])
+            // Premultiplied RGB is the frame over black; the fourth byte (alpha) is ignored.
+            .args(["-pix_fmt", "rgb0"])
+            .args(["-s", &format!("{width}x{height}")])
+            .args(["-r", &format!("{num}/{den}")])
+            .args(["-i", "-", "-an"])
+            .args(["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"])
+            .args(["-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", container])
+            .arg(path)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped());
+        let mut child = command.spawn().map_err(|e| {
+            if e.kind() == io::ErrorKind::NotFound {
+                let named = if program == "ffmpeg" {
+                    String::new()
+                } else {
+                    format!(" (`{program}`, from {FFMPEG_ENV})")
+                };
+                format!(
+                    "`ffmpeg`{named} is needed to write `.{container}` previews and is not installed; install it \
+                     or write a `.gif` or `.apng` preview instead"
+                )
+            } else {
+                format!("cannot run `{program}`: {e}")
+            }
+        })?;
+        let stdin = child.stdin.take();
+        let stderr = child.stderr.take().map(|mut pipe| {
+            std::thread::spawn(move || {
+                let mut text = String::new();
+                let _ = io::Read::read_to_string(&mut pipe, &mut text);
+                text
+            })
+        });
+        Ok(Ffmpeg {
+            program: program.to_string(),
+            child,
+            stdin,
+            stderr,
+        })
+    }
+
+    fn write(&mut self, bytes: &[u8]) -> Result<(), String> {
+        let stdin = self.stdin.as_mut().ok_or("ffmpeg's input is closed")?;
+        if let Err(e) = stdin.write_all(bytes) {
+            // Most likely ffmpeg has exited; its status and messages say why.
+            self.stdin = None;
+            let why = self.wait()?;
+            return Err(why.unwrap_or_else(|| format!("cannot send a frame to `{}`: {e}", self.program)));
+        }
+        Ok(())
+    }
+
+    /// Waits for ffmpeg: `Some(message)` when it failed.
+    fn wait(&mut self) -> Result<Option<String>, String> {
+        let status = self
+            .child
+            .wait()
+            .map_err(|e| format!("cannot wait for `{}`: {e}", self.program))?;
+        let messages = self.stderr.take().and_then(|t| t.join().ok()).unwrap_or_default();
+        if status.success() {
+            return Ok(None);
+        }
+        let messages = messages.trim();
+        Ok(Some(if messages.is_empty() {
+            format!("`{}` failed ({status})", self.program)
+        } else {
+            format!("`{}` failed ({status}): {messages}", self.program)
+        }))
+    }
+
+    fn finish(mut self) -> Result<(), String> {
+        // Closing its input tells ffmpeg the film is over.
+        if let Some(mut stdin) = self.stdin.take() {
+            let _ = stdin.flush();
+        }
+        match self.wait()? {
+            None => Ok(()),
+            Some(why) => Err(why),
+        }
+    }
+}
+
+/// Rescales a pixmap by `factor` (finite, positive), deterministically: each output pixel is the exact
+/// area-weighted mean of the source pixels it covers (a box filter; integer arithmetic on premultiplied
+/// values). The output is `round(w·factor)` x `round(h·factor)`, at least 1x1; a factor that keeps the
+/// size returns a copy.
+pub fn scale(pixmap: &Pixmap, factor: f64) -> Pixmap {
+    assert!(
+        factor.is_finite() && factor > 0.0,
+        "scale factor {factor} is not positive"
+    );
+    let (w, h) = (pixmap.width(), pixmap.height());
+    let size = |n: u32| ((f64::from(n) * factor).round().clamp(1.0, f64::from(u32::MAX))) as u32;
+    let (ow, oh) = (size(w), size(h));
+    if (ow, oh) == (w, h) {
+        return pixmap.clone();
+    }
+    let xs = box_weights(w, ow);
+    let ys = box_weights(h, oh);
+    let total = u64::from(w) * u64::from(h);
+    let mut out = Pixmap::new(ow, oh).expect("scaled size is valid");
+    let src = pixmap.data();
+    let row = w as usize * 4;
+    let data = out.data_mut();
+    for (oy, ywts) in ys.iter().enumerate() {
+        for (ox, xwts) in xs.iter().enumerate() {
+            let mut sum = [0u64; 4];
+            for &(sy, wy) in ywts {
+                for &(sx, wx) in xwts {
+                    let wgt = wy * wx;
+                    let i = sy as usize * row + sx as usize * 4;
+                    for (s, &v) in sum.iter_mut().zip(&src[i..i + 4]) {
+                        *s += u64::from(v) * wgt;
+                    }
+                }
+            }
+            let o = (oy * ow as usize + ox) * 4;
+            for (d, s) in data[o..o + 4].iter_mut().zip(sum) {
+                // Rounding is monotonic, so each colour stays at most its alpha (valid premultiplied).
+                *d = ((s + total / 2) / total) as u8;
+            }
+        }
+    }
+    out
+}
+
+/// For each of `m` output pixels along an axis of `n` source pixels, the source pixels it covers and by
+/// how much, in units of `1/m` source pixel… scaled so that output pixel `o` spans `[o·n, (o+1)·n)` and
+/// source pixel `s` spans `[s·m, (s+1)·m)`: the weights of one output pixel sum to `n`.
+fn box_weights(n: u32, m: u32) -> Vec<Vec<(u32, u64)>> {
+    let (n64, m64) = (u64::from(n), u64::from(m));
+    (0..m64)
+        .map(|o| {
+            let (start, end) = (o * n64, (o + 1) * n64);
+            let first = start / m64;
+            let last = (end - 1) / m64;
+            (first..=last)
+                .map(|s| {
+                    let overlap = end.min((s + 1) * m64) - start.max(s * m64);
+                    (s as u32, overlap)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use image::AnimationDecoder;
+    use std::io::Cursor;
+    use tiny_skia::{Color, PremultipliedColorU8};
+
+    /// A writer whose bytes the test can read after the preview is done with it.
+    #[derive(Clone, Default)]
+    struct Shared(Arc<Mutex<Vec<u8>>>);
+
+    impl Write for Shared {
+        fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+            self.0.lock().unwrap().extend_from_slice(buf);
+            Ok(buf.len())
+        }
+        fn flush(&mut self) -> io::Result<()> {
+            Ok(())
+        }
+    }
+
+    fn solid(w: u32, h: u32, c: Color) -> Pixmap {
+        let mut p = Pixmap::new(w, h).unwrap();
+        p.fill(c);
+        p
+    }
+
+    fn film(n: u32) -> Vec<Pixmap> {
+        (0..n)
+            .map(|i| solid(8, 6, Color::from_rgba8((i * 50) as u8, 100, 200 - (i * 40) as u8, 255)))
+            .collect()
+    }
+
+    fn encode(format: PreviewFormat, rate: f64, frames: &[Pixmap]) -> Vec<u8> {
+        let bytes = Shared::default();
+        let (w, h) = (frames[0].width(), frames[0].height());
+        let mut p = Preview::start(
+            format,
+            Box::new(bytes.clone()),
+            Path::new("unused"),
+            w,
+            h,
+            rate,
+            frames.len() as u32,
+        )
+        .unwrap();
+        for f in frames {
+            p.push(f).unwrap();
+        }
+        p.finish().unwrap();
+        std::mem::take(&mut *bytes.0.lock().unwrap())
+    }
+
+    #[test]
+    fn gif_loops_with_exactly_accumulated_delays() {
+        let frames = film(5);
+        let bytes = encode(PreviewFormat::Gif, 24.0, &frames);
+        // The NETSCAPE2.0 application extension with a loop count of 0: forever.
+        let loops = b"NETSCAPE2.0\x03\x01\x00\x00";
+        assert!(bytes.windows(loops.len()).any(|w| w == loops), "loops forever");
+        let decoded = image::codecs::gif::GifDecoder::new(Cursor::new(&bytes))
+            .unwrap()
+            .into_frames()
+            .collect_frames()
+            .unwrap();
+        assert_eq!(decoded.len(), 5);
+        let delays: Vec<u32> = decoded
+            .iter()
+            .map(|f| {
+                let (n, d) = f.delay().numer_denom_ms();
+                assert_eq!(n % d, 0);
+                n / d
+            })
+            .collect();
+        // 100/24 cs per frame: ends at 4.17, 8.33, 12.5, 16.67, 20.83 → 4, 8, 13, 17, 21.
+        assert_eq!(delays, [40, 40, 50, 40, 40]);
+        assert_eq!(
+            delays.iter().sum::<u32>(),
+            210,
+            "5 frames at 24 fps, to the centisecond"
+        );
+        // Few colours: the palette is exact.
+        for (f, src) in decoded.iter().zip(&frames) {
+            let c = src.pixels()[0];
+            assert_eq!(f.buffer().get_pixel(3, 2).0, [c.red(), c.green(), c.blue(), 255]);
+        }
+        // Deterministic: the same frames, the same bytes.
+        assert_eq!(encode(PreviewFormat::Gif, 24.0, &frames), bytes);
+    }
+
+    #[test]
+    fn gif_of_many_colours_is_deterministic() {
+        let frames: Vec<Pixmap> = (0..2)
+            .map(|k| {
+                let mut p = Pixmap::new(32, 32).unwrap();
+                for (i, px) in p.pixels_mut().iter_mut().enumerate() {
+                    let (x, y) = ((i % 32) as u8, (i / 32) as u8);
+                    *px = PremultipliedColorU8::from_rgba(x * 8, y * 8, (x ^ y) * 8 + k, 255).unwrap();
+                }
+                p
+            })
+            .collect();
+        assert_eq!(
+            encode(PreviewFormat::Gif, 12.0, &frames),
+            encode(PreviewFormat::Gif, 12.0, &frames)
+        );
+    }
+
+    #[test]
+    fn gif_delays_accumulate_for_any_rate() {
+        for rate in [24.0, 25.0, 30.0, 24000.0 / 1001.0, 12.5, 7.0] {
+            let n = 100;
+            let total: u32 = (0..n).map(|i| gif_delay_cs(i, rate)).sum();
+            assert_eq!(f64::from(total), (f64::from(n) * 100.0 / rate).round(), "rate {rate}");
+        }
+        assert_eq!(gif_delay_cs(0, 25.0), 4);
+    }
+
+    #[test]
+    fn apng_loops_with_the_exact_frame_delay() {
+        let mut frames = film(5);
+        // A half-transparent pixel: premultiplied in, straight out.
+        frames[2].pixels_mut()[0] = PremultipliedColorU8::from_rgba(50, 25, 0, 100).unwrap();
+        let bytes = encode(PreviewFormat::Apng, 24000.0 / 1001.0, &frames);
+        let mut reader = png::Decoder::new(Cursor::new(&bytes)).read_info().unwrap();
+        let actl = reader.info().animation_control.unwrap();
+        assert_eq!((actl.num_frames, actl.num_plays), (5, 0));
+        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+        for (i, src) in frames.iter().enumerate() {
+            reader.next_frame(&mut buf).unwrap();
+            let fctl = reader.info().frame_control.unwrap();
+            assert_eq!((fctl.delay_num, fctl.delay_den), (1001, 24000), "frame {i}");
+            let mut expected = Vec::new();
+            straight_rgba(src, &mut expected);
+            assert_eq!(&buf[..expected.len()], expected, "frame {i}");
+        }
+        let mut third = Vec::new();
+        straight_rgba(&frames[2], &mut third);
+        assert_eq!(&third[..4], [128, 64, 0, 100]);
+        assert!(reader.next_frame(&mut buf).is_err(), "exactly 5 frames");
+    }
+
+    #[test]
+    fn apng_delays_are_the_rates_rational() {
+        assert_eq!(frame_delay(24.0), (1, 24));
+        assert_eq!(frame_delay(25.0), (1, 25));
+        assert_eq!(frame_delay(24000.0 / 1001.0), (1001, 24000));
+        assert_eq!(frame_delay(30000.0 / 1001.0), (1001, 30000));
+        assert_eq!(frame_delay(12.5), (2, 25));
+        let (n, d) = frame_delay(100.123);
+        assert!((f64::from(n) / f64::from(d) - 1.0 / 100.123).abs() < 1e-9, "{n}/{d}");
+        assert_eq!(frame_delay(0.5), (2, 1));
+        assert_eq!(frame_delay(1e6), (1, 65535));
+    }
+
+    #[test]
+    fn frames_must_match_the_preview() {
+        let frames = film(2);
+        let start = || Preview::start(PreviewFormat::Apng, Box::new(io::sink()), Path::new("x"), 8, 6, 24.0, 1);
+        let mut p = start().unwrap();
+        assert!(p.push(&solid(4, 4, Color::BLACK)).unwrap_err().contains("4x4"));
+        p.push(&frames[0]).unwrap();
+        assert!(p.push(&frames[1]).unwrap_err().contains("one more"));
+        p.finish().unwrap();
+        let p = start().unwrap();
+        assert!(p.finish().unwrap_err().contains("got 0"));
+        assert!(Preview::start(PreviewFormat::Gif, Box::new(io::sink()), Path::new("x"), 8, 6, 0.0, 1).is_err());
+        assert!(Preview::start(PreviewFormat::Gif, Box::new(io::sink()), Path::new("x"), 8, 6, 24.0, 0).is_err());
+    }
+
+    #[test]
+    fn write_errors_are_reported() {
+        struct Broken;
+        impl Write for Broken {
+            fn write(&mut self, _: &[u8]) -> io::Result<usize> {
+                Err(io::Error::other("disk full"))
+            }
+            fn flush(&mut self) -> io::Result<()> {
+                Ok(())
+            }
+        }
+        let frames = film(1);
+        for format in [PreviewFormat::Gif, PreviewFormat::Apng] {
+            let result = Preview::start(format, Box::new(Broken), Path::new("x"), 8, 6, 24.0, 1)
+                .and_then(|mut p| p.push(&frames[0]).and_then(|()| p.finish()));
+            assert!(result.unwrap_err().contains("disk full"));
+        }
+    }
+
+    #[test]
+    fn scale_halves_sizes_and_averages_colours() {
+        // Left 2x2 block red, right 2x2 block half the pixels blue, half transparent.
+        let mut p = Pixmap::new(4, 2).unwrap();
+        let red = PremultipliedColorU8::from_rgba(255, 0, 0, 255).unwrap();
+        let blue = PremultipliedColorU8::from_rgba(0, 0, 255, 255).unwrap();
+        for (i, px) in p.pixels_mut().iter_mut().enumerate() {
+            let (x, y) = (i % 4, i / 4);
+            *px = if x < 2 {
+                red
+            } else if (x + y) % 2 == 0 {
+                blue
+            } else {
+                PremultipliedColorU8::TRANSPARENT
+            };
+        }
+        let half = scale(&p, 0.5);
+        assert_eq!((half.width(), half.height()), (2, 1));
+        let px = half.pixels();
+        assert_eq!(
+            (px[0].red(), px[0].green(), px[0].blue(), px[0].alpha()),
+            (255, 0, 0, 255)
+        );
+        // Premultiplied mean: half-covered blue, straight colour still pure blue.
+        assert_eq!(
+            (px[1].red(), px[1].green(), px[1].blue(), px[1].alpha()),
+            (0, 0, 128, 128)
+        );
+        assert_eq!(px[1].demultiply().blue(), 255);
+
+        // Factor 1 is a copy; sizes round; never below 1x1.
+        assert_eq!(scale(&p, 1.0).data(), p.data());
+        let odd = solid(5, 3, Color::from_rgba8(10, 20, 30, 255));
+        let s = scale(&odd, 0.5);
+        assert_eq!((s.width(), s.height()), (3, 2));
+        assert!(
+            s.pixels()
+                .iter()
+                .all(|c| (c.red(), c.green(), c.blue(), c.alpha()) == (10, 20, 30, 255))
+        );
+        let tiny = scale(&odd, 0.01);
+        assert_eq!((tiny.width(), tiny.height()), (1, 1));
+        // Upscaling by the same box rule keeps a solid colour solid.
+        let big = scale(&odd, 2.0);
+        assert_eq!((big.width(), big.height()), (10, 6));
+        assert!(big.pixels().iter().all(|c| c.red() == 10 && c.alpha() == 255));
+    }
+
+    #[test]
+    fn box_weights_cover_each_output_pixel() {
+        for (n, m) in [(4, 2), (5, 3), (3, 5), (7, 1), (1, 4)] {
+            for ws in box_weights(n, m) {
+                assert_eq!(ws.iter().map(|w| w.1).sum::<u64>(), u64::from(n), "{n} → {m}");
+            }
+        }
+        assert_eq!(box_weights(5, 3)[1], [(1, 1), (2, 3), (3, 1)]);
+    }
+
+    #[test]
+    fn formats_come_from_extensions() {
+        let f = |p: &str| PreviewFormat::from_path(Path::new(p));
+        assert_eq!(f("a/b.gif"), Ok(PreviewFormat::Gif));
+        assert_eq!(f("b.GIF"), Ok(PreviewFormat::Gif));
+        assert_eq!(f("b.apng"), Ok(PreviewFormat::Apng));
+        assert_eq!(f("b.png"), Ok(PreviewFormat::Apng));
+        assert_eq!(
+            f("b.mp4"),
+            Ok(PreviewFormat::Ffmpeg {
+                container: "mp4".into()
+            })
+        );
+        assert_eq!(
+            f("b.MOV"),
+            Ok(PreviewFormat::Ffmpeg {
+                container: "mov".into()
+            })
+        );
+        let webp = f("b.webp").unwrap_err();
+        assert!(webp.contains("WebP encoder") && webp.contains("`.gif`"), "{webp}");
+        let tif = f("b.tif").unwrap_err();
+        assert!(
+            tif.contains("`.tif`") && tif.contains("`.apng`") && tif.contains("`.mov`"),
+            "{tif}"
+        );
+        assert!(f("b").unwrap_err().contains("no extension"));
+    }
+
+    #[test]
+    fn missing_ffmpeg_says_so() {
+        let format = PreviewFormat::Ffmpeg {
+            container: "mp4".into(),
+        };
+        let program = "inbetween-no-such-ffmpeg-program";
+        let err = Preview::start_with(
+            format,
+            Box::new(io::sink()),
+            Path::new("out.mp4"),
+            8,
+            6,
+            24.0,
+            1,
+            program,
+        )
+        .err()
+        .unwrap();
+        assert!(err.contains("`ffmpeg`") && err.contains("not installed"), "{err}");
+        assert!(
+            err.contains("`.mp4`") && err.contains("`.gif`") && err.contains("`.apng`"),
+            "{err}"
+        );
+        assert!(err.contains(program) && err.contains(FFMPEG_ENV), "{err}");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn ffmpeg_failure_is_reported() {
+        // `false` stands in for an ffmpeg that fails: whether the frame is refused or finish sees the
+        // status, the error names the program and its exit status.
+        let format = PreviewFormat::Ffmpeg {
+            container: "mp4".into(),
+        };
+        let frames = film(1);
+        let result = Preview::start_with(format, Box::new(io::sink()), Path::new("x.mp4"), 8, 6, 24.0, 1, "false")
+            .and_then(|mut p| p.push(&frames[0]).and_then(|()| p.finish()));
+        let err = result.unwrap_err();
+        assert!(err.contains("`false` failed") && err.contains('1'), "{err}");
+    }
+
+    #[test]
+    fn preview_is_send() {
+        fn send<T: Send>() {}
+        send::<Preview>();
+    }
+}

@@ -1,0 +1,789 @@
+//! A sheet and chosen frames → one overview image: the paper's INBETWEEN display (frames superimposed)
+//! or a contact sheet of thumbnails.
+//!
+//! [`onion`] is the paper's INBETWEEN display mode (Figure 7(b)–(h)): many frames superimposed on one
+//! film-size canvas, in-betweens in a light tone and key frames (keys and control frames of the drawn
+//! cels) in full colour with their frame number beside them; bound cels show their skeleton cores as
+//! stick figures (boundaries hidden unless asked for, "to prevent excessive clutter"); a positional
+//! offset per successive frame separates motion on the spot, and trails join successive positions of
+//! points (Figure 7(h)). [`contact_sheet`] lays out rendered thumbnails in rows, each numbered.
+//!
+//! Both are pure functions of their arguments returning premultiplied pixmaps; nothing is written.
+
+use crate::compose::{self, Frame, Options, Plane};
+use crate::raster::{self, path};
+use crate::sheet::{MAX_PIXELS, MAX_SIDE, Rgba, Sheet};
+use crate::skeleton::Skeleton;
+use crate::taper::Akima;
+use ab_glyph::{Font, FontRef, PxScale, ScaleFont, point};
+use glam::DVec2;
+use std::collections::{BTreeMap, BTreeSet};
+use std::sync::OnceLock;
+use tiny_skia::{
+    Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, PremultipliedColorU8, Stroke as SkStroke, Transform,
+};
+
+/// What [`onion`] superimposes and how.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct OnionOptions {
+    /// The frames to superimpose, ascending (the caller applies `--skip`).
+    pub frames: Vec<u32>,
+    /// Only these cels (indices into `Sheet::cels`); `None` = all.
+    pub cels: Option<Vec<usize>>,
+    /// Draw only the skeleton cores (stick figures) of bound cels, not the drawings.
+    pub skeletons_only: bool,
+    /// Also draw skeleton boundaries (hidden by default, as in the paper).
+    pub boundaries: bool,
+    /// Positional offset added per successive drawn frame: `frames[i]` is shifted by `i · offset`.
+    pub offset: DVec2,
+    /// Join successive positions of skeleton nodes (and, for unbound cels, of each stroke's first and
+    /// last point) with smooth paths (Akima through the positions).
+    pub trails: bool,
+}
+
+/// Frame-number labels, in pixels.
+const LABEL_PX: f32 = 11.0;
+/// In-betweens: stroke and fill alpha multipliers (the light tone).
+const LIGHT_INK: f32 = 0.25;
+const LIGHT_PAINT: f32 = 0.08;
+/// Key frames: strokes in full colour, fills at this alpha so in-betweens below stay visible.
+const STRONG_PAINT: f32 = 0.35;
+/// The stick figure's colour (as `--show-skeletons` draws it).
+const BONE: (u8, u8, u8) = (232, 64, 42);
+/// Trails: a blue distinct from the bones.
+const TRAIL: (u8, u8, u8, u8) = (43, 108, 176, 200);
+const LABEL: (u8, u8, u8, u8) = (34, 34, 34, 255);
+/// Trail samples per pixel of chord between successive positions (at least 4 per interval).
+const TRAIL_DENSITY: f64 = 0.5;
+
+fn rgba8((r, g, b, a): (u8, u8, u8, u8)) -> Color {
+    Color::from_rgba8(r, g, b, a)
+}
+
+/// The INBETWEEN display: `options.frames` of the sheet superimposed on a film-size canvas over the
+/// film's background (white when the film has none). Drawn bottom to top: in-between drawings (light),
+/// key-frame drawings (full-colour ink, paint at a low alpha), trails, in-between stick figures (light),
+/// key-frame stick figures, then the key frames' numbers (dark, with a one-pixel halo of the background,
+/// moved a line up or down where they would overprint another). A key frame is a key of any drawn cel or a
+/// control frame of a drawn cel's control sequence. Deterministic.
+pub fn onion(sheet: &Sheet, options: &OnionOptions) -> Pixmap {
+    let film = &sheet.film;
+    let mut pixmap = Pixmap::new(film.width, film.height).expect("sheet guarantees a valid frame size");
+    pixmap.fill(color(film.background.unwrap_or(Rgba::WHITE), 1.0));
+    let drawn: Vec<usize> = match &options.cels {
+        Some(only) => (0..sheet.cels.len()).filter(|i| only.contains(i)).collect(),
+        None => (0..sheet.cels.len()).collect(),
+    };
+    let keys_of = |cel: usize| -> BTreeSet<u32> {
+        let c = &sheet.cels[cel];
+        let control = c.control.iter().flat_map(|ctl| ctl.keys.iter().map(|k| k.frame));
+        c.keys.iter().map(|k| k.frame).chain(control).collect()
+    };
+    let cel_keys: Vec<(usize, BTreeSet<u32>)> = drawn.iter().map(|&c| (c, keys_of(c))).collect();
+    let strong = |f: u32| cel_keys.iter().any(|(_, keys)| keys.contains(&f));
+
+    let compose_options = Options {
+        cull: true,
+        skeletons: true,
+        only: options.cels.as_deref(),
+        occlusion: false,
+    };
+    let frames: Vec<(u32, DVec2, Frame)> = options
+        .frames
+        .iter()
+        .enumerate()
+        .map(|(i, &f)| {
+            let shift = options.offset * i as f64;
+            let mut frame = compose::frame_with(sheet, f, compose_options);
+            shift_frame(&mut frame, shift);
+            (f, shift, frame)
+        })
+        .collect();
+
+    let mut paint = Paint {
+        anti_alias: true,
+        ..Paint::default()
+    };
+    if !options.skeletons_only {
+        for want_strong in [false, true] {
+            for (_, _, frame) in frames.iter().filter(|(f, _, _)| strong(*f) == want_strong) {
+                let (ink, fills) = if want_strong {
+                    (1.0, STRONG_PAINT)
+                } else {
+                    (LIGHT_INK, LIGHT_PAINT)
+                };
+                draw_drawings(&mut pixmap, frame, ink, fills, &mut paint);
+            }
+        }
+    }
+    if options.trails {
+        draw_trails(&mut pixmap, sheet, options, &mut paint);
+    }
+    for want_strong in [false, true] {
+        for (_, _, frame) in frames.iter().filter(|(f, _, _)| strong(*f) == want_strong) {
+            for sk in frame.planes.iter().filter_map(|p| p.skeleton.as_ref()) {
+                stick_figure(&mut pixmap, sk, want_strong, options.boundaries, &mut paint);
+            }
+        }
+    }
+    let halo = color(film.background.unwrap_or(Rgba::WHITE), 1.0);
+    let mut placed: Vec<[f64; 4]> = Vec::new();
+    for (f, _, frame) in frames.iter().filter(|(f, _, _)| strong(*f)) {
+        let owners: Vec<usize> = cel_keys
+            .iter()
+            .rev()
+            .filter(|(_, keys)| keys.contains(f))
+            .map(|(c, _)| *c)
+            .collect();
+        let Some(anchor) = label_anchor(frame, &owners, options.skeletons_only) else {
+            continue;
+        };
+        let text = f.to_string();
+        let (w, h) = text_size(&text, LABEL_PX);
+        let (w, h) = (f64::from(w), f64::from(h));
+        let fit_x = |x: f64| x.clamp(1.0, (f64::from(film.width) - w - 1.0).max(1.0));
+        let fit_y = |y: f64| y.clamp(1.0, (f64::from(film.height) - h - 1.0).max(1.0));
+        let (x, mut y) = (fit_x(anchor.x), fit_y(anchor.y - h));
+        // Labels of nearby keys would overprint: move a label up a line (then down) while it overlaps.
+        let overlaps = |y: f64| {
+            placed
+                .iter()
+                .any(|r| x < r[2] && x + w > r[0] && y < r[3] && y + h > r[1])
+        };
+        if let Some(free) = (1..=4)
+            .flat_map(|k| [-1.0, 1.0].map(|dir| fit_y(y + dir * f64::from(k) * (h + 1.0))))
+            .find(|&c| !overlaps(c))
+            .filter(|_| overlaps(y))
+        {
+            y = free;
+        }
+        placed.push([x, y, x + w, y + h]);
+        let (x, y) = (x as f32, y as f32);
+        for (dx, dy) in [(-1.0, 0.0), (1.0, 0.0), (0.0, -1.0), (0.0, 1.0)] {
+            draw_text(&mut pixmap, &text, x + dx, y + dy, LABEL_PX, halo);
+        }
+        draw_text(&mut pixmap, &text, x, y, LABEL_PX, rgba8(LABEL));
+    }
+    pixmap
+}
+
+/// Thumbnails of `frames` (each rendered as `inbetween render` would, then area-filtered down by
+/// `scale`), `columns` per row (fewer when there are fewer frames), each with its frame number centred
+/// under it, on a neutral dark grey. The layout is 8 px (`MARGIN`) around and between cells, each cell a
+/// thumbnail over a 16 px (`LABEL_ROW`) label row. A sheet that would exceed the largest frame
+/// ([`MAX_SIDE`], [`MAX_PIXELS`]) has its scale reduced until it fits.
+pub fn contact_sheet(sheet: &Sheet, frames: &[u32], columns: u32, scale: f64) -> Pixmap {
+    let film = &sheet.film;
+    let n = frames.len() as u64;
+    let cols = u64::from(columns).clamp(1, n.max(1));
+    let rows = n.div_ceil(cols);
+    let mut scale = if scale.is_finite() && scale > 0.0 { scale } else { 1.0 };
+    let layout = |scale: f64| {
+        let tw = (f64::from(film.width) * scale).round().max(1.0) as u64;
+        let th = (f64::from(film.height) * scale).round().max(1.0) as u64;
+        let w = cols * (tw + MARGIN) + MARGIN;
+        let h = rows * (th + LABEL_ROW + MARGIN) + MARGIN;
+        (tw, th, w, h)
+    };
+    let (tw, th, w, h) = loop {
+        let (tw, th, w, h) = layout(scale);
+        if (w <= MAX_SIDE && h <= MAX_SIDE && w * h <= MAX_PIXELS) || (tw == 1 && th == 1) {
+            break (tw, th, w, h);
+        }
+        scale *= 0.9;
+    };
+    let mut pixmap = Pixmap::new(w as u32, h as u32).expect("sized within the frame limits");
+    pixmap.fill(rgba8(CONTACT_BACKGROUND));
+    for (i, &f) in frames.iter().enumerate() {
+        let (col, row) = (i as u64 % cols, i as u64 / cols);
+        let x = MARGIN + col * (tw + MARGIN);
+        let y = MARGIN + row * (th + LABEL_ROW + MARGIN);
+        let full = raster::raster(&compose::frame(sheet, f));
+        let thumb = downscale(&full, tw as u32, th as u32);
+        over(&mut pixmap, &thumb, x as u32, y as u32);
+        let text = f.to_string();
+        let (lw, lh) = text_size(&text, LABEL_PX);
+        let lx = x as f32 + (tw as f32 - lw) * 0.5;
+        let ly = (y + th) as f32 + (LABEL_ROW as f32 - lh) * 0.5;
+        draw_text(&mut pixmap, &text, lx.max(0.0), ly, LABEL_PX, rgba8(CONTACT_LABEL));
+    }
+    pixmap
+}
+
+/// Contact sheet layout, in pixels: around and between cells, and the label row under each thumbnail.
+const MARGIN: u64 = 8;
+const LABEL_ROW: u64 = 16;
+const CONTACT_BACKGROUND: (u8, u8, u8, u8) = (64, 64, 64, 255);
+const CONTACT_LABEL: (u8, u8, u8, u8) = (224, 224, 224, 255);
+
+fn shift_frame(frame: &mut Frame, by: DVec2) {
+    if by == DVec2::ZERO {
+        return;
+    }
+    for plane in &mut frame.planes {
+        for f in &mut plane.fills {
+            f.points.iter_mut().for_each(|p| *p += by);
+        }
+        for s in &mut plane.strokes {
+            s.points.iter_mut().for_each(|p| *p += by);
+        }
+        if let Some(sk) = &mut plane.skeleton {
+            for piece in &mut sk.pieces {
+                for line in [&mut piece.core, &mut piece.plus, &mut piece.minus] {
+                    line.iter_mut().for_each(|p| *p += by);
+                }
+            }
+        }
+    }
+}
+
+/// A frame's fills then strokes per plane, bottom to top, with alphas scaled.
+fn draw_drawings(pixmap: &mut Pixmap, frame: &Frame, ink: f32, fills: f32, paint: &mut Paint) {
+    for plane in &frame.planes {
+        for fill in &plane.fills {
+            if let Some(p) = path(&fill.points, true) {
+                paint.set_color(color(fill.color, fills));
+                pixmap.fill_path(&p, paint, FillRule::Winding, Transform::identity(), None);
+            }
+        }
+        for stroke in &plane.strokes {
+            if let Some(p) = path(&stroke.points, stroke.closed) {
+                paint.set_color(color(stroke.color, ink));
+                pixmap.stroke_path(&p, paint, &line(stroke.width as f32), Transform::identity(), None);
+            }
+        }
+    }
+}
+
+/// The stick figure: core lines and node dots; boundaries thin when asked for. Key frames in full
+/// colour (core 2 px, dots r 3), in-betweens light (core 1 px, dots r 2).
+fn stick_figure(pixmap: &mut Pixmap, sk: &Skeleton, strong: bool, boundaries: bool, paint: &mut Paint) {
+    let (r, g, b) = BONE;
+    let (alpha, width, dot, edge) = if strong {
+        (255, 2.0, 3.0, 140)
+    } else {
+        (80, 1.0, 2.0, 40)
+    };
+    for piece in &sk.pieces {
+        if boundaries {
+            paint.set_color(Color::from_rgba8(r, g, b, edge));
+            for boundary in [&piece.plus, &piece.minus] {
+                if let Some(p) = path(boundary, false) {
+                    pixmap.stroke_path(&p, paint, &line(1.0), Transform::identity(), None);
+                }
+            }
+        }
+        paint.set_color(Color::from_rgba8(r, g, b, alpha));
+        if let Some(p) = path(&piece.core, false) {
+            pixmap.stroke_path(&p, paint, &line(width), Transform::identity(), None);
+        }
+        for node in &piece.core {
+            if let Some(d) = PathBuilder::from_circle(node.x as f32, node.y as f32, dot) {
+                pixmap.fill_path(&d, paint, FillRule::Winding, Transform::identity(), None);
+            }
+        }
+    }
+}
+
+/// What a trail follows: a skeleton node (cel, piece, node) or a stroke end (cel, stroke, last?).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Track {
+    Node(usize, usize, usize),
+    StrokeEnd(usize, usize, bool),
+}
+
+/// Trails through successive positions (offset included), Akima curves in x and y over the frame
+/// number, sampled finely. Positions come from unculled frames so stroke indices are stable.
+fn draw_trails(pixmap: &mut Pixmap, sheet: &Sheet, options: &OnionOptions, paint: &mut Paint) {
+    let unculled = Options {
+        cull: false,
+        skeletons: true,
+        only: options.cels.as_deref(),
+        occlusion: false,
+    };
+    let mut tracks: BTreeMap<Track, Vec<(f64, DVec2)>> = BTreeMap::new();
+    let mut last_frame = None;
+    for (i, &f) in options.frames.iter().enumerate() {
+        if last_frame.is_some_and(|l| f <= l) {
+            continue; // Akima needs strictly increasing frames
+        }
+        last_frame = Some(f);
+        let shift = options.offset * i as f64;
+        let frame = compose::frame_with(sheet, f, unculled);
+        let t = f64::from(f);
+        for plane in &frame.planes {
+            match &plane.skeleton {
+                Some(sk) => {
+                    for (pi, piece) in sk.pieces.iter().enumerate() {
+                        for (ni, node) in piece.core.iter().enumerate() {
+                            tracks
+                                .entry(Track::Node(plane.cel, pi, ni))
+                                .or_default()
+                                .push((t, *node + shift));
+                        }
+                    }
+                }
+                None => add_stroke_ends(&mut tracks, plane, t, shift),
+            }
+        }
+    }
+    paint.set_color(rgba8(TRAIL));
+    for positions in tracks.values() {
+        if let Some(p) = trail_path(positions) {
+            pixmap.stroke_path(&p, paint, &line(1.0), Transform::identity(), None);
+        }
+    }
+}
+
+fn add_stroke_ends(tracks: &mut BTreeMap<Track, Vec<(f64, DVec2)>>, plane: &Plane, t: f64, shift: DVec2) {
+    for (si, stroke) in plane.strokes.iter().enumerate() {
+        let (Some(first), Some(last)) = (stroke.points.first(), stroke.points.last()) else {
+            continue;
+        };
+        tracks
+            .entry(Track::StrokeEnd(plane.cel, si, false))
+            .or_default()
+            .push((t, *first + shift));
+        if !stroke.closed && stroke.points.len() > 1 {
+            tracks
+                .entry(Track::StrokeEnd(plane.cel, si, true))
+                .or_default()
+                .push((t, *last + shift));
+        }
+    }
+}
+
+/// The smooth path through a track's positions; `None` for fewer than two or a point that never moves.
+fn trail_path(positions: &[(f64, DVec2)]) -> Option<tiny_skia::Path> {
+    if positions.len() < 2 || positions.iter().any(|(_, p)| !p.is_finite()) {
+        return None;
+    }
+    let first = positions[0].1;
+    if positions.iter().all(|(_, p)| p.distance(first) < 0.5) {
+        return None;
+    }
+    let ts: Vec<f64> = positions.iter().map(|(t, _)| *t).collect();
+    let xs: Vec<f64> = positions.iter().map(|(_, p)| p.x).collect();
+    let ys: Vec<f64> = positions.iter().map(|(_, p)| p.y).collect();
+    let (ax, ay) = (Akima::new(&ts, &xs), Akima::new(&ts, &ys));
+    let mut points = vec![first];
+    for w in positions.windows(2) {
+        let ((t0, p0), (t1, p1)) = (w[0], w[1]);
+        let n = ((p0.distance(p1) * TRAIL_DENSITY).ceil() as usize).clamp(4, 256);
+        for k in 1..=n {
+            let t = t0 + (t1 - t0) * k as f64 / n as f64;
+            points.push(DVec2::new(ax.eval(t), ay.eval(t)));
+        }
+    }
+    path(&points, false)
+}
+
+/// Where a key frame's number goes (its baseline-left corner, before clamping into the canvas): beside
+/// the tip (last core node of the first piece) of the top-most owning cel's skeleton, else above the
+/// top-left of its drawing's bounding box; falling back to any plane of the frame.
+fn label_anchor(frame: &Frame, owners: &[usize], skeletons_only: bool) -> Option<DVec2> {
+    let anchor = |plane: &Plane| -> Option<DVec2> {
+        if let Some(tip) = plane
+            .skeleton
+            .as_ref()
+            .and_then(|sk| sk.pieces.first())
+            .and_then(|p| p.core.last())
+        {
+            return Some(*tip + DVec2::new(5.0, -5.0));
+        }
+        if skeletons_only {
+            return None;
+        }
+        let points = plane
+            .strokes
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .chain(plane.fills.iter().flat_map(|f| f.points.iter()));
+        let min = points.fold(DVec2::splat(f64::INFINITY), |m, p| m.min(*p));
+        min.is_finite().then_some(min + DVec2::new(0.0, -3.0))
+    };
+    let by_owner = owners
+        .iter()
+        .filter_map(|&c| frame.planes.iter().find(|p| p.cel == c))
+        .find_map(anchor);
+    by_owner.or_else(|| frame.planes.iter().rev().find_map(anchor))
+}
+
+/// Area (box) filter of a premultiplied pixmap to `w` x `h`: each output pixel is the mean of the
+/// source area it covers, weighted by overlap. Separable, deterministic.
+fn downscale(src: &Pixmap, w: u32, h: u32) -> Pixmap {
+    let weights = |from: u32, to: u32| -> Vec<Vec<(usize, f32)>> {
+        let ratio = f64::from(from) / f64::from(to);
+        (0..to)
+            .map(|o| {
+                let (a, b) = (f64::from(o) * ratio, f64::from(o + 1) * ratio);
+                let (first, last) = (a.floor() as u32, (b.ceil() as u32).min(from).max(a.floor() as u32 + 1));
+                (first..last)
+                    .filter_map(|s| {
+                        let overlap = (b.min(f64::from(s + 1)) - a.max(f64::from(s))) / ratio;
+                        (overlap > 0.0).then_some((s.min(from - 1) as usize, overlap as f32))
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    let (sw, sh) = (src.width(), src.height());
+    let (wx, wy) = (weights(sw, w), weights(sh, h));
+    let pixels = src.pixels();
+    // Horizontal pass into f32 rows, then vertical.
+    let mut rows = vec![[0f32; 4]; (w * sh) as usize];
+    for y in 0..sh as usize {
+        for (x, ws) in wx.iter().enumerate() {
+            let mut acc = [0f32; 4];
+            for &(s, k) in ws {
+                let p = pixels[y * sw as usize + s];
+                for (c, v) in acc.iter_mut().zip([p.red(), p.green(), p.blue(), p.alpha()]) {
+                    *c += f32::from(v) * k;
+                }
+            }
+            rows[y * w as usize + x] = acc;
+        }
+    }
+    let mut out = Pixmap::new(w, h).expect("thumbnail size is positive");
+    let out_pixels = out.pixels_mut();
+    for (y, ws) in wy.iter().enumerate() {
+        for x in 0..w as usize {
+            let mut acc = [0f32; 4];
+            for &(s, k) in ws {
+                let p = rows[s * w as usize + x];
+                for c in 0..4 {
+                    acc[c] += p[c] * k;
+                }
+            }
+            out_pixels[y * w as usize + x] = premultiplied(acc);
+        }
+    }
+    out
+}
+
+/// Source-over of `src` onto `dst` at `(x, y)` (premultiplied, integer placement).
+fn over(dst: &mut Pixmap, src: &Pixmap, x: u32, y: u32) {
+    let (dw, sw) = (dst.width() as usize, src.width() as usize);
+    let src_pixels = src.pixels();
+    let dst_pixels = dst.pixels_mut();
+    for sy in 0..src.height() as usize {
+        for sx in 0..sw {
+            let s = src_pixels[sy * sw + sx];
+            let d = &mut dst_pixels[(y as usize + sy) * dw + x as usize + sx];
+            let k = 1.0 - f32::from(s.alpha()) / 255.0;
+            let blend = |a: u8, b: u8| f32::from(a) + f32::from(b) * k;
+            *d = premultiplied([
+                blend(s.red(), d.red()),
+                blend(s.green(), d.green()),
+                blend(s.blue(), d.blue()),
+                blend(s.alpha(), d.alpha()),
+            ]);
+        }
+    }
+}
+
+/// Rounds premultiplied channels (0..=255 scale) to a valid pixel (colour channels at most alpha).
+fn premultiplied([r, g, b, a]: [f32; 4]) -> PremultipliedColorU8 {
+    let q = |v: f32| v.round().clamp(0.0, 255.0) as u8;
+    let a = q(a);
+    PremultipliedColorU8::from_rgba(q(r).min(a), q(g).min(a), q(b).min(a), a).expect("channels at most alpha")
+}
+
+/// The embedded label font (Hack, a monospace face legible at small sizes), parsed once.
+fn font() -> &'static FontRef<'static> {
+    static FONT: OnceLock<FontRef<'static>> = OnceLock::new();
+    FONT.get_or_init(|| FontRef::try_from_slice(epaint_default_fonts::HACK_REGULAR).expect("embedded font parses"))
+}
+
+/// Draws `text` with its top-left corner at `(x, y)` (the line's ascent starts at `y`), `px` pixels
+/// high, blending glyph coverage into the premultiplied pixmap (source-over). Pixels outside are skipped.
+fn draw_text(pixmap: &mut Pixmap, text: &str, x: f32, y: f32, px: f32, color: Color) {
+    let font = font();
+    let scale = PxScale::from(px);
+    let scaled = font.as_scaled(scale);
+    let baseline = y + scaled.ascent();
+    let (w, h) = (pixmap.width() as i64, pixmap.height() as i64);
+    let c = color.premultiply();
+    let (cr, cg, cb, ca) = (c.red() * 255.0, c.green() * 255.0, c.blue() * 255.0, c.alpha());
+    let pixels = pixmap.pixels_mut();
+    let mut caret = x;
+    let mut previous = None;
+    for ch in text.chars() {
+        let id = scaled.glyph_id(ch);
+        if let Some(p) = previous {
+            caret += scaled.kern(p, id);
+        }
+        previous = Some(id);
+        let glyph = id.with_scale_and_position(scale, point(caret, baseline));
+        caret += scaled.h_advance(id);
+        let Some(outlined) = font.outline_glyph(glyph) else {
+            continue;
+        };
+        let bounds = outlined.px_bounds();
+        outlined.draw(|gx, gy, coverage| {
+            let (px, py) = (bounds.min.x as i64 + i64::from(gx), bounds.min.y as i64 + i64::from(gy));
+            if px < 0 || py < 0 || px >= w || py >= h || coverage <= 0.0 {
+                return;
+            }
+            let k = coverage.min(1.0);
+            let d = &mut pixels[(py * w + px) as usize];
+            let keep = 1.0 - ca * k;
+            *d = premultiplied([
+                cr * k + f32::from(d.red()) * keep,
+                cg * k + f32::from(d.green()) * keep,
+                cb * k + f32::from(d.blue()) * keep,
+                ca * k * 255.0 + f32::from(d.alpha()) * keep,
+            ]);
+        });
+    }
+}
+
+/// Width and height of a single line of `text` at `px` (advances plus kerning; ascent minus descent).
+fn text_size(text: &str, px: f32) -> (f32, f32) {
+    let font = font();
+    let scaled = font.as_scaled(PxScale::from(px));
+    let mut width = 0.0;
+    let mut previous = None;
+    for ch in text.chars() {
+        let id = scaled.glyph_id(ch);
+        if let Some(p) = previous {
+            width += scaled.kern(p, id);
+        }
+        width += scaled.h_advance(id);
+        previous = Some(id);
+    }
+    (width, scaled.ascent() - scaled.descent())
+}
+
+fn line(width: f32) -> SkStroke {
+    SkStroke {
+        width,
+        line_cap: LineCap::Round,
+        line_join: LineJoin::Round,
+        ..SkStroke::default()
+    }
+}
+
+/// A sheet colour with its alpha multiplied by `alpha`.
+fn color(c: Rgba, alpha: f32) -> Color {
+    Color::from_rgba(
+        c.r.clamp(0.0, 1.0),
+        c.g.clamp(0.0, 1.0),
+        c.b.clamp(0.0, 1.0),
+        (c.a * alpha).clamp(0.0, 1.0),
+    )
+    .unwrap_or(Color::BLACK)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 120 x 60 white film: a black 4 px dash moving from x 10..20 (frame 0) to 90..100 (frame 10).
+    const MOVING: &str = r#"film "t" { size 120 x 60 frames 11 background #ffffff }
+        drawing a { pen width 4 color #000000 stroke (10,30) (20,30) }
+        drawing b { pen width 4 color #000000 stroke (90,30) (100,30) }
+        cel c { key 0 a linear key 10 b }"#;
+
+    /// A bound cel: a straight skeleton along y = 30 that stays put, with a drawing whose second stroke
+    /// (y = 55) lies outside every quad.
+    const BOUND: &str = r#"film "t" { size 120 x 80 frames 11 background #ffffff }
+        skeleton rest { core (20,30) (60,30) (100,30) plus (20,20) (60,20) (100,20) minus (20,40) (60,40) (100,40) }
+        control still { key 0 rest key 10 rest }
+        drawing arm { pen width 3 color #000000 stroke (20,30) (100,30) stroke (30,55) (90,55) }
+        cel c skeleton rest control still { key 0 arm }"#;
+
+    fn sheet(text: &str) -> Sheet {
+        crate::check("t.dope", text).sheet.expect("valid scene")
+    }
+
+    fn options(frames: impl IntoIterator<Item = u32>) -> OnionOptions {
+        OnionOptions {
+            frames: frames.into_iter().collect(),
+            ..OnionOptions::default()
+        }
+    }
+
+    /// Red channel at a pixel (premultiplied; the canvas is opaque).
+    fn red(p: &Pixmap, x: u32, y: u32) -> u8 {
+        p.pixel(x, y).expect("inside").red()
+    }
+
+    fn is_background(p: &Pixmap, x: u32, y: u32) -> bool {
+        let c = p.pixel(x, y).expect("inside");
+        (c.red(), c.green(), c.blue(), c.alpha()) == (255, 255, 255, 255)
+    }
+
+    #[test]
+    fn keys_are_strong_and_inbetweens_light() {
+        let s = sheet(MOVING);
+        let p = onion(&s, &options(0..=10));
+        assert_eq!((p.width(), p.height()), (120, 60));
+        // Keys 0 and 10 in full black; the in-between at frame 5 (x 50..60) light grey.
+        assert!(red(&p, 15, 30) < 40, "key 0: {}", red(&p, 15, 30));
+        assert!(red(&p, 95, 30) < 40, "key 10: {}", red(&p, 95, 30));
+        let light = red(&p, 55, 30);
+        assert!((120..240).contains(&light), "in-between 5: {light}");
+        // Nothing far from the path but the labels.
+        assert!(is_background(&p, 60, 55));
+        // Labels above the keys' drawings: dark pixels in the band above each key.
+        let dark_in = |x0: u32, x1: u32| (x0..x1).any(|x| (8..27).any(|y| red(&p, x, y) < 128));
+        assert!(dark_in(10, 30), "label 0 above the first key");
+        assert!(dark_in(90, 118), "label 10 above the last key");
+        assert!(!dark_in(40, 70), "no label over an in-between");
+    }
+
+    #[test]
+    fn the_same_options_give_the_same_bytes() {
+        let s = sheet(MOVING);
+        let o = OnionOptions {
+            trails: true,
+            offset: DVec2::new(0.0, 1.5),
+            ..options(0..=10)
+        };
+        assert_eq!(onion(&s, &o).data(), onion(&s, &o).data());
+    }
+
+    #[test]
+    fn skeletons_only_draws_near_the_skeleton() {
+        let s = sheet(BOUND);
+        let with_drawing = onion(&s, &options([0, 5, 10]));
+        assert!(
+            red(&with_drawing, 60, 55) < 128,
+            "the stroke outside the skeleton is drawn"
+        );
+        let o = OnionOptions {
+            skeletons_only: true,
+            ..options([0, 5, 10])
+        };
+        let p = onion(&s, &o);
+        // The core (red bones) is drawn; the stroke at y = 55 is not.
+        let c = p.pixel(40, 30).expect("inside");
+        assert!(c.red() > 180 && c.green() < 120, "core in the bone colour: {c:?}");
+        for y in 36..80 {
+            for x in 0..120 {
+                assert!(is_background(&p, x, y), "({x}, {y}) far below the skeleton is drawn");
+            }
+        }
+        // Boundaries only on request.
+        assert!(is_background(&p, 40, 20));
+        let b = onion(
+            &s,
+            &OnionOptions {
+                boundaries: true,
+                ..o.clone()
+            },
+        );
+        assert!(!is_background(&b, 40, 20), "boundary drawn");
+    }
+
+    #[test]
+    fn offset_shifts_successive_frames() {
+        let s = sheet(MOVING);
+        let plain = onion(&s, &options([0, 10]));
+        let o = OnionOptions {
+            offset: DVec2::new(0.0, 20.0),
+            ..options([0, 10])
+        };
+        let shifted = onion(&s, &o);
+        // Frame 0 (index 0) stays; frame 10 (index 1) moves 20 px down.
+        assert!(red(&shifted, 15, 30) < 40);
+        assert!(red(&plain, 95, 30) < 40 && is_background(&plain, 95, 50));
+        assert!(red(&shifted, 95, 50) < 40 && is_background(&shifted, 95, 30));
+    }
+
+    #[test]
+    fn trails_join_positions_where_no_frame_is() {
+        let s = sheet(MOVING);
+        let plain = onion(&s, &options([0, 10]));
+        assert!(is_background(&plain, 55, 30), "nothing between the keys without trails");
+        let o = OnionOptions {
+            trails: true,
+            ..options([0, 10])
+        };
+        let p = onion(&s, &o);
+        let c = p.pixel(55, 30).expect("inside");
+        assert!(
+            c.blue() > c.red() && c.red() < 200,
+            "a blue trail between the keys: {c:?}"
+        );
+        // Bound cels: each node's trail (a resting skeleton has none; the skeleton moves below).
+        let moving = r#"film "t" { size 120 x 80 frames 11 background #ffffff }
+            skeleton rest { core (20,30) (60,30) plus (20,20) (60,20) minus (20,40) (60,40) }
+            control drop { key 0 rest key 10 { core (20,60) (60,60) plus (20,50) (60,50) minus (20,70) (60,70) } }
+            drawing arm { pen width 3 color #000000 stroke (20,30) (60,30) }
+            cel c skeleton rest control drop { key 0 arm }"#;
+        let s = sheet(moving);
+        let o = OnionOptions {
+            trails: true,
+            skeletons_only: true,
+            ..options([0, 10])
+        };
+        let p = onion(&s, &o);
+        let c = p.pixel(60, 45).expect("inside");
+        assert!(c.blue() > c.red(), "a node's trail: {c:?}");
+    }
+
+    #[test]
+    fn contact_sheet_lays_out_numbered_thumbnails() {
+        let s = sheet(MOVING);
+        let p = contact_sheet(&s, &[0, 5, 10], 2, 0.5);
+        // 2 columns x 2 rows of 60 x 30 thumbnails, margins around and between, a label row under each.
+        let (m, l) = (MARGIN as u32, LABEL_ROW as u32);
+        assert_eq!(p.width(), 2 * 60 + 3 * m);
+        assert_eq!(p.height(), 2 * (30 + l) + 3 * m);
+        let bg = rgba8(CONTACT_BACKGROUND).premultiply().to_color_u8();
+        let is_bg = |x: u32, y: u32| {
+            let c = p.pixel(x, y).expect("inside");
+            (c.red(), c.green(), c.blue()) == (bg.red(), bg.green(), bg.blue())
+        };
+        // The first thumbnail is the white film with the first key's dash scaled down.
+        let c = p.pixel(m + 20, m + 20).expect("inside");
+        assert_eq!((c.red(), c.green(), c.blue()), (255, 255, 255));
+        assert!(p.pixel(m + 7, m + 15).expect("inside").red() < 100, "the dash, halved");
+        // Text under each thumbnail, none in the margins or the empty fourth cell.
+        for (col, row) in [(0, 0), (1, 0), (0, 1)] {
+            let (x0, y0) = (m + col * (60 + m), m + row * (30 + l + m) + 30);
+            let text = (x0..x0 + 60).any(|x| (y0..y0 + l).any(|y| !is_bg(x, y)));
+            assert!(text, "label under cell ({col}, {row})");
+        }
+        let (x0, y0) = (m + 60 + m, m + 30 + l + m);
+        assert!(
+            (x0..x0 + 60).all(|x| (y0..y0 + 30 + l).all(|y| is_bg(x, y))),
+            "fourth cell empty"
+        );
+        // Fewer frames than columns: the sheet shrinks to them.
+        assert_eq!(contact_sheet(&s, &[3], 8, 0.5).width(), 60 + 2 * m);
+    }
+
+    #[test]
+    fn downscale_averages_areas() {
+        let mut src = Pixmap::new(4, 2).expect("size");
+        src.fill(Color::WHITE);
+        for y in 0..2 {
+            src.pixels_mut()[y * 4] = PremultipliedColorU8::from_rgba(0, 0, 0, 255).expect("valid");
+        }
+        let small = downscale(&src, 2, 1);
+        assert_eq!(small.pixel(0, 0).expect("inside").red(), 128);
+        assert_eq!(small.pixel(1, 0).expect("inside").red(), 255);
+    }
+
+    #[test]
+    fn draw_text_draws_digits_and_nothing_for_empty_text() {
+        let blank = || {
+            let mut p = Pixmap::new(40, 20).expect("size");
+            p.fill(Color::WHITE);
+            p
+        };
+        let mut p = blank();
+        draw_text(&mut p, "12", 2.0, 2.0, 11.0, Color::BLACK);
+        let inked = p.pixels().iter().filter(|c| c.red() < 200).count();
+        assert!(inked > 10, "{inked} dark pixels");
+        assert!(p.pixels().iter().all(|c| c.alpha() == 255 && c.red() == c.green()));
+        let mut e = blank();
+        draw_text(&mut e, "", 2.0, 2.0, 11.0, Color::BLACK);
+        assert_eq!(e.data(), blank().data());
+        // Clipped at the edges without panicking.
+        draw_text(&mut e, "12", -5.0, 15.0, 11.0, Color::BLACK);
+    }
+}
