@@ -280,23 +280,10 @@ fn gif_delay_cs(index: u32, rate: f64) -> u32 {
     (end(index + 1) - end(index)).clamp(0.0, f64::from(u16::MAX)) as u32
 }
 
-/// A frame rate as an exact rational `num/den` (NTSC rates like `23.976` are `24000/1001`), as in the
-/// EXR header written by `export`.
-fn rational_rate(rate: f64) -> (u64, u64) {
-    let ntsc = rate * 1.001;
-    if (rate - rate.round()).abs() < 1e-9 {
-        (rate.round() as u64, 1)
-    } else if (ntsc - ntsc.round()).abs() < 1e-3 {
-        (ntsc.round() as u64 * 1000, 1001)
-    } else {
-        ((rate * 1000.0).round() as u64, 1000)
-    }
-}
-
 /// One frame's duration in seconds as APNG's `(numerator, denominator)`: the rate's rational inverted and
 /// reduced, or, where that does not fit 16 bits, its last continued-fraction convergent that does.
 fn frame_delay(rate: f64) -> (u16, u16) {
-    let (rate_num, rate_den) = rational_rate(rate);
+    let (rate_num, rate_den) = crate::export::rational_rate(rate);
     let (num, den) = (rate_den, rate_num.max(1));
     let max = u64::from(u16::MAX);
     // Convergents h/k of num/den: exact at the end, the best approximations of their size on the way.
@@ -372,7 +359,7 @@ impl Ffmpeg {
         height: u32,
         rate: f64,
     ) -> Result<Ffmpeg, String> {
-        let (num, den) = rational_rate(rate);
+        let (num, den) = crate::export::rational_rate(rate);
         let mut command = Command::new(program);
         command
             .args(["-y", "-loglevel", "error", "-f", "rawvideo"])

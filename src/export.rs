@@ -183,14 +183,14 @@ pub fn linear_premultiplied(pixmap: &Pixmap) -> [Vec<f32>; 4] {
 }
 
 /// A frame rate as an exact rational where it is one of the NTSC rates (`23.976` is `24000/1001`).
-fn rational_rate(rate: f64) -> (i32, u32) {
+pub fn rational_rate(rate: f64) -> (u64, u64) {
     let ntsc = rate * 1.001;
     if (rate - rate.round()).abs() < 1e-9 {
-        (rate.round() as i32, 1)
+        (rate.round() as u64, 1)
     } else if (ntsc - ntsc.round()).abs() < 1e-3 {
-        ((ntsc.round() * 1000.0) as i32, 1001)
+        (ntsc.round() as u64 * 1000, 1001)
     } else {
-        ((rate * 1000.0).round() as i32, 1000)
+        ((rate * 1000.0).round() as u64, 1000)
     }
 }
 
@@ -221,7 +221,11 @@ pub fn encode_exr(layers: &[ExrLayer<'_>], rate: f64, frame: u32, float: bool) -
         }
     }
     let mut attributes = LayerAttributes {
-        frames_per_second: Some(rational_rate(rate)),
+        // Rates are at most 1000 frames/s (checked in `sheet`), so both parts fit EXR's i32/u32.
+        frames_per_second: Some({
+            let (num, den) = rational_rate(rate);
+            (num as i32, den as u32)
+        }),
         software_name: Some(Text::from("inbetween")),
         ..LayerAttributes::default()
     };

@@ -841,17 +841,10 @@ fn main() -> ExitCode {
                 eprintln!("{}: {}; no frames written", scene.display(), plural(errors, "error"));
                 return ExitCode::from(EXIT_SCENE);
             };
-            let total = sheet.film.frames;
-            let range = frames.unwrap_or(FrameRange { start: None, end: None });
-            let (start, end) = (range.start.unwrap_or(0), range.end.unwrap_or(total));
-            if start >= end {
-                return usage(&format!("the frame range {start}..{end} is empty"));
-            }
-            if end > total {
-                return usage(&format!(
-                    "the frame range {start}..{end} reaches past the film, which has frames 0..{total}"
-                ));
-            }
+            let (start, end) = match resolve_range(frames, sheet.film.frames) {
+                Ok(r) => (r.start, r.end),
+                Err(e) => return usage(&e),
+            };
             if end - start > 1 && !pattern.is_sequence() {
                 return usage(&format!(
                     "`{output}` has no frame number placeholder, so {} frames would overwrite one file; \
