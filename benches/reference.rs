@@ -7,8 +7,9 @@
 use divan::counter::ItemsCount;
 use divan::{Bencher, black_box};
 use inbetween::export::{FramePattern, PngCompression};
-use inbetween::sheet::Sheet;
-use inbetween::{batch, compose, export, raster};
+use inbetween::model::Sheet;
+
+use inbetween::{batch, export, frame, paint};
 
 fn main() {
     divan::main();
@@ -45,7 +46,7 @@ fn render_as(bencher: Bencher, sheet: Sheet, extension: &str, look: batch::Look)
     bencher.counter(ItemsCount::new(frames)).bench_local(|| {
         let job = batch::Job {
             sheet: &sheet,
-            frames: 0..frames,
+            frames: (0..frames).into(),
             pattern: &pattern,
             compression: PngCompression::Fast,
             threads: None,
@@ -65,7 +66,7 @@ fn film_to_exr_files(bencher: Bencher) {
 #[divan::bench(sample_count = 3, sample_size = 1)]
 fn film_lines_to_svg_files(bencher: Bencher) {
     let look = batch::Look {
-        pass: inbetween::raster::Pass::Lines,
+        pass: inbetween::paint::Pass::Lines,
         ..Default::default()
     };
     render_as(bencher, reference(), "svg", look);
@@ -90,7 +91,7 @@ fn evaluate_one_thread_without_skeletons(bencher: Bencher) {
     let frames = sheet.film.frames;
     bencher.counter(ItemsCount::new(frames)).bench_local(|| {
         for n in 0..frames {
-            black_box(compose::frame(&sheet, n));
+            black_box(frame::frame(&sheet, n));
         }
     });
 }
@@ -102,7 +103,7 @@ fn evaluate_one_thread(bencher: Bencher) {
     let frames = sheet.film.frames;
     bencher.counter(ItemsCount::new(frames)).bench_local(|| {
         for n in 0..frames {
-            black_box(compose::frame(&sheet, n));
+            black_box(frame::frame(&sheet, n));
         }
     });
 }
@@ -113,11 +114,11 @@ fn raster_one_thread(bencher: Bencher) {
     let sheet = reference();
     let frames: Vec<_> = (0..sheet.film.frames)
         .step_by(4)
-        .map(|n| compose::frame(&sheet, n))
+        .map(|n| frame::frame(&sheet, n))
         .collect();
     bencher.counter(ItemsCount::new(frames.len())).bench_local(|| {
         for f in &frames {
-            black_box(raster::raster(f));
+            black_box(paint::raster(f));
         }
     });
 }

@@ -1,55 +1,95 @@
 //! inbetween: a headless batch key-frame film renderer after Burtnyk & Wein (CACM 1976).
 //!
-//! The pipeline, one module per stage, data flowing one way (see ARCHITECTURE.md):
-//! `syntax` (text → AST) → `sheet` (AST → resolved [`sheet::Sheet`], every user error) → per frame, pure
-//! and infallible: `tween` (key frames → each cel's drawing) → `camera` → `compose` (a
-//! [`compose::Frame`] in plane order) → `raster` (tiny-skia) → `export` (files); `batch` runs frames in
-//! parallel. `diag` carries spans and diagnostics across all of them; `taper` holds the laws.
+//! The pipeline, one module per stage, imports flowing one way (see ARCHITECTURE.md):
+//! `syntax` (text → AST) → `resolve` (AST → the resolved [`model::Sheet`], every user error) → per
+//! frame, pure and infallible: `frame` (tween, the frame's skeleton, camera, compose: a
+//! [`frame::Frame`] in plane order) → `paint` (pixels, hidden-line vectors, overviews) → `export`
+//! (every file format; the only writer of files); `verify` judges frames against goldens; `batch`
+//! runs frames in parallel. `model` holds the resolved types, `geom` the math computed once per scene,
+//! `diag` spans and diagnostics. [`check`] runs syntax and resolve over a scene read through a
+//! [`Loader`].
 
-pub mod animate;
 pub mod batch;
-pub mod camera;
-pub mod compose;
 pub mod diag;
 pub mod export;
-pub mod overview;
-pub mod raster;
-pub mod sheet;
-pub mod skeleton;
+pub mod frame;
+pub mod geom;
+pub mod model;
+pub mod paint;
+pub mod resolve;
 pub mod syntax;
-pub mod taper;
-pub mod tween;
-pub mod vector;
 pub mod verify;
 
 use diag::{Diagnostic, Sources};
-use sheet::Sheet;
+use model::Sheet;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
 
-/// A scene file checked end to end: its sources (to render diagnostics), every diagnostic, and the
-/// sheet when there were no errors.
+/// A scene checked end to end: its sources (to render diagnostics), every diagnostic, the sheet when
+/// there were no errors, and every file that was read for it.
 pub struct Checked {
     pub sources: Sources,
     pub diagnostics: Vec<Diagnostic>,
     pub sheet: Option<Sheet>,
+    /// The files read, the scene first: what `watch` watches.
+    pub files: Vec<PathBuf>,
+}
+
+/// Reads the files a scene is made of: the filesystem in the CLI, memory in tests. The one way scene
+/// files are read, so a scene that reads other files (`include`, SVG artwork) reads them through here.
+pub trait Loader {
+    /// The text of a file, or why it cannot be read (said as `cannot read `PATH`: WHY`).
+    fn load(&self, path: &Path) -> Result<String, String>;
+}
+
+/// Reads scene files from disk.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct FileLoader;
+
+impl Loader for FileLoader {
+    fn load(&self, path: &Path) -> Result<String, String> {
+        std::fs::read_to_string(path).map_err(|e| e.to_string())
+    }
+}
+
+/// Scene files held in memory, by path.
+#[derive(Debug, Clone, Default)]
+pub struct MemoryLoader {
+    pub files: HashMap<PathBuf, String>,
+}
+
+impl Loader for MemoryLoader {
+    fn load(&self, path: &Path) -> Result<String, String> {
+        self.files.get(path).cloned().ok_or_else(|| "no such file".to_string())
+    }
+}
+
+/// Reads a scene through `loader` and checks it; `Err` names the file that could not be read and why.
+/// Never panics, whatever the text.
+pub fn check_file(loader: &dyn Loader, path: &Path) -> Result<Checked, String> {
+    let text = loader
+        .load(path)
+        .map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
+    let mut checked = check(&path.display().to_string(), &text);
+    checked.files.push(path.to_path_buf());
+    Ok(checked)
 }
 
 /// Parses and resolves scene text. Never panics, whatever the text.
 pub fn check(name: &str, text: &str) -> Checked {
     let mut sources = Sources::new();
     let file = sources.add(name, text);
-    match syntax::parse(file, text) {
-        Err(diagnostics) => Checked {
-            sources,
-            diagnostics,
-            sheet: None,
-        },
+    let (diagnostics, sheet) = match syntax::parse(file, text) {
+        Err(diagnostics) => (diagnostics, None),
         Ok(ast) => {
-            let resolved = sheet::resolve(&ast);
-            Checked {
-                sources,
-                diagnostics: resolved.diagnostics,
-                sheet: resolved.sheet,
-            }
+            let resolved = resolve::resolve(&ast);
+            (resolved.diagnostics, resolved.sheet)
         }
+    };
+    Checked {
+        sources,
+        diagnostics,
+        sheet,
+        files: Vec::new(),
     }
 }

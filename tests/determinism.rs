@@ -14,7 +14,7 @@ fn render_to(dir: &Path, threads: usize) -> Vec<(String, Vec<u8>)> {
     let job = batch::Job {
         sheet: &sheet,
         // Around the middle key: in-betweens under a moving, rotating, zooming camera.
-        frames: 110..126,
+        frames: (110..126).into(),
         pattern: &pattern,
         compression: PngCompression::Fast,
         threads: Some(threads),
@@ -68,12 +68,12 @@ fn passes_and_subsets_are_deterministic_too() {
         let pattern = FramePattern::parse(&format!("{}/f_####.png", dir.path().display())).expect("pattern");
         let job = batch::Job {
             sheet: &sheet,
-            frames: 0..sheet.film.frames,
+            frames: (0..sheet.film.frames).into(),
             pattern: &pattern,
             compression: PngCompression::Fast,
             threads: Some(threads),
             look: batch::Look {
-                pass: inbetween::raster::Pass::Lines,
+                pass: inbetween::paint::Pass::Lines,
                 cels: Some(vec![0]),
                 transparent: true,
                 ..Default::default()

@@ -2,14 +2,13 @@
 //! properties of the key-frame system (exact keys, holds, plays, rotation on arcs, smooth runs).
 
 use glam::DVec2;
-use inbetween::compose::{self, Frame};
-use inbetween::sheet::{Rgba, Sheet};
-use inbetween::tween;
+use inbetween::frame::{self, Frame};
+use inbetween::model::{Rgba, Sheet};
 use std::fmt::Write;
 
 /// A cel's drawing at a frame, on its skeleton if it has one (what `compose` does).
-fn cel_at(cel: &inbetween::sheet::Cel, frame: f64) -> inbetween::sheet::Drawing {
-    tween::cel_at(cel, frame, tween::skeleton_at(cel, frame).as_ref())
+fn cel_at(cel: &inbetween::model::Cel, frame: f64) -> inbetween::model::Drawing {
+    frame::cel_at(cel, frame, frame::skeleton_at(cel, frame).as_ref())
 }
 
 fn sheet(text: &str) -> Sheet {
@@ -70,7 +69,7 @@ fn example_scenes_evaluate_as_snapshotted() {
         let s = sheet(&std::fs::read_to_string(path).unwrap());
         let mut text = String::new();
         for &f in &s.film.verify {
-            text.push_str(&describe(&s, &compose::frame(&s, f)));
+            text.push_str(&describe(&s, &frame::frame(&s, f)));
         }
         insta::assert_snapshot!(text);
     });
@@ -204,7 +203,7 @@ fn the_camera_transforms_the_composite() {
         cel c { key 0 d }
         camera { key 0  key 10 pan 10 tilt 5 zoom 2 rotate 90 }"#,
     );
-    let f = compose::frame(&s, 10);
+    let f = frame::frame(&s, 10);
     let p = &f.planes[0].strokes[0];
     // The centre stays (then pans); (150,50) is 50 right of it, zoomed to 100, turned to point up.
     assert!((p.points[0] - DVec2::new(110.0, 55.0)).length() < 1e-9);
@@ -219,7 +218,7 @@ fn geometry_outside_the_frame_is_dropped() {
         drawing d { stroke (10,10) (20,20) width 2  stroke (500,500) (600,600) width 2  fill (-50,-50) (-40,-50) (-40,-40) }
         cel c { key 0 d }"#,
     );
-    let f = compose::frame(&s, 0);
+    let f = frame::frame(&s, 0);
     assert_eq!(f.planes[0].strokes.len(), 1);
     assert!(f.planes[0].fills.is_empty());
 }

@@ -1,4 +1,4 @@
-//! No input makes `inbetween::check` panic, and no sheet it returns makes `compose::frame` panic.
+//! No input makes `inbetween::check` panic, and no sheet it returns makes `frame::frame` panic.
 //!
 //! The corpus is every scene in `scenes/`, `tests/bad/` and `tests/warn/`. Each is (a) truncated at
 //! char boundaries and (b) edited at deterministic pseudo-random places, one byte inserted, deleted or
@@ -77,7 +77,7 @@ fn exercise(name: &str, text: &str) -> Option<String> {
         if let Some(sheet) = &checked.sheet {
             let last = sheet.film.frames.saturating_sub(1);
             for n in [0, last / 2, last] {
-                let _ = inbetween::compose::frame(sheet, n);
+                let _ = inbetween::frame::frame(sheet, n);
             }
         }
         None

@@ -1,5 +1,5 @@
 //! Skeleton control end to end: small scenes checked with `inbetween::check`, evaluated with
-//! `tween::skeleton_at` / `tween::cel_at` and `compose::frame`, against properties the paper's
+//! `frame::skeleton_at` / `frame::cel_at` and `frame::frame`, against properties the paper's
 //! rubber-sheet coordinates must have (identity, translation, rigid rotation, points outside the
 //! skeleton, holds driven through a motion, linear against smooth control, reuse of one control
 //! sequence), and every frame of the `scenes/limb_*.dope` films composed without garbage.
@@ -9,10 +9,9 @@
 //! compared one for one with the same cel unbound.
 
 use glam::DVec2;
-use inbetween::compose;
-use inbetween::sheet::{Cel, Drawing, Sheet};
-use inbetween::skeleton::{Rel, Skeleton};
-use inbetween::tween;
+use inbetween::frame;
+use inbetween::model::{Cel, Drawing, Sheet};
+use inbetween::model::{Rel, Skeleton};
 use std::sync::Arc;
 
 // ------------------------------------------------------------------ scene building
@@ -144,7 +143,7 @@ fn sheet(text: &str) -> Sheet {
 
 /// A cel's drawing at a frame on its frame's skeleton (what `compose` does).
 fn cel_at(cel: &Cel, frame: f64) -> Drawing {
-    tween::cel_at(cel, frame, tween::skeleton_at(cel, frame).as_ref())
+    frame::cel_at(cel, frame, frame::skeleton_at(cel, frame).as_ref())
 }
 
 /// Every point of a drawing: strokes, then fills (the order of relative coordinates).
@@ -172,7 +171,7 @@ fn skeleton_distance(a: &Skeleton, b: &Skeleton) -> f64 {
 
 fn nodes_skeleton(n: &Nodes) -> Skeleton {
     Skeleton {
-        pieces: vec![inbetween::skeleton::Piece {
+        pieces: vec![inbetween::model::Piece {
             core: n[0].clone(),
             plus: n[1].clone(),
             minus: n[2].clone(),
@@ -477,7 +476,7 @@ fn smooth_control_is_continuous_in_rate_where_linear_kinks() {
     };
     let (linear, smooth) = (sheet(&src("linear")), sheet(&src("smooth")));
     let (linear, smooth) = (&linear.cels[0], &smooth.cels[0]);
-    let sk = |cel: &Cel, f: f64| tween::skeleton_at(cel, f).expect("a bound cel has a skeleton");
+    let sk = |cel: &Cel, f: f64| frame::skeleton_at(cel, f).expect("a bound cel has a skeleton");
     for (pose, &f) in poses.iter().zip(&frames) {
         let pose = nodes_skeleton(pose);
         assert!(
@@ -567,8 +566,8 @@ fn one_control_sequence_drives_two_cels() {
     for f in 0..=40 {
         let f = f64::from(f);
         let (a, g) = (
-            tween::skeleton_at(arm, f).unwrap(),
-            tween::skeleton_at(ghost, f).unwrap(),
+            frame::skeleton_at(arm, f).unwrap(),
+            frame::skeleton_at(ghost, f).unwrap(),
         );
         assert_eq!(a, g, "frame {f}: one skeleton for both cels");
         assert_eq!(a, ca.pose_at(f));
@@ -635,7 +634,7 @@ fn a_key_drawn_over_its_own_skeleton_is_carried_by_relative_coordinates() {
     let cel = &s.cels[0];
     assert!(cel.control.is_none() && cel.rigged);
     let expected = nodes_skeleton(&rest()).lerp(&nodes_skeleton(&low), 0.25);
-    assert!(skeleton_distance(&tween::skeleton_at(cel, 10.0).unwrap(), &expected) < 1e-9);
+    assert!(skeleton_distance(&frame::skeleton_at(cel, 10.0).unwrap(), &expected) < 1e-9);
     // Both keys have the same relative coordinates: the in-between is the limb on that skeleton,
     // 30·0.25 px lower.
     let e = max_distance(
@@ -703,7 +702,7 @@ fn every_frame_of_the_limb_films_is_finite_and_on_the_page() {
         let sheet = checked.sheet.unwrap_or_else(|| panic!("{name} checks"));
         let (w, h) = (f64::from(sheet.film.width), f64::from(sheet.film.height));
         for f in 0..sheet.film.frames {
-            let frame = compose::frame(&sheet, f);
+            let frame = frame::frame(&sheet, f);
             for plane in &frame.planes {
                 let all = plane
                     .strokes
@@ -819,9 +818,9 @@ fn a_camera_on_a_control_sequence_turns_the_bound_image() {
     );
     let plain = inbetween::check("p.dope", &scene(""));
     let (turned, plain) = (turned.sheet.expect("valid"), plain.sheet.expect("valid"));
-    let at = |s: &inbetween::sheet::Sheet, f: f64| {
+    let at = |s: &inbetween::model::Sheet, f: f64| {
         let cel = &s.cels[0];
-        inbetween::tween::cel_at(cel, f, inbetween::tween::skeleton_at(cel, f).as_ref())
+        inbetween::frame::cel_at(cel, f, inbetween::frame::skeleton_at(cel, f).as_ref())
     };
     let (a, b) = (at(&plain, 10.0), at(&turned, 10.0));
     let pivot = glam::DVec2::new(150.0, 250.0);

@@ -6,7 +6,7 @@
 //! 2 halfway, as the eye expects; the other moves interpolate linearly in their taper's weight, or on
 //! Akima curves through the keys of a run of three or more `smooth` keys.
 
-use crate::sheet::{Camera, CameraKey, Film};
+use crate::model::{Camera, CameraKey, Film};
 use glam::{DAffine2, DMat2, DVec2};
 
 /// The camera's settings at one frame.
@@ -89,7 +89,7 @@ pub fn view_at(camera: &Camera, frame: f64) -> View {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::taper::Taper;
+    use crate::model::Taper;
 
     fn film() -> Film {
         Film {

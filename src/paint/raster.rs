@@ -5,13 +5,9 @@
 //! The lines and surfaces passes keep ink or paint only; in the lines pass a plane's paint erases the
 //! ink below it instead of covering it. Every path is rasterised exactly once.
 
-use crate::compose::Frame;
-use crate::sheet::Rgba;
-use glam::DVec2;
-use tiny_skia::{
-    BlendMode, Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, PixmapPaint, Stroke as SkStroke,
-    Transform,
-};
+use super::{color, line, overlay, path};
+use crate::frame::Frame;
+use tiny_skia::{BlendMode, FillRule, Paint, Pixmap, PixmapPaint, Transform};
 
 /// Which image of the composite playback to produce (the paper's "composite line image with hidden
 /// lines removed and a composite surface sequence", and their composite).
@@ -44,7 +40,7 @@ pub fn raster_pass(frame: &Frame, pass: Pass) -> Pixmap {
     let erases = pass == Pass::Lines || frame.planes.iter().any(|p| p.occluder);
     if !erases {
         if let Some(bg) = frame.background {
-            pixmap.fill(color(bg));
+            pixmap.fill(color(bg, 1.0));
         }
     }
     for plane in &frame.planes {
@@ -62,7 +58,7 @@ pub fn raster_pass(frame: &Frame, pass: Pass) -> Pixmap {
             };
             for fill in &plane.fills {
                 if let Some(path) = path(&fill.points, true) {
-                    paint.set_color(color(fill.color));
+                    paint.set_color(color(fill.color, 1.0));
                     pixmap.fill_path(&path, &paint, FillRule::Winding, Transform::identity(), None);
                 }
             }
@@ -71,14 +67,8 @@ pub fn raster_pass(frame: &Frame, pass: Pass) -> Pixmap {
         if ink {
             for stroke in &plane.strokes {
                 if let Some(path) = path(&stroke.points, stroke.closed) {
-                    paint.set_color(color(stroke.color));
-                    let style = SkStroke {
-                        width: stroke.width as f32,
-                        line_cap: LineCap::Round,
-                        line_join: LineJoin::Round,
-                        ..SkStroke::default()
-                    };
-                    pixmap.stroke_path(&path, &paint, &style, Transform::identity(), None);
+                    paint.set_color(color(stroke.color, 1.0));
+                    pixmap.stroke_path(&path, &paint, &line(stroke.width as f32), Transform::identity(), None);
                 }
             }
         }
@@ -86,7 +76,7 @@ pub fn raster_pass(frame: &Frame, pass: Pass) -> Pixmap {
     if erases {
         if let Some(bg) = frame.background {
             let mut under = Pixmap::new(frame.width, frame.height).expect("same size");
-            under.fill(color(bg));
+            under.fill(color(bg, 1.0));
             under.draw_pixmap(
                 0,
                 0,
@@ -100,58 +90,7 @@ pub fn raster_pass(frame: &Frame, pass: Pass) -> Pixmap {
     }
     // Skeleton overlays (`--show-skeletons`) lie over every plane.
     for sk in frame.planes.iter().filter_map(|p| p.skeleton.as_ref()) {
-        skeleton_overlay(&mut pixmap, sk, &mut paint);
+        overlay::skeleton(&mut pixmap, sk, true, true, &mut paint);
     }
     pixmap
-}
-
-/// Boundaries thin, the core thicker, its nodes as dots: the paper's stick figure over the image.
-fn skeleton_overlay(pixmap: &mut Pixmap, sk: &crate::skeleton::Skeleton, paint: &mut Paint) {
-    let line = |width: f32| SkStroke {
-        width,
-        line_cap: LineCap::Round,
-        line_join: LineJoin::Round,
-        ..SkStroke::default()
-    };
-    for piece in &sk.pieces {
-        paint.set_color(Color::from_rgba8(232, 64, 42, 140));
-        for boundary in [&piece.plus, &piece.minus] {
-            if let Some(p) = path(boundary, false) {
-                pixmap.stroke_path(&p, paint, &line(1.0), Transform::identity(), None);
-            }
-        }
-        paint.set_color(Color::from_rgba8(232, 64, 42, 255));
-        if let Some(p) = path(&piece.core, false) {
-            pixmap.stroke_path(&p, paint, &line(2.0), Transform::identity(), None);
-        }
-        for node in &piece.core {
-            if let Some(dot) = PathBuilder::from_circle(node.x as f32, node.y as f32, 3.0) {
-                pixmap.fill_path(&dot, paint, FillRule::Winding, Transform::identity(), None);
-            }
-        }
-    }
-}
-
-fn color(c: Rgba) -> Color {
-    Color::from_rgba(
-        c.r.clamp(0.0, 1.0),
-        c.g.clamp(0.0, 1.0),
-        c.b.clamp(0.0, 1.0),
-        c.a.clamp(0.0, 1.0),
-    )
-    .unwrap_or(Color::BLACK)
-}
-
-/// A polyline path; `None` when it has no extent tiny-skia can draw (a single point, non-finite values).
-pub fn path(points: &[DVec2], closed: bool) -> Option<tiny_skia::Path> {
-    let (first, rest) = points.split_first()?;
-    let mut pb = PathBuilder::with_capacity(points.len() + 1, points.len() + 1);
-    pb.move_to(first.x as f32, first.y as f32);
-    for p in rest {
-        pb.line_to(p.x as f32, p.y as f32);
-    }
-    if closed {
-        pb.close();
-    }
-    pb.finish()
 }

@@ -10,18 +10,14 @@
 //!
 //! Both are pure functions of their arguments returning premultiplied pixmaps; nothing is written.
 
-use crate::compose::{self, Frame, Options, Plane};
-use crate::raster::{self, path};
-use crate::sheet::{MAX_PIXELS, MAX_SIDE, Rgba, Sheet};
-use crate::skeleton::Skeleton;
-use crate::taper::Akima;
+use super::{color, line, overlay, path, raster, resample};
+use crate::frame::{self, Frame, Options, Plane};
+use crate::model::{Akima, MAX_PIXELS, MAX_SIDE, Rgba, Sheet, Skeleton};
 use ab_glyph::{Font, FontRef, PxScale, ScaleFont, point};
 use glam::DVec2;
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::OnceLock;
-use tiny_skia::{
-    Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, PremultipliedColorU8, Stroke as SkStroke, Transform,
-};
+use tiny_skia::{Color, FillRule, Paint, Pixmap, PixmapPaint, PremultipliedColorU8, Transform};
 
 /// What [`onion`] superimposes and how.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -48,8 +44,6 @@ const LIGHT_INK: f32 = 0.25;
 const LIGHT_PAINT: f32 = 0.08;
 /// Key frames: strokes in full colour, fills at this alpha so in-betweens below stay visible.
 const STRONG_PAINT: f32 = 0.35;
-/// The stick figure's colour (as `--show-skeletons` draws it).
-const BONE: (u8, u8, u8) = (232, 64, 42);
 /// Trails: a blue distinct from the bones.
 const TRAIL: (u8, u8, u8, u8) = (43, 108, 176, 200);
 const LABEL: (u8, u8, u8, u8) = (34, 34, 34, 255);
@@ -94,7 +88,7 @@ pub fn onion(sheet: &Sheet, options: &OnionOptions) -> Pixmap {
         .enumerate()
         .map(|(i, &f)| {
             let shift = options.offset * i as f64;
-            let mut frame = compose::frame_with(sheet, f, compose_options);
+            let mut frame = frame::frame_with(sheet, f, compose_options);
             shift_frame(&mut frame, shift);
             (f, shift, frame)
         })
@@ -198,9 +192,16 @@ pub fn contact_sheet(sheet: &Sheet, frames: &[u32], columns: u32, scale: f64) ->
         let (col, row) = (i as u64 % cols, i as u64 / cols);
         let x = MARGIN + col * (tw + MARGIN);
         let y = MARGIN + row * (th + LABEL_ROW + MARGIN);
-        let full = raster::raster(&compose::frame(sheet, f));
-        let thumb = downscale(&full, tw as u32, th as u32);
-        over(&mut pixmap, &thumb, x as u32, y as u32);
+        let full = raster(&frame::frame(sheet, f));
+        let thumb = resample::resize(&full, tw as u32, th as u32);
+        pixmap.draw_pixmap(
+            x as i32,
+            y as i32,
+            thumb.as_ref(),
+            &PixmapPaint::default(),
+            Transform::identity(),
+            None,
+        );
         let text = f.to_string();
         let (lw, lh) = text_size(&text, LABEL_PX);
         let lx = x as f32 + (tw as f32 - lw) * 0.5;
@@ -255,34 +256,9 @@ fn draw_drawings(pixmap: &mut Pixmap, frame: &Frame, ink: f32, fills: f32, paint
     }
 }
 
-/// The stick figure: core lines and node dots; boundaries thin when asked for. Key frames in full
-/// colour (core 2 px, dots r 3), in-betweens light (core 1 px, dots r 2).
+/// The stick figure: core lines and node dots; boundaries thin when asked for.
 fn stick_figure(pixmap: &mut Pixmap, sk: &Skeleton, strong: bool, boundaries: bool, paint: &mut Paint) {
-    let (r, g, b) = BONE;
-    let (alpha, width, dot, edge) = if strong {
-        (255, 2.0, 3.0, 140)
-    } else {
-        (80, 1.0, 2.0, 40)
-    };
-    for piece in &sk.pieces {
-        if boundaries {
-            paint.set_color(Color::from_rgba8(r, g, b, edge));
-            for boundary in [&piece.plus, &piece.minus] {
-                if let Some(p) = path(boundary, false) {
-                    pixmap.stroke_path(&p, paint, &line(1.0), Transform::identity(), None);
-                }
-            }
-        }
-        paint.set_color(Color::from_rgba8(r, g, b, alpha));
-        if let Some(p) = path(&piece.core, false) {
-            pixmap.stroke_path(&p, paint, &line(width), Transform::identity(), None);
-        }
-        for node in &piece.core {
-            if let Some(d) = PathBuilder::from_circle(node.x as f32, node.y as f32, dot) {
-                pixmap.fill_path(&d, paint, FillRule::Winding, Transform::identity(), None);
-            }
-        }
-    }
+    overlay::skeleton(pixmap, sk, strong, boundaries, paint);
 }
 
 /// What a trail follows: a skeleton node (cel, piece, node) or a stroke end (cel, stroke, last?).
@@ -309,7 +285,7 @@ fn draw_trails(pixmap: &mut Pixmap, sheet: &Sheet, options: &OnionOptions, paint
         }
         last_frame = Some(f);
         let shift = options.offset * i as f64;
-        let frame = compose::frame_with(sheet, f, unculled);
+        let frame = frame::frame_with(sheet, f, unculled);
         let t = f64::from(f);
         for plane in &frame.planes {
             match &plane.skeleton {
@@ -409,79 +385,6 @@ fn label_anchor(frame: &Frame, owners: &[usize], skeletons_only: bool) -> Option
     by_owner.or_else(|| frame.planes.iter().rev().find_map(anchor))
 }
 
-/// Area (box) filter of a premultiplied pixmap to `w` x `h`: each output pixel is the mean of the
-/// source area it covers, weighted by overlap. Separable, deterministic.
-fn downscale(src: &Pixmap, w: u32, h: u32) -> Pixmap {
-    let weights = |from: u32, to: u32| -> Vec<Vec<(usize, f32)>> {
-        let ratio = f64::from(from) / f64::from(to);
-        (0..to)
-            .map(|o| {
-                let (a, b) = (f64::from(o) * ratio, f64::from(o + 1) * ratio);
-                let (first, last) = (a.floor() as u32, (b.ceil() as u32).min(from).max(a.floor() as u32 + 1));
-                (first..last)
-                    .filter_map(|s| {
-                        let overlap = (b.min(f64::from(s + 1)) - a.max(f64::from(s))) / ratio;
-                        (overlap > 0.0).then_some((s.min(from - 1) as usize, overlap as f32))
-                    })
-                    .collect()
-            })
-            .collect()
-    };
-    let (sw, sh) = (src.width(), src.height());
-    let (wx, wy) = (weights(sw, w), weights(sh, h));
-    let pixels = src.pixels();
-    // Horizontal pass into f32 rows, then vertical.
-    let mut rows = vec![[0f32; 4]; (w * sh) as usize];
-    for y in 0..sh as usize {
-        for (x, ws) in wx.iter().enumerate() {
-            let mut acc = [0f32; 4];
-            for &(s, k) in ws {
-                let p = pixels[y * sw as usize + s];
-                for (c, v) in acc.iter_mut().zip([p.red(), p.green(), p.blue(), p.alpha()]) {
-                    *c += f32::from(v) * k;
-                }
-            }
-            rows[y * w as usize + x] = acc;
-        }
-    }
-    let mut out = Pixmap::new(w, h).expect("thumbnail size is positive");
-    let out_pixels = out.pixels_mut();
-    for (y, ws) in wy.iter().enumerate() {
-        for x in 0..w as usize {
-            let mut acc = [0f32; 4];
-            for &(s, k) in ws {
-                let p = rows[s * w as usize + x];
-                for c in 0..4 {
-                    acc[c] += p[c] * k;
-                }
-            }
-            out_pixels[y * w as usize + x] = premultiplied(acc);
-        }
-    }
-    out
-}
-
-/// Source-over of `src` onto `dst` at `(x, y)` (premultiplied, integer placement).
-fn over(dst: &mut Pixmap, src: &Pixmap, x: u32, y: u32) {
-    let (dw, sw) = (dst.width() as usize, src.width() as usize);
-    let src_pixels = src.pixels();
-    let dst_pixels = dst.pixels_mut();
-    for sy in 0..src.height() as usize {
-        for sx in 0..sw {
-            let s = src_pixels[sy * sw + sx];
-            let d = &mut dst_pixels[(y as usize + sy) * dw + x as usize + sx];
-            let k = 1.0 - f32::from(s.alpha()) / 255.0;
-            let blend = |a: u8, b: u8| f32::from(a) + f32::from(b) * k;
-            *d = premultiplied([
-                blend(s.red(), d.red()),
-                blend(s.green(), d.green()),
-                blend(s.blue(), d.blue()),
-                blend(s.alpha(), d.alpha()),
-            ]);
-        }
-    }
-}
-
 /// Rounds premultiplied channels (0..=255 scale) to a valid pixel (colour channels at most alpha).
 fn premultiplied([r, g, b, a]: [f32; 4]) -> PremultipliedColorU8 {
     let q = |v: f32| v.round().clamp(0.0, 255.0) as u8;
@@ -553,26 +456,6 @@ fn text_size(text: &str, px: f32) -> (f32, f32) {
         previous = Some(id);
     }
     (width, scaled.ascent() - scaled.descent())
-}
-
-fn line(width: f32) -> SkStroke {
-    SkStroke {
-        width,
-        line_cap: LineCap::Round,
-        line_join: LineJoin::Round,
-        ..SkStroke::default()
-    }
-}
-
-/// A sheet colour with its alpha multiplied by `alpha`.
-fn color(c: Rgba, alpha: f32) -> Color {
-    Color::from_rgba(
-        c.r.clamp(0.0, 1.0),
-        c.g.clamp(0.0, 1.0),
-        c.b.clamp(0.0, 1.0),
-        (c.a * alpha).clamp(0.0, 1.0),
-    )
-    .unwrap_or(Color::BLACK)
 }
 
 #[cfg(test)]
@@ -763,7 +646,7 @@ mod tests {
         for y in 0..2 {
             src.pixels_mut()[y * 4] = PremultipliedColorU8::from_rgba(0, 0, 0, 255).expect("valid");
         }
-        let small = downscale(&src, 2, 1);
+        let small = resample::resize(&src, 2, 1);
         assert_eq!(small.pixel(0, 0).expect("inside").red(), 128);
         assert_eq!(small.pixel(1, 0).expect("inside").red(), 255);
     }

@@ -44,8 +44,8 @@
 //! Pure, deterministic (vectors only, no hashing, no threads: i_overlay's multithreading feature is off)
 //! and infallible.
 
-use crate::compose::Frame;
-use crate::sheet::{Fill, Rgba, Stroke};
+use crate::frame::Frame;
+use crate::model::{Fill, Rgba, Stroke};
 use glam::DVec2;
 use i_overlay::core::fill_rule::FillRule;
 use i_overlay::float::clip::FloatClip;
@@ -71,7 +71,7 @@ pub struct VisibleStroke {
 /// but have no strokes of their own. Fully hidden strokes are omitted. Pure, deterministic, infallible.
 pub fn visible_lines(frame: &Frame) -> Vec<VisibleStroke> {
     let planes = &frame.planes;
-    let inked = |p: &crate::compose::Plane| !p.occluder && !p.strokes.is_empty();
+    let inked = |p: &crate::frame::Plane| !p.occluder && !p.strokes.is_empty();
     let Some(lowest) = planes.iter().position(inked) else {
         return Vec::new();
     };
@@ -248,7 +248,7 @@ fn winding(p: DVec2, contours: &[&[Pt]]) -> i32 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::compose::Plane;
+    use crate::frame::Plane;
 
     const RED: Rgba = Rgba {
         r: 1.0,

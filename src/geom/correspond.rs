@@ -1,17 +1,12 @@
-//! Key frames → the in-between drawing of each cel at a frame (before the camera), and the stroke
-//! correspondence that makes it a weighted sum.
+//! Stroke correspondence: key drawings resampled so in-betweening is a weighted sum, computed once per
+//! key pair by `resolve`.
 //!
-//! Correspondence (computed once per key pair, in `sheet`): stroke k of one key drawing maps to stroke k
-//! of the next, fill k to fill k. Two polylines with different vertex counts are both resampled at the
-//! union of their normalised arc-length vertex positions (closed outlines include the closing edge), so
-//! each keeps all of its own vertices — and therefore its exact shape on its own key frame — and both
-//! get the same number of points. Per frame, in-betweening is then `p = a + (b − a)·s` with `s` the
-//! interval's taper, and the key's rotation is superimposed: the angle and pivot interpolate with the same
-//! weight and the in-between turns about the pivot, so points travel on arcs.
+//! Stroke k of one key drawing maps to stroke k of the next, fill k to fill k. Two polylines with
+//! different vertex counts are both resampled at the union of their normalised arc-length vertex
+//! positions (closed outlines include the closing edge), so each keeps all of its own vertices — and
+//! therefore its exact shape on its own key frame — and both get the same number of points.
 
-use crate::sheet::{Bound, Cel, Drawing, Fill, Interval, Key, SmoothRun, Stroke};
-use crate::skeleton::{Rel, Skeleton};
-use crate::taper::Akima;
+use crate::model::{Akima, Drawing, Fill, SmoothRun, Stroke};
 use glam::DVec2;
 
 /// Why two key drawings cannot be in-betweened.
@@ -209,14 +204,9 @@ pub fn total_length(d: &Drawing) -> f64 {
         + d.fills.iter().map(|f| outline(&f.points, true)).sum::<f64>()
 }
 
-/// Every point coordinate of a drawing in one list: strokes then fills, x then y per point.
+/// Every point coordinate of a drawing in one list: x then y per point, in [`Drawing::points`] order.
 pub fn flatten(d: &Drawing) -> Vec<f64> {
-    d.strokes
-        .iter()
-        .flat_map(|s| &s.points)
-        .chain(d.fills.iter().flat_map(|f| &f.points))
-        .flat_map(|p| [p.x, p.y])
-        .collect()
+    d.points().flat_map(|p| [p.x, p.y]).collect()
 }
 
 /// Akima curves through three or more corresponding key drawings at the given frames.
@@ -232,207 +222,10 @@ pub fn smooth_run(drawings: &[&Drawing], frames: &[f64]) -> Option<SmoothRun> {
     })
 }
 
-/// Turns points about a pivot, counter-clockwise on screen (y down) for positive degrees.
-fn rotate_points<'a>(points: impl Iterator<Item = &'a mut DVec2>, degrees: f64, pivot: DVec2) {
-    if degrees == 0.0 {
-        return;
-    }
-    let (sin, cos) = degrees.to_radians().sin_cos();
-    for p in points {
-        let d = *p - pivot;
-        *p = pivot + DVec2::new(cos * d.x + sin * d.y, -sin * d.x + cos * d.y);
-    }
-}
-
-/// A key's own image: its drawing (mapped through the frame's skeleton when bound), turned.
-fn posed(key: &Key, skeleton: Option<&Skeleton>) -> Drawing {
-    let mut d = (*key.pose.drawing).clone();
-    if let (Some(bound), Some(sk)) = (&key.bound, skeleton) {
-        for (p, r) in points_mut(&mut d).zip(bound.rel.iter()) {
-            *p = display(sk, *r, *p);
-        }
-    }
-    rotate(&mut d, key.pose.angle, key.pose.pivot);
-    d
-}
-
-fn points_mut(d: &mut Drawing) -> impl Iterator<Item = &mut DVec2> {
-    d.strokes
-        .iter_mut()
-        .flat_map(|s| &mut s.points)
-        .chain(d.fills.iter_mut().flat_map(|f| &mut f.points))
-}
-
-/// Where a point drawn at `p` with relative coordinates `r` shows on a skeleton (outside points stay).
-fn display(sk: &Skeleton, r: Rel, p: DVec2) -> DVec2 {
-    match r {
-        Rel::Inside { piece, l, w } => sk.to_display(piece, l, w),
-        Rel::Outside => p,
-    }
-}
-
-/// The in-between of a bound cel: points inside the same skeleton piece at both keys interpolate their
-/// relative `(L, W)` and are mapped through the frame's skeleton; any other point (outside at either key,
-/// or in two pieces) interpolates between its two displayed positions.
-fn blend_bound(iv: &Interval, (a, b): &(Bound, Bound), s: f64, sk: &Skeleton) -> Drawing {
-    let mut d = blend(&iv.from, &iv.to, s);
-    let from = flatten_points(&iv.from);
-    let to = flatten_points(&iv.to);
-    for (k, p) in points_mut(&mut d).enumerate() {
-        *p = match (a.rel[k], b.rel[k]) {
-            (
-                Rel::Inside { piece, l: la, w: wa },
-                Rel::Inside {
-                    piece: pb,
-                    l: lb,
-                    w: wb,
-                },
-            ) if piece == pb => sk.to_display(piece, lerp(la, lb, s), lerp(wa, wb, s)),
-            (ra, rb) => display(sk, ra, from[k]).lerp(display(sk, rb, to[k]), s),
-        };
-    }
-    d
-}
-
-fn flatten_points(d: &Drawing) -> Vec<DVec2> {
-    d.strokes
-        .iter()
-        .flat_map(|s| s.points.iter().copied())
-        .chain(d.fills.iter().flat_map(|f| f.points.iter().copied()))
-        .collect()
-}
-
-/// The skeleton a bound cel is shown on at a frame: its control sequence's pose, or else the in-between
-/// of its keys' reference skeletons (with the keys' laws). `None` for a cel without skeleton control.
-pub fn skeleton_at(cel: &Cel, frame: f64) -> Option<Skeleton> {
-    if !cel.rigged {
-        return None;
-    }
-    if let Some(control) = &cel.control {
-        return Some(control.pose_at(frame));
-    }
-    let reference = |k: &Key| k.bound.as_ref().map(|b| (*b.reference).clone());
-    let (first, last) = (&cel.keys[0], &cel.keys[cel.keys.len() - 1]);
-    if frame <= f64::from(first.frame) {
-        return reference(first);
-    }
-    if frame >= f64::from(last.frame) {
-        return reference(last);
-    }
-    let i = cel.intervals.partition_point(|iv| f64::from(iv.end) <= frame);
-    let iv = &cel.intervals[i];
-    let u = (frame - f64::from(iv.start)) / f64::from(iv.end - iv.start);
-    let (a, b) = iv.bound.as_ref()?;
-    Some(a.reference.lerp(&b.reference, iv.taper.weight(u)))
-}
-
-fn rotate(d: &mut Drawing, degrees: f64, pivot: DVec2) {
-    let points = d
-        .strokes
-        .iter_mut()
-        .flat_map(|s| &mut s.points)
-        .chain(d.fills.iter_mut().flat_map(|f| &mut f.points));
-    rotate_points(points, degrees, pivot);
-}
-
-fn lerp(a: f64, b: f64, s: f64) -> f64 {
-    a + (b - a) * s
-}
-
-/// The weighted sum of two corresponding drawings.
-fn blend(from: &Drawing, to: &Drawing, s: f64) -> Drawing {
-    Drawing {
-        strokes: from
-            .strokes
-            .iter()
-            .zip(&to.strokes)
-            .map(|(a, b)| Stroke {
-                points: a.points.iter().zip(&b.points).map(|(p, q)| p.lerp(*q, s)).collect(),
-                closed: a.closed,
-                // An overshooting law can take a width below 0: no ink rather than a negative width.
-                width: lerp(a.width, b.width, s).max(0.0),
-                color: a.color.lerp(b.color, s),
-            })
-            .collect(),
-        fills: from
-            .fills
-            .iter()
-            .zip(&to.fills)
-            .map(|(a, b)| Fill {
-                points: a.points.iter().zip(&b.points).map(|(p, q)| p.lerp(*q, s)).collect(),
-                color: a.color.lerp(b.color, s),
-            })
-            .collect(),
-    }
-}
-
-/// Points from a smooth run's curves; widths and colours from the interval's keys at weight `u`.
-fn smooth_at(run: &SmoothRun, interval: &Interval, frame: f64, u: f64) -> Drawing {
-    let mut coords = run.curves.iter().map(|c| c.eval(frame));
-    let mut next = || DVec2::new(coords.next().unwrap_or(0.0), coords.next().unwrap_or(0.0));
-    let mut d = run.layout.clone();
-    for (k, s) in d.strokes.iter_mut().enumerate() {
-        for p in &mut s.points {
-            *p = next();
-        }
-        s.width = lerp(interval.from.strokes[k].width, interval.to.strokes[k].width, u).max(0.0);
-        s.color = interval.from.strokes[k].color.lerp(interval.to.strokes[k].color, u);
-    }
-    for (k, f) in d.fills.iter_mut().enumerate() {
-        for p in &mut f.points {
-            *p = next();
-        }
-        f.color = interval.from.fills[k].color.lerp(interval.to.fills[k].color, u);
-    }
-    d
-}
-
-/// The cel's drawing at a frame, in scene pixels: a key's own image on its frame, the first key's before
-/// it, the last key's after it, an in-between elsewhere. A skeleton-bound cel is shown on `skeleton`
-/// (from [`skeleton_at`]).
-pub fn cel_at(cel: &Cel, frame: f64, skeleton: Option<&Skeleton>) -> Drawing {
-    let first = &cel.keys[0];
-    let last = &cel.keys[cel.keys.len() - 1];
-    if frame <= f64::from(first.frame) {
-        return posed(first, skeleton);
-    }
-    if frame >= f64::from(last.frame) {
-        return posed(last, skeleton);
-    }
-    let i = cel.intervals.partition_point(|iv| f64::from(iv.end) <= frame);
-    let iv = &cel.intervals[i];
-    if frame == f64::from(iv.start) {
-        // On a key, its own drawing: exact, without the points resampling added.
-        return posed(&cel.keys[i], skeleton);
-    }
-    let u = (frame - f64::from(iv.start)) / f64::from(iv.end - iv.start);
-    let (s, mut drawing) = match (&iv.smooth, &iv.bound, skeleton) {
-        (Some(run), _, _) => (u, smooth_at(run, iv, frame, u)),
-        (None, bound, sk) => {
-            let s = iv.taper.weight(u);
-            // Held or stepped to a key's image: that key's own drawing, exactly.
-            if s == 0.0 {
-                return posed(&cel.keys[i], skeleton);
-            }
-            if s == 1.0 {
-                return posed(&cel.keys[i + 1], skeleton);
-            }
-            match (bound, sk) {
-                (Some(pair), Some(sk)) => (s, blend_bound(iv, pair, s, sk)),
-                _ => (s, blend(&iv.from, &iv.to, s)),
-            }
-        }
-    };
-    let angle = lerp(iv.angle.0, iv.angle.1, s);
-    let pivot = iv.pivot.0.lerp(iv.pivot.1, s);
-    rotate(&mut drawing, angle, pivot);
-    drawing
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sheet::Rgba;
+    use crate::model::Rgba;
 
     fn stroke(points: &[(f64, f64)], closed: bool) -> Stroke {
         Stroke {
@@ -546,13 +339,5 @@ mod tests {
             fills: vec![],
         };
         assert_eq!(densify(&square, 2.0).strokes[0].points.len(), 8, "the closing edge too");
-    }
-
-    #[test]
-    fn rotation_is_counter_clockwise_on_screen() {
-        let mut p = [DVec2::new(10.0, 0.0)];
-        rotate_points(p.iter_mut(), 90.0, DVec2::ZERO);
-        // y down: counter-clockwise on screen takes +x to −y (up).
-        assert!((p[0] - DVec2::new(0.0, -10.0)).length() < 1e-12);
     }
 }

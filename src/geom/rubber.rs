@@ -1,5 +1,4 @@
-//! Skeleton control: the paper's rubber-sheet coordinates. Absolute points ↔ relative `(L, W)` over a
-//! skeleton, and control sequences → the skeleton of each frame.
+//! The paper's rubber-sheet coordinates: absolute points ↔ relative `(L, W)` over a skeleton.
 //!
 //! A skeleton is one or more pieces; a piece is a core polyline `C0..Cn` (the L axis, W = 0) with a
 //! positive boundary `B+0..B+n` (W = +1) and a negative one `B-0..B-n` (W = −1). Each core edge and its
@@ -29,32 +28,8 @@
 //! skeleton) a point belongs to the quad where it is nearest the core (smallest `|w|`), the first such
 //! quad in order (piece, core edge, positive side first) on a tie — a deterministic rule.
 
-use crate::taper::{Akima, Taper};
+use crate::model::{Drawing, Rel, Skeleton};
 use glam::DVec2;
-use std::sync::Arc;
-
-/// One unbroken piece of a skeleton: core and boundaries with equal node counts (at least 2).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Piece {
-    pub core: Vec<DVec2>,
-    pub plus: Vec<DVec2>,
-    pub minus: Vec<DVec2>,
-}
-
-/// A skeleton: its pieces. Poses of one skeleton share its structure (pieces and node counts).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Skeleton {
-    pub pieces: Vec<Piece>,
-}
-
-/// Where a point lies on a skeleton.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Rel {
-    /// In piece `piece` at `l` (quad index + fraction along it) and `w` (−1..1 across it).
-    Inside { piece: u32, l: f64, w: f64 },
-    /// In no quad: the point keeps its absolute position.
-    Outside,
-}
 
 fn cross(a: DVec2, b: DVec2) -> f64 {
     a.x * b.y - a.y * b.x
@@ -64,81 +39,6 @@ fn cross(a: DVec2, b: DVec2) -> f64 {
 const EDGE: f64 = 1e-9;
 
 impl Skeleton {
-    /// The structure: node count of each piece.
-    pub fn shape(&self) -> Vec<usize> {
-        self.pieces.iter().map(|p| p.core.len()).collect()
-    }
-
-    /// Node-wise `self + (other − self)·s` (same shape).
-    pub fn lerp(&self, other: &Skeleton, s: f64) -> Skeleton {
-        let mix = |a: &[DVec2], b: &[DVec2]| a.iter().zip(b).map(|(p, q)| p.lerp(*q, s)).collect();
-        Skeleton {
-            pieces: self
-                .pieces
-                .iter()
-                .zip(&other.pieces)
-                .map(|(a, b)| Piece {
-                    core: mix(&a.core, &b.core),
-                    plus: mix(&a.plus, &b.plus),
-                    minus: mix(&a.minus, &b.minus),
-                })
-                .collect(),
-        }
-    }
-
-    /// Every node coordinate in one list (piece by piece: core, plus, minus; x then y).
-    pub fn flatten(&self) -> Vec<f64> {
-        self.pieces
-            .iter()
-            .flat_map(|p| p.core.iter().chain(&p.plus).chain(&p.minus))
-            .flat_map(|v| [v.x, v.y])
-            .collect()
-    }
-
-    /// The same shape with node coordinates taken from a flat list (the inverse of [`Skeleton::flatten`]).
-    pub fn with_coords(&self, coords: &[f64]) -> Skeleton {
-        let mut it = coords.chunks_exact(2).map(|c| DVec2::new(c[0], c[1]));
-        let mut take = |n: usize| (0..n).map(|_| it.next().unwrap_or(DVec2::ZERO)).collect::<Vec<_>>();
-        Skeleton {
-            pieces: self
-                .pieces
-                .iter()
-                .map(|p| {
-                    let n = p.core.len();
-                    Piece {
-                        core: take(n),
-                        plus: take(n),
-                        minus: take(n),
-                    }
-                })
-                .collect(),
-        }
-    }
-
-    /// Every node moved by an affine transform.
-    pub fn transformed(&self, t: &glam::DAffine2) -> Skeleton {
-        let map = |pts: &[DVec2]| pts.iter().map(|p| t.transform_point2(*p)).collect();
-        Skeleton {
-            pieces: self
-                .pieces
-                .iter()
-                .map(|p| Piece {
-                    core: map(&p.core),
-                    plus: map(&p.plus),
-                    minus: map(&p.minus),
-                })
-                .collect(),
-        }
-    }
-
-    /// The length of the shortest core edge (bone).
-    pub fn shortest_bone(&self) -> f64 {
-        self.pieces
-            .iter()
-            .flat_map(|p| p.core.windows(2).map(|w| w[0].distance(w[1])))
-            .fold(f64::INFINITY, f64::min)
-    }
-
     /// The quads that cannot carry relative coordinates, as (piece, core edge, positive side, twisted):
     /// flat ones (corners nearly collinear) and twisted ones (the boundary edge crosses the bone, or the
     /// two cross edges cross each other: a bow tie).
@@ -270,97 +170,22 @@ fn quad_coords(p: DVec2, p1: DVec2, p2: DVec2, p3: DVec2, p4: DVec2) -> Option<(
     best
 }
 
-/// A skeleton pose at a control frame.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ControlKey {
-    pub frame: u32,
-    pub pose: Arc<Skeleton>,
-    /// The law from this control frame to the next.
-    pub taper: Taper,
-}
-
-/// A control sequence: skeleton poses at control frames, checked to share one shape.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Control {
-    pub name: String,
-    pub keys: Vec<ControlKey>,
-    /// Per interval: Akima curves of every node coordinate through its run of three or more `smooth`
-    /// control frames, if it is in one.
-    pub smooth: Vec<Option<Arc<Vec<Akima>>>>,
-    /// Camera moves applied to the skeleton (the paper's proposed extension): the poses are moved,
-    /// so every image bound to the sequence follows without its drawings being touched.
-    pub camera: Option<ControlCamera>,
-}
-
-/// A camera on a control sequence: its keys, and the pivot its zoom and rotation turn about.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct ControlCamera {
-    pub camera: crate::sheet::Camera,
-    pub pivot: DVec2,
-}
-
-impl Control {
-    /// Builds the smooth runs (see [`crate::taper::smooth_runs`]).
-    pub fn new(name: String, keys: Vec<ControlKey>) -> Control {
-        let tapers: Vec<Taper> = keys.iter().skip(1).zip(&keys).map(|(_, a)| a.taper).collect();
-        let mut smooth = vec![None; tapers.len()];
-        for (i, j) in crate::taper::smooth_runs(&tapers) {
-            let run = &keys[i..=j];
-            let x: Vec<f64> = run.iter().map(|k| f64::from(k.frame)).collect();
-            let coords: Vec<Vec<f64>> = run.iter().map(|k| k.pose.flatten()).collect();
-            let curves: Vec<Akima> = (0..coords[0].len())
-                .map(|c| Akima::new(&x, &coords.iter().map(|k| k[c]).collect::<Vec<_>>()))
-                .collect();
-            let curves = Arc::new(curves);
-            for slot in &mut smooth[i..j] {
-                *slot = Some(curves.clone());
-            }
-        }
-        Control {
-            name,
-            keys,
-            smooth,
-            camera: None,
-        }
-    }
-
-    /// The skeleton at a frame: the first pose before the first control frame, the last after the
-    /// last; moved by the sequence's camera, if it has one.
-    pub fn pose_at(&self, frame: f64) -> Skeleton {
-        let pose = self.interpolated(frame);
-        let Some(cam) = &self.camera else { return pose };
-        pose.transformed(&crate::camera::view_at(&cam.camera, frame).transform_about(cam.pivot))
-    }
-
-    fn interpolated(&self, frame: f64) -> Skeleton {
-        let (first, last) = (&self.keys[0], &self.keys[self.keys.len() - 1]);
-        if frame <= f64::from(first.frame) {
-            return (*first.pose).clone();
-        }
-        if frame >= f64::from(last.frame) {
-            return (*last.pose).clone();
-        }
-        let i = self.keys.partition_point(|k| f64::from(k.frame) <= frame) - 1;
-        let (a, b) = (&self.keys[i], &self.keys[i + 1]);
-        if let Some(Some(curves)) = self.smooth.get(i) {
-            let coords: Vec<f64> = curves.iter().map(|c| c.eval(frame)).collect();
-            return a.pose.with_coords(&coords);
-        }
-        let u = (frame - f64::from(a.frame)) / f64::from(b.frame - a.frame);
-        a.pose.lerp(&b.pose, a.taper.weight(u))
-    }
+/// Relative coordinates of every point of a drawing (in [`Drawing::points`] order) on a skeleton.
+pub fn relative(d: &Drawing, skeleton: &Skeleton) -> Vec<Rel> {
+    d.points().map(|p| skeleton.to_relative(*p)).collect()
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+    use crate::model::Piece;
 
     fn v(x: f64, y: f64) -> DVec2 {
         DVec2::new(x, y)
     }
 
     /// A straight limb of three bones, pointing up, 40 wide each side.
-    fn limb() -> Skeleton {
+    pub(crate) fn limb() -> Skeleton {
         let ys = [300.0, 200.0, 100.0, 0.0];
         Skeleton {
             pieces: vec![Piece {
@@ -540,34 +365,5 @@ mod tests {
         };
         assert_eq!(twisted.bad_quads(), vec![(0, 0, true, true)]);
         assert!(limb().bad_quads().is_empty());
-    }
-
-    #[test]
-    fn control_sequences_interpolate_linear_tapered_and_smooth() {
-        let a = limb();
-        let b = a
-            .lerp(&a, 0.0)
-            .with_coords(&a.flatten().iter().map(|c| c + 10.0).collect::<Vec<_>>());
-        let key = |frame, pose: &Skeleton, taper| ControlKey {
-            frame,
-            pose: Arc::new(pose.clone()),
-            taper,
-        };
-        let lin = Control::new("c".into(), vec![key(0, &a, Taper::EaseIn), key(10, &b, Taper::Linear)]);
-        let mid = lin.pose_at(5.0);
-        assert!((mid.pieces[0].core[0] - (a.pieces[0].core[0] + DVec2::splat(2.5))).length() < 1e-12);
-        assert_eq!(lin.pose_at(-1.0), a);
-        assert_eq!(lin.pose_at(11.0), b);
-        let c = a.with_coords(&a.flatten().iter().map(|c| c - 30.0).collect::<Vec<_>>());
-        let smooth = Control::new(
-            "s".into(),
-            vec![
-                key(0, &a, Taper::Smooth),
-                key(10, &b, Taper::Smooth),
-                key(20, &c, Taper::Linear),
-            ],
-        );
-        assert!(smooth.smooth[0].is_some() && smooth.smooth[1].is_some());
-        assert!((smooth.pose_at(10.0).pieces[0].core[2] - b.pieces[0].core[2]).length() < 1e-12);
     }
 }

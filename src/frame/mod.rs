@@ -1,14 +1,20 @@
 //! The sheet at a frame → a [`Frame`]: every visible cel's geometry in frame pixels, in plane order.
+//! Pure and infallible: a frame is a function of `(&Sheet, frame number, Options)`.
 //!
-//! This is where the per-frame stages meet: `tween` gives each cel's drawing, the camera transform moves
+//! This is where the per-frame stages meet: `skeleton` gives a bound cel's skeleton, `tween` each cel's drawing, the camera transform moves
 //! it into the frame, and whatever lies wholly outside the frame is dropped so that nothing invisible is
 //! rasterised. Hidden surfaces need no sorting: planes are already bottom to top (the paper's
 //! animator-specified visibility order), and each plane's paint lies under its own ink.
 
-use crate::camera;
-use crate::sheet::{Drawing, Fill, Rgba, Sheet, Stroke};
-use crate::skeleton::Skeleton;
-use crate::tween;
+mod camera;
+mod skeleton;
+mod tween;
+
+pub use camera::{View, view_at};
+pub use skeleton::skeleton_at;
+pub use tween::cel_at;
+
+use crate::model::{Drawing, Fill, Rgba, Sheet, Skeleton, Stroke};
 use glam::{DAffine2, DVec2};
 
 /// One cel's visible geometry in a frame.
@@ -65,7 +71,7 @@ pub fn frame(sheet: &Sheet, number: u32) -> Frame {
 /// Composes frame `number` with the given options.
 pub fn frame_with(sheet: &Sheet, number: u32, options: Options<'_>) -> Frame {
     let film = &sheet.film;
-    let t = camera::view_at(&sheet.camera, f64::from(number)).transform(film);
+    let t = view_at(&sheet.camera, f64::from(number)).transform(film);
     let scale = t.matrix2.determinant().abs().sqrt();
     let bounds = (DVec2::ZERO, DVec2::new(f64::from(film.width), f64::from(film.height)));
     let planes = sheet
@@ -77,8 +83,8 @@ pub fn frame_with(sheet: &Sheet, number: u32, options: Options<'_>) -> Frame {
             if !chosen && !options.occlusion {
                 return None;
             }
-            let skeleton = tween::skeleton_at(cel, f64::from(number));
-            let drawing = tween::cel_at(cel, f64::from(number), skeleton.as_ref());
+            let skeleton = skeleton_at(cel, f64::from(number));
+            let drawing = cel_at(cel, f64::from(number), skeleton.as_ref());
             let mut plane = place(index, drawing, &t, scale, options.cull.then_some(bounds));
             if options.skeletons && chosen {
                 plane.skeleton = skeleton.map(|sk| sk.transformed(&t));

@@ -1,4 +1,5 @@
-//! Frames in order → an animated preview (GIF, APNG) streamed to a writer, or piped to ffmpeg (MP4/MOV).
+//! Frames in order → an animated preview (GIF, APNG) streamed to a writer, or piped to ffmpeg (MP4/MOV,
+//! in `ffmpeg`).
 //!
 //! The paper's ANIMATE display: the sequence cycling at the cine rate. Frames are pushed one at a time
 //! and encoded as they come, so memory holds one frame whatever the film's length.
@@ -15,11 +16,12 @@
 //!   `INBETWEEN_FFMPEG` environment variable) that encodes `yuv420p`, padding odd sizes to even. Video
 //!   has no alpha, so frames are sent as their premultiplied colours (the frame over black).
 
+use super::ffmpeg::Ffmpeg;
+use super::png::straight_rgba;
+use super::{ExportError, PreviewFormat, part_path};
 use std::io::{self, Write};
-use std::path::Path;
-use std::process::{Child, ChildStdin, Command, Stdio};
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
-use std::thread::JoinHandle;
 use tiny_skia::Pixmap;
 
 /// NeuQuant's speed for GIF frames of more than 256 colours (1 = best and slowest, 30 = fastest): 10 is
@@ -28,44 +30,6 @@ pub const GIF_SPEED: i32 = 10;
 
 /// The environment variable naming the ffmpeg program (default `ffmpeg`, found on `PATH`).
 pub const FFMPEG_ENV: &str = "INBETWEEN_FFMPEG";
-
-/// A preview's encoding, from the output's extension.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum PreviewFormat {
-    Gif,
-    /// Animated PNG.
-    Apng,
-    /// Encoded by an `ffmpeg` process into `container` (`mp4` or `mov`).
-    Ffmpeg {
-        container: String,
-    },
-}
-
-impl PreviewFormat {
-    /// The format of `path` by its extension: `.gif`, `.apng` or `.png` (animated PNG), `.mp4`, `.mov`.
-    pub fn from_path(path: &Path) -> Result<PreviewFormat, String> {
-        const SUPPORTED: &str = "`.gif`, `.apng` (or `.png`), `.mp4` or `.mov`";
-        let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-        match ext.as_deref() {
-            Some("gif") => Ok(PreviewFormat::Gif),
-            Some("apng" | "png") => Ok(PreviewFormat::Apng),
-            Some(c @ ("mp4" | "mov")) => Ok(PreviewFormat::Ffmpeg {
-                container: c.to_string(),
-            }),
-            Some("webp") => Err(format!(
-                "cannot write an animated `.webp` preview: no well-kept animated WebP encoder is available \
-                 to inbetween; the preview must end in {SUPPORTED}"
-            )),
-            Some(other) => Err(format!(
-                "cannot write a `.{other}` preview; the preview must end in {SUPPORTED}"
-            )),
-            None => Err(format!(
-                "`{}` has no extension; the preview must end in {SUPPORTED}",
-                path.display()
-            )),
-        }
-    }
-}
 
 /// An animated preview being written: [`Preview::start`], then [`Preview::push`] every frame in order,
 /// then [`Preview::finish`].
@@ -77,7 +41,10 @@ pub struct Preview {
     /// Frames pushed so far.
     pushed: u32,
     rate: f64,
-    encoder: Encoder,
+    /// `None` once finished.
+    encoder: Option<Encoder>,
+    /// For a preview written to a file ([`Preview::create`]): the part file and the file's name.
+    file: Option<(PathBuf, PathBuf)>,
 }
 
 enum Encoder {
@@ -93,15 +60,6 @@ enum Encoder {
         rgba: Vec<u8>,
     },
     Ffmpeg(Ffmpeg),
-}
-
-struct Ffmpeg {
-    program: String,
-    child: Child,
-    /// `None` once closed (at finish, or after a failed write).
-    stdin: Option<ChildStdin>,
-    /// Collects ffmpeg's error output (read on a thread so a chatty ffmpeg never blocks on a full pipe).
-    stderr: Option<JoinHandle<String>>,
 }
 
 impl Preview {
@@ -176,7 +134,7 @@ impl Preview {
                 }
             }
             PreviewFormat::Ffmpeg { container } => {
-                Encoder::Ffmpeg(Ffmpeg::spawn(program, &container, path, width, height, rate)?)
+                Encoder::Ffmpeg(Ffmpeg::spawn(program, container, path, width, height, rate)?)
             }
         };
         Ok(Preview {
@@ -185,8 +143,35 @@ impl Preview {
             frames,
             pushed: 0,
             rate,
-            encoder,
+            encoder: Some(encoder),
+            file: None,
         })
+    }
+
+    /// Starts a preview written to `path`: to `path.part` (ffmpeg too), renamed into place when
+    /// [`Preview::finish`] succeeds and removed otherwise, so a failed preview leaves nothing behind.
+    pub fn create(
+        format: PreviewFormat,
+        path: &Path,
+        width: u32,
+        height: u32,
+        rate: f64,
+        frames: u32,
+    ) -> Result<Preview, String> {
+        super::create_folder(path).map_err(|e| e.to_string())?;
+        let part = part_path(path);
+        let out: Box<dyn Write + Send> = match format {
+            PreviewFormat::Ffmpeg { .. } => Box::new(io::sink()),
+            _ => {
+                let file = std::fs::File::create(&part).map_err(|e| ExportError::at(path, e).to_string())?;
+                Box::new(io::BufWriter::new(file))
+            }
+        };
+        let mut preview = Preview::start(format, out, &part, width, height, rate, frames).inspect_err(|_| {
+            let _ = std::fs::remove_file(&part);
+        })?;
+        preview.file = Some((part, path.to_path_buf()));
+        Ok(preview)
     }
 
     /// Encodes the next frame: `width` x `height`, premultiplied (as tiny-skia renders).
@@ -208,7 +193,7 @@ impl Preview {
             ));
         }
         let index = self.pushed;
-        match &mut self.encoder {
+        match self.encoder.as_mut().ok_or("the preview is finished")? {
             Encoder::Gif { encoder, .. } => {
                 let mut rgba = Vec::with_capacity(frame.data().len());
                 straight_rgba(frame, &mut rgba);
@@ -232,7 +217,21 @@ impl Preview {
 
     /// Ends the preview: writes the trailer and flushes (GIF, APNG), or closes ffmpeg's input and waits for
     /// it, reporting its failure.
-    pub fn finish(self) -> Result<(), String> {
+    pub fn finish(mut self) -> Result<(), String> {
+        let result = self.finish_encoder();
+        let Some((part, path)) = self.file.take() else {
+            return result;
+        };
+        match result {
+            Ok(()) => std::fs::rename(&part, &path).map_err(|e| ExportError::at(&path, e).to_string()),
+            Err(e) => {
+                let _ = std::fs::remove_file(&part);
+                Err(e)
+            }
+        }
+    }
+
+    fn finish_encoder(&mut self) -> Result<(), String> {
         let short = self.pushed != self.frames;
         let shortfall = || {
             format!(
@@ -240,7 +239,7 @@ impl Preview {
                 self.frames, self.pushed
             )
         };
-        match self.encoder {
+        match self.encoder.take().ok_or("the preview is finished")? {
             Encoder::Gif { mut encoder, sink } => {
                 // Dropping the encoder writes the GIF trailer (errors land in the sink).
                 drop(encoder.take());
@@ -272,6 +271,16 @@ impl Preview {
     }
 }
 
+impl Drop for Preview {
+    /// A preview dropped unfinished (a frame failed) leaves no file.
+    fn drop(&mut self) {
+        if let Some((part, _)) = self.file.take() {
+            drop(self.encoder.take());
+            let _ = std::fs::remove_file(part);
+        }
+    }
+}
+
 /// The duration of GIF frame `index` in centiseconds: exact accumulation of `100/rate`, so frame `i`
 /// ends at `round((i+1)·100/rate)` cs.
 fn gif_delay_cs(index: u32, rate: f64) -> u32 {
@@ -283,7 +292,7 @@ fn gif_delay_cs(index: u32, rate: f64) -> u32 {
 /// One frame's duration in seconds as APNG's `(numerator, denominator)`: the rate's rational inverted and
 /// reduced, or, where that does not fit 16 bits, its last continued-fraction convergent that does.
 fn frame_delay(rate: f64) -> (u16, u16) {
-    let (rate_num, rate_den) = crate::export::rational_rate(rate);
+    let (rate_num, rate_den) = super::rational_rate(rate);
     let (num, den) = (rate_den, rate_num.max(1));
     let max = u64::from(u16::MAX);
     // Convergents h/k of num/den: exact at the end, the best approximations of their size on the way.
@@ -308,15 +317,6 @@ fn frame_delay(rate: f64) -> (u16, u16) {
         best = (1, max);
     }
     (best.0 as u16, best.1 as u16)
-}
-
-/// A premultiplied pixmap's pixels as straight RGBA bytes, into `out` (cleared first).
-fn straight_rgba(pixmap: &Pixmap, out: &mut Vec<u8>) {
-    out.clear();
-    out.extend(pixmap.pixels().iter().flat_map(|p| {
-        let c = p.demultiply();
-        [c.red(), c.green(), c.blue(), c.alpha()]
-    }));
 }
 
 /// The caller's writer shared between the GIF encoder and the preview, so that the trailer the encoder
@@ -348,166 +348,6 @@ impl Write for Sink {
         let mut state = self.0.lock().unwrap_or_else(|p| p.into_inner());
         state.out.flush()
     }
-}
-
-impl Ffmpeg {
-    fn spawn(
-        program: &str,
-        container: &str,
-        path: &Path,
-        width: u32,
-        height: u32,
-        rate: f64,
-    ) -> Result<Ffmpeg, String> {
-        let (num, den) = crate::export::rational_rate(rate);
-        let mut command = Command::new(program);
-        command
-            .args(["-y", "-loglevel", "error", "-f", "rawvideo"])
-            // Premultiplied RGB is the frame over black; the fourth byte (alpha) is ignored.
-            .args(["-pix_fmt", "rgb0"])
-            .args(["-s", &format!("{width}x{height}")])
-            .args(["-r", &format!("{num}/{den}")])
-            .args(["-i", "-", "-an"])
-            .args(["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"])
-            .args(["-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", container])
-            .arg(path)
-            .stdin(Stdio::piped())
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped());
-        let mut child = command.spawn().map_err(|e| {
-            if e.kind() == io::ErrorKind::NotFound {
-                let named = if program == "ffmpeg" {
-                    String::new()
-                } else {
-                    format!(" (`{program}`, from {FFMPEG_ENV})")
-                };
-                format!(
-                    "`ffmpeg`{named} is needed to write `.{container}` previews and is not installed; install it \
-                     or write a `.gif` or `.apng` preview instead"
-                )
-            } else {
-                format!("cannot run `{program}`: {e}")
-            }
-        })?;
-        let stdin = child.stdin.take();
-        let stderr = child.stderr.take().map(|mut pipe| {
-            std::thread::spawn(move || {
-                let mut text = String::new();
-                let _ = io::Read::read_to_string(&mut pipe, &mut text);
-                text
-            })
-        });
-        Ok(Ffmpeg {
-            program: program.to_string(),
-            child,
-            stdin,
-            stderr,
-        })
-    }
-
-    fn write(&mut self, bytes: &[u8]) -> Result<(), String> {
-        let stdin = self.stdin.as_mut().ok_or("ffmpeg's input is closed")?;
-        if let Err(e) = stdin.write_all(bytes) {
-            // Most likely ffmpeg has exited; its status and messages say why.
-            self.stdin = None;
-            let why = self.wait()?;
-            return Err(why.unwrap_or_else(|| format!("cannot send a frame to `{}`: {e}", self.program)));
-        }
-        Ok(())
-    }
-
-    /// Waits for ffmpeg: `Some(message)` when it failed.
-    fn wait(&mut self) -> Result<Option<String>, String> {
-        let status = self
-            .child
-            .wait()
-            .map_err(|e| format!("cannot wait for `{}`: {e}", self.program))?;
-        let messages = self.stderr.take().and_then(|t| t.join().ok()).unwrap_or_default();
-        if status.success() {
-            return Ok(None);
-        }
-        let messages = messages.trim();
-        Ok(Some(if messages.is_empty() {
-            format!("`{}` failed ({status})", self.program)
-        } else {
-            format!("`{}` failed ({status}): {messages}", self.program)
-        }))
-    }
-
-    fn finish(mut self) -> Result<(), String> {
-        // Closing its input tells ffmpeg the film is over.
-        if let Some(mut stdin) = self.stdin.take() {
-            let _ = stdin.flush();
-        }
-        match self.wait()? {
-            None => Ok(()),
-            Some(why) => Err(why),
-        }
-    }
-}
-
-/// Rescales a pixmap by `factor` (finite, positive), deterministically: each output pixel is the exact
-/// area-weighted mean of the source pixels it covers (a box filter; integer arithmetic on premultiplied
-/// values). The output is `round(w·factor)` x `round(h·factor)`, at least 1x1; a factor that keeps the
-/// size returns a copy.
-pub fn scale(pixmap: &Pixmap, factor: f64) -> Pixmap {
-    assert!(
-        factor.is_finite() && factor > 0.0,
-        "scale factor {factor} is not positive"
-    );
-    let (w, h) = (pixmap.width(), pixmap.height());
-    let size = |n: u32| ((f64::from(n) * factor).round().clamp(1.0, f64::from(u32::MAX))) as u32;
-    let (ow, oh) = (size(w), size(h));
-    if (ow, oh) == (w, h) {
-        return pixmap.clone();
-    }
-    let xs = box_weights(w, ow);
-    let ys = box_weights(h, oh);
-    let total = u64::from(w) * u64::from(h);
-    let mut out = Pixmap::new(ow, oh).expect("scaled size is valid");
-    let src = pixmap.data();
-    let row = w as usize * 4;
-    let data = out.data_mut();
-    for (oy, ywts) in ys.iter().enumerate() {
-        for (ox, xwts) in xs.iter().enumerate() {
-            let mut sum = [0u64; 4];
-            for &(sy, wy) in ywts {
-                for &(sx, wx) in xwts {
-                    let wgt = wy * wx;
-                    let i = sy as usize * row + sx as usize * 4;
-                    for (s, &v) in sum.iter_mut().zip(&src[i..i + 4]) {
-                        *s += u64::from(v) * wgt;
-                    }
-                }
-            }
-            let o = (oy * ow as usize + ox) * 4;
-            for (d, s) in data[o..o + 4].iter_mut().zip(sum) {
-                // Rounding is monotonic, so each colour stays at most its alpha (valid premultiplied).
-                *d = ((s + total / 2) / total) as u8;
-            }
-        }
-    }
-    out
-}
-
-/// For each of `m` output pixels along an axis of `n` source pixels, the source pixels it covers and by
-/// how much, in units of `1/m` source pixel… scaled so that output pixel `o` spans `[o·n, (o+1)·n)` and
-/// source pixel `s` spans `[s·m, (s+1)·m)`: the weights of one output pixel sum to `n`.
-fn box_weights(n: u32, m: u32) -> Vec<Vec<(u32, u64)>> {
-    let (n64, m64) = (u64::from(n), u64::from(m));
-    (0..m64)
-        .map(|o| {
-            let (start, end) = (o * n64, (o + 1) * n64);
-            let first = start / m64;
-            let last = (end - 1) / m64;
-            (first..=last)
-                .map(|s| {
-                    let overlap = end.min((s + 1) * m64) - start.max(s * m64);
-                    (s as u32, overlap)
-                })
-                .collect()
-        })
-        .collect()
 }
 
 #[cfg(test)]
@@ -700,97 +540,8 @@ mod tests {
     }
 
     #[test]
-    fn scale_halves_sizes_and_averages_colours() {
-        // Left 2x2 block red, right 2x2 block half the pixels blue, half transparent.
-        let mut p = Pixmap::new(4, 2).unwrap();
-        let red = PremultipliedColorU8::from_rgba(255, 0, 0, 255).unwrap();
-        let blue = PremultipliedColorU8::from_rgba(0, 0, 255, 255).unwrap();
-        for (i, px) in p.pixels_mut().iter_mut().enumerate() {
-            let (x, y) = (i % 4, i / 4);
-            *px = if x < 2 {
-                red
-            } else if (x + y) % 2 == 0 {
-                blue
-            } else {
-                PremultipliedColorU8::TRANSPARENT
-            };
-        }
-        let half = scale(&p, 0.5);
-        assert_eq!((half.width(), half.height()), (2, 1));
-        let px = half.pixels();
-        assert_eq!(
-            (px[0].red(), px[0].green(), px[0].blue(), px[0].alpha()),
-            (255, 0, 0, 255)
-        );
-        // Premultiplied mean: half-covered blue, straight colour still pure blue.
-        assert_eq!(
-            (px[1].red(), px[1].green(), px[1].blue(), px[1].alpha()),
-            (0, 0, 128, 128)
-        );
-        assert_eq!(px[1].demultiply().blue(), 255);
-
-        // Factor 1 is a copy; sizes round; never below 1x1.
-        assert_eq!(scale(&p, 1.0).data(), p.data());
-        let odd = solid(5, 3, Color::from_rgba8(10, 20, 30, 255));
-        let s = scale(&odd, 0.5);
-        assert_eq!((s.width(), s.height()), (3, 2));
-        assert!(
-            s.pixels()
-                .iter()
-                .all(|c| (c.red(), c.green(), c.blue(), c.alpha()) == (10, 20, 30, 255))
-        );
-        let tiny = scale(&odd, 0.01);
-        assert_eq!((tiny.width(), tiny.height()), (1, 1));
-        // Upscaling by the same box rule keeps a solid colour solid.
-        let big = scale(&odd, 2.0);
-        assert_eq!((big.width(), big.height()), (10, 6));
-        assert!(big.pixels().iter().all(|c| c.red() == 10 && c.alpha() == 255));
-    }
-
-    #[test]
-    fn box_weights_cover_each_output_pixel() {
-        for (n, m) in [(4, 2), (5, 3), (3, 5), (7, 1), (1, 4)] {
-            for ws in box_weights(n, m) {
-                assert_eq!(ws.iter().map(|w| w.1).sum::<u64>(), u64::from(n), "{n} → {m}");
-            }
-        }
-        assert_eq!(box_weights(5, 3)[1], [(1, 1), (2, 3), (3, 1)]);
-    }
-
-    #[test]
-    fn formats_come_from_extensions() {
-        let f = |p: &str| PreviewFormat::from_path(Path::new(p));
-        assert_eq!(f("a/b.gif"), Ok(PreviewFormat::Gif));
-        assert_eq!(f("b.GIF"), Ok(PreviewFormat::Gif));
-        assert_eq!(f("b.apng"), Ok(PreviewFormat::Apng));
-        assert_eq!(f("b.png"), Ok(PreviewFormat::Apng));
-        assert_eq!(
-            f("b.mp4"),
-            Ok(PreviewFormat::Ffmpeg {
-                container: "mp4".into()
-            })
-        );
-        assert_eq!(
-            f("b.MOV"),
-            Ok(PreviewFormat::Ffmpeg {
-                container: "mov".into()
-            })
-        );
-        let webp = f("b.webp").unwrap_err();
-        assert!(webp.contains("WebP encoder") && webp.contains("`.gif`"), "{webp}");
-        let tif = f("b.tif").unwrap_err();
-        assert!(
-            tif.contains("`.tif`") && tif.contains("`.apng`") && tif.contains("`.mov`"),
-            "{tif}"
-        );
-        assert!(f("b").unwrap_err().contains("no extension"));
-    }
-
-    #[test]
     fn missing_ffmpeg_says_so() {
-        let format = PreviewFormat::Ffmpeg {
-            container: "mp4".into(),
-        };
+        let format = PreviewFormat::Ffmpeg { container: "mp4" };
         let program = "inbetween-no-such-ffmpeg-program";
         let err = Preview::start_with(
             format,
@@ -817,9 +568,7 @@ mod tests {
     fn ffmpeg_failure_is_reported() {
         // `false` stands in for an ffmpeg that fails: whether the frame is refused or finish sees the
         // status, the error names the program and its exit status.
-        let format = PreviewFormat::Ffmpeg {
-            container: "mp4".into(),
-        };
+        let format = PreviewFormat::Ffmpeg { container: "mp4" };
         let frames = film(1);
         let result = Preview::start_with(format, Box::new(io::sink()), Path::new("x.mp4"), 8, 6, 24.0, 1, "false")
             .and_then(|mut p| p.push(&frames[0]).and_then(|()| p.finish()));

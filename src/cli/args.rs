@@ -1,0 +1,157 @@
+//! Argument groups that several commands share, and the parsers of their values.
+
+use clap::Args;
+use inbetween::batch::FrameSet;
+use std::path::PathBuf;
+
+/// The scene a command reads.
+#[derive(Args)]
+pub struct Scene {
+    /// The scene file (.dope)
+    pub scene: PathBuf,
+}
+
+/// Which frames of the film.
+#[derive(Args)]
+pub struct Frames {
+    /// Frames: `10..20` (half-open, 10 to 19), `10..=20`, `10..`, `..20` or one frame `12`; default all
+    #[arg(long, value_name = "RANGE", value_parser = parse_range)]
+    pub frames: Option<FrameRange>,
+}
+
+impl Frames {
+    /// The frames of a film of `total` frames, or a message saying why not.
+    pub fn of(&self, total: u32) -> Result<FrameSet, String> {
+        let range = self.frames.unwrap_or(FrameRange { start: None, end: None });
+        FrameSet::bounded(range.start, range.end, total)
+    }
+}
+
+/// How many workers.
+#[derive(Args)]
+pub struct Jobs {
+    /// Worker threads (default: all cores); output is byte-identical for any count
+    #[arg(short = 'j', long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub jobs: Option<u16>,
+}
+
+impl Jobs {
+    pub fn threads(&self) -> Option<usize> {
+        self.jobs.map(usize::from)
+    }
+}
+
+/// Quiet output.
+#[derive(Args)]
+pub struct Quiet {
+    /// Print nothing but errors: no warnings, progress bar or summary
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// A subset of cels.
+#[derive(Args)]
+pub struct Cels {
+    /// Only these cels, e.g. `--cels arm,body`
+    #[arg(long, value_name = "NAMES")]
+    pub cels: Option<String>,
+}
+
+impl Cels {
+    /// The chosen cels' indices in the sheet (`None`: all), or a message naming an unknown one.
+    pub fn of(&self, sheet: &inbetween::model::Sheet) -> Result<Option<Vec<usize>>, String> {
+        self.cels.as_deref().map(|names| sheet.cels_named(names)).transpose()
+    }
+}
+
+/// A frame range as written on the command line; open ends are filled from the film.
+#[derive(Clone, Copy, Debug)]
+pub struct FrameRange {
+    pub start: Option<u32>,
+    pub end: Option<u32>,
+}
+
+/// Frames listed on the command line, sorted, without repeats.
+#[derive(Clone, Debug)]
+pub struct FrameList(pub Vec<u32>);
+
+pub fn parse_frame_list(text: &str) -> Result<FrameList, String> {
+    let mut frames = Vec::new();
+    for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let r = parse_range(part)?;
+        match (r.start, r.end) {
+            (Some(a), Some(b)) if b > a && b - a <= 1_000_000 => frames.extend(a..b),
+            (Some(_), Some(_)) => return Err(format!("`{part}` is an empty or too long range")),
+            _ => return Err(format!("`{part}` needs both ends, like `0..12`")),
+        }
+    }
+    if frames.is_empty() {
+        return Err("no frames listed".into());
+    }
+    frames.sort_unstable();
+    frames.dedup();
+    Ok(FrameList(frames))
+}
+
+pub fn parse_offset(text: &str) -> Result<(f64, f64), String> {
+    let (a, b) = text
+        .split_once(',')
+        .ok_or_else(|| format!("`{text}` is not DX,DY like `6,0`"))?;
+    let num = |s: &str| {
+        s.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite() && v.abs() <= 100_000.0)
+    };
+    match (num(a), num(b)) {
+        (Some(x), Some(y)) => Ok((x, y)),
+        _ => Err(format!("`{text}` is not DX,DY like `6,0`")),
+    }
+}
+
+pub fn parse_scale(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v > 0.0 && v <= 4.0 => Ok(v),
+        _ => Err(format!("`{text}` is not a scale factor more than 0 and at most 4")),
+    }
+}
+
+pub fn parse_unit(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if (0.0..=1.0).contains(&v) => Ok(v),
+        _ => Err(format!("`{text}` is not a number from 0 to 1")),
+    }
+}
+
+pub fn parse_range(text: &str) -> Result<FrameRange, String> {
+    let num = |s: &str| {
+        s.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("`{s}` is not a frame number"))
+    };
+    let opt = |s: &str| {
+        if s.trim().is_empty() {
+            Ok(None)
+        } else {
+            num(s).map(Some)
+        }
+    };
+    if let Some((a, b)) = text.split_once("..=") {
+        let end = num(b)?.checked_add(1).ok_or("frame number too large")?;
+        return Ok(FrameRange {
+            start: opt(a)?,
+            end: Some(end),
+        });
+    }
+    if let Some((a, b)) = text.split_once("..") {
+        return Ok(FrameRange {
+            start: opt(a)?,
+            end: opt(b)?,
+        });
+    }
+    let n = num(text)?;
+    Ok(FrameRange {
+        start: Some(n),
+        end: Some(n.checked_add(1).ok_or("frame number too large")?),
+    })
+}

@@ -1,0 +1,62 @@
+//! The `inbetween` command line: one file per command, the arguments they share in `args`, and the
+//! load → diagnostics → exit code sequence in `scene`.
+
+mod args;
+mod check;
+mod eval;
+mod onion;
+mod preview;
+mod render;
+mod scene;
+mod sheet;
+mod verify;
+mod watch;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "inbetween",
+    version,
+    about = "Headless key-frame film renderer: dope sheet in, PNG sequence out",
+    long_about = "Headless key-frame film renderer after Burtnyk & Wein (1976).\n\n\
+        Write a dope sheet (a `.dope` text file: film header, drawings, cels of key frames, camera), then \
+        `inbetween check` it and `inbetween render` it to a PNG sequence. The language is described in README.md.",
+    after_help = "Exit status: 0 success, 1 the scene has errors, 2 bad usage, 3 frames could not be written.\n\n\
+        Examples:\n  inbetween check scenes/bouncing_ball.dope\n  \
+        inbetween render scenes/bouncing_ball.dope -o out/ball_####.png\n  \
+        inbetween render scenes/bouncing_ball.dope -o out/ball_%04d.png --frames 10..20 -j 2"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    Render(render::Args),
+    Verify(verify::Args),
+    Eval(eval::Args),
+    Onion(onion::Args),
+    Preview(preview::Args),
+    Sheet(sheet::Args),
+    Watch(watch::Args),
+    Check(check::Args),
+}
+
+impl Cli {
+    /// Runs the command.
+    pub fn run(self) -> ExitCode {
+        match self.command {
+            Command::Render(a) => render::run(a),
+            Command::Verify(a) => verify::run(a),
+            Command::Eval(a) => eval::run(a),
+            Command::Onion(a) => onion::run(a),
+            Command::Preview(a) => preview::run(a),
+            Command::Sheet(a) => sheet::run(a),
+            Command::Watch(a) => watch::run(a),
+            Command::Check(a) => check::run(a),
+        }
+    }
+}

@@ -1,0 +1,89 @@
+//! `inbetween onion`: the paper's INBETWEEN display, frames superimposed on one image.
+
+use super::args::{Cels, Frames, Scene, parse_offset};
+use super::scene::{load, output_failed, usage};
+use inbetween::{export, paint};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Superimpose many frames on one image, key and control frames strong and labelled (INBETWEEN)
+#[derive(clap::Args)]
+#[command(
+    long_about = "The paper's INBETWEEN display as an image: the chosen frames superimposed, in-betweens in a \
+        light tone, key frames and control frames drawn strong and labelled with their frame number. Skeleton \
+        boundaries are hidden unless --boundaries.",
+    after_help = "Exit status: 0 success, 1 the scene has errors, 2 bad usage, 3 the image could not be written.\n\n\
+        Example:\n  inbetween onion scenes/limb_smooth.dope --frames 0..33 --skeletons-only --trails -o onion.png"
+)]
+pub struct Args {
+    #[command(flatten)]
+    scene: Scene,
+    /// The PNG file to write
+    #[arg(short, long, value_name = "FILE")]
+    output: PathBuf,
+    #[command(flatten)]
+    frames: Frames,
+    #[command(flatten)]
+    cels: Cels,
+    /// Draw only the skeletons (stick figures) of bound cels
+    #[arg(long)]
+    skeletons_only: bool,
+    /// Also draw skeleton boundaries
+    #[arg(long)]
+    boundaries: bool,
+    /// Draw every Nth frame (key and control frames always)
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    skip: u32,
+    /// Shift each successive frame by DX,DY pixels, to untangle motion on the spot
+    #[arg(long, value_name = "DX,DY", value_parser = parse_offset, allow_hyphen_values = true)]
+    offset: Option<(f64, f64)>,
+    /// Join successive positions of skeleton nodes (and stroke ends) with smooth paths
+    #[arg(long)]
+    trails: bool,
+}
+
+pub fn run(args: Args) -> ExitCode {
+    let checked = match load(&args.scene.scene, false, "") {
+        Ok(c) => c,
+        Err(code) => return code,
+    };
+    let sheet = checked.sheet.as_ref().expect("checked");
+    let frames = match args.frames.of(sheet.film.frames) {
+        Ok(f) => f.frames(),
+        Err(e) => return usage(&e),
+    };
+    let chosen = match args.cels.of(sheet) {
+        Ok(c) => c,
+        Err(e) => return usage(&e),
+    };
+    // Every Nth frame, and always the key and control frames of the cels shown.
+    let keys: Vec<u32> = sheet
+        .cels
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| chosen.as_ref().is_none_or(|c| c.contains(i)))
+        .flat_map(|(_, c)| {
+            c.keys
+                .iter()
+                .map(|k| k.frame)
+                .chain(c.control.iter().flat_map(|ctl| ctl.keys.iter().map(|k| k.frame)))
+        })
+        .collect();
+    let (first, last) = (frames[0], frames[frames.len() - 1]);
+    let list: Vec<u32> = frames
+        .into_iter()
+        .filter(|f| (f - first) % args.skip == 0 || keys.contains(f) || *f == last)
+        .collect();
+    let options = paint::overview::OnionOptions {
+        frames: list,
+        cels: chosen,
+        skeletons_only: args.skeletons_only,
+        boundaries: args.boundaries,
+        offset: args.offset.map_or(glam::DVec2::ZERO, |(x, y)| glam::DVec2::new(x, y)),
+        trails: args.trails,
+    };
+    match export::write_image(&args.output, &paint::overview::onion(sheet, &options)) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => output_failed(&e),
+    }
+}

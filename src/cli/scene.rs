@@ -1,0 +1,80 @@
+//! What every command does first and last: load a scene, print its diagnostics, decide the exit code;
+//! progress bars and plurals.
+
+use codespan_reporting::term::termcolor::{ColorChoice, StandardStream};
+use inbetween::{Checked, FileLoader, diag};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::Path;
+use std::process::ExitCode;
+
+/// Exit status for a scene with errors.
+pub const EXIT_SCENE: u8 = 1;
+/// Exit status for bad usage: arguments, unreadable scene file, unusable output pattern.
+pub const EXIT_USAGE: u8 = 2;
+/// Exit status when frames could not be written.
+pub const EXIT_OUTPUT: u8 = 3;
+
+/// A checked scene (diagnostics printed: only errors when `quiet`), or the exit code already decided:
+/// usage for an unreadable file, scene errors (with a count, and `consequence` after it) otherwise.
+pub fn load(path: &Path, quiet: bool, consequence: &str) -> Result<Checked, ExitCode> {
+    let checked = inbetween::check_file(&FileLoader, path).map_err(|e| usage(&e))?;
+    print_diagnostics(&checked, quiet);
+    if checked.sheet.is_none() {
+        let errors = diag::error_count(&checked.diagnostics);
+        eprintln!("{}: {}{consequence}", path.display(), plural(errors, "error"));
+        return Err(ExitCode::from(EXIT_SCENE));
+    }
+    Ok(checked)
+}
+
+pub fn print_diagnostics(checked: &Checked, quiet: bool) {
+    let shown: Vec<diag::Diagnostic> = checked
+        .diagnostics
+        .iter()
+        .filter(|d| !quiet || d.is_error())
+        .cloned()
+        .collect();
+    if shown.is_empty() {
+        return;
+    }
+    let choice = if std::io::stderr().is_terminal() {
+        ColorChoice::Auto
+    } else {
+        ColorChoice::Never
+    };
+    let mut stderr = StandardStream::stderr(choice);
+    checked.sources.emit(&mut stderr, &shown);
+}
+
+/// Reports bad usage.
+pub fn usage(message: &str) -> ExitCode {
+    eprintln!("error: {message}");
+    ExitCode::from(EXIT_USAGE)
+}
+
+/// Reports output that could not be written.
+pub fn output_failed(message: &dyn std::fmt::Display) -> ExitCode {
+    eprintln!("error: {message}");
+    ExitCode::from(EXIT_OUTPUT)
+}
+
+/// A progress bar on a terminal; hidden when quiet or not on a terminal.
+pub fn progress(len: u64, quiet: bool) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
+    if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} frames  {per_sec}  eta {eta}") {
+        bar.set_style(style);
+    }
+    bar
+}
+
+pub fn plural(n: usize, word: &str) -> String {
+    if n == 1 {
+        format!("1 {word}")
+    } else {
+        format!("{n} {word}s")
+    }
+}

@@ -1,0 +1,56 @@
+//! `inbetween sheet`: a contact sheet of numbered thumbnails.
+
+use super::args::{Frames, Scene, parse_scale};
+use super::scene::{load, output_failed, usage};
+use inbetween::{export, paint};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Lay out thumbnails of frames with their numbers on one contact sheet
+#[derive(clap::Args)]
+#[command(
+    after_help = "Exit status: 0 success, 1 the scene has errors, 2 bad usage, 3 the image could not be written.\n\n\
+    Example:\n  inbetween sheet scenes/bouncing_ball.dope --frames 0..60 --every 4 --columns 6 -o contact.png"
+)]
+pub struct Args {
+    #[command(flatten)]
+    scene: Scene,
+    /// The PNG file to write
+    #[arg(short, long, value_name = "FILE")]
+    output: PathBuf,
+    #[command(flatten)]
+    frames: Frames,
+    /// Show every Nth frame of the range
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    every: u32,
+    /// Thumbnails per row
+    #[arg(long, value_name = "N", default_value_t = 6, value_parser = clap::value_parser!(u32).range(1..=64))]
+    columns: u32,
+    /// Thumbnail size as a fraction of the frame
+    #[arg(long, value_name = "F", default_value_t = 0.25, value_parser = parse_scale)]
+    scale: f64,
+}
+
+pub fn run(args: Args) -> ExitCode {
+    let checked = match load(&args.scene.scene, false, "") {
+        Ok(c) => c,
+        Err(code) => return code,
+    };
+    let sheet = checked.sheet.as_ref().expect("checked");
+    let frames = match args.frames.of(sheet.film.frames) {
+        Ok(f) => f,
+        Err(e) => return usage(&e),
+    };
+    let list: Vec<u32> = frames.frames().into_iter().step_by(args.every as usize).collect();
+    if list.len() > 10_000 {
+        return usage(&format!(
+            "{} thumbnails are too many for one sheet; use --every",
+            list.len()
+        ));
+    }
+    let image = paint::overview::contact_sheet(sheet, &list, args.columns, args.scale);
+    match export::write_image(&args.output, &image) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => output_failed(&e),
+    }
+}

@@ -1,0 +1,156 @@
+//! `inbetween verify`: chosen frames against golden references, with HTML and JUnit reports.
+
+use super::args::{FrameList, Jobs, Quiet, parse_frame_list, parse_unit};
+use super::scene::{EXIT_SCENE, EXIT_USAGE, load, output_failed};
+use inbetween::batch::{self, FrameSet, VerifyJob};
+use inbetween::{export, verify};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Render chosen frames and compare them with golden reference images
+#[derive(clap::Args)]
+#[command(
+    long_about = "Render chosen frames of each scene and compare them with golden references \
+        `GOLDEN/<scene>/<frame>.png` (4-digit frame numbers). Frames come from `--frames`, or from the \
+        scene's own `verify` list, in which case any other golden of the scene is reported as stale. \
+        Pixels are compared after un-premultiplying alpha; a failing frame writes expected | diff | actual \
+        to `--diff-dir`.",
+    after_help = "Exit status: 0 every frame passes, 1 a frame differs or a golden is missing or stale, \
+        2 bad usage or a scene with errors.\n\nExamples:\n  inbetween verify scenes/*.dope --golden golden\n  \
+        inbetween verify scenes/ball.dope --golden golden --frames 0,12..16 --report report.html --junit junit.xml\n  \
+        inbetween verify scenes/*.dope --golden golden --update     # bless: write the references anew"
+)]
+pub struct Args {
+    /// The scene files (.dope)
+    #[arg(required = true)]
+    scenes: Vec<PathBuf>,
+    /// The folder of golden references: `DIR/<scene>/<frame>.png`
+    #[arg(long, value_name = "DIR")]
+    golden: PathBuf,
+    /// Frames to verify, e.g. `0,12,24` or `0..4,12` (default: the scene's `verify` frames)
+    #[arg(long, value_name = "LIST", value_parser = parse_frame_list)]
+    frames: Option<FrameList>,
+    /// The largest per-channel difference (0-255) that still counts a pixel as equal
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    tolerance: u8,
+    /// How many pixels may differ beyond the tolerance: a count, or a percentage like `0.1%`
+    #[arg(long, value_name = "N|P%", value_parser = verify::Allowance::parse, default_value = "0")]
+    max_diff_pixels: verify::Allowance,
+    /// Also pass frames whose structural similarity (SSIM, 1 = identical) is at least this
+    #[arg(long, value_name = "MIN", value_parser = parse_unit)]
+    ssim: Option<f64>,
+    /// With --update, write new references as EXR (`FFFF.exr`, compared as linear-light floats);
+    /// existing EXR goldens are always compared so
+    #[arg(long)]
+    exr: bool,
+    /// For EXR goldens: the largest difference of a linear-light sample that still counts as equal
+    #[arg(long, value_name = "E", default_value_t = 0.002, value_parser = parse_unit)]
+    epsilon: f64,
+    /// Write missing and differing references (and remove stale ones) instead of failing
+    #[arg(long, env = "INBETWEEN_BLESS", value_parser = clap::builder::FalseyValueParser::new())]
+    update: bool,
+    /// Write a self-contained HTML report (expected | diff | actual for each failing frame)
+    #[arg(long, value_name = "FILE")]
+    report: Option<PathBuf>,
+    /// Write a JUnit XML report, for CI systems that read it
+    #[arg(long, value_name = "FILE")]
+    junit: Option<PathBuf>,
+    /// Where diff images of failing frames are written (`DIR/<scene>/<frame>.png`)
+    #[arg(long, value_name = "DIR", default_value = "verify-diff")]
+    diff_dir: PathBuf,
+    #[command(flatten)]
+    jobs: Jobs,
+    #[command(flatten)]
+    quiet: Quiet,
+}
+
+pub fn run(args: Args) -> ExitCode {
+    let tolerance = verify::Tolerance {
+        epsilon: args.epsilon,
+        channel: args.tolerance,
+        max_diff_pixels: args.max_diff_pixels,
+        min_ssim: args.ssim,
+    };
+    let mut results = Vec::new();
+    let mut scene_errors = 0;
+    for scene in &args.scenes {
+        let Ok(checked) = load(scene, true, "; not verified") else {
+            scene_errors += 1;
+            continue;
+        };
+        let sheet = checked.sheet.as_ref().expect("checked");
+        let name = scene
+            .file_stem()
+            .map_or_else(|| "scene".into(), |s| s.to_string_lossy().into_owned());
+        let (list, from_scene) = match &args.frames {
+            Some(FrameList(list)) => (list.clone(), false),
+            None => (sheet.film.verify.clone(), true),
+        };
+        if list.is_empty() {
+            eprintln!(
+                "error: {} has no `verify` frames; add `verify 0 12` to its film header or pass --frames",
+                scene.display()
+            );
+            scene_errors += 1;
+            continue;
+        }
+        if let Some(bad) = FrameSet::List(list.clone()).past(sheet.film.frames) {
+            eprintln!(
+                "error: frame {bad} is past the end of {}, which has frames 0..{}",
+                scene.display(),
+                sheet.film.frames
+            );
+            scene_errors += 1;
+            continue;
+        }
+        if !args.golden.join(&name).exists() && !args.update {
+            if let Some(similar) = verify::similar_folder(&args.golden, &name) {
+                eprintln!(
+                    "note: {} has no folder `{name}`; was the scene called `{similar}`?",
+                    args.golden.display()
+                );
+            }
+        }
+        let job = VerifyJob {
+            sheet,
+            scene: &name,
+            frames: list,
+            frames_from_scene: from_scene,
+            golden: &args.golden,
+            diff_dir: &args.diff_dir,
+            tolerance,
+            update: args.update,
+            exr: args.exr,
+            threads: args.jobs.threads(),
+        };
+        match batch::verify(&job) {
+            Ok(scene_results) => {
+                for r in &scene_results {
+                    if !args.quiet.quiet || !r.verdict.passed() {
+                        println!("{}", verify::describe(r));
+                    }
+                }
+                results.extend(scene_results);
+            }
+            Err(e) => return output_failed(&e),
+        }
+    }
+    for (path, text) in [
+        (args.report.as_ref(), verify::html_report(&results)),
+        (args.junit.as_ref(), verify::junit(&results)),
+    ] {
+        if let Some(path) = path {
+            if let Err(e) = export::write_file_creating(path, text.as_bytes()) {
+                return output_failed(&e);
+            }
+        }
+    }
+    println!("verify: {}", verify::summary(&results));
+    if scene_errors > 0 {
+        ExitCode::from(EXIT_USAGE)
+    } else if results.iter().all(|r| r.verdict.passed()) {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(EXIT_SCENE)
+    }
+}

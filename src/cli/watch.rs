@@ -1,0 +1,121 @@
+//! `inbetween watch`: render, then render again whenever a file of the scene changes.
+
+use super::args::{Frames, Jobs, Scene, parse_scale};
+use super::scene::{load, plural, usage};
+use inbetween::batch;
+use inbetween::export::{FramePattern, PngCompression, PreviewFormat};
+use indicatif::ProgressBar;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Re-render whenever the scene file changes, printing diagnostics instead of stopping on errors
+#[derive(clap::Args)]
+#[command(
+    long_about = "Watch a scene file: render it once, then again each time it changes (checked four times a \
+        second). Errors are printed and the last good output stays. An output ending in .gif, .apng, .mp4 or \
+        .mov renders a preview; any other is a frame pattern as for render. Stop with Ctrl-C.",
+    after_help = "Examples:\n  inbetween watch scenes/bouncing_ball.dope -o out/ball_####.png --frames 0..12\n  \
+        inbetween watch scenes/bouncing_ball.dope -o ball.gif --scale 0.5"
+)]
+pub struct Args {
+    #[command(flatten)]
+    scene: Scene,
+    /// A frame pattern (`out/shot_####.png`) or a preview file (`.gif`, `.apng`, `.mp4`, `.mov`)
+    #[arg(short, long, value_name = "PATTERN")]
+    output: String,
+    #[command(flatten)]
+    frames: Frames,
+    /// Preview downscale factor
+    #[arg(long, value_name = "F", default_value_t = 1.0, value_parser = parse_scale)]
+    scale: f64,
+    #[command(flatten)]
+    jobs: Jobs,
+    /// Stop after this many renders (for scripts and tests); default: watch until interrupted
+    #[arg(long, value_name = "N")]
+    exit_after: Option<u32>,
+}
+
+/// The contents of the files a scene was read from, to tell when one changes.
+fn snapshot(files: &[PathBuf]) -> Vec<Option<Vec<u8>>> {
+    files.iter().map(|f| std::fs::read(f).ok()).collect()
+}
+
+pub fn run(args: Args) -> ExitCode {
+    let scene = &args.scene.scene;
+    let output = args.output.as_str();
+    // `.png` is a frame pattern here (an animated PNG preview is written as `.apng`).
+    let pattern = if PreviewFormat::names_preview(output) {
+        None
+    } else {
+        match FramePattern::parse(output) {
+            Ok(p) => Some(p),
+            Err(e) => return usage(&e.0),
+        }
+    };
+    // The files the last check read (the scene until it has been read), and what they held.
+    let mut files = vec![scene.clone()];
+    let mut last: Option<Vec<Option<Vec<u8>>>> = None;
+    let mut renders = 0;
+    eprintln!("watching {} (Ctrl-C to stop)", scene.display());
+    loop {
+        let now = snapshot(&files);
+        if now[0].is_some() && Some(&now) != last.as_ref() {
+            last = Some(now);
+            renders += 1;
+            let stamp = std::time::Instant::now();
+            match load(scene, false, "") {
+                Err(_) => eprintln!("waiting for the scene to be fixed…"),
+                Ok(checked) => {
+                    if checked.files != files {
+                        files = checked.files.clone();
+                        last = Some(snapshot(&files));
+                    }
+                    let sheet = checked.sheet.as_ref().expect("checked");
+                    match args.frames.of(sheet.film.frames) {
+                        Err(e) => eprintln!("error: {e}"),
+                        Ok(frames) => {
+                            let count = frames.len();
+                            let outcome = match &pattern {
+                                None => super::preview::write(
+                                    sheet,
+                                    Path::new(output),
+                                    &frames,
+                                    args.scale,
+                                    args.jobs.threads(),
+                                    &ProgressBar::hidden(),
+                                )
+                                .map_err(|(_, m)| m),
+                                Some(pattern) if count > 1 && !pattern.is_sequence() => {
+                                    Err(format!("`{output}` has no frame number placeholder"))
+                                }
+                                Some(pattern) => {
+                                    let job = batch::Job {
+                                        sheet,
+                                        frames,
+                                        pattern,
+                                        compression: PngCompression::Fast,
+                                        threads: args.jobs.threads(),
+                                        look: batch::Look::default(),
+                                    };
+                                    batch::render(&job, &|_| {}).map(|_| ()).map_err(|e| e.to_string())
+                                }
+                            };
+                            match outcome {
+                                Ok(()) => eprintln!(
+                                    "rendered {} in {:.2} s to {output}",
+                                    plural(count, "frame"),
+                                    stamp.elapsed().as_secs_f64()
+                                ),
+                                Err(e) => eprintln!("error: {e}"),
+                            }
+                        }
+                    }
+                }
+            }
+            if args.exit_after.is_some_and(|n| renders >= n) {
+                return ExitCode::SUCCESS;
+            }
+        }
+        std::thread::sleep(std::time::Duration::from_millis(250));
+    }
+}

@@ -1,0 +1,114 @@
+//! MP4 and MOV previews: raw frames piped to an `ffmpeg` process (the program can be overridden with the
+//! `INBETWEEN_FFMPEG` environment variable) that encodes `yuv420p`, padding odd sizes to even. Video has
+//! no alpha, so frames are sent as their premultiplied colours (the frame over black).
+
+use super::animation::FFMPEG_ENV;
+use std::io::{self, Write};
+use std::path::Path;
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::thread::JoinHandle;
+
+pub(super) struct Ffmpeg {
+    program: String,
+    child: Child,
+    /// `None` once closed (at finish, or after a failed write).
+    stdin: Option<ChildStdin>,
+    /// Collects ffmpeg's error output (read on a thread so a chatty ffmpeg never blocks on a full pipe).
+    stderr: Option<JoinHandle<String>>,
+}
+
+impl Ffmpeg {
+    pub(super) fn spawn(
+        program: &str,
+        container: &str,
+        path: &Path,
+        width: u32,
+        height: u32,
+        rate: f64,
+    ) -> Result<Ffmpeg, String> {
+        let (num, den) = super::rational_rate(rate);
+        let mut command = Command::new(program);
+        command
+            .args(["-y", "-loglevel", "error", "-f", "rawvideo"])
+            // Premultiplied RGB is the frame over black; the fourth byte (alpha) is ignored.
+            .args(["-pix_fmt", "rgb0"])
+            .args(["-s", &format!("{width}x{height}")])
+            .args(["-r", &format!("{num}/{den}")])
+            .args(["-i", "-", "-an"])
+            .args(["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"])
+            .args(["-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", container])
+            .arg(path)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped());
+        let mut child = command.spawn().map_err(|e| {
+            if e.kind() == io::ErrorKind::NotFound {
+                let named = if program == "ffmpeg" {
+                    String::new()
+                } else {
+                    format!(" (`{program}`, from {FFMPEG_ENV})")
+                };
+                format!(
+                    "`ffmpeg`{named} is needed to write `.{container}` previews and is not installed; install it \
+                     or write a `.gif` or `.apng` preview instead"
+                )
+            } else {
+                format!("cannot run `{program}`: {e}")
+            }
+        })?;
+        let stdin = child.stdin.take();
+        let stderr = child.stderr.take().map(|mut pipe| {
+            std::thread::spawn(move || {
+                let mut text = String::new();
+                let _ = io::Read::read_to_string(&mut pipe, &mut text);
+                text
+            })
+        });
+        Ok(Ffmpeg {
+            program: program.to_string(),
+            child,
+            stdin,
+            stderr,
+        })
+    }
+
+    pub(super) fn write(&mut self, bytes: &[u8]) -> Result<(), String> {
+        let stdin = self.stdin.as_mut().ok_or("ffmpeg's input is closed")?;
+        if let Err(e) = stdin.write_all(bytes) {
+            // Most likely ffmpeg has exited; its status and messages say why.
+            self.stdin = None;
+            let why = self.wait()?;
+            return Err(why.unwrap_or_else(|| format!("cannot send a frame to `{}`: {e}", self.program)));
+        }
+        Ok(())
+    }
+
+    /// Waits for ffmpeg: `Some(message)` when it failed.
+    fn wait(&mut self) -> Result<Option<String>, String> {
+        let status = self
+            .child
+            .wait()
+            .map_err(|e| format!("cannot wait for `{}`: {e}", self.program))?;
+        let messages = self.stderr.take().and_then(|t| t.join().ok()).unwrap_or_default();
+        if status.success() {
+            return Ok(None);
+        }
+        let messages = messages.trim();
+        Ok(Some(if messages.is_empty() {
+            format!("`{}` failed ({status})", self.program)
+        } else {
+            format!("`{}` failed ({status}): {messages}", self.program)
+        }))
+    }
+
+    pub(super) fn finish(mut self) -> Result<(), String> {
+        // Closing its input tells ffmpeg the film is over.
+        if let Some(mut stdin) = self.stdin.take() {
+            let _ = stdin.flush();
+        }
+        match self.wait()? {
+            None => Ok(()),
+            Some(why) => Err(why),
+        }
+    }
+}

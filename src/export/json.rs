@@ -1,0 +1,205 @@
+//! `eval`'s JSON: a frame's evaluated geometry (the schema is in README.md, "inbetween eval"), written
+//! with serde_json. Numbers are in frame pixels after the camera, printed in their shortest exact form
+//! (`100`, not `100.0`).
+//!
+//! The layout keeps the document readable and diffable line by line: the top-level keys one per line,
+//! each cel on its own line, and each cel's fills, strokes and skeleton on a line of their own.
+
+use crate::frame::Frame;
+use crate::model::{Piece, Sheet};
+use serde::Serialize;
+use serde_json::ser::Formatter;
+use std::io;
+
+#[derive(Serialize)]
+struct Document<'a> {
+    film: FilmJson<'a>,
+    frame: u32,
+    background: Option<String>,
+    cels: Vec<CelJson<'a>>,
+}
+
+#[derive(Serialize)]
+struct FilmJson<'a> {
+    title: &'a str,
+    width: u32,
+    height: u32,
+    rate: f64,
+    frames: u32,
+}
+
+#[derive(Serialize)]
+struct CelJson<'a> {
+    name: &'a str,
+    level: u32,
+    fills: Vec<FillJson>,
+    strokes: Vec<StrokeJson>,
+    skeleton: Option<SkeletonJson>,
+}
+
+#[derive(Serialize)]
+struct FillJson {
+    color: String,
+    points: Vec<[f64; 2]>,
+}
+
+#[derive(Serialize)]
+struct StrokeJson {
+    closed: bool,
+    width: f64,
+    color: String,
+    points: Vec<[f64; 2]>,
+}
+
+#[derive(Serialize)]
+struct SkeletonJson {
+    pieces: Vec<PieceJson>,
+}
+
+#[derive(Serialize)]
+struct PieceJson {
+    core: Vec<[f64; 2]>,
+    plus: Vec<[f64; 2]>,
+    minus: Vec<[f64; 2]>,
+}
+
+fn points(points: &[glam::DVec2]) -> Vec<[f64; 2]> {
+    points.iter().map(|p| [p.x, p.y]).collect()
+}
+
+/// The evaluated geometry of a frame as JSON, ending in a newline.
+pub fn frame_json(sheet: &Sheet, frame: &Frame) -> String {
+    let f = &sheet.film;
+    let hex = super::svg::hex;
+    let document = Document {
+        film: FilmJson {
+            title: &f.title,
+            width: f.width,
+            height: f.height,
+            rate: f.rate,
+            frames: f.frames,
+        },
+        frame: frame.number,
+        background: frame.background.map(hex),
+        cels: frame
+            .planes
+            .iter()
+            .map(|plane| {
+                let cel = &sheet.cels[plane.cel];
+                CelJson {
+                    name: &cel.name,
+                    level: cel.level,
+                    fills: plane
+                        .fills
+                        .iter()
+                        .map(|fl| FillJson {
+                            color: hex(fl.color),
+                            points: points(&fl.points),
+                        })
+                        .collect(),
+                    strokes: plane
+                        .strokes
+                        .iter()
+                        .map(|s| StrokeJson {
+                            closed: s.closed,
+                            width: s.width,
+                            color: hex(s.color),
+                            points: points(&s.points),
+                        })
+                        .collect(),
+                    skeleton: plane.skeleton.as_ref().map(|sk| SkeletonJson {
+                        pieces: sk
+                            .pieces
+                            .iter()
+                            .map(|p: &Piece| PieceJson {
+                                core: points(&p.core),
+                                plus: points(&p.plus),
+                                minus: points(&p.minus),
+                            })
+                            .collect(),
+                    }),
+                }
+            })
+            .collect(),
+    };
+    let mut out = Vec::new();
+    let mut serializer = serde_json::Serializer::with_formatter(&mut out, Layout::default());
+    document
+        .serialize(&mut serializer)
+        .expect("serialising to memory cannot fail");
+    out.push(b'\n');
+    String::from_utf8(out).expect("serde_json writes UTF-8")
+}
+
+/// The layout described in the module docs, with numbers in Rust's shortest round-trip form.
+#[derive(Default)]
+struct Layout {
+    /// Open containers: whether each is an array, and how many entries it has so far.
+    open: Vec<(bool, usize)>,
+}
+
+impl Layout {
+    fn depth(&self) -> usize {
+        self.open.len()
+    }
+
+    fn separator<W: ?Sized + io::Write>(&mut self, writer: &mut W) -> io::Result<()> {
+        let depth = self.depth();
+        let (is_array, count) = self.open.last_mut().expect("inside a container");
+        let index = *count;
+        *count += 1;
+        let text = match (depth, *is_array, index) {
+            // Top-level keys, one per line.
+            (1, false, 0) => "\n  ",
+            (1, false, _) => ",\n  ",
+            // A top-level array (the cels): one entry per line.
+            (2, true, 0) => "\n    ",
+            (2, true, _) => ",\n    ",
+            // A cel: name and level on its first line, then a line per member.
+            (3, false, 0) => "",
+            (3, false, 1) => ", ",
+            (3, false, _) => ",\n     ",
+            (_, _, 0) => "",
+            _ => ", ",
+        };
+        writer.write_all(text.as_bytes())
+    }
+}
+
+impl Formatter for Layout {
+    fn write_f64<W: ?Sized + io::Write>(&mut self, writer: &mut W, value: f64) -> io::Result<()> {
+        write!(writer, "{value}")
+    }
+
+    fn begin_array<W: ?Sized + io::Write>(&mut self, writer: &mut W) -> io::Result<()> {
+        self.open.push((true, 0));
+        writer.write_all(b"[")
+    }
+
+    fn end_array<W: ?Sized + io::Write>(&mut self, writer: &mut W) -> io::Result<()> {
+        self.open.pop();
+        writer.write_all(if self.depth() == 1 { b"\n  ]" } else { b"]" })
+    }
+
+    fn begin_array_value<W: ?Sized + io::Write>(&mut self, writer: &mut W, _first: bool) -> io::Result<()> {
+        self.separator(writer)
+    }
+
+    fn begin_object<W: ?Sized + io::Write>(&mut self, writer: &mut W) -> io::Result<()> {
+        self.open.push((false, 0));
+        writer.write_all(b"{")
+    }
+
+    fn end_object<W: ?Sized + io::Write>(&mut self, writer: &mut W) -> io::Result<()> {
+        self.open.pop();
+        writer.write_all(if self.depth() == 0 { b"\n}" } else { b"}" })
+    }
+
+    fn begin_object_key<W: ?Sized + io::Write>(&mut self, writer: &mut W, _first: bool) -> io::Result<()> {
+        self.separator(writer)
+    }
+
+    fn begin_object_value<W: ?Sized + io::Write>(&mut self, writer: &mut W) -> io::Result<()> {
+        writer.write_all(b": ")
+    }
+}

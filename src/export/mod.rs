@@ -1,0 +1,375 @@
+//! Everything that leaves the program as a file: one table of formats, their encoders (one file each),
+//! frame-number patterns, and the one write-then-rename helper. The only module that writes files.
+//!
+//! Files are written to `NAME.part` and renamed into place ([`PartFile`]), so an interrupted render never
+//! leaves a truncated frame under a final name, and a failed preview leaves nothing.
+
+mod animation;
+mod exr;
+mod ffmpeg;
+mod json;
+mod pattern;
+mod png;
+mod svg;
+
+pub use animation::{FFMPEG_ENV, GIF_SPEED, Preview};
+pub use exr::{ExrLayer, encode_exr, linear_premultiplied};
+pub use json::frame_json;
+pub use pattern::{FramePattern, PatternError};
+pub use png::{PngCompression, encode_png, encode_rgba, straight_rgba};
+pub use svg::{frame_svg, frame_svg_pass};
+
+use crate::frame::{self, Frame, Options};
+use crate::model::Sheet;
+use crate::paint::{self, Pass};
+use std::fmt;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use tiny_skia::Pixmap;
+
+/// A still-frame format: one file per frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    Png,
+    /// OpenEXR: linear light, premultiplied alpha, ZIP compression.
+    Exr,
+    /// SVG vector frames.
+    Svg,
+}
+
+/// An animation format: the film in one file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PreviewFormat {
+    Gif,
+    /// Animated PNG.
+    Apng,
+    /// Encoded by an `ffmpeg` process into `container` (`mp4` or `mov`).
+    Ffmpeg {
+        container: &'static str,
+    },
+}
+
+/// One extension: what it is as a frame sequence, what it is as a preview, or why it cannot be written.
+struct Row {
+    extension: &'static str,
+    still: Option<Format>,
+    animation: Option<PreviewFormat>,
+    refused: Option<&'static str>,
+}
+
+/// The formats, by extension (matched without regard to case). `.png` is a still for frame sequences
+/// and an animated PNG as a preview.
+const FORMATS: [Row; 8] = [
+    Row {
+        extension: "png",
+        still: Some(Format::Png),
+        animation: Some(PreviewFormat::Apng),
+        refused: None,
+    },
+    Row {
+        extension: "exr",
+        still: Some(Format::Exr),
+        animation: None,
+        refused: None,
+    },
+    Row {
+        extension: "svg",
+        still: Some(Format::Svg),
+        animation: None,
+        refused: None,
+    },
+    Row {
+        extension: "gif",
+        still: None,
+        animation: Some(PreviewFormat::Gif),
+        refused: None,
+    },
+    Row {
+        extension: "apng",
+        still: None,
+        animation: Some(PreviewFormat::Apng),
+        refused: None,
+    },
+    Row {
+        extension: "mp4",
+        still: None,
+        animation: Some(PreviewFormat::Ffmpeg { container: "mp4" }),
+        refused: None,
+    },
+    Row {
+        extension: "mov",
+        still: None,
+        animation: Some(PreviewFormat::Ffmpeg { container: "mov" }),
+        refused: None,
+    },
+    Row {
+        extension: "webp",
+        still: None,
+        animation: None,
+        refused: Some("no well-kept animated WebP encoder is available to inbetween"),
+    },
+];
+
+const STILLS: &str = "`.png`, `.exr` or `.svg`";
+const PREVIEWS: &str = "`.gif`, `.apng` (or `.png`), `.mp4` or `.mov`";
+
+fn row(extension: &str) -> Option<&'static Row> {
+    FORMATS.iter().find(|r| r.extension.eq_ignore_ascii_case(extension))
+}
+
+fn extension(path: &Path) -> Option<String> {
+    path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase)
+}
+
+impl Format {
+    /// The still format of an extension (without its dot).
+    pub fn still(extension: &str) -> Result<Format, String> {
+        row(extension)
+            .and_then(|r| r.still)
+            .ok_or_else(|| format!("cannot write `.{extension}` files; the output must end in {STILLS}"))
+    }
+
+    /// What a frame is made of before it is encoded in this format: its pixels (the pass, and for EXR
+    /// with `layers` the lines and surfaces passes and each cel alone, unoccluded on transparency, so a
+    /// compositor can re-stack them), or nothing for a vector format.
+    pub fn render(self, sheet: &Sheet, frame: &Frame, pass: Pass, settings: &Settings) -> Vec<(String, Pixmap)> {
+        match self {
+            Format::Svg => Vec::new(),
+            Format::Png => vec![(String::new(), paint::raster_pass(frame, pass))],
+            Format::Exr => {
+                let mut images = vec![(String::new(), paint::raster_pass(frame, pass))];
+                if settings.layers {
+                    images.push(("lines".into(), paint::raster_pass(frame, Pass::Lines)));
+                    images.push(("surfaces".into(), paint::raster_pass(frame, Pass::Surfaces)));
+                    for (index, cel) in sheet.cels.iter().enumerate() {
+                        let only = [index];
+                        let options = Options {
+                            cull: true,
+                            skeletons: false,
+                            only: Some(&only),
+                            occlusion: false,
+                        };
+                        let mut alone = frame::frame_with(sheet, frame.number, options);
+                        alone.background = None;
+                        images.push((format!("cel_{}", cel.name), paint::raster(&alone)));
+                    }
+                }
+                images
+            }
+        }
+    }
+
+    /// Encodes a frame from what [`Format::render`] made of it.
+    pub fn encode(
+        self,
+        (sheet, frame, pass): (&Sheet, &Frame, Pass),
+        images: &[(String, Pixmap)],
+        settings: &Settings,
+        out: &mut Vec<u8>,
+    ) -> Result<(), String> {
+        out.clear();
+        match self {
+            Format::Png => {
+                let (_, pixmap) = images.first().ok_or("no image to write")?;
+                encode_png(pixmap, settings.png, out).map_err(|e| e.to_string())
+            }
+            Format::Exr => {
+                let layers: Vec<ExrLayer<'_>> = images
+                    .iter()
+                    .map(|(prefix, pixmap)| ExrLayer {
+                        prefix: prefix.clone(),
+                        pixmap,
+                    })
+                    .collect();
+                *out = encode_exr(&layers, sheet.film.rate, frame.number, settings.float)?;
+                Ok(())
+            }
+            Format::Svg => {
+                *out = frame_svg_pass(sheet, frame, pass).into_bytes();
+                Ok(())
+            }
+        }
+    }
+}
+
+/// Encoder settings from the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Settings {
+    pub png: PngCompression,
+    /// EXR: also write the lines and surfaces passes and one layer per cel.
+    pub layers: bool,
+    /// EXR: 32-bit floats instead of half floats.
+    pub float: bool,
+}
+
+impl PreviewFormat {
+    /// The format of `path` by its extension: `.gif`, `.apng` or `.png` (animated PNG), `.mp4`, `.mov`.
+    pub fn from_path(path: &Path) -> Result<PreviewFormat, String> {
+        let Some(ext) = extension(path) else {
+            return Err(format!(
+                "`{}` has no extension; the preview must end in {PREVIEWS}",
+                path.display()
+            ));
+        };
+        match row(&ext) {
+            Some(Row { animation: Some(a), .. }) => Ok(*a),
+            Some(Row { refused: Some(why), .. }) => Err(format!(
+                "cannot write an animated `.{ext}` preview: {why}; the preview must end in {PREVIEWS}"
+            )),
+            _ => Err(format!(
+                "cannot write a `.{ext}` preview; the preview must end in {PREVIEWS}"
+            )),
+        }
+    }
+
+    /// Whether an output names a preview rather than a frame sequence (`.png` is a frame sequence).
+    pub fn names_preview(output: &str) -> bool {
+        extension(Path::new(output))
+            .and_then(|e| row(&e))
+            .is_some_and(|r| r.animation.is_some() && r.still.is_none())
+    }
+}
+
+/// A frame rate as an exact rational where it is one of the NTSC rates (`23.976` is `24000/1001`).
+pub fn rational_rate(rate: f64) -> (u64, u64) {
+    let ntsc = rate * 1.001;
+    if (rate - rate.round()).abs() < 1e-9 {
+        (rate.round() as u64, 1)
+    } else if (ntsc - ntsc.round()).abs() < 1e-3 {
+        (ntsc.round() as u64 * 1000, 1001)
+    } else {
+        ((rate * 1000.0).round() as u64, 1000)
+    }
+}
+
+/// A file being written under `NAME.part`, renamed to its name by [`PartFile::commit`]; dropped without
+/// a commit, the part file is removed.
+pub struct PartFile {
+    path: PathBuf,
+    part: PathBuf,
+    file: Option<std::io::BufWriter<std::fs::File>>,
+}
+
+impl PartFile {
+    /// Starts `path.part`, creating its folder.
+    pub fn create(path: &Path) -> Result<PartFile, ExportError> {
+        let part = part_path(path);
+        let file = std::fs::File::create(&part).map_err(|e| ExportError::at(path, e))?;
+        Ok(PartFile {
+            path: path.to_path_buf(),
+            part,
+            file: Some(std::io::BufWriter::new(file)),
+        })
+    }
+
+    /// Flushes the file and renames it into place.
+    pub fn commit(mut self) -> Result<(), ExportError> {
+        let file = self.file.take().expect("committed once");
+        let path = self.path.clone();
+        drop(file.into_inner().map_err(|e| ExportError::at(&path, e.into_error()))?);
+        std::fs::rename(&self.part, &self.path).map_err(|e| ExportError::at(&path, e))
+    }
+}
+
+impl Write for PartFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.file.as_mut().expect("not committed").write(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.as_mut().expect("not committed").flush()
+    }
+}
+
+impl Drop for PartFile {
+    fn drop(&mut self) {
+        if self.file.take().is_some() {
+            let _ = std::fs::remove_file(&self.part);
+        }
+    }
+}
+
+/// `NAME.part` beside `NAME`.
+pub fn part_path(path: &Path) -> PathBuf {
+    let mut part = path.as_os_str().to_owned();
+    part.push(".part");
+    PathBuf::from(part)
+}
+
+/// Creates the folder a file goes into.
+pub fn create_folder(path: &Path) -> Result<(), ExportError> {
+    match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => std::fs::create_dir_all(dir).map_err(|e| ExportError::at(dir, e)),
+        _ => Ok(()),
+    }
+}
+
+/// Writes one image as PNG with the smallest encoding (sheets are looked at and kept, not streamed).
+pub fn write_image(path: &Path, pixmap: &Pixmap) -> Result<(), ExportError> {
+    let mut bytes = Vec::new();
+    encode_png(pixmap, PngCompression::Best, &mut bytes).map_err(|e| ExportError {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    write_file_creating(path, &bytes)
+}
+
+impl ExportError {
+    fn at(path: &Path, e: std::io::Error) -> ExportError {
+        ExportError {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        }
+    }
+}
+
+/// A failure to write output.
+#[derive(Debug)]
+pub struct ExportError {
+    pub path: PathBuf,
+    pub message: String,
+}
+
+impl fmt::Display for ExportError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "cannot write `{}`: {}", self.path.display(), self.message)
+    }
+}
+
+/// Creates the folder a pattern writes into.
+pub fn prepare(pattern: &FramePattern) -> Result<(), ExportError> {
+    let path = pattern.path(0);
+    match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => std::fs::create_dir_all(dir).map_err(|e| ExportError {
+            path: dir.to_path_buf(),
+            message: e.to_string(),
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// Writes a file through a `.part` file and a rename: the one way files are written.
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), ExportError> {
+    let mut file = PartFile::create(path)?;
+    file.write_all(bytes).map_err(|e| ExportError::at(path, e))?;
+    file.commit()
+}
+
+/// Writes a file, creating its folder first.
+pub fn write_file_creating(path: &Path, bytes: &[u8]) -> Result<(), ExportError> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| ExportError {
+            path: dir.to_path_buf(),
+            message: e.to_string(),
+        })?;
+    }
+    write_file(path, bytes)
+}
+
+/// Removes a file (a stale golden reference).
+pub fn remove_file(path: &Path) -> Result<(), ExportError> {
+    std::fs::remove_file(path).map_err(|e| ExportError {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })
+}

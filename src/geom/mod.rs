@@ -1,0 +1,8 @@
+//! Geometry computed once per scene by `resolve` and read per frame: stroke correspondence and
+//! densifying (`correspond`), and the rubber-sheet coordinates of skeleton control (`rubber`). Pure
+//! functions of model types; no user errors (a mismatch is a value that `resolve` words).
+
+mod correspond;
+pub mod rubber;
+
+pub use correspond::{Mismatch, correspond, densify, flatten, smooth_run, total_length};

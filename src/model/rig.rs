@@ -1,0 +1,163 @@
+//! Skeletons and control sequences: the paper's rubber sheet as data. A skeleton is one or more
+//! pieces; a piece is a core polyline `C0..Cn` (the L axis, W = 0) with a positive boundary `B+0..B+n`
+//! (W = +1) and a negative one `B-0..B-n` (W = −1). The coordinate math is in `geom::rubber`, the
+//! skeleton of a frame in `frame::skeleton`.
+
+use super::{Akima, Camera, Taper};
+use glam::DVec2;
+use std::sync::Arc;
+
+/// One unbroken piece of a skeleton: core and boundaries with equal node counts (at least 2).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Piece {
+    pub core: Vec<DVec2>,
+    pub plus: Vec<DVec2>,
+    pub minus: Vec<DVec2>,
+}
+
+/// A skeleton: its pieces. Poses of one skeleton share its structure (pieces and node counts).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Skeleton {
+    pub pieces: Vec<Piece>,
+}
+
+/// Where a point lies on a skeleton.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Rel {
+    /// In piece `piece` at `l` (quad index + fraction along it) and `w` (−1..1 across it).
+    Inside { piece: u32, l: f64, w: f64 },
+    /// In no quad: the point keeps its absolute position.
+    Outside,
+}
+
+impl Skeleton {
+    /// The structure: node count of each piece.
+    pub fn shape(&self) -> Vec<usize> {
+        self.pieces.iter().map(|p| p.core.len()).collect()
+    }
+
+    /// Node-wise `self + (other − self)·s` (same shape).
+    pub fn lerp(&self, other: &Skeleton, s: f64) -> Skeleton {
+        let mix = |a: &[DVec2], b: &[DVec2]| a.iter().zip(b).map(|(p, q)| p.lerp(*q, s)).collect();
+        Skeleton {
+            pieces: self
+                .pieces
+                .iter()
+                .zip(&other.pieces)
+                .map(|(a, b)| Piece {
+                    core: mix(&a.core, &b.core),
+                    plus: mix(&a.plus, &b.plus),
+                    minus: mix(&a.minus, &b.minus),
+                })
+                .collect(),
+        }
+    }
+
+    /// Every node coordinate in one list (piece by piece: core, plus, minus; x then y).
+    pub fn flatten(&self) -> Vec<f64> {
+        self.pieces
+            .iter()
+            .flat_map(|p| p.core.iter().chain(&p.plus).chain(&p.minus))
+            .flat_map(|v| [v.x, v.y])
+            .collect()
+    }
+
+    /// The same shape with node coordinates taken from a flat list (the inverse of [`Skeleton::flatten`]).
+    pub fn with_coords(&self, coords: &[f64]) -> Skeleton {
+        let mut it = coords.chunks_exact(2).map(|c| DVec2::new(c[0], c[1]));
+        let mut take = |n: usize| (0..n).map(|_| it.next().unwrap_or(DVec2::ZERO)).collect::<Vec<_>>();
+        Skeleton {
+            pieces: self
+                .pieces
+                .iter()
+                .map(|p| {
+                    let n = p.core.len();
+                    Piece {
+                        core: take(n),
+                        plus: take(n),
+                        minus: take(n),
+                    }
+                })
+                .collect(),
+        }
+    }
+
+    /// Every node moved by an affine transform.
+    pub fn transformed(&self, t: &glam::DAffine2) -> Skeleton {
+        let map = |pts: &[DVec2]| pts.iter().map(|p| t.transform_point2(*p)).collect();
+        Skeleton {
+            pieces: self
+                .pieces
+                .iter()
+                .map(|p| Piece {
+                    core: map(&p.core),
+                    plus: map(&p.plus),
+                    minus: map(&p.minus),
+                })
+                .collect(),
+        }
+    }
+
+    /// The length of the shortest core edge (bone).
+    pub fn shortest_bone(&self) -> f64 {
+        self.pieces
+            .iter()
+            .flat_map(|p| p.core.windows(2).map(|w| w[0].distance(w[1])))
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// A skeleton pose at a control frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControlKey {
+    pub frame: u32,
+    pub pose: Arc<Skeleton>,
+    /// The law from this control frame to the next.
+    pub taper: Taper,
+}
+
+/// A control sequence: skeleton poses at control frames, checked to share one shape.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Control {
+    pub name: String,
+    pub keys: Vec<ControlKey>,
+    /// Per interval: Akima curves of every node coordinate through its run of three or more `smooth`
+    /// control frames, if it is in one.
+    pub smooth: Vec<Option<Arc<Vec<Akima>>>>,
+    /// Camera moves applied to the skeleton (the paper's proposed extension): the poses are moved,
+    /// so every image bound to the sequence follows without its drawings being touched.
+    pub camera: Option<ControlCamera>,
+}
+
+/// A camera on a control sequence: its keys, and the pivot its zoom and rotation turn about.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ControlCamera {
+    pub camera: Camera,
+    pub pivot: DVec2,
+}
+
+impl Control {
+    /// Builds the smooth runs (see [`super::taper::smooth_runs`]).
+    pub fn new(name: String, keys: Vec<ControlKey>) -> Control {
+        let tapers: Vec<Taper> = keys.iter().skip(1).zip(&keys).map(|(_, a)| a.taper).collect();
+        let mut smooth = vec![None; tapers.len()];
+        for (i, j) in super::taper::smooth_runs(&tapers) {
+            let run = &keys[i..=j];
+            let x: Vec<f64> = run.iter().map(|k| f64::from(k.frame)).collect();
+            let coords: Vec<Vec<f64>> = run.iter().map(|k| k.pose.flatten()).collect();
+            let curves: Vec<Akima> = (0..coords[0].len())
+                .map(|c| Akima::new(&x, &coords.iter().map(|k| k[c]).collect::<Vec<_>>()))
+                .collect();
+            let curves = Arc::new(curves);
+            for slot in &mut smooth[i..j] {
+                *slot = Some(curves.clone());
+            }
+        }
+        Control {
+            name,
+            keys,
+            smooth,
+            camera: None,
+        }
+    }
+}

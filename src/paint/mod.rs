@@ -1,0 +1,50 @@
+//! Frames → pixels and pictures: the raster backend (tiny-skia), the skeleton overlay, the one box
+//! filter, hidden-line vectors and the INBETWEEN / contact-sheet overviews. Pure functions of frames;
+//! nothing here writes a file.
+
+pub mod overlay;
+pub mod overview;
+mod raster;
+pub mod resample;
+pub mod vector;
+
+pub use raster::{Pass, raster, raster_pass};
+
+use crate::model::Rgba;
+use glam::DVec2;
+use tiny_skia::{Color, LineCap, LineJoin, PathBuilder, Stroke as SkStroke};
+
+/// A scene colour for tiny-skia, with its alpha multiplied by `alpha`.
+pub(crate) fn color(c: Rgba, alpha: f32) -> Color {
+    Color::from_rgba(
+        c.r.clamp(0.0, 1.0),
+        c.g.clamp(0.0, 1.0),
+        c.b.clamp(0.0, 1.0),
+        (c.a * alpha).clamp(0.0, 1.0),
+    )
+    .unwrap_or(Color::BLACK)
+}
+
+/// A stroke style of `width` pixels with round joins and caps, as every line here is drawn.
+pub(crate) fn line(width: f32) -> SkStroke {
+    SkStroke {
+        width,
+        line_cap: LineCap::Round,
+        line_join: LineJoin::Round,
+        ..SkStroke::default()
+    }
+}
+
+/// A polyline path; `None` when it has no extent tiny-skia can draw (a single point, non-finite values).
+pub fn path(points: &[DVec2], closed: bool) -> Option<tiny_skia::Path> {
+    let (first, rest) = points.split_first()?;
+    let mut pb = PathBuilder::with_capacity(points.len() + 1, points.len() + 1);
+    pb.move_to(first.x as f32, first.y as f32);
+    for p in rest {
+        pb.line_to(p.x as f32, p.y as f32);
+    }
+    if closed {
+        pb.close();
+    }
+    pb.finish()
+}

@@ -1,0 +1,343 @@
+//! Cels and sequences: their timelines (keys of drawings, holds, plays), pivots, correspondence of
+//! consecutive key drawings and smooth runs.
+
+use super::Resolver;
+use super::names::Defs;
+use super::rig::Rigs;
+use super::timeline::{Event, Expanded, KeyKind, Wording};
+use crate::diag::Diagnostic;
+use crate::diag::Span;
+use crate::geom::rubber::relative;
+use crate::geom::{Mismatch, correspond, smooth_run};
+use crate::model::{Bound, Cel, Drawing, Interval, Key, Pose, Taper};
+use crate::syntax::{CelAst, KeyAst, Spanned};
+use glam::DVec2;
+use std::collections::HashMap;
+use std::sync::Arc;
+
+/// What a cel's key carries: its drawing, rotation and own reference skeleton, by name.
+#[derive(Debug, Clone)]
+pub(super) struct CelKey {
+    pub drawing: Spanned<String>,
+    pub rotate: Option<(f64, Option<DVec2>)>,
+    /// `skeleton name` on the key: its drawing's own reference skeleton.
+    pub skeleton: Option<Spanned<String>>,
+}
+
+/// Cel and sequence timelines: drawings are looked up in `defs`; sequences are expanded once each.
+pub(super) struct CelKeys<'d, 'a> {
+    pub defs: &'d Defs<'a>,
+    pub cache: HashMap<String, Option<Expanded<CelKey>>>,
+    /// The sequences being expanded, outermost first (a play of one of them is a cycle).
+    pub stack: Vec<String>,
+}
+
+impl KeyKind for CelKeys<'_, '_> {
+    type Ast = KeyAst;
+    type Payload = CelKey;
+    const WORDING: Wording = Wording {
+        key: "key",
+        previous: "the previous key",
+        order_label: "keys must be in increasing frame order",
+        previous_named: "the previous key",
+        law: "the key's law",
+        hold_needs: "a key",
+        hold_hint: Some("put a `key FRAME drawing` before the hold"),
+    };
+
+    fn key(&mut self, r: &mut Resolver, k: &KeyAst) -> (CelKey, bool) {
+        let known = self.defs.drawings.contains_key(k.drawing.value.as_str());
+        if !known {
+            r.unknown(&k.drawing, "drawing", self.defs.drawings.keys().copied());
+        }
+        let key = CelKey {
+            drawing: k.drawing.clone(),
+            rotate: r.single_rotate(k),
+            skeleton: r.single(&k.skeletons, "the key's `skeleton`").cloned(),
+        };
+        (key, known)
+    }
+
+    fn play(&mut self, r: &mut Resolver, name: &Spanned<String>) -> Option<Expanded<CelKey>> {
+        if self.stack.contains(&name.value) {
+            let cycle = self.stack.join("` → `");
+            r.error(name.span, format!("the sequence `{}` plays itself", name.value))
+                .label(format!("`{cycle}` → `{}`", name.value));
+            return None;
+        }
+        if !self.defs.sequences.contains_key(name.value.as_str()) {
+            r.unknown(name, "sequence", self.defs.sequences.keys().copied());
+            return None;
+        }
+        self.sequence(r, &name.value)
+    }
+}
+
+impl CelKeys<'_, '_> {
+    /// A sequence's timeline, expanded once however often it is played (`None`: errors, reported).
+    pub(super) fn sequence(&mut self, r: &mut Resolver, name: &str) -> Option<Expanded<CelKey>> {
+        if let Some(done) = self.cache.get(name) {
+            return done.clone();
+        }
+        let ast = *self.defs.sequences.get(name)?;
+        self.stack.push(name.to_string());
+        let expanded = r.expand(self, &ast.stmts);
+        self.stack.pop();
+        let expanded = expanded.and_then(|mut e| {
+            let Some(len) = &ast.length else { return Some(e) };
+            if len.value == 0 {
+                r.error(len.span, "a sequence's length must be at least 1 frame")
+                    .label("expected 1 or more");
+                return None;
+            }
+            if let Some(k) = e.keys.iter().find(|k| k.frame >= len.value) {
+                let (span, frame) = (k.placed, k.frame);
+                let what = if k.held {
+                    "this hold runs to frame"
+                } else {
+                    "this key at frame"
+                };
+                r.error(
+                    span,
+                    format!("{what} {frame}, outside the sequence's length of {} frames", len.value),
+                )
+                .label(format!("frame {frame} of `{name}`"))
+                .related_to(len.span, format!("`{name}` is {} frames long", len.value))
+                .hint("a sequence's keys lie at frames 0 to length - 1; the next play starts at its length");
+                return None;
+            }
+            if e.end > len.value {
+                r.error(
+                    len.span,
+                    format!(
+                        "the sequence `{name}` runs for {} frames, longer than its length",
+                        e.end
+                    ),
+                )
+                .label(format!("length {}", len.value));
+                return None;
+            }
+            e.end = len.value;
+            e.explicit_length = true;
+            Some(e)
+        });
+        self.cache.insert(name.to_string(), expanded.clone());
+        expanded
+    }
+}
+
+impl Resolver {
+    fn single_rotate(&mut self, k: &KeyAst) -> Option<(f64, Option<DVec2>)> {
+        for extra in k.rotates.iter().skip(1) {
+            let first = k.rotates[0].span;
+            self.error(extra.span, "the key's `rotate` is given twice")
+                .label("given again here")
+                .related_to(first, "first given here");
+        }
+        k.rotates
+            .first()
+            .map(|r| (r.degrees.value, r.about.as_ref().map(|p| p.value)))
+    }
+
+    pub(super) fn cel(
+        &mut self,
+        cel: &CelAst,
+        level: u32,
+        timeline: Expanded<CelKey>,
+        defs: &Defs,
+        rigs: &Rigs,
+        (frames, frames_span): (u32, Option<Span>),
+    ) -> Option<Cel> {
+        if timeline.keys.is_empty() {
+            self.error(cel.name.span, format!("the cel `{}` has no key frames", cel.name.value))
+                .label("nothing to show")
+                .hints
+                .push("give it a drawing: `key 0 drawing_name`".into());
+            return None;
+        }
+        let mut ok = true;
+        let mut keys = Vec::new();
+        let past: Vec<&Event<CelKey>> = timeline.keys.iter().filter(|k| k.frame >= u64::from(frames)).collect();
+        if let Some(first) = past.first() {
+            let (span, frame) = (first.placed, first.frame);
+            self.past_end(span, "the key at frame", frame, frames, frames_span);
+            if past.len() > 1 {
+                self.diags.last_mut().expect("just reported").hints.push(format!(
+                    "{} more key{} of `{}` come after it",
+                    past.len() - 1,
+                    if past.len() == 2 { "" } else { "s" },
+                    cel.name.value
+                ));
+            }
+            return None;
+        }
+        // Pivot rule: a key without `about` takes the previous key's pivot, else the next key's that names
+        // one, else the centre of its drawing's bounding box.
+        let named_pivots: Vec<Option<DVec2>> = timeline
+            .keys
+            .iter()
+            .map(|k| k.payload.rotate.and_then(|r| r.1))
+            .collect();
+        let mut last_pivot: Option<DVec2> = None;
+        for (i, k) in timeline.keys.iter().enumerate() {
+            let drawing = defs
+                .drawings
+                .get(k.payload.drawing.value.as_str())
+                .and_then(|(_, d)| d.clone().flatten());
+            let (Some(taper), Some(drawing)) = (k.taper, drawing) else {
+                ok = false;
+                continue;
+            };
+            let pivot = named_pivots[i]
+                .or(last_pivot)
+                .or_else(|| named_pivots[i..].iter().flatten().next().copied())
+                .unwrap_or_else(|| drawing.bbox_centre());
+            last_pivot = Some(pivot);
+            let angle = k.payload.rotate.map_or(0.0, |r| r.0);
+            keys.push(Key {
+                frame: k.frame as u32,
+                drawing_name: k.payload.drawing.value.clone(),
+                pose: Pose { drawing, angle, pivot },
+                taper,
+                span: k.origin,
+                placed: k.placed,
+                bound: None,
+            });
+        }
+        if !ok {
+            return None;
+        }
+        let control = self.bind(cel, &timeline, rigs, &mut keys)?;
+        let rigged = keys.iter().all(|k| k.bound.is_some());
+        let mut intervals = Vec::new();
+        let mut reported: Vec<(Span, Span)> = Vec::new();
+        for pair in keys.windows(2) {
+            let (a, b) = (&pair[0], &pair[1]);
+            match correspond(&a.pose.drawing, &b.pose.drawing) {
+                Ok((from, to)) => {
+                    // Bound cels in-between in relative coordinates: the resampled points converted once.
+                    let bound = match (&a.bound, &b.bound) {
+                        (Some(ba), Some(bb)) => Some((
+                            Bound {
+                                reference: ba.reference.clone(),
+                                rel: Arc::new(relative(&from, &ba.reference)),
+                            },
+                            Bound {
+                                reference: bb.reference.clone(),
+                                rel: Arc::new(relative(&to, &bb.reference)),
+                            },
+                        )),
+                        _ => None,
+                    };
+                    intervals.push(Interval {
+                        start: a.frame,
+                        end: b.frame,
+                        taper: a.taper,
+                        from,
+                        to,
+                        angle: (a.pose.angle, b.pose.angle),
+                        pivot: (a.pose.pivot, b.pose.pivot),
+                        smooth: None,
+                        bound,
+                    })
+                }
+                Err(mismatch) => {
+                    // A sequence played many times repeats the same pair: report it once.
+                    if !reported.contains(&(a.span, b.span)) {
+                        reported.push((a.span, b.span));
+                        self.mismatch(a, b, defs, &mismatch);
+                    }
+                    ok = false;
+                }
+            }
+        }
+        if !ok {
+            return None;
+        }
+        if rigged {
+            if let Some(k) = keys
+                .iter()
+                .take(keys.len().saturating_sub(1))
+                .find(|k| k.taper == Taper::Smooth)
+            {
+                self.diags.push(
+                    Diagnostic::warning(k.placed, "`smooth` keys of a skeleton-bound cel in-between linearly")
+                        .with_label("bound to a skeleton")
+                        .with_hint("smooth the motion in the cel's control sequence: `key F pose smooth`"),
+                );
+            }
+        } else {
+            self.smooth_runs(&keys, &mut intervals);
+        }
+        Some(Cel {
+            name: cel.name.value.clone(),
+            level,
+            span: cel.span,
+            keys,
+            intervals,
+            control,
+            rigged,
+        })
+    }
+
+    /// Builds Akima curves for each run of `smooth` keys (see [`crate::model::taper::smooth_runs`]).
+    fn smooth_runs(&mut self, keys: &[Key], intervals: &mut [Interval]) {
+        let tapers: Vec<Taper> = intervals.iter().map(|iv| iv.taper).collect();
+        for (i, j) in crate::model::taper::smooth_runs(&tapers) {
+            let drawings: Vec<&Drawing> = keys[i..=j].iter().map(|k| &*k.pose.drawing).collect();
+            let frames: Vec<f64> = keys[i..=j].iter().map(|k| f64::from(k.frame)).collect();
+            if let Some(run) = smooth_run(&drawings, &frames) {
+                let run = Arc::new(run);
+                for interval in &mut intervals[i..j] {
+                    interval.smooth = Some(run.clone());
+                }
+            }
+        }
+    }
+
+    fn mismatch(&mut self, a: &Key, b: &Key, defs: &Defs, m: &Mismatch) {
+        let def_span = |name: &str| defs.drawings.get(name).map(|(d, _)| d.name.span);
+        let (na, nb) = (&a.drawing_name, &b.drawing_name);
+        let message = match m {
+            Mismatch::Strokes(x, y) => {
+                format!("the key drawings `{na}` and `{nb}` have different stroke counts ({x} and {y})")
+            }
+            Mismatch::Fills(x, y) => {
+                format!("the key drawings `{na}` and `{nb}` have different fill counts ({x} and {y})")
+            }
+            Mismatch::Closed(k) => format!(
+                "stroke {} is {} in `{na}` but {} in `{nb}`",
+                k + 1,
+                if a.pose.drawing.strokes[*k].closed {
+                    "closed"
+                } else {
+                    "open"
+                },
+                if b.pose.drawing.strokes[*k].closed {
+                    "closed"
+                } else {
+                    "open"
+                },
+            ),
+        };
+        let d = self
+            .error(b.span, message)
+            .label(format!("in-betweening from `{na}` to `{nb}` here"))
+            .related_to(a.span, format!("the previous key shows `{na}`"));
+        if b.placed != b.span {
+            d.related.push((b.placed, "played here".into()));
+        }
+        if let Some(s) = def_span(na) {
+            d.related.push((s, format!("`{na}` is drawn here")));
+        }
+        if let Some(s) = def_span(nb) {
+            if na != nb {
+                d.related.push((s, format!("`{nb}` is drawn here")));
+            }
+        }
+        d.hints.push(
+            "stroke k of one key drawing is in-betweened with stroke k of the next: draw both with the same strokes and fills, in the same order"
+                .into(),
+        );
+    }
+}

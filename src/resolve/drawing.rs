@@ -1,0 +1,130 @@
+//! Drawings: pens, strokes, fills and `use` of other drawings, resolved once each (memoised), cycles
+//! reported.
+
+use super::Resolver;
+use super::names::Defs;
+use crate::model::{Drawing, Fill, Rgba, Stroke};
+use crate::syntax::{DrawingAst, DrawingStmt};
+use glam::DVec2;
+use std::sync::Arc;
+
+impl Resolver {
+    /// Resolves a drawing (and the drawings it uses), memoised; `None` if it has errors.
+    pub(super) fn drawing(&mut self, defs: &mut Defs, name: &str, stack: &mut Vec<String>) -> Option<Arc<Drawing>> {
+        let (ast, done) = defs.drawings.get(name)?;
+        if let Some(d) = done {
+            return d.clone();
+        }
+        let ast: &DrawingAst = ast;
+        stack.push(name.to_string());
+        let mut out = Drawing::default();
+        let mut ok = true;
+        let mut pen_width = 1.0;
+        let mut pen_color = Rgba::BLACK;
+        for stmt in &ast.stmts {
+            match stmt {
+                DrawingStmt::Pen { widths, colors, .. } => {
+                    if let Some(w) = self.single(widths, "the pen's `width`") {
+                        match self.width(&w.clone()) {
+                            Some(w) => pen_width = w,
+                            None => ok = false,
+                        }
+                    }
+                    if let Some(c) = self.single(colors, "the pen's `color`").cloned() {
+                        match self.color(&c) {
+                            Some(c) => pen_color = c,
+                            None => ok = false,
+                        }
+                    }
+                }
+                DrawingStmt::Stroke(s) => {
+                    let min = if s.closed { 3 } else { 2 };
+                    if s.points.len() < min {
+                        let kind = if s.closed { "a closed stroke" } else { "a stroke" };
+                        self.error(s.span, format!("{kind} needs at least {min} points"))
+                            .label(format!(
+                                "{} point{} here",
+                                s.points.len(),
+                                if s.points.len() == 1 { "" } else { "s" }
+                            ));
+                        ok = false;
+                    }
+                    let width = match self.single(&s.widths, "the stroke's `width`").cloned() {
+                        Some(w) => self.width(&w),
+                        None => Some(pen_width),
+                    };
+                    let color = match self.single(&s.colors, "the stroke's `color`").cloned() {
+                        Some(c) => self.color(&c),
+                        None => Some(pen_color),
+                    };
+                    match (width, color) {
+                        (Some(width), Some(color)) => out.strokes.push(Stroke {
+                            points: s.points.iter().map(|p| p.value).collect(),
+                            closed: s.closed,
+                            width,
+                            color,
+                        }),
+                        _ => ok = false,
+                    }
+                }
+                DrawingStmt::Fill(f) => {
+                    if f.points.len() < 3 {
+                        self.error(f.span, "a fill needs at least 3 points").label(format!(
+                            "{} point{} here",
+                            f.points.len(),
+                            if f.points.len() == 1 { "" } else { "s" }
+                        ));
+                        ok = false;
+                    }
+                    let color = match &f.color {
+                        Some(c) => self.color(c),
+                        None => Some(pen_color),
+                    };
+                    match color {
+                        Some(color) => out.fills.push(Fill {
+                            points: f.points.iter().map(|p| p.value).collect(),
+                            color,
+                        }),
+                        None => ok = false,
+                    }
+                }
+                DrawingStmt::Use {
+                    name: used, translate, ..
+                } => {
+                    if stack.contains(&used.value) {
+                        let cycle = stack.join("` → `");
+                        self.error(used.span, format!("the drawing `{}` uses itself", used.value))
+                            .label(format!("`{cycle}` → `{}`", used.value));
+                        ok = false;
+                        continue;
+                    }
+                    if !defs.drawings.contains_key(used.value.as_str()) {
+                        self.unknown(used, "drawing", defs.drawings.keys().copied());
+                        ok = false;
+                        continue;
+                    }
+                    match self.drawing(defs, &used.value, stack) {
+                        Some(d) => {
+                            let offset = translate.as_ref().map_or(DVec2::ZERO, |t| t.value);
+                            out.strokes.extend(d.strokes.iter().map(|s| Stroke {
+                                points: s.points.iter().map(|p| *p + offset).collect(),
+                                ..s.clone()
+                            }));
+                            out.fills.extend(d.fills.iter().map(|f| Fill {
+                                points: f.points.iter().map(|p| *p + offset).collect(),
+                                ..f.clone()
+                            }));
+                        }
+                        None => ok = false,
+                    }
+                }
+            }
+        }
+        stack.pop();
+        let result = ok.then(|| Arc::new(out));
+        if let Some(entry) = defs.drawings.get_mut(name) {
+            entry.1 = Some(result.clone());
+        }
+        result
+    }
+}

@@ -1,0 +1,402 @@
+//! Skeletons, control sequences and the binding of cels to them: every key drawing of a bound cel
+//! converted to relative coordinates once, here.
+
+use super::Resolver;
+use super::cel::CelKey;
+use super::timeline::{Expanded, KeyKind, Wording};
+use crate::diag::{Diagnostic, Span};
+use crate::geom::rubber::relative;
+use crate::geom::{densify, total_length};
+use crate::model::{Bound, CameraKey, Control, ControlCamera, ControlKey, Key, MAX_BOUND_POINTS, Piece, Rel, Skeleton};
+use crate::syntax::{CelAst, ControlAst, ControlKeyAst, PieceAst, PoseAst, Spanned};
+use glam::DVec2;
+use std::collections::HashMap;
+use std::sync::Arc;
+
+/// A control frame's pose: `None` when it had errors (reported).
+pub(super) type Pose = Option<Arc<Skeleton>>;
+
+/// Resolved skeletons and control sequences by name (`None`: had errors, already reported).
+pub(super) struct Rigs<'a> {
+    pub skeletons: &'a HashMap<String, (Span, Option<Arc<Skeleton>>)>,
+    pub controls: &'a HashMap<String, Option<Arc<Control>>>,
+}
+
+/// A control sequence's timeline: poses named or written in place, all of the first pose's shape.
+pub(super) struct ControlKeys<'a> {
+    pub name: &'a str,
+    pub skeletons: &'a HashMap<String, (Span, Option<Arc<Skeleton>>)>,
+    /// The first good pose's shape and where it was written.
+    pub first: Option<(Vec<usize>, Span)>,
+}
+
+impl KeyKind for ControlKeys<'_> {
+    type Ast = ControlKeyAst;
+    type Payload = Pose;
+    const WORDING: Wording = Wording {
+        key: "control frame",
+        previous: "the previous one",
+        order_label: "control frames must be in increasing frame order",
+        previous_named: "the previous control frame",
+        law: "the control frame's law",
+        hold_needs: "a control frame",
+        hold_hint: None,
+    };
+
+    fn key(&mut self, r: &mut Resolver, k: &ControlKeyAst) -> (Pose, bool) {
+        let skeleton = match &k.pose {
+            PoseAst::Named(name) => match self.skeletons.get(&name.value) {
+                Some((_, resolved)) => resolved.clone(),
+                None => {
+                    r.unknown(name, "skeleton", self.skeletons.keys().map(String::as_str));
+                    None
+                }
+            },
+            PoseAst::Inline { span, pieces } => r
+                .pieces(pieces, *span, &format!("this pose of `{}`", self.name))
+                .map(Arc::new),
+        };
+        let Some(sk) = skeleton else { return (None, false) };
+        match &self.first {
+            Some((shape, first)) if *shape != sk.shape() => {
+                r.error(
+                    k.span,
+                    format!(
+                        "this pose has {} but the first pose of `{}` has {}",
+                        describe_shape(&sk.shape()),
+                        self.name,
+                        describe_shape(shape)
+                    ),
+                )
+                .label("poses of a control sequence must match node for node")
+                .related_to(*first, "the first pose");
+                (Some(sk), false)
+            }
+            Some(_) => (Some(sk), true),
+            None => {
+                self.first = Some((sk.shape(), k.span));
+                (Some(sk), true)
+            }
+        }
+    }
+
+    /// Unreachable from the grammar, which has no `play` in control sequences.
+    fn play(&mut self, _: &mut Resolver, _: &Spanned<String>) -> Option<Expanded<Pose>> {
+        None
+    }
+}
+
+impl Resolver {
+    /// Checks skeleton pieces: equal node counts (at least 2) in core and boundaries, no degenerate quad.
+    pub(super) fn pieces(&mut self, pieces: &[PieceAst], span: Span, what: &str) -> Option<Skeleton> {
+        if pieces.is_empty() {
+            self.error(span, format!("{what} has no core"))
+                .label("no `core … plus … minus …`")
+                .hint("write `core (x,y) (x,y)  plus (x,y) (x,y)  minus (x,y) (x,y)`, the boundary on the W = +1 side first");
+            return None;
+        }
+        let mut ok = true;
+        let mut out = Skeleton::default();
+        for p in pieces {
+            let (n, np, nm) = (p.core.len(), p.plus.len(), p.minus.len());
+            if n < 2 {
+                self.error(
+                    p.span,
+                    format!("a skeleton core needs at least 2 nodes, {what} has {n}"),
+                )
+                .label("one bone needs two nodes");
+                ok = false;
+                continue;
+            }
+            if np != n || nm != n {
+                self.error(
+                    p.span,
+                    format!("{what}: the core has {n} nodes but `plus` has {np} and `minus` {nm}"),
+                )
+                .label("core and boundaries must have the same node count")
+                .hint("boundary node i lies across the core from core node i, on each side");
+                ok = false;
+                continue;
+            }
+            let v = |pts: &[Spanned<DVec2>]| pts.iter().map(|p| p.value).collect::<Vec<_>>();
+            out.pieces.push(Piece {
+                core: v(&p.core),
+                plus: v(&p.plus),
+                minus: v(&p.minus),
+            });
+        }
+        if !ok {
+            return None;
+        }
+        Some(out)
+    }
+
+    /// Binds a cel's keys to their reference skeletons: every key drawing (and every resampled pair)
+    /// converted to relative coordinates once. `None` when there are errors (reported).
+    pub(super) fn bind(
+        &mut self,
+        cel: &CelAst,
+        timeline: &Expanded<CelKey>,
+        rigs: &Rigs,
+        keys: &mut [Key],
+    ) -> Option<Option<Arc<Control>>> {
+        let cel_skeleton = self.single(&cel.skeletons, "the cel's `skeleton`").cloned();
+        let control_name = self.single(&cel.controls, "the cel's `control`").cloned();
+        let keyed = timeline.keys.iter().any(|k| k.payload.skeleton.is_some());
+        if cel_skeleton.is_none() && control_name.is_none() && !keyed {
+            return Some(None);
+        }
+        let mut ok = true;
+        // Errors about a key's `skeleton` are reported once per statement, however often it is played.
+        let mut reported: Vec<Span> = Vec::new();
+        let reference = match &cel_skeleton {
+            Some(n) => {
+                let r = self.skeleton_named(n, rigs, &mut reported);
+                ok &= r.is_some();
+                r
+            }
+            None => None,
+        };
+        let control = match &control_name {
+            Some(n) => match rigs.controls.get(&n.value) {
+                Some(c) => {
+                    ok &= c.is_some();
+                    c.clone()
+                }
+                None => {
+                    self.unknown(n, "control sequence", rigs.controls.keys().map(String::as_str));
+                    ok = false;
+                    None
+                }
+            },
+            None => None,
+        };
+        if !ok {
+            return None;
+        }
+        // What every skeleton of the cel must match: the control sequence's poses, else the cel's
+        // skeleton, else the first key's own. Described for messages as (what, where).
+        let mut standard: Option<(Vec<usize>, String, Span)> = match (&control, &control_name, &cel_skeleton) {
+            (Some(c), Some(cn), _) => Some((
+                c.keys[0].pose.shape(),
+                format!("the control sequence `{}` poses", cn.value),
+                cn.span,
+            )),
+            (_, _, Some(sn)) => reference
+                .as_ref()
+                .map(|r| (r.shape(), format!("the cel's skeleton `{}` has", sn.value), sn.span)),
+            _ => None,
+        };
+        if let (Some(r), Some((shape, what, span)), Some(sn)) = (&reference, &standard, &cel_skeleton) {
+            if r.shape() != *shape {
+                self.error(
+                    sn.span,
+                    format!(
+                        "the skeleton `{}` has {} but {what} {}",
+                        sn.value,
+                        describe_shape(&r.shape()),
+                        describe_shape(shape)
+                    ),
+                )
+                .label("not compatible with the cel's control sequence")
+                .related_to(*span, "the control sequence");
+                return None;
+            }
+        }
+        // Without `skeleton`, the reference is the control sequence's first pose.
+        let reference = reference.or_else(|| control.as_ref().map(|c| c.keys[0].pose.clone()));
+        if let Some(r) = &reference {
+            let span = cel_skeleton
+                .as_ref()
+                .or(control_name.as_ref())
+                .map_or(cel.name.span, |n| n.span);
+            ok &= self.convertible(r, span);
+        }
+        let mut any_inside = false;
+        for (key, event) in keys.iter_mut().zip(&timeline.keys) {
+            let own = match &event.payload.skeleton {
+                Some(n) => {
+                    let Some(s) = self.skeleton_named(n, rigs, &mut reported) else {
+                        ok = false;
+                        continue;
+                    };
+                    match &standard {
+                        Some((shape, what, span)) if s.shape() != *shape => {
+                            if !reported.contains(&n.span) {
+                                reported.push(n.span);
+                                self.error(
+                                    n.span,
+                                    format!(
+                                        "the skeleton `{}` has {} but {what} {}",
+                                        n.value,
+                                        describe_shape(&s.shape()),
+                                        describe_shape(shape)
+                                    ),
+                                )
+                                .label("the skeletons of a cel must match node for node")
+                                .related_to(*span, "the skeleton it must match");
+                            }
+                            ok = false;
+                            continue;
+                        }
+                        Some(_) => {}
+                        None => {
+                            standard = Some((s.shape(), format!("the first key's skeleton `{}` has", n.value), n.span))
+                        }
+                    }
+                    if !reported.contains(&n.span) && !self.convertible(&s, n.span) {
+                        reported.push(n.span);
+                        ok = false;
+                        continue;
+                    }
+                    Some(s)
+                }
+                None => reference.clone(),
+            };
+            let Some(own) = own else {
+                if !reported.contains(&event.placed) {
+                    reported.push(event.placed);
+                    let first = timeline
+                        .keys
+                        .iter()
+                        .find_map(|k| k.payload.skeleton.as_ref().map(|s| s.span));
+                    let d = self
+                        .error(event.placed, "this key has no reference skeleton")
+                        .label("other keys of the cel are bound to skeletons")
+                        .hint("give the cel one: `cel name skeleton rest_pose { ... }`, or the key: `key F drawing skeleton rest_pose`");
+                    if let Some(f) = first {
+                        d.related.push((f, "this key is bound".into()));
+                    }
+                }
+                ok = false;
+                continue;
+            };
+            // Rubber-sheet mapping moves points, so long straight segments are split first: then lines
+            // bend with the skeleton instead of cutting across its bends. Once per key, here.
+            // At most an eighth of the shortest bone, at least a pixel, and never more than a million points
+            // per drawing (a longer drawing gets proportionally longer pieces).
+            let length = total_length(&key.pose.drawing);
+            let step = (own.shortest_bone() / 8.0)
+                .max(1.0)
+                .max(length / MAX_BOUND_POINTS as f64);
+            key.pose.drawing = Arc::new(densify(&key.pose.drawing, step));
+            let rel = relative(&key.pose.drawing, &own);
+            any_inside |= rel.iter().any(|r| matches!(r, Rel::Inside { .. }));
+            key.bound = Some(Bound {
+                reference: own,
+                rel: Arc::new(rel),
+            });
+        }
+        if !ok {
+            return None;
+        }
+        if !any_inside {
+            self.diags.push(
+                Diagnostic::warning(
+                    cel.name.span,
+                    format!("no point of `{}` lies inside its skeleton", cel.name.value),
+                )
+                .with_label("skeleton control moves nothing here")
+                .with_hint("points outside every quad of the reference skeleton stay where they are"),
+            );
+        }
+        Some(control)
+    }
+
+    /// A skeleton by name; an unknown name is reported once per place.
+    fn skeleton_named(
+        &mut self,
+        name: &Spanned<String>,
+        rigs: &Rigs,
+        reported: &mut Vec<Span>,
+    ) -> Option<Arc<Skeleton>> {
+        match rigs.skeletons.get(&name.value) {
+            Some((_, s)) => s.clone(),
+            None => {
+                if !reported.contains(&name.span) {
+                    reported.push(name.span);
+                    self.unknown(name, "skeleton", rigs.skeletons.keys().map(String::as_str));
+                }
+                None
+            }
+        }
+    }
+
+    /// Whether drawings can be converted to relative coordinates on this reference skeleton: no quad
+    /// may be flat (collinear corners) or twisted (a boundary edge crossing its bone). Poses need not be
+    /// convertible — a boundary squashed onto its bone at a control frame is fine.
+    fn convertible(&mut self, sk: &Skeleton, used_at: Span) -> bool {
+        let Some(&(piece, i, plus, twisted)) = sk.bad_quads().first() else {
+            return true;
+        };
+        let side = if plus { "plus" } else { "minus" };
+        let (what, why) = if twisted {
+            (
+                "twisted",
+                "its boundary edge crosses its bone, so the quad folds over itself",
+            )
+        } else {
+            (
+                "degenerate",
+                "its four corners are collinear, so points inside it have no coordinates",
+            )
+        };
+        let piece = if sk.pieces.len() > 1 {
+            format!(" of piece {}", piece + 1)
+        } else {
+            String::new()
+        };
+        self.error(used_at, format!(
+            "this reference skeleton has a {what} quad between nodes {i} and {}{piece} on the `{side}` side",
+            i + 1
+        ))
+        .label(why)
+        .hint("each boundary node must lie off the core line, on its own side; drawings are converted on the reference skeleton");
+        false
+    }
+
+    /// A control sequence from its expanded control frames and camera keys, checked against the film.
+    pub(super) fn control(
+        &mut self,
+        c: &ControlAst,
+        events: Expanded<Pose>,
+        camera: Option<Expanded<CameraKey>>,
+        (frames, frames_span): (u32, Option<Span>),
+    ) -> Option<Control> {
+        if let Some(e) = events.keys.iter().find(|e| e.frame >= u64::from(frames)) {
+            let (span, frame) = (e.placed, e.frame);
+            self.past_end(span, "the control frame at frame", frame, frames, frames_span);
+            return None;
+        }
+        let mut keys = Vec::new();
+        for e in events.keys {
+            keys.push(ControlKey {
+                frame: e.frame as u32,
+                pose: e.payload?,
+                taper: e.taper?,
+            });
+        }
+        let mut control = Control::new(c.name.value.clone(), keys);
+        if let (Some(cam), Some(events)) = (c.cameras.first(), camera) {
+            let camera = self.camera(events, frames, frames_span);
+            let pivot = cam
+                .about
+                .as_ref()
+                .map_or_else(|| control.keys[0].pose.pieces[0].core[0], |p| p.value);
+            control.camera = Some(ControlCamera { camera, pivot });
+        }
+        Some(control)
+    }
+}
+
+/// "3 pieces of 4, 2 and 2 nodes", for shape mismatches.
+fn describe_shape(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("{n} nodes"),
+        _ => format!(
+            "{} pieces of {} nodes",
+            shape.len(),
+            shape.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")
+        ),
+    }
+}

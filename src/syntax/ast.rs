@@ -1,0 +1,256 @@
+//! The scene as written: items and statements with their spans. Repeated attributes (two `width`s on a
+//! stroke) are kept as lists; `resolve` decides what is an error.
+
+use crate::diag::Span;
+use glam::DVec2;
+
+/// A value and where it was written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spanned<T> {
+    pub value: T,
+    pub span: Span,
+}
+
+/// A parsed scene file, items in source order.
+#[derive(Debug, Clone, Default)]
+pub struct SceneAst {
+    pub items: Vec<Item>,
+}
+
+#[derive(Debug, Clone)]
+pub enum Item {
+    Film(FilmAst),
+    Drawing(DrawingAst),
+    Sequence(SequenceAst),
+    Skeleton(SkeletonAst),
+    Control(ControlAst),
+    Cel(CelAst),
+    Camera(CameraAst),
+}
+
+#[derive(Debug, Clone)]
+pub struct FilmAst {
+    pub span: Span,
+    pub title: Spanned<String>,
+    pub stmts: Vec<FilmStmt>,
+}
+
+#[derive(Debug, Clone)]
+pub enum FilmStmt {
+    Size {
+        span: Span,
+        width: Spanned<u64>,
+        height: Spanned<u64>,
+    },
+    Rate(Spanned<f64>),
+    Frames(Spanned<u64>),
+    /// `None` is a transparent background.
+    Background(Spanned<Option<String>>),
+    Verify {
+        span: Span,
+        frames: Vec<Spanned<u64>>,
+    },
+}
+
+#[derive(Debug, Clone)]
+pub struct DrawingAst {
+    pub span: Span,
+    pub name: Spanned<String>,
+    pub stmts: Vec<DrawingStmt>,
+}
+
+#[derive(Debug, Clone)]
+pub enum DrawingStmt {
+    Pen {
+        span: Span,
+        widths: Vec<Spanned<f64>>,
+        colors: Vec<Spanned<String>>,
+    },
+    Stroke(StrokeAst),
+    Fill(FillAst),
+    Use {
+        span: Span,
+        name: Spanned<String>,
+        translate: Option<Spanned<DVec2>>,
+    },
+}
+
+#[derive(Debug, Clone)]
+pub struct StrokeAst {
+    pub span: Span,
+    pub closed: bool,
+    pub points: Vec<Spanned<DVec2>>,
+    pub widths: Vec<Spanned<f64>>,
+    pub colors: Vec<Spanned<String>>,
+}
+
+#[derive(Debug, Clone)]
+pub struct FillAst {
+    pub span: Span,
+    pub points: Vec<Spanned<DVec2>>,
+    pub color: Option<Spanned<String>>,
+}
+
+/// When a key happens: an absolute frame, or a count of frames after the timeline's cursor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Time {
+    At(u64),
+    After(u64),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum LawAst {
+    Linear,
+    Ease,
+    EaseIn,
+    EaseOut,
+    EaseInOut,
+    CubicBezier([Spanned<f64>; 4]),
+    Steps(Spanned<u64>),
+    Hold,
+    Constant,
+    Smooth,
+}
+
+#[derive(Debug, Clone)]
+pub struct RotateAst {
+    pub span: Span,
+    pub degrees: Spanned<f64>,
+    pub about: Option<Spanned<DVec2>>,
+}
+
+#[derive(Debug, Clone)]
+pub struct KeyAst {
+    pub span: Span,
+    pub time: Spanned<Time>,
+    pub drawing: Spanned<String>,
+    pub laws: Vec<Spanned<LawAst>>,
+    pub rotates: Vec<RotateAst>,
+    /// `skeleton name`: the key drawing's own reference skeleton.
+    pub skeletons: Vec<Spanned<String>>,
+}
+
+/// A statement of a timeline: a key of kind `K` (a cel's key, a control frame, a camera key), a hold,
+/// or (in cels and sequences only: the grammar has no other place for it) a play of a sequence.
+#[derive(Debug, Clone)]
+pub enum TimelineStmt<K = KeyAst> {
+    Key(K),
+    Hold {
+        span: Span,
+        frames: Spanned<u64>,
+    },
+    Play {
+        span: Span,
+        name: Spanned<String>,
+        at: Option<Spanned<u64>>,
+        times: Option<Spanned<u64>>,
+    },
+}
+
+#[derive(Debug, Clone)]
+pub struct SequenceAst {
+    pub span: Span,
+    pub name: Spanned<String>,
+    pub length: Option<Spanned<u64>>,
+    pub stmts: Vec<TimelineStmt>,
+}
+
+#[derive(Debug, Clone)]
+pub struct CelAst {
+    pub span: Span,
+    pub name: Spanned<String>,
+    /// Repeated options are kept so `sheet` can report them.
+    pub levels: Vec<Spanned<u64>>,
+    pub skeletons: Vec<Spanned<String>>,
+    pub controls: Vec<Spanned<String>>,
+    pub stmts: Vec<TimelineStmt>,
+}
+
+/// One `core … plus … minus …` triple of a skeleton.
+#[derive(Debug, Clone)]
+pub struct PieceAst {
+    pub span: Span,
+    pub core: Vec<Spanned<DVec2>>,
+    pub plus: Vec<Spanned<DVec2>>,
+    pub minus: Vec<Spanned<DVec2>>,
+}
+
+#[derive(Debug, Clone)]
+pub struct SkeletonAst {
+    pub span: Span,
+    pub name: Spanned<String>,
+    pub pieces: Vec<PieceAst>,
+}
+
+/// A control frame's pose: a named skeleton, or one written in place.
+#[derive(Debug, Clone)]
+pub enum PoseAst {
+    Named(Spanned<String>),
+    Inline { span: Span, pieces: Vec<PieceAst> },
+}
+
+/// A control frame: a skeleton pose at a frame.
+#[derive(Debug, Clone)]
+pub struct ControlKeyAst {
+    pub span: Span,
+    pub time: Spanned<Time>,
+    pub pose: PoseAst,
+    pub laws: Vec<Spanned<LawAst>>,
+}
+
+pub type ControlStmt = TimelineStmt<ControlKeyAst>;
+
+#[derive(Debug, Clone)]
+pub struct ControlAst {
+    pub span: Span,
+    pub name: Spanned<String>,
+    pub stmts: Vec<ControlStmt>,
+    /// Camera blocks on the skeleton (one is allowed; `sheet` reports more).
+    pub cameras: Vec<CameraAst>,
+}
+
+#[derive(Debug, Clone)]
+pub struct CameraKeyAst {
+    pub span: Span,
+    pub time: Spanned<Time>,
+    pub pans: Vec<Spanned<f64>>,
+    pub tilts: Vec<Spanned<f64>>,
+    pub zooms: Vec<Spanned<f64>>,
+    pub rotates: Vec<Spanned<f64>>,
+    pub laws: Vec<Spanned<LawAst>>,
+}
+
+pub type CameraStmt = TimelineStmt<CameraKeyAst>;
+
+#[derive(Debug, Clone)]
+pub struct CameraAst {
+    pub span: Span,
+    /// The pivot of a control sequence's camera (`camera about (x, y)`); the film's camera has none.
+    pub about: Option<Spanned<DVec2>>,
+    pub stmts: Vec<CameraStmt>,
+}
+
+/// What every kind of key has: where it was written, when it happens and the law that leaves it. The
+/// one timeline expander of `resolve` reads keys through this.
+pub trait Timed {
+    fn span(&self) -> Span;
+    fn time(&self) -> &Spanned<Time>;
+    fn laws(&self) -> &[Spanned<LawAst>];
+}
+
+macro_rules! timed {
+    ($($ty:ty),*) => {$(
+        impl Timed for $ty {
+            fn span(&self) -> Span {
+                self.span
+            }
+            fn time(&self) -> &Spanned<Time> {
+                &self.time
+            }
+            fn laws(&self) -> &[Spanned<LawAst>] {
+                &self.laws
+            }
+        }
+    )*};
+}
+timed!(KeyAst, ControlKeyAst, CameraKeyAst);

@@ -1,0 +1,245 @@
+//! pest's errors in people's words: "expected a key frame like `key 12 walk_a`", not "expected key_stmt".
+
+use super::{ITEM_KEYWORDS, Rule};
+use crate::diag::{Diagnostic, FileId, Span, edit_distance};
+use pest::error::ErrorVariant;
+
+pub(super) fn syntax_error(file: FileId, src: &str, at: usize, variant: &ErrorVariant<Rule>) -> Diagnostic {
+    let found = found_token(src, at);
+    let end = if at >= src.len() { at } else { at + found.len().max(1) };
+    let span = Span::new(file, at, end.min(src.len()));
+    let expected = match variant {
+        ErrorVariant::ParsingError { positives, .. } => {
+            let mut words: Vec<&str> = Vec::new();
+            for rule in positives {
+                let w = describe(*rule);
+                if !words.contains(&w) {
+                    words.push(w);
+                }
+            }
+            // The closing brace reads best last: "expected `key`, `hold` or `}`".
+            words.sort_by_key(|w| *w == describe(Rule::close));
+            words
+        }
+        ErrorVariant::CustomError { message } => vec![message.as_str()],
+    };
+    let at_end = at >= src.len();
+    let shown = if at_end {
+        "the end of the file".to_string()
+    } else {
+        format!("`{found}`")
+    };
+    // An unterminated title: the string rule fails at its opening quote.
+    if found.starts_with('"') && expected.contains(&describe(Rule::string)) {
+        return Diagnostic::error(span, "the title is missing its closing `\"`")
+            .with_label("this title")
+            .with_hint("a title is written on one line: `film \"my film\" { ... }`");
+    }
+    let message = if expected.is_empty() {
+        format!("unexpected {shown}")
+    } else {
+        format!("expected {}, found {shown}", or_list(&expected))
+    };
+    let mut d = Diagnostic::error(span, message).with_label(if expected.is_empty() {
+        "not understood here".to_string()
+    } else {
+        format!("expected {}", or_list(&expected))
+    });
+    let starts_item = ITEM_KEYWORDS.contains(&found);
+    if at_end || (starts_item && expected.contains(&describe(Rule::close))) {
+        d = d.with_hint("the block before may be missing its closing `}`");
+    }
+    const LAWS: [&str; 9] = [
+        "linear",
+        "ease-in",
+        "ease-out",
+        "ease-in-out",
+        "ease",
+        "steps",
+        "hold",
+        "constant",
+        "smooth",
+    ];
+    let laws = if expected.contains(&describe(Rule::law)) {
+        &LAWS[..]
+    } else {
+        &[]
+    };
+    let items = if expected.contains(&describe(Rule::item_alone)) {
+        &ITEM_KEYWORDS[..]
+    } else {
+        &[]
+    };
+    // "Did you mean": only for a misspelt word, never for punctuation or a keyword in the wrong place.
+    let word = found.len() >= 2 && found.chars().all(|c| c.is_ascii_alphabetic() || c == '-') && !starts_item;
+    let keyword = expected
+        .iter()
+        .filter_map(|w| w.strip_prefix('`').and_then(|w| w.strip_suffix('`')))
+        .chain(laws.iter().copied())
+        .chain(items.iter().copied())
+        .filter(|w| w.len() >= 2 && w.chars().all(|c| c.is_ascii_lowercase() || c == '-'))
+        .filter(|w| word && edit_distance(w, found) <= (w.len().min(found.len()) / 2).clamp(1, 2))
+        .min_by_key(|w| edit_distance(w, found));
+    if !found.is_ascii() {
+        d = d.with_hint(
+            "names are ASCII letters, digits and `_` (not starting with a digit); titles in quotes may hold any text",
+        );
+    }
+    if found.starts_with('#') && !expected.contains(&describe(Rule::color)) {
+        d = d.with_hint(
+            "a comment starts with `# ` (a hash and a space) or `//`; `#` directly followed by hex digits is a colour",
+        );
+    }
+    if let Some(k) = keyword {
+        d = d.with_hint(format!("did you mean `{k}`?"));
+    }
+    if !at_end && expected.contains(&describe(Rule::law)) {
+        d = d.with_hint(
+            "the laws are `linear`, `ease-in`, `ease-out`, `ease-in-out`, `ease`, `cubic-bezier(x1, y1, x2, y2)`, `steps(n)`, `hold` and `smooth`",
+        );
+    }
+    d
+}
+
+/// The word or character at a position, for quoting in an error.
+fn found_token(src: &str, at: usize) -> &str {
+    if at >= src.len() {
+        return "";
+    }
+    let rest = &src[at..];
+    let word = rest
+        .char_indices()
+        .find(|&(_, c)| !(c.is_alphanumeric() || c == '_' || c == '-' || c == '.' || c == '#'))
+        .map_or(rest.len(), |(i, _)| i);
+    if word == 0 {
+        return &rest[..rest.chars().next().map_or(0, char::len_utf8)];
+    }
+    let mut end = word.min(40);
+    while !rest.is_char_boundary(end) {
+        end -= 1;
+    }
+    &rest[..end]
+}
+
+fn or_list(words: &[&str]) -> String {
+    match words {
+        [] => String::new(),
+        [one] => one.to_string(),
+        [init @ .., last] => format!("{} or {}", init.join(", "), last),
+    }
+}
+
+/// Human wording of each rule that can appear in "expected ..." (keep in step with `grammar/dope.pest`).
+fn describe(rule: Rule) -> &'static str {
+    match rule {
+        Rule::film => "a `film \"title\" { ... }` header",
+        Rule::drawing => "a `drawing name { ... }`",
+        Rule::sequence => "a `sequence name { ... }`",
+        Rule::cel => "a `cel name { ... }`",
+        Rule::camera => "a `camera { ... }`",
+        Rule::EOI => "the end of the file",
+        Rule::ident => "a name like `arm_up`",
+        Rule::number => "a number",
+        Rule::integer => "a whole number",
+        Rule::string => "a title in double quotes",
+        Rule::color => "a colour like `#c84` or `#f6f1e7`",
+        Rule::point => "a point like `(120, 40)`",
+        Rule::size_stmt => "`size W x H`",
+        Rule::rate_stmt => "`rate FPS`",
+        Rule::frames_stmt => "`frames N`",
+        Rule::background_stmt => "`background #rrggbb`",
+        Rule::verify_stmt => "`verify FRAME...`",
+        Rule::pen_stmt => "`pen width W color #rgb`",
+        Rule::stroke => "a `stroke (x, y) (x, y) ...`",
+        Rule::closed => "`closed`",
+        Rule::fill => "a `fill (x, y) (x, y) (x, y) ...`",
+        Rule::width_attr => "`width W`",
+        Rule::color_attr => "`color #rgb`",
+        Rule::use_stmt => "`use drawing_name`",
+        Rule::key_stmt => "a key frame like `key 12 arm_up`",
+        Rule::rel_time => "a frame count like `+12`",
+        Rule::rotate => "`rotate DEGREES [about (x, y)]`",
+        Rule::hold_stmt => "`hold N`",
+        Rule::play_stmt => "`play sequence_name`",
+        Rule::law
+        | Rule::law_linear
+        | Rule::law_ease
+        | Rule::law_ease_in
+        | Rule::law_ease_out
+        | Rule::law_ease_in_out
+        | Rule::law_cubic
+        | Rule::law_steps
+        | Rule::law_hold
+        | Rule::law_constant
+        | Rule::law_smooth => "an interpolation law",
+        Rule::camera_key => "a camera key like `key 24 pan 100 zoom 1.5`",
+        Rule::cam_pan => "`pan X`",
+        Rule::cam_tilt => "`tilt Y`",
+        Rule::cam_zoom => "`zoom Z`",
+        Rule::cam_rotate => "`rotate DEGREES`",
+        Rule::kw_film => "`film`",
+        Rule::kw_size => "`size`",
+        Rule::kw_x => "`x`",
+        Rule::kw_rate => "`rate`",
+        Rule::kw_frames => "`frames`",
+        Rule::kw_background => "`background`",
+        Rule::kw_none => "`none`",
+        Rule::kw_transparent => "`transparent`",
+        Rule::kw_verify => "`verify`",
+        Rule::kw_drawing => "`drawing`",
+        Rule::kw_pen => "`pen`",
+        Rule::kw_stroke => "`stroke`",
+        Rule::kw_closed => "`closed`",
+        Rule::kw_fill => "`fill`",
+        Rule::kw_width => "`width`",
+        Rule::kw_color => "`color`",
+        Rule::kw_use => "`use`",
+        Rule::kw_translate => "`translate`",
+        Rule::kw_key => "`key`",
+        Rule::kw_rotate => "`rotate`",
+        Rule::kw_about => "`about`",
+        Rule::kw_hold => "`hold`",
+        Rule::kw_play => "`play`",
+        Rule::kw_at => "`at`",
+        Rule::kw_times => "`times`",
+        Rule::kw_sequence => "`sequence`",
+        Rule::kw_length => "`length`",
+        Rule::kw_cel => "`cel`",
+        Rule::kw_level => "`level`",
+        Rule::kw_camera => "`camera`",
+        Rule::kw_pan => "`pan`",
+        Rule::kw_tilt => "`tilt`",
+        Rule::kw_zoom => "`zoom`",
+        Rule::item_alone => "a `film`, `drawing`, `skeleton`, `control`, `sequence`, `cel` or `camera` block",
+        Rule::skeleton => "a `skeleton name { core ... plus ... minus ... }`",
+        Rule::control => "a `control name { key F pose ... }`",
+        Rule::skeleton_piece => "a skeleton piece `core (x, y)... plus (x, y)... minus (x, y)...`",
+        Rule::control_key => "a control frame like `key 12 arm_pose`",
+        Rule::inline_skeleton => "a pose `{ core ... plus ... minus ... }`",
+        Rule::key_skeleton => "`skeleton name`",
+        Rule::cel_level => "`level N`",
+        Rule::cel_skeleton => "`skeleton name`",
+        Rule::cel_control => "`control name`",
+        Rule::control_camera => "a `camera { key ... }` on the skeleton",
+        Rule::kw_skeleton => "`skeleton`",
+        Rule::kw_control => "`control`",
+        Rule::kw_core => "`core`",
+        Rule::kw_plus => "`plus`",
+        Rule::kw_minus => "`minus`",
+        Rule::open => "`{`",
+        Rule::lparen => "`(`",
+        Rule::rparen => "`)`",
+        Rule::comma => "`,`",
+        Rule::close => "`}`",
+        _ => "more",
+    }
+}
+
+/// A long number shortened for quoting: its first digits and an ellipsis.
+pub(super) fn abbreviate(text: &str) -> String {
+    if text.len() > 24 {
+        format!("{}… ({} digits)", &text[..16], text.len())
+    } else {
+        text.to_string()
+    }
+}
