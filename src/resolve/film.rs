@@ -8,6 +8,49 @@ use crate::syntax::{FilmAst, FilmStmt, LawAst, Spanned};
 use std::collections::HashMap;
 
 impl Resolver {
+    /// Sets the film's length: its `frames`, or else past the end of its longest timeline (`extents`:
+    /// the frames each timeline needs); checks the verified frames against it. Returns where the
+    /// length was written, if it was.
+    pub(super) fn film_length(
+        &mut self,
+        film_ast: Option<&FilmAst>,
+        film: &mut Film,
+        extents: impl Iterator<Item = u64>,
+    ) -> Option<Span> {
+        // The film's length without `frames`: past the last key of any timeline, or the end of its last play.
+        let derived = extents.max().unwrap_or(1).max(1);
+        let explicit_frames = film_ast.and_then(|f| {
+            f.stmts.iter().find_map(|s| match s {
+                FilmStmt::Frames(n) if (1..=MAX_FRAMES).contains(&n.value) => Some(n.clone()),
+                _ => None,
+            })
+        });
+        film.frames = match &explicit_frames {
+            Some(n) => n.value as u32,
+            None => {
+                if derived > MAX_FRAMES {
+                    let span = film_ast.map_or(Span::default(), |f| f.title.span);
+                    self.error(span, format!("the film would be {derived} frames long"))
+                        .label(format!("its timelines run to frame {}", derived - 1))
+                        .hint(format!("a film has at most {MAX_FRAMES} frames"));
+                }
+                derived.min(MAX_FRAMES) as u32
+            }
+        };
+        let frames_span = explicit_frames.as_ref().map(|n| n.span);
+        for v in film_ast.iter().flat_map(|f| &f.stmts).filter_map(|s| match s {
+            FilmStmt::Verify { frames, .. } => Some(frames),
+            _ => None,
+        }) {
+            for f in v {
+                if f.value >= u64::from(film.frames) {
+                    self.past_end(f.span, "the verified frame", f.value, film.frames, frames_span);
+                }
+            }
+        }
+        frames_span
+    }
+
     pub(super) fn past_end(&mut self, span: Span, what: &str, frame: u64, frames: u32, frames_span: Option<Span>) {
         let d = self
             .error(

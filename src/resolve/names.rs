@@ -19,6 +19,42 @@ pub(super) struct Defs<'a> {
 }
 
 impl Resolver {
+    /// Drawings and sequences by name (a second definition reported), every drawing resolved.
+    pub(super) fn definitions<'a>(&mut self, drawings: &[&'a DrawingAst], sequences: &[&'a SequenceAst]) -> Defs<'a> {
+        let mut defs = Defs {
+            drawings: HashMap::new(),
+            sequences: HashMap::new(),
+        };
+        for d in drawings {
+            if let Some((prev, _)) = defs.drawings.get(d.name.value.as_str()) {
+                let prev_span = prev.name.span;
+                self.error(d.name.span, format!("the drawing `{}` is defined twice", d.name.value))
+                    .label("second definition")
+                    .related_to(prev_span, "first definition");
+            } else {
+                defs.drawings.insert(&d.name.value, (d, None));
+            }
+        }
+        for s in sequences {
+            if let Some(prev) = defs.sequences.get(s.name.value.as_str()) {
+                let prev_span = prev.name.span;
+                self.error(s.name.span, format!("the sequence `{}` is defined twice", s.name.value))
+                    .label("second definition")
+                    .related_to(prev_span, "first definition");
+            } else {
+                defs.sequences.insert(&s.name.value, s);
+            }
+        }
+        // Every drawing is checked, used or not, so errors show up while it is being drawn.
+        let mut names: Vec<&str> = defs.drawings.keys().copied().collect();
+        names.sort_by_key(|n| defs.drawings[n].0.span.start);
+        for name in &names {
+            let mut stack = Vec::new();
+            self.drawing(&mut defs, name, &mut stack);
+        }
+        defs
+    }
+
     pub(super) fn unused(
         &mut self,
         drawings: &[&DrawingAst],

@@ -2,13 +2,14 @@
 //! converted to relative coordinates once, here.
 
 use super::Resolver;
+use super::camera::CameraKeys;
 use super::cel::CelKey;
 use super::timeline::{Expanded, KeyKind, Wording};
 use crate::diag::{Diagnostic, Span};
 use crate::geom::rubber::relative;
 use crate::geom::{densify, total_length};
 use crate::model::{Bound, CameraKey, Control, ControlCamera, ControlKey, Key, MAX_BOUND_POINTS, Piece, Rel, Skeleton};
-use crate::syntax::{CelAst, ControlAst, ControlKeyAst, PieceAst, PoseAst, Spanned};
+use crate::syntax::{CelAst, ControlAst, ControlKeyAst, PieceAst, PoseAst, SkeletonAst, Spanned};
 use glam::DVec2;
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -86,7 +87,83 @@ impl KeyKind for ControlKeys<'_> {
     }
 }
 
+/// A control sequence's frames and its camera's keys, each `None` when it had errors (reported); the
+/// camera `None` when there is none.
+pub(super) type ControlTimeline = (Option<Expanded<Pose>>, Option<Option<Expanded<CameraKey>>>);
+
 impl Resolver {
+    /// Skeletons by name (a second definition reported), each checked.
+    pub(super) fn skeletons(&mut self, asts: &[&SkeletonAst]) -> HashMap<String, (Span, Option<Arc<Skeleton>>)> {
+        let mut skeletons: HashMap<String, (Span, Option<Arc<Skeleton>>)> = HashMap::new();
+        for k in asts {
+            if let Some((prev, _)) = skeletons.get(&k.name.value) {
+                let prev = *prev;
+                self.error(k.name.span, format!("the skeleton `{}` is defined twice", k.name.value))
+                    .label("second definition")
+                    .related_to(prev, "first definition");
+                continue;
+            }
+            let resolved = self.pieces(&k.pieces, k.name.span, &format!("the skeleton `{}`", k.name.value));
+            skeletons.insert(k.name.value.clone(), (k.name.span, resolved.map(Arc::new)));
+        }
+        skeletons
+    }
+
+    /// Every control sequence's timeline and camera, expanded (`None` for a second definition).
+    pub(super) fn control_timelines(
+        &mut self,
+        controls: &[&ControlAst],
+        skeletons: &HashMap<String, (Span, Option<Arc<Skeleton>>)>,
+    ) -> Vec<Option<ControlTimeline>> {
+        let mut control_events = Vec::new();
+        for (i, c) in controls.iter().enumerate() {
+            if let Some(prev) = controls[..i].iter().find(|p| p.name.value == c.name.value) {
+                let prev = prev.name.span;
+                self.error(
+                    c.name.span,
+                    format!("the control sequence `{}` is defined twice", c.name.value),
+                )
+                .label("second definition")
+                .related_to(prev, "first definition");
+                control_events.push(None);
+                continue;
+            }
+            let mut kind = ControlKeys {
+                name: &c.name.value,
+                skeletons,
+                first: None,
+            };
+            let events = self.expand(&mut kind, &c.stmts).and_then(|e| {
+                if e.keys.is_empty() {
+                    self.error(
+                        c.name.span,
+                        format!("the control sequence `{}` has no control frames", c.name.value),
+                    )
+                    .label("no skeleton poses")
+                    .hint("give it poses: `key 0 rest_pose  key 24 end_pose`");
+                    return None;
+                }
+                Some(e)
+            });
+            for extra in c.cameras.iter().skip(1) {
+                let first = c.cameras[0].span;
+                self.error(
+                    extra.span,
+                    format!("the control sequence `{}` can have only one `camera`", c.name.value),
+                )
+                .label("a second `camera`")
+                .related_to(first, "the first `camera` is here");
+            }
+            // A control sequence's camera keys count towards the film's length too.
+            let camera = c
+                .cameras
+                .first()
+                .map(|cam| self.expand(&mut CameraKeys::default(), &cam.stmts));
+            control_events.push(Some((events, camera)));
+        }
+        control_events
+    }
+
     /// Checks skeleton pieces: equal node counts (at least 2) in core and boundaries, no degenerate quad.
     pub(super) fn pieces(&mut self, pieces: &[PieceAst], span: Span, what: &str) -> Option<Skeleton> {
         if pieces.is_empty() {
