@@ -198,6 +198,11 @@ fn unavailable_preview_formats_say_why() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert!(left.is_empty(), "a failed preview leaves nothing behind: {left:?}");
     let o = inbetween(dir.path(), &["preview", &scene("two_cels.dope"), "-o", "cards.webp"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(

@@ -36,6 +36,20 @@ impl Taper {
         y2: 1.0,
     };
 
+    /// The law a scene names with a word, without parameters.
+    pub fn named(word: &str) -> Option<Taper> {
+        Some(match word {
+            "linear" => Taper::Linear,
+            "ease" => Taper::EASE,
+            "ease-in" => Taper::EaseIn,
+            "ease-out" => Taper::EaseOut,
+            "ease-in-out" => Taper::EaseInOut,
+            "hold" | "constant" => Taper::Hold,
+            "smooth" => Taper::Smooth,
+            _ => return None,
+        })
+    }
+
     /// The weight of the later key at normalised time `u` (clamped to `[0, 1]`).
     pub fn weight(self, u: f64) -> f64 {
         let u = u.clamp(0.0, 1.0);

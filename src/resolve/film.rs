@@ -205,13 +205,8 @@ impl Resolver {
     pub(super) fn taper(&mut self, law: &Option<Spanned<LawAst>>) -> Option<Taper> {
         let Some(law) = law else { return Some(Taper::Linear) };
         Some(match &law.value {
-            LawAst::Linear => Taper::Linear,
-            LawAst::Ease => Taper::EASE,
-            LawAst::EaseIn => Taper::EaseIn,
-            LawAst::EaseOut => Taper::EaseOut,
-            LawAst::EaseInOut => Taper::EaseInOut,
-            LawAst::Hold | LawAst::Constant => Taper::Hold,
-            LawAst::Smooth => Taper::Smooth,
+            // The grammar only lets through the words `Taper::named` knows.
+            LawAst::Word(word) => Taper::named(word).unwrap_or(Taper::Linear),
             LawAst::Steps(n) => {
                 if n.value == 0 {
                     self.error(n.span, "`steps(0)` has no steps")
@@ -249,5 +244,38 @@ impl Resolver {
                 }
             }
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::model::Taper;
+    use crate::syntax::{Item, LawAst, TimelineStmt};
+
+    #[test]
+    fn every_law_word_of_the_grammar_names_a_taper() {
+        let words = [
+            "linear",
+            "ease",
+            "ease-in",
+            "ease-out",
+            "ease-in-out",
+            "hold",
+            "constant",
+            "smooth",
+        ];
+        for word in words {
+            let scene = format!("cel c {{ key 0 d {word} key 4 d }}");
+            let ast = crate::syntax::parse(crate::diag::FileId(0), &scene).expect("parses");
+            let Item::Cel(cel) = &ast.items[0] else { panic!("a cel") };
+            let TimelineStmt::Key(key) = &cel.stmts[0] else {
+                panic!("a key")
+            };
+            let LawAst::Word(w) = key.laws[0].value else {
+                panic!("a word")
+            };
+            assert_eq!(w, word);
+            assert!(Taper::named(w).is_some(), "`{w}` names no taper");
+        }
     }
 }

@@ -100,16 +100,11 @@ pub enum Time {
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum LawAst {
-    Linear,
-    Ease,
-    EaseIn,
-    EaseOut,
-    EaseInOut,
+    /// A law without parameters, by the word the scene writes (`linear`, `ease-in`, `hold`, …);
+    /// `model::Taper::named` knows them.
+    Word(&'static str),
     CubicBezier([Spanned<f64>; 4]),
     Steps(Spanned<u64>),
-    Hold,
-    Constant,
-    Smooth,
 }
 
 #[derive(Debug, Clone)]

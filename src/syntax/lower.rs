@@ -278,14 +278,14 @@ impl Builder<'_> {
         let span = self.span(&pair);
         let inner = pair.into_inner().next().expect("law has a variant");
         let value = match inner.as_rule() {
-            Rule::law_linear => LawAst::Linear,
-            Rule::law_ease => LawAst::Ease,
-            Rule::law_ease_in => LawAst::EaseIn,
-            Rule::law_ease_out => LawAst::EaseOut,
-            Rule::law_ease_in_out => LawAst::EaseInOut,
-            Rule::law_hold => LawAst::Hold,
-            Rule::law_constant => LawAst::Constant,
-            Rule::law_smooth => LawAst::Smooth,
+            Rule::law_linear => LawAst::Word("linear"),
+            Rule::law_ease => LawAst::Word("ease"),
+            Rule::law_ease_in => LawAst::Word("ease-in"),
+            Rule::law_ease_out => LawAst::Word("ease-out"),
+            Rule::law_ease_in_out => LawAst::Word("ease-in-out"),
+            Rule::law_hold => LawAst::Word("hold"),
+            Rule::law_constant => LawAst::Word("constant"),
+            Rule::law_smooth => LawAst::Word("smooth"),
             Rule::law_steps => {
                 let n = inner
                     .into_inner()

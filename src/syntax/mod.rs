@@ -133,7 +133,7 @@ mod tests {
         let Item::Cel(c) = &ast.items[0] else { panic!() };
         assert_eq!(c.stmts.len(), 4);
         let TimelineStmt::Key(k) = &c.stmts[0] else { panic!() };
-        assert_eq!(k.laws[0].value, LawAst::Hold);
+        assert_eq!(k.laws[0].value, LawAst::Word("hold"));
         assert!(matches!(c.stmts[2], TimelineStmt::Hold { .. }));
         let TimelineStmt::Key(k) = &c.stmts[3] else { panic!() };
         assert_eq!(k.time.value, Time::After(3));
