@@ -51,6 +51,7 @@ fn render_as(bencher: Bencher, sheet: Sheet, extension: &str, look: batch::Look)
             compression: PngCompression::Fast,
             threads: None,
             look: look.clone(),
+            farm: Default::default(),
         };
         batch::render(&job, &|_| {}).expect("render")
     });

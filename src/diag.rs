@@ -139,6 +139,11 @@ impl Sources {
         self.files.get(id.0 as usize).map(|f| f.source().as_str()).unwrap_or("")
     }
 
+    /// Every file's text, in the order they were added.
+    pub fn texts(&self) -> impl Iterator<Item = &str> {
+        (0..).map_while(|i| self.files.get(i).ok().map(|f| f.source().as_str()))
+    }
+
     /// Renders diagnostics as text, with ANSI colours when `color` is set.
     pub fn render(&self, diagnostics: &[Diagnostic], color: bool) -> String {
         let mut buffer = if color {

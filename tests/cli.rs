@@ -28,10 +28,12 @@ fn scene(dir: &Path, name: &str, text: &str) -> String {
     p.display().to_string()
 }
 
+/// The files of a folder, hidden ones (a render's manifest) apart.
 fn files(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(dir)
         .map(|r| {
             r.map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .filter(|n| !n.starts_with('.'))
                 .collect()
         })
         .unwrap_or_default();

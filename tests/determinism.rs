@@ -19,6 +19,7 @@ fn render_to(dir: &Path, threads: usize) -> Vec<(String, Vec<u8>)> {
         compression: PngCompression::Fast,
         threads: Some(threads),
         look: Default::default(),
+        farm: Default::default(),
     };
     let stats = batch::render(&job, &|_| {}).expect("render");
     assert_eq!(stats.frames, 16);
@@ -78,6 +79,7 @@ fn passes_and_subsets_are_deterministic_too() {
                 transparent: true,
                 ..Default::default()
             },
+            farm: Default::default(),
         };
         batch::render(&job, &|_| {}).expect("render");
         let files: Vec<Vec<u8>> = std::fs::read_dir(dir.path())

@@ -176,7 +176,17 @@ fn each_outside_crate_stays_in_its_stage() {
         set(&["export", "verify"]),
         "image encodes GIF previews and decodes goldens"
     );
-    assert_eq!(stages_using("serde"), set(&["export"]), "JSON is an export format");
+    assert_eq!(
+        stages_using("serde"),
+        set(&["cli", "export"]),
+        "JSON is written by export (eval, manifests) and the CLI's logs"
+    );
+    assert_eq!(stages_using("sha2::"), set(&["export"]), "export hashes what it writes");
+    assert_eq!(
+        stages_using("signal_hook"),
+        set(&["cli"]),
+        "signals are the process's, so the CLI's"
+    );
     let model_crates: BTreeSet<String> = sources()
         .iter()
         .filter(|s| s.stage == "model")

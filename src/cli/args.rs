@@ -1,7 +1,7 @@
 //! Argument groups that several commands share, and the parsers of their values.
 
 use clap::Args;
-use inbetween::batch::FrameSet;
+use inbetween::batch::{FrameSet, FrameSpec};
 use std::path::PathBuf;
 
 /// The scene a command reads.
@@ -14,16 +14,19 @@ pub struct Scene {
 /// Which frames of the film.
 #[derive(Args)]
 pub struct Frames {
-    /// Frames: `10..20` (half-open, 10 to 19), `10..=20`, `10..`, `..20` or one frame `12`; default all
-    #[arg(long, value_name = "RANGE", value_parser = parse_range)]
-    pub frames: Option<FrameRange>,
+    /// Frames: `12`, `10..20` (half-open, 10 to 19), `10..=20`, `10..`, `..20`, or a list of these like
+    /// `0,12..16,30`; default all
+    #[arg(long, value_name = "FRAMES")]
+    pub frames: Option<FrameSpec>,
 }
 
 impl Frames {
     /// The frames of a film of `total` frames, or a message saying why not.
     pub fn of(&self, total: u32) -> Result<FrameSet, String> {
-        let range = self.frames.unwrap_or(FrameRange { start: None, end: None });
-        FrameSet::bounded(range.start, range.end, total)
+        match &self.frames {
+            Some(spec) => spec.resolve(total),
+            None => FrameSet::bounded(None, None, total),
+        }
     }
 }
 
@@ -64,35 +67,6 @@ impl Cels {
     }
 }
 
-/// A frame range as written on the command line; open ends are filled from the film.
-#[derive(Clone, Copy, Debug)]
-pub struct FrameRange {
-    pub start: Option<u32>,
-    pub end: Option<u32>,
-}
-
-/// Frames listed on the command line, sorted, without repeats.
-#[derive(Clone, Debug)]
-pub struct FrameList(pub Vec<u32>);
-
-pub fn parse_frame_list(text: &str) -> Result<FrameList, String> {
-    let mut frames = Vec::new();
-    for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
-        let r = parse_range(part)?;
-        match (r.start, r.end) {
-            (Some(a), Some(b)) if b > a && b - a <= 1_000_000 => frames.extend(a..b),
-            (Some(_), Some(_)) => return Err(format!("`{part}` is an empty or too long range")),
-            _ => return Err(format!("`{part}` needs both ends, like `0..12`")),
-        }
-    }
-    if frames.is_empty() {
-        return Err("no frames listed".into());
-    }
-    frames.sort_unstable();
-    frames.dedup();
-    Ok(FrameList(frames))
-}
-
 pub fn parse_offset(text: &str) -> Result<(f64, f64), String> {
     let (a, b) = text
         .split_once(',')
@@ -121,37 +95,4 @@ pub fn parse_unit(text: &str) -> Result<f64, String> {
         Ok(v) if (0.0..=1.0).contains(&v) => Ok(v),
         _ => Err(format!("`{text}` is not a number from 0 to 1")),
     }
-}
-
-pub fn parse_range(text: &str) -> Result<FrameRange, String> {
-    let num = |s: &str| {
-        s.trim()
-            .parse::<u32>()
-            .map_err(|_| format!("`{s}` is not a frame number"))
-    };
-    let opt = |s: &str| {
-        if s.trim().is_empty() {
-            Ok(None)
-        } else {
-            num(s).map(Some)
-        }
-    };
-    if let Some((a, b)) = text.split_once("..=") {
-        let end = num(b)?.checked_add(1).ok_or("frame number too large")?;
-        return Ok(FrameRange {
-            start: opt(a)?,
-            end: Some(end),
-        });
-    }
-    if let Some((a, b)) = text.split_once("..") {
-        return Ok(FrameRange {
-            start: opt(a)?,
-            end: opt(b)?,
-        });
-    }
-    let n = num(text)?;
-    Ok(FrameRange {
-        start: Some(n),
-        end: Some(n.checked_add(1).ok_or("frame number too large")?),
-    })
 }

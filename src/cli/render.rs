@@ -3,10 +3,12 @@
 use super::args::{Cels, Frames, Jobs, Quiet, Scene};
 use super::scene::{load, output_failed, plural, progress, usage};
 use clap::ValueEnum;
-use inbetween::batch;
+use inbetween::batch::{self, Farm, ShardSpec, Written};
 use inbetween::export::{self, FramePattern, PngCompression};
 use inbetween::paint::Pass;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// Render frames of a scene to numbered image files
 #[derive(clap::Args)]
@@ -53,6 +55,36 @@ pub struct Args {
     /// EXR: 32-bit float channels instead of half floats
     #[arg(long)]
     float: bool,
+    /// Render only shard I of N of the frames (`I/N`, 0-based: N contiguous blocks differing by at most
+    /// one frame), or `auto` / `auto/N` from a Slurm job array or Kubernetes Indexed Job (docs/farm.md)
+    #[arg(long, value_name = "I/N|auto")]
+    shard: Option<ShardSpec>,
+    /// Skip frames already written whole by this scene with these options (checked against the
+    /// manifest beside the frames, by SHA-256), and render the rest
+    #[arg(long)]
+    resume: bool,
+    /// Sync every file to disk before it is renamed into place (for network file systems)
+    #[arg(long)]
+    fsync: bool,
+    /// `text`: a progress bar and a summary; `json`: one JSON line per frame written and a summary line
+    #[arg(long, value_enum, default_value_t = LogFormat::Text)]
+    log_format: LogFormat,
+    /// The format of a frame written to standard output (`-o -`)
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    format: Option<StdoutFormat>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum LogFormat {
+    Text,
+    Json,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum StdoutFormat {
+    Png,
+    Exr,
+    Svg,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -77,9 +109,21 @@ enum Compression {
 
 pub fn run(args: Args) -> ExitCode {
     let output = &args.output;
-    let pattern = match FramePattern::parse(output) {
-        Ok(p) => p,
-        Err(e) => return usage(&e.0),
+    let to_stdout = output == "-";
+    let pattern = if to_stdout {
+        FramePattern::stdout(match args.format.unwrap_or(StdoutFormat::Png) {
+            StdoutFormat::Png => export::Format::Png,
+            StdoutFormat::Exr => export::Format::Exr,
+            StdoutFormat::Svg => export::Format::Svg,
+        })
+    } else {
+        if args.format.is_some() {
+            return usage("--format is for `-o -` (standard output); a file's format comes from its extension");
+        }
+        match FramePattern::parse(output) {
+            Ok(p) => p,
+            Err(e) => return usage(&e.0),
+        }
     };
     if (args.layers || args.float) && pattern.format != export::Format::Exr {
         let flag = if args.layers { "--layers" } else { "--float" };
@@ -97,6 +141,24 @@ pub fn run(args: Args) -> ExitCode {
         Ok(f) => f,
         Err(e) => return usage(&e),
     };
+    let shard = match args
+        .shard
+        .map(|s| s.resolve(&|name| std::env::var(name).ok()))
+        .transpose()
+    {
+        Ok(s) => s,
+        Err(e) => return usage(&e),
+    };
+    let frames = shard.map_or(frames.clone(), |s| frames.shard(s));
+    if to_stdout && frames.len() != 1 {
+        return usage(&format!(
+            "`-o -` writes one frame to standard output, and {} frames are chosen; pick one with `--frames N`",
+            frames.len()
+        ));
+    }
+    if to_stdout && (args.resume || shard.is_some()) {
+        return usage("--resume and --shard write frame files; `-o -` writes standard output");
+    }
     if frames.len() > 1 && !pattern.is_sequence() {
         return usage(&format!(
             "`{output}` has no frame number placeholder, so {} frames would overwrite one file; \
@@ -108,7 +170,15 @@ pub fn run(args: Args) -> ExitCode {
         Ok(c) => c,
         Err(message) => return usage(&message),
     };
-    let bar = progress(frames.len() as u64, quiet);
+    let json = args.log_format == LogFormat::Json;
+    let bar = progress(frames.len() as u64, quiet || json || to_stdout);
+    let digest = export::manifest::sha256_hex(checked.sources.texts().collect::<Vec<_>>().join("\0").as_bytes());
+    let signal = Arc::new(AtomicUsize::new(0));
+    if let Err(e) = watch_signals(&signal) {
+        return usage(&format!("cannot watch for interruptions: {e}"));
+    }
+    let stop = || signal.load(Ordering::Relaxed) != 0;
+    let shard_text = shard.map(|s| s.to_string());
     let job = batch::Job {
         sheet,
         frames,
@@ -132,14 +202,53 @@ pub fn run(args: Args) -> ExitCode {
             layers: args.layers,
             float: args.float,
         },
+        farm: Farm {
+            shard,
+            scene: (!to_stdout).then_some(digest.as_str()),
+            resume: args.resume,
+            fsync: args.fsync,
+            stop: Some(&stop),
+        },
     };
-    let result = batch::render(&job, &|_| bar.inc(1));
+    let on_frame = |w: &Written<'_>| {
+        bar.inc(1);
+        if json {
+            let line = serde_json::json!({
+                "event": "frame",
+                "frame": w.frame,
+                "path": w.path.display().to_string(),
+                "bytes": w.bytes,
+                "milliseconds": (w.elapsed.as_secs_f64() * 1000.0 * 1000.0).round() / 1000.0,
+                "shard": shard_text,
+            });
+            println!("{line}");
+        }
+    };
+    let result = batch::render(&job, &on_frame);
     bar.finish_and_clear();
     let stats = match result {
         Ok(stats) => stats,
+        Err(batch::Error::Interrupted(stats)) => return interrupted(&stats, signal.load(Ordering::Relaxed), json),
         Err(e) => return output_failed(&e),
     };
-    if !quiet {
+    if json {
+        summary_line(&stats, &shard_text, "done");
+    }
+    let past = batch::frames_past_the_film(&job);
+    if !past.is_empty() && !quiet {
+        eprintln!(
+            "warning: {} in `{}` {} past this film's last frame {} (left by an older, longer render?): frames {}",
+            plural(past.len(), "file"),
+            job.pattern.as_str(),
+            if past.len() == 1 { "is" } else { "are" },
+            sheet.film.frames - 1,
+            describe_frames(&past)
+        );
+    }
+    if shard.is_some() && stats.frames + stats.skipped == 0 && !quiet {
+        eprintln!("shard {} has no frames to render", shard_text.as_deref().unwrap_or(""));
+    }
+    if !quiet && !json && !to_stdout {
         eprintln!(
             "wrote {} in {:.2} s ({:.1} frames/s, {} threads) to {}",
             plural(stats.frames as usize, "frame"),
@@ -149,7 +258,13 @@ pub fn run(args: Args) -> ExitCode {
             output
         );
     }
-    if args.perf {
+    if stats.skipped > 0 && !quiet && !json {
+        eprintln!(
+            "skipped {} already whole (--resume)",
+            plural(stats.skipped as usize, "frame")
+        );
+    }
+    if args.perf && stats.frames > 0 {
         let per = |d: std::time::Duration| d.as_secs_f64() * 1000.0 / f64::from(stats.frames);
         let s = stats.stages;
         eprintln!(
@@ -161,4 +276,80 @@ pub fn run(args: Args) -> ExitCode {
         );
     }
     ExitCode::SUCCESS
+}
+
+/// SIGINT and SIGTERM set `signal` (to the signal's number) so that no new frame starts; a second one
+/// ends the process at once.
+fn watch_signals(signal: &Arc<AtomicUsize>) -> std::io::Result<()> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let again = Arc::new(AtomicBool::new(false));
+    for sig in [SIGINT, SIGTERM] {
+        signal_hook::flag::register_conditional_shutdown(sig, 128 + sig, Arc::clone(&again))?;
+        signal_hook::flag::register(sig, Arc::clone(&again))?;
+        signal_hook::flag::register_usize(sig, Arc::clone(signal), sig as usize)?;
+    }
+    Ok(())
+}
+
+/// Reports an interrupted render and the command that finishes it; the exit status is 128 + the signal
+/// (130 for SIGINT, 143 for SIGTERM), as shells report it.
+fn interrupted(stats: &batch::Stats, signal: usize, json: bool) -> ExitCode {
+    let name = match signal as i32 {
+        signal_hook::consts::SIGINT => "SIGINT",
+        signal_hook::consts::SIGTERM => "SIGTERM",
+        _ => "a signal",
+    };
+    let mut argv: Vec<String> = std::env::args().map(|a| shell_word(&a)).collect();
+    if !argv.iter().any(|a| a == "--resume") {
+        argv.push("--resume".into());
+    }
+    if json {
+        summary_line(stats, &None, "interrupted");
+    }
+    eprintln!(
+        "interrupted by {name}: {} written ({} already whole); finish with:\n  {}",
+        plural(stats.frames as usize, "frame"),
+        stats.skipped,
+        argv.join(" ")
+    );
+    ExitCode::from((128 + signal.min(127)) as u8)
+}
+
+/// The final JSON log line.
+fn summary_line(stats: &batch::Stats, shard: &Option<String>, event: &str) {
+    let line = serde_json::json!({
+        "event": event,
+        "frames": stats.frames,
+        "skipped": stats.skipped,
+        "seconds": (stats.elapsed.as_secs_f64() * 1000.0).round() / 1000.0,
+        "frames_per_second": (stats.frames_per_second() * 10.0).round() / 10.0,
+        "threads": stats.threads,
+        "shard": shard,
+    });
+    println!("{line}");
+}
+
+/// A word quoted for a POSIX shell when it needs to be.
+fn shell_word(word: &str) -> String {
+    let plain = !word.is_empty()
+        && word
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_./=#%:,+@".contains(c));
+    if plain {
+        word.to_string()
+    } else {
+        format!("'{}'", word.replace('\'', "'\\''"))
+    }
+}
+
+/// `240..=299` or `240, 250` for a short list of frames.
+fn describe_frames(frames: &[u32]) -> String {
+    let (first, last) = (frames[0], frames[frames.len() - 1]);
+    if frames.len() > 2 && (last - first) as usize + 1 == frames.len() {
+        format!("{first}..={last}")
+    } else if frames.len() <= 4 {
+        frames.iter().map(u32::to_string).collect::<Vec<_>>().join(", ")
+    } else {
+        format!("{first} … {last}")
+    }
 }

@@ -1,8 +1,8 @@
 //! `inbetween verify`: chosen frames against golden references, with HTML and JUnit reports.
 
-use super::args::{FrameList, Jobs, Quiet, parse_frame_list, parse_unit};
+use super::args::{Jobs, Quiet, parse_unit};
 use super::scene::{EXIT_SCENE, EXIT_USAGE, load, output_failed};
-use inbetween::batch::{self, FrameSet, VerifyJob};
+use inbetween::batch::{self, FrameSpec, ShardSpec, VerifyJob};
 use inbetween::{export, verify};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -27,9 +27,13 @@ pub struct Args {
     /// The folder of golden references: `DIR/<scene>/<frame>.png`
     #[arg(long, value_name = "DIR")]
     golden: PathBuf,
-    /// Frames to verify, e.g. `0,12,24` or `0..4,12` (default: the scene's `verify` frames)
-    #[arg(long, value_name = "LIST", value_parser = parse_frame_list)]
-    frames: Option<FrameList>,
+    /// Frames to verify, e.g. `0,12,24` or `0..4,12`, as for render (default: the scene's `verify` frames)
+    #[arg(long, value_name = "FRAMES")]
+    frames: Option<FrameSpec>,
+    /// Verify only shard I of N of the frames (`I/N`, 0-based), or `auto` from a Slurm job array or
+    /// Kubernetes Indexed Job (see docs/farm.md)
+    #[arg(long, value_name = "I/N|auto")]
+    shard: Option<ShardSpec>,
     /// The largest per-channel difference (0-255) that still counts a pixel as equal
     #[arg(long, value_name = "N", default_value_t = 1)]
     tolerance: u8,
@@ -71,6 +75,14 @@ pub fn run(args: Args) -> ExitCode {
         max_diff_pixels: args.max_diff_pixels,
         min_ssim: args.ssim,
     };
+    let shard = match args
+        .shard
+        .map(|s| s.resolve(&|name| std::env::var(name).ok()))
+        .transpose()
+    {
+        Ok(s) => s,
+        Err(e) => return super::scene::usage(&e),
+    };
     let mut results = Vec::new();
     let mut scene_errors = 0;
     for scene in &args.scenes {
@@ -82,10 +94,22 @@ pub fn run(args: Args) -> ExitCode {
         let name = scene
             .file_stem()
             .map_or_else(|| "scene".into(), |s| s.to_string_lossy().into_owned());
-        let (list, from_scene) = match &args.frames {
-            Some(FrameList(list)) => (list.clone(), false),
-            None => (sheet.film.verify.clone(), true),
+        let (set, from_scene) = match &args.frames {
+            Some(spec) => match spec.resolve(sheet.film.frames) {
+                Ok(set) => (set, false),
+                Err(e) => {
+                    eprintln!("error: {}: {e}", scene.display());
+                    scene_errors += 1;
+                    continue;
+                }
+            },
+            None => (batch::FrameSet::List(sheet.film.verify.clone()), true),
         };
+        let set = shard.map_or(set.clone(), |s| set.shard(s));
+        let list = set.frames();
+        if list.is_empty() && shard.is_some() {
+            continue;
+        }
         if list.is_empty() {
             eprintln!(
                 "error: {} has no `verify` frames; add `verify 0 12` to its film header or pass --frames",
@@ -94,7 +118,7 @@ pub fn run(args: Args) -> ExitCode {
             scene_errors += 1;
             continue;
         }
-        if let Some(bad) = FrameSet::List(list.clone()).past(sheet.film.frames) {
+        if let Some(bad) = set.past(sheet.film.frames) {
             eprintln!(
                 "error: frame {bad} is past the end of {}, which has frames 0..{}",
                 scene.display(),
@@ -115,7 +139,7 @@ pub fn run(args: Args) -> ExitCode {
             sheet,
             scene: &name,
             frames: list,
-            frames_from_scene: from_scene,
+            frames_from_scene: from_scene && shard.is_none(),
             golden: &args.golden,
             diff_dir: &args.diff_dir,
             tolerance,

@@ -96,6 +96,7 @@ pub fn run(args: Args) -> ExitCode {
                                         compression: PngCompression::Fast,
                                         threads: args.jobs.threads(),
                                         look: batch::Look::default(),
+                                        farm: batch::Farm::default(),
                                     };
                                     batch::render(&job, &|_| {}).map(|_| ()).map_err(|e| e.to_string())
                                 }

@@ -18,9 +18,9 @@
 
 use super::ffmpeg::Ffmpeg;
 use super::png::straight_rgba;
-use super::{ExportError, PreviewFormat, part_path};
+use super::{PreviewFormat, Staged};
 use std::io::{self, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::{Arc, Mutex};
 use tiny_skia::Pixmap;
 
@@ -43,8 +43,8 @@ pub struct Preview {
     rate: f64,
     /// `None` once finished.
     encoder: Option<Encoder>,
-    /// For a preview written to a file ([`Preview::create`]): the part file and the file's name.
-    file: Option<(PathBuf, PathBuf)>,
+    /// For a preview written to a file ([`Preview::create`]): its temporary file.
+    file: Option<Staged>,
 }
 
 enum Encoder {
@@ -148,8 +148,8 @@ impl Preview {
         })
     }
 
-    /// Starts a preview written to `path`: to `path.part` (ffmpeg too), renamed into place when
-    /// [`Preview::finish`] succeeds and removed otherwise, so a failed preview leaves nothing behind.
+    /// Starts a preview written to `path` through a temporary file (ffmpeg's output too), renamed into
+    /// place when [`Preview::finish`] succeeds and removed otherwise, so a failed preview leaves nothing.
     pub fn create(
         format: PreviewFormat,
         path: &Path,
@@ -159,18 +159,13 @@ impl Preview {
         frames: u32,
     ) -> Result<Preview, String> {
         super::create_folder(path).map_err(|e| e.to_string())?;
-        let part = part_path(path);
+        let (staged, file) = Staged::create(path, false).map_err(|e| e.to_string())?;
         let out: Box<dyn Write + Send> = match format {
             PreviewFormat::Ffmpeg { .. } => Box::new(io::sink()),
-            _ => {
-                let file = std::fs::File::create(&part).map_err(|e| ExportError::at(path, e).to_string())?;
-                Box::new(io::BufWriter::new(file))
-            }
+            _ => Box::new(io::BufWriter::new(file)),
         };
-        let mut preview = Preview::start(format, out, &part, width, height, rate, frames).inspect_err(|_| {
-            let _ = std::fs::remove_file(&part);
-        })?;
-        preview.file = Some((part, path.to_path_buf()));
+        let mut preview = Preview::start(format, out, staged.part(), width, height, rate, frames)?;
+        preview.file = Some(staged);
         Ok(preview)
     }
 
@@ -219,15 +214,10 @@ impl Preview {
     /// it, reporting its failure.
     pub fn finish(mut self) -> Result<(), String> {
         let result = self.finish_encoder();
-        let Some((part, path)) = self.file.take() else {
-            return result;
-        };
-        match result {
-            Ok(()) => std::fs::rename(&part, &path).map_err(|e| ExportError::at(&path, e).to_string()),
-            Err(e) => {
-                let _ = std::fs::remove_file(&part);
-                Err(e)
-            }
+        match (result, self.file.take()) {
+            (Ok(()), Some(staged)) => staged.commit().map_err(|e| e.to_string()),
+            // Dropping the staged file removes it.
+            (result, _) => result,
         }
     }
 
@@ -267,16 +257,6 @@ impl Preview {
                 }
                 result
             }
-        }
-    }
-}
-
-impl Drop for Preview {
-    /// A preview dropped unfinished (a frame failed) leaves no file.
-    fn drop(&mut self) {
-        if let Some((part, _)) = self.file.take() {
-            drop(self.encoder.take());
-            let _ = std::fs::remove_file(part);
         }
     }
 }

@@ -1,19 +1,23 @@
 //! Everything that leaves the program as a file: one table of formats, their encoders (one file each),
 //! frame-number patterns, and the one write-then-rename helper. The only module that writes files.
 //!
-//! Files are written to `NAME.part` and renamed into place ([`PartFile`]), so an interrupted render never
-//! leaves a truncated frame under a final name, and a failed preview leaves nothing.
+//! Files are written to a temporary file beside them and renamed into place ([`PartFile`]), so an
+//! interrupted render never leaves a truncated frame under a final name, and a failed preview leaves
+//! nothing.
 
 mod animation;
 mod exr;
 mod ffmpeg;
+mod file;
 mod json;
+pub mod manifest;
 mod pattern;
 mod png;
 mod svg;
 
 pub use animation::{FFMPEG_ENV, GIF_SPEED, Preview};
 pub use exr::{ExrLayer, encode_exr, linear_premultiplied};
+pub use file::{PartFile, Staged, create_folder, prepare, remove_file, write_file, write_file_creating, write_image};
 pub use json::frame_json;
 pub use pattern::{FramePattern, PatternError};
 pub use png::{PngCompression, encode_png, encode_rgba, straight_rgba};
@@ -23,7 +27,6 @@ use crate::frame::{self, Frame, Options};
 use crate::model::Sheet;
 use crate::paint::{self, Pass};
 use std::fmt;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use tiny_skia::Pixmap;
 
@@ -242,80 +245,8 @@ pub fn rational_rate(rate: f64) -> (u64, u64) {
     }
 }
 
-/// A file being written under `NAME.part`, renamed to its name by [`PartFile::commit`]; dropped without
-/// a commit, the part file is removed.
-pub struct PartFile {
-    path: PathBuf,
-    part: PathBuf,
-    file: Option<std::io::BufWriter<std::fs::File>>,
-}
-
-impl PartFile {
-    /// Starts `path.part`, creating its folder.
-    pub fn create(path: &Path) -> Result<PartFile, ExportError> {
-        let part = part_path(path);
-        let file = std::fs::File::create(&part).map_err(|e| ExportError::at(path, e))?;
-        Ok(PartFile {
-            path: path.to_path_buf(),
-            part,
-            file: Some(std::io::BufWriter::new(file)),
-        })
-    }
-
-    /// Flushes the file and renames it into place.
-    pub fn commit(mut self) -> Result<(), ExportError> {
-        let file = self.file.take().expect("committed once");
-        let path = self.path.clone();
-        drop(file.into_inner().map_err(|e| ExportError::at(&path, e.into_error()))?);
-        std::fs::rename(&self.part, &self.path).map_err(|e| ExportError::at(&path, e))
-    }
-}
-
-impl Write for PartFile {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.file.as_mut().expect("not committed").write(buf)
-    }
-
-    fn flush(&mut self) -> std::io::Result<()> {
-        self.file.as_mut().expect("not committed").flush()
-    }
-}
-
-impl Drop for PartFile {
-    fn drop(&mut self) {
-        if self.file.take().is_some() {
-            let _ = std::fs::remove_file(&self.part);
-        }
-    }
-}
-
-/// `NAME.part` beside `NAME`.
-pub fn part_path(path: &Path) -> PathBuf {
-    let mut part = path.as_os_str().to_owned();
-    part.push(".part");
-    PathBuf::from(part)
-}
-
-/// Creates the folder a file goes into.
-pub fn create_folder(path: &Path) -> Result<(), ExportError> {
-    match path.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => std::fs::create_dir_all(dir).map_err(|e| ExportError::at(dir, e)),
-        _ => Ok(()),
-    }
-}
-
-/// Writes one image as PNG with the smallest encoding (sheets are looked at and kept, not streamed).
-pub fn write_image(path: &Path, pixmap: &Pixmap) -> Result<(), ExportError> {
-    let mut bytes = Vec::new();
-    encode_png(pixmap, PngCompression::Best, &mut bytes).map_err(|e| ExportError {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    })?;
-    write_file_creating(path, &bytes)
-}
-
 impl ExportError {
-    fn at(path: &Path, e: std::io::Error) -> ExportError {
+    pub(crate) fn at(path: &Path, e: std::io::Error) -> ExportError {
         ExportError {
             path: path.to_path_buf(),
             message: e.to_string(),
@@ -334,42 +265,4 @@ impl fmt::Display for ExportError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "cannot write `{}`: {}", self.path.display(), self.message)
     }
-}
-
-/// Creates the folder a pattern writes into.
-pub fn prepare(pattern: &FramePattern) -> Result<(), ExportError> {
-    let path = pattern.path(0);
-    match path.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => std::fs::create_dir_all(dir).map_err(|e| ExportError {
-            path: dir.to_path_buf(),
-            message: e.to_string(),
-        }),
-        _ => Ok(()),
-    }
-}
-
-/// Writes a file through a `.part` file and a rename: the one way files are written.
-pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), ExportError> {
-    let mut file = PartFile::create(path)?;
-    file.write_all(bytes).map_err(|e| ExportError::at(path, e))?;
-    file.commit()
-}
-
-/// Writes a file, creating its folder first.
-pub fn write_file_creating(path: &Path, bytes: &[u8]) -> Result<(), ExportError> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| ExportError {
-            path: dir.to_path_buf(),
-            message: e.to_string(),
-        })?;
-    }
-    write_file(path, bytes)
-}
-
-/// Removes a file (a stale golden reference).
-pub fn remove_file(path: &Path) -> Result<(), ExportError> {
-    std::fs::remove_file(path).map_err(|e| ExportError {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    })
 }

@@ -13,6 +13,8 @@ pub struct FramePattern {
     /// Zero-padded width; `None` when there is no placeholder.
     width: Option<usize>,
     pub format: Format,
+    /// The pattern as written.
+    text: String,
 }
 
 /// Why a pattern cannot be used.
@@ -63,6 +65,7 @@ impl FramePattern {
                     suffix: String::new(),
                     width: None,
                     format,
+                    text: pattern.to_string(),
                 });
             }
         };
@@ -71,7 +74,44 @@ impl FramePattern {
             suffix: pattern[start + len..].to_string(),
             width,
             format,
+            text: pattern.to_string(),
         })
+    }
+
+    /// Standard output (`-`), for one frame in `format`.
+    pub fn stdout(format: Format) -> FramePattern {
+        FramePattern {
+            prefix: "-".into(),
+            suffix: String::new(),
+            width: None,
+            format,
+            text: "-".into(),
+        }
+    }
+
+    /// The pattern as written.
+    pub fn as_str(&self) -> &str {
+        &self.text
+    }
+
+    /// The file-name part of the pattern as written (`f_####.png`).
+    pub fn file_name_pattern(&self) -> String {
+        Path::new(&self.text)
+            .file_name()
+            .map_or_else(|| self.text.clone(), |n| n.to_string_lossy().into_owned())
+    }
+
+    /// The frame number of a file this pattern names, if it names it (the placeholder in the file name).
+    pub fn frame_of(&self, path: &Path) -> Option<u32> {
+        let width = self.width?;
+        let text = path.to_str()?;
+        let digits = text
+            .strip_prefix(self.prefix.as_str())?
+            .strip_suffix(self.suffix.as_str())?;
+        let all_digits = !digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit());
+        (all_digits && digits.len() >= width)
+            .then(|| digits.parse().ok())
+            .flatten()
     }
 
     /// Whether the pattern numbers its files (and so can hold more than one frame).

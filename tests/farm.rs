@@ -1,0 +1,391 @@
+//! Rendering on a farm, from the command line: shards, resume after a kill, clean interruption, frames
+//! whole or absent (racing renders, a full disk), output paths respected, JSON logs, frame lists.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::Duration;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn reference() -> String {
+    root().join("scenes/reference.dope").display().to_string()
+}
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_inbetween"))
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("run inbetween")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn spawn(args: &[&str]) -> Child {
+    bin()
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start inbetween")
+}
+
+/// The frame files of a folder and their bytes (hidden files — manifests, temporaries — apart).
+fn frames(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .map(|entries| {
+            entries
+                .map(|e| e.unwrap())
+                .filter(|e| !e.file_name().to_string_lossy().starts_with('.'))
+                .map(|e| {
+                    (
+                        e.file_name().to_string_lossy().into_owned(),
+                        std::fs::read(e.path()).unwrap(),
+                    )
+                })
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// Temporary files left in a folder.
+fn temporaries(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .map(|entries| {
+            entries
+                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .filter(|n| n.ends_with(".part"))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// The whole reference film rendered in one go, once per test binary run.
+fn whole_film() -> &'static BTreeMap<String, Vec<u8>> {
+    static FILM: std::sync::OnceLock<BTreeMap<String, Vec<u8>>> = std::sync::OnceLock::new();
+    FILM.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let o = run(&[
+            "render",
+            &reference(),
+            "-q",
+            "-o",
+            &format!("{}/f_####.png", dir.path().display()),
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        frames(dir.path())
+    })
+}
+
+#[test]
+fn shards_make_up_the_film_each_frame_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let pattern = format!("{}/f_####.png", dir.path().display());
+    let mut sizes = Vec::new();
+    for i in 0..3 {
+        let before = frames(dir.path()).len();
+        let o = run(&[
+            "render",
+            &reference(),
+            "-q",
+            "-o",
+            &pattern,
+            "--shard",
+            &format!("{i}/3"),
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        sizes.push(frames(dir.path()).len() - before);
+    }
+    assert_eq!(sizes, [80, 80, 80], "contiguous near-equal blocks, no frame twice");
+    assert_eq!(
+        &frames(dir.path()),
+        whole_film(),
+        "the union is the film, byte for byte"
+    );
+}
+
+#[test]
+fn shard_auto_reads_slurm_and_kubernetes() {
+    let dir = tempfile::tempdir().unwrap();
+    let pattern = format!("{}/f_####.png", dir.path().display());
+    let args = [
+        "render",
+        &reference(),
+        "-q",
+        "-o",
+        &pattern,
+        "--frames",
+        "0..10",
+        "--shard",
+    ];
+    // Slurm: `--array=4-6` → task 5 of 3 is shard 1.
+    let o = bin()
+        .args(args)
+        .arg("auto")
+        .env("SLURM_ARRAY_TASK_ID", "5")
+        .env("SLURM_ARRAY_TASK_MIN", "4")
+        .env("SLURM_ARRAY_TASK_COUNT", "3")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let names: Vec<String> = frames(dir.path()).into_keys().collect();
+    assert_eq!(names, ["f_0003.png", "f_0004.png", "f_0005.png"]);
+    // Kubernetes: the index from the Job, the count on the command line.
+    let o = bin()
+        .args(args)
+        .arg("auto/5")
+        .env("JOB_COMPLETION_INDEX", "4")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(frames(dir.path()).contains_key("f_0009.png"));
+    let o = bin()
+        .args(args)
+        .arg("auto")
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("found no scheduler"), "{}", stderr(&o));
+    let o = run(&["render", &reference(), "-o", &pattern, "--shard", "4/4"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("does not exist"), "{}", stderr(&o));
+}
+
+#[test]
+fn a_render_killed_again_and_again_resumes_to_the_same_film() {
+    let dir = tempfile::tempdir().unwrap();
+    let pattern = format!("{}/f_####.png", dir.path().display());
+    for wait in [150, 300, 200] {
+        let mut child = spawn(&["render", &reference(), "-q", "-o", &pattern, "--resume"]);
+        std::thread::sleep(Duration::from_millis(wait));
+        child.kill().unwrap(); // SIGKILL: no chance to clean up
+        child.wait().unwrap();
+    }
+    let written = frames(dir.path());
+    assert!(
+        written.len() < 240,
+        "the kills landed mid-render ({} frames)",
+        written.len()
+    );
+    // A frame torn by hand is found by its hash, not assumed whole.
+    if let Some(name) = written.keys().next() {
+        std::fs::write(dir.path().join(name), b"torn").unwrap();
+    }
+    let o = run(&["render", &reference(), "-q", "-o", &pattern, "--resume"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(&frames(dir.path()), whole_film());
+    let o = run(&["render", &reference(), "-o", &pattern, "--resume"]);
+    assert!(
+        stderr(&o).contains("skipped 240 frames already whole"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn sigint_and_sigterm_stop_cleanly_and_say_how_to_resume() {
+    for (signal, code) in [("INT", 130), ("TERM", 143)] {
+        let dir = tempfile::tempdir().unwrap();
+        let pattern = format!("{}/f_####.png", dir.path().display());
+        let child = spawn(&["render", &reference(), "-o", &pattern, "-j", "2"]);
+        // Once frames are landing (the handlers are in place by then), mid-film.
+        for _ in 0..1000 {
+            if !frames(dir.path()).is_empty() {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        let kill = Command::new("kill")
+            .args([&format!("-{signal}"), &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(kill.success());
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(code), "SIG{signal}: {}", stderr(&o));
+        let text = stderr(&o);
+        assert!(text.contains(&format!("interrupted by SIG{signal}")), "{text}");
+        assert!(text.contains("--resume"), "the command that finishes the film: {text}");
+        assert!(temporaries(dir.path()).is_empty(), "{:?}", temporaries(dir.path()));
+        let o = run(&["render", &reference(), "-q", "-o", &pattern, "--resume"]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        assert_eq!(&frames(dir.path()), whole_film());
+    }
+}
+
+#[test]
+fn racing_renders_to_one_pattern_leave_every_frame_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let pattern = format!("{}/f_####.png", dir.path().display());
+    for _ in 0..3 {
+        let args = ["render", &reference(), "-q", "-o", &pattern, "--frames", "0..40"];
+        let (a, b) = (spawn(&args), spawn(&args));
+        for child in [a, b] {
+            let o = child.wait_with_output().unwrap();
+            assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        }
+        let written = frames(dir.path());
+        assert_eq!(written.len(), 40);
+        for (name, bytes) in &written {
+            assert_eq!(Some(bytes), whole_film().get(name), "{name} is whole");
+        }
+        assert!(temporaries(dir.path()).is_empty());
+    }
+}
+
+#[test]
+fn a_full_disk_stops_naming_the_frame_and_resume_finishes_the_film() {
+    let dir = tempfile::tempdir().unwrap();
+    let mount = |args: &[&str]| Command::new("mount").args(args).status().map(|s| s.success());
+    let at = dir.path().display().to_string();
+    assert_eq!(
+        mount(&["-t", "tmpfs", "-o", "size=2m", "tmpfs", &at]).ok(),
+        Some(true),
+        "this test mounts a small tmpfs (run as root)"
+    );
+    let pattern = format!("{at}/f_####.png");
+    let o = run(&["render", &reference(), "-q", "-o", &pattern]);
+    let text = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{text}");
+    assert!(
+        text.contains("f_0") && text.contains("No space left on device"),
+        "{text}"
+    );
+    assert!(temporaries(dir.path()).is_empty(), "{:?}", temporaries(dir.path()));
+    let written = frames(dir.path());
+    assert!(!written.is_empty() && written.len() < 240);
+    for (name, bytes) in &written {
+        assert_eq!(
+            Some(bytes),
+            whole_film().get(name),
+            "{name} written before the disk filled is intact"
+        );
+    }
+    assert_eq!(mount(&["-o", "remount,size=200m", &at]).ok(), Some(true));
+    let o = run(&["render", &reference(), "-q", "-o", &pattern, "--resume"]);
+    let finished = frames(dir.path());
+    let _ = Command::new("umount").arg(&at).status();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(&finished, whole_film());
+}
+
+#[test]
+fn output_paths_are_respected() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = reference();
+    // A symbolic link is written through: the link stays, its target is replaced.
+    let target = dir.path().join("real.svg");
+    std::fs::write(&target, "old").unwrap();
+    let link = dir.path().join("link.svg");
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let o = run(&["eval", &scene, "--frame", "3", "--svg", &link.display().to_string()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+    assert!(std::fs::read_to_string(&target).unwrap().starts_with("<svg"));
+    // A device or a folder is refused, and left as it is.
+    for path in ["/dev/full", &dir.path().display().to_string()] {
+        let o = run(&["eval", &scene, "--frame", "3", "--svg", path]);
+        assert_eq!(o.status.code(), Some(3), "{path}: {}", stderr(&o));
+        assert!(stderr(&o).contains("writes only regular files"), "{}", stderr(&o));
+    }
+    assert!(
+        Path::new("/dev/full")
+            .metadata()
+            .unwrap()
+            .file_type()
+            .is_char_device_like()
+    );
+    // `-` is standard output.
+    let o = run(&["eval", &scene, "--frame", "3", "--svg", "-"]);
+    assert!(o.stdout.starts_with(b"<svg"));
+    let o = run(&["sheet", &scene, "--frames", "0..4", "-o", "-"]);
+    assert!(o.stdout.starts_with(b"\x89PNG"), "{}", stderr(&o));
+    let o = run(&["render", &scene, "--frames", "7", "-o", "-"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(Some(&o.stdout), whole_film().get("f_0007.png"));
+    let o = run(&["render", &scene, "--frames", "7..9", "-o", "-"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(frames(dir.path()).len(), 2, "nothing else was written");
+}
+
+/// `FileType::is_char_device`, spelled out so the test reads on any Unix.
+trait CharDevice {
+    fn is_char_device_like(&self) -> bool;
+}
+
+impl CharDevice for std::fs::FileType {
+    fn is_char_device_like(&self) -> bool {
+        use std::os::unix::fs::FileTypeExt;
+        self.is_char_device()
+    }
+}
+
+#[test]
+fn json_logs_a_line_per_frame_and_a_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let pattern = format!("{}/f_####.png", dir.path().display());
+    let o = run(&[
+        "render",
+        &reference(),
+        "-o",
+        &pattern,
+        "--frames",
+        "0,10..13",
+        "--log-format",
+        "json",
+        "--shard",
+        "0/1",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let lines: Vec<serde_json::Value> = String::from_utf8(o.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("one JSON object per line"))
+        .collect();
+    assert_eq!(lines.len(), 5);
+    let mut logged: Vec<u64> = lines[..4].iter().map(|l| l["frame"].as_u64().unwrap()).collect();
+    logged.sort_unstable();
+    assert_eq!(logged, [0, 10, 11, 12]);
+    for l in &lines[..4] {
+        assert_eq!(l["event"], "frame");
+        assert!(l["bytes"].as_u64().unwrap() > 0 && l["milliseconds"].as_f64().is_some());
+        assert_eq!(l["shard"], "0/1");
+        assert!(Path::new(l["path"].as_str().unwrap()).exists());
+    }
+    assert_eq!(lines[4]["event"], "done");
+    assert_eq!(lines[4]["frames"], 4);
+}
+
+#[test]
+fn frame_lists_and_their_messages_match_verify() {
+    let dir = tempfile::tempdir().unwrap();
+    let pattern = format!("{}/f_####.png", dir.path().display());
+    let o = run(&["render", &reference(), "-q", "-o", &pattern, "--frames", "239"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = run(&["render", &reference(), "-o", &pattern, "--frames", "240"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("frame 240 is past the film's last frame, 239"),
+        "{}",
+        stderr(&o)
+    );
+    let o = run(&["render", &reference(), "-o", &pattern, "--frames", "3,0..2,1"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let names: Vec<String> = frames(dir.path()).into_keys().collect();
+    assert_eq!(names, ["f_0000.png", "f_0001.png", "f_0003.png", "f_0239.png"]);
+}
+
+#[test]
+fn frames_of_an_older_longer_render_are_pointed_out() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("f_0300.png"), b"old").unwrap();
+    let pattern = format!("{}/f_####.png", dir.path().display());
+    let o = run(&["render", &reference(), "-o", &pattern, "--frames", "0..2"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stderr(&o).contains("past this film's last frame 239"), "{}", stderr(&o));
+}
