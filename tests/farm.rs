@@ -389,3 +389,26 @@ fn frames_of_an_older_longer_render_are_pointed_out() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stderr(&o).contains("past this film's last frame 239"), "{}", stderr(&o));
 }
+
+#[test]
+fn verify_checks_one_shard_of_the_frames() {
+    let scene = root().join("scenes/reference.dope").display().to_string();
+    let golden = root().join("golden").display().to_string();
+    let mut checked = Vec::new();
+    for shard in ["0/2", "1/2"] {
+        let o = run(&[
+            "verify",
+            &scene,
+            "--golden",
+            &golden,
+            "--shard",
+            shard,
+            "--diff-dir",
+            "/nonexistent",
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let text = String::from_utf8_lossy(&o.stdout).into_owned();
+        checked.push(text.lines().filter(|l| l.starts_with("pass")).count());
+    }
+    assert_eq!(checked, [1, 2], "the scene's 3 verify frames split 1 + 2");
+}

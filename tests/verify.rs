@@ -210,7 +210,11 @@ fn scene_and_usage_errors_exit_2() {
     );
     let o = p.verify(&["--frames", "30"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(text(&o).contains("past the end"), "{}", text(&o));
+    assert!(
+        text(&o).contains("frame 30 is past the film's last frame, 11"),
+        "{}",
+        text(&o)
+    );
     p.write_scene("film \"x\" { size 0 x 4 }");
     assert_eq!(p.verify(&[]).status.code(), Some(2));
     assert_eq!(p.verify(&["--max-diff-pixels", "lots"]).status.code(), Some(2));
