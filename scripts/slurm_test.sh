@@ -35,7 +35,7 @@ trap cleanup EXIT
 
 # munge: this script's own daemon, key and socket, so nothing of the machine's is touched.
 mkdir -p "$work/munge"
-chown munge: "$work/munge" 2>/dev/null || true
+chown munge: "$work" "$work/munge" 2>/dev/null || true
 chmod 700 "$work/munge"
 dd if=/dev/urandom bs=1 count=1024 of="$work/munge/munge.key" status=none
 chown munge: "$work/munge/munge.key" 2>/dev/null || true
@@ -71,6 +71,8 @@ TaskPlugin=task/none
 JobAcctGatherType=jobacct_gather/none
 SelectType=select/cons_tres
 SelectTypeParameters=CR_Core
+SchedulerType=sched/builtin
+SchedulerParameters=sched_interval=1
 MpiDefault=none
 ReturnToService=2
 SlurmdTimeout=30
@@ -116,4 +118,5 @@ if ! diff <(cd "$work/out/local" && sha256sum f_*.png) <(cd "$work/out/shards" &
 fi
 logged=$(cat "$work"/log/shard-*.log | grep -c '"event":"frame"' || true)
 echo "slurm_test: 4 array tasks wrote 240 frames (${logged} JSON frame lines), byte-identical to a local render"
-echo "slurm_test: wall time: array job ${farm} ms (submit to last task done), local render ${local} ms"
+inside=$(cat "$work"/log/shard-*.log | awk -F'"seconds":' '/"event":"done"/ { split($2, a, ","); s += a[1] } END { printf "%.2f", s }')
+echo "slurm_test: wall time: array job ${farm} ms (submit to last task done; ${inside} s of it rendering in the 4 tasks), local render ${local} ms"
