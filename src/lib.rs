@@ -38,8 +38,8 @@ pub struct Checked {
 /// Reads the files a scene is made of: the filesystem in the CLI, memory in tests. The one way scene
 /// files are read, so a scene that reads other files (`include`, SVG artwork) reads them through here.
 pub trait Loader {
-    /// The text of a file, or why it cannot be read (said as `cannot read `PATH`: WHY`).
-    fn load(&self, path: &Path) -> Result<String, String>;
+    /// The bytes of a file, or why it cannot be read (said as `cannot read `PATH`: WHY`).
+    fn load(&self, path: &Path) -> Result<Vec<u8>, String>;
 }
 
 /// Reads scene files from disk.
@@ -47,32 +47,57 @@ pub trait Loader {
 pub struct FileLoader;
 
 impl Loader for FileLoader {
-    fn load(&self, path: &Path) -> Result<String, String> {
-        std::fs::read_to_string(path).map_err(|e| e.to_string())
+    fn load(&self, path: &Path) -> Result<Vec<u8>, String> {
+        std::fs::read(path).map_err(|e| e.to_string())
     }
 }
 
 /// Scene files held in memory, by path.
 #[derive(Debug, Clone, Default)]
 pub struct MemoryLoader {
-    pub files: HashMap<PathBuf, String>,
+    pub files: HashMap<PathBuf, Vec<u8>>,
 }
 
 impl Loader for MemoryLoader {
-    fn load(&self, path: &Path) -> Result<String, String> {
+    fn load(&self, path: &Path) -> Result<Vec<u8>, String> {
         self.files.get(path).cloned().ok_or_else(|| "no such file".to_string())
     }
 }
 
 /// Reads a scene through `loader` and checks it; `Err` names the file that could not be read and why.
-/// Never panics, whatever the text.
+/// A file that is not UTF-8 is a scene error at its first bad byte; a UTF-8 byte-order mark is skipped.
+/// Never panics, whatever the bytes.
 pub fn check_file(loader: &dyn Loader, path: &Path) -> Result<Checked, String> {
-    let text = loader
+    let bytes = loader
         .load(path)
         .map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
-    let mut checked = check(&path.display().to_string(), &text);
+    let name = path.display().to_string();
+    let bytes = bytes.strip_prefix("\u{feff}".as_bytes()).unwrap_or(&bytes);
+    let mut checked = match std::str::from_utf8(bytes) {
+        Ok(text) => check(&name, text),
+        Err(e) => not_utf8(&name, bytes, e),
+    };
     checked.files.push(path.to_path_buf());
     Ok(checked)
+}
+
+/// The diagnostic for a scene that is not UTF-8, pointing at its first bad byte in the text as far as
+/// it can be read.
+fn not_utf8(name: &str, bytes: &[u8], e: std::str::Utf8Error) -> Checked {
+    let at = e.valid_up_to();
+    let text = String::from_utf8_lossy(bytes).into_owned();
+    let mut sources = Sources::new();
+    let file = sources.add(name, text);
+    let span = diag::Span::new(file, at, at + 1);
+    let diagnostic = Diagnostic::error(span, "the scene is not UTF-8 text")
+        .with_label(format!("byte {at} (0x{:02x}) is not UTF-8", bytes[at]))
+        .with_hint("save the scene as UTF-8 (names are ASCII; titles and comments may be any UTF-8)");
+    Checked {
+        sources,
+        diagnostics: vec![diagnostic],
+        sheet: None,
+        files: Vec::new(),
+    }
 }
 
 /// Parses and resolves scene text. Never panics, whatever the text.

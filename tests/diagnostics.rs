@@ -118,3 +118,21 @@ fn the_folders_hold_scenes() {
         );
     }
 }
+
+#[test]
+fn a_scene_that_is_not_utf8_is_an_error_at_its_first_bad_byte() {
+    let mut loader = inbetween::MemoryLoader::default();
+    let path = std::path::PathBuf::from("latin1.dope");
+    loader
+        .files
+        .insert(path.clone(), b"film \"t\" { size 8 x 8 }\n# caf\xe9 au lait\n".to_vec());
+    let checked = inbetween::check_file(&loader, &path).expect("read");
+    assert!(checked.sheet.is_none());
+    insta::assert_snapshot!(checked.sources.render(&checked.diagnostics, false));
+    // A UTF-8 byte-order mark is no error, and columns count from after it.
+    loader
+        .files
+        .insert(path.clone(), b"\xef\xbb\xbffilm \"t\" { size 8 x 8 }\n".to_vec());
+    let checked = inbetween::check_file(&loader, &path).expect("read");
+    assert!(checked.diagnostics.is_empty() && checked.sheet.is_some());
+}

@@ -253,3 +253,26 @@ cel c { key 0 d }
     assert!(log.contains("is not a colour"), "the broken edit's diagnostic: {log}");
     assert_ne!(std::fs::read(&frame).unwrap(), first, "the frame was rendered again");
 }
+
+#[test]
+fn watch_stops_on_a_missing_scene_and_exits_with_the_last_builds_status() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_inbetween"))
+        .current_dir(dir.path())
+        .args(["watch", "missing.dope", "-o", "out/f_#.png", "--exit-after", "1"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "like every other command");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("cannot read `missing.dope`"));
+    std::fs::write(
+        dir.path().join("bad.dope"),
+        "film \"b\" { size 8 x 8 }\ncel c { key 0 nothing }\n",
+    )
+    .unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_inbetween"))
+        .current_dir(dir.path())
+        .args(["watch", "bad.dope", "-o", "out/f_#.png", "--exit-after", "1"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "a failed build is not a success");
+}

@@ -259,3 +259,35 @@ fn exr_goldens_are_compared_as_floats() {
         "everything within epsilon 1"
     );
 }
+
+#[test]
+fn two_scenes_of_one_name_are_an_error_naming_both() {
+    let p = Project::new();
+    std::fs::create_dir(p.path("other")).unwrap();
+    std::fs::write(p.path("other/shot.dope"), SCENE).unwrap();
+    let o = p.verify(&["other/shot.dope", "--update"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("`shot.dope` and `other/shot.dope` both verify against"),
+        "{}",
+        text(&o)
+    );
+    assert!(!p.path("golden/shot").exists(), "neither wrote the other's references");
+}
+
+#[test]
+fn a_diff_image_goes_when_its_frame_passes_again() {
+    let p = Project::new();
+    p.bless();
+    let golden = std::fs::read(p.path("golden/shot/0006.png")).unwrap();
+    p.write_scene(&SCENE.replace("#f0f0f0", "#0f0f0f"));
+    assert_eq!(p.verify(&[]).status.code(), Some(1));
+    assert!(p.path("verify-diff/shot/0006.png").exists(), "the failure's diff image");
+    p.write_scene(SCENE);
+    assert_eq!(p.verify(&[]).status.code(), Some(0));
+    assert!(
+        !p.path("verify-diff/shot/0006.png").exists(),
+        "gone once the frame passes"
+    );
+    assert_eq!(std::fs::read(p.path("golden/shot/0006.png")).unwrap(), golden);
+}

@@ -85,15 +85,37 @@ pub fn run(args: Args) -> ExitCode {
     };
     let mut results = Vec::new();
     let mut scene_errors = 0;
+    let name_of = |scene: &PathBuf| {
+        scene
+            .file_stem()
+            .map_or_else(|| "scene".into(), |s| s.to_string_lossy().into_owned())
+    };
+    // Goldens are keyed by the scene's file name: two scenes of one name would share a folder, and
+    // `--update` would write one's references over the other's.
+    let mut clashes = std::collections::BTreeSet::new();
+    for (i, a) in args.scenes.iter().enumerate() {
+        if let Some(b) = args.scenes[..i].iter().find(|b| name_of(b) == name_of(a) && *b != a) {
+            eprintln!(
+                "error: `{}` and `{}` both verify against `{}`; verify them in separate runs with separate \
+                 --golden folders, or rename one",
+                b.display(),
+                a.display(),
+                args.golden.join(name_of(a)).display()
+            );
+            clashes.insert(name_of(a));
+        }
+    }
     for scene in &args.scenes {
+        if clashes.contains(&name_of(scene)) {
+            scene_errors += 1;
+            continue;
+        }
         let Ok(checked) = load(scene, true, "; not verified") else {
             scene_errors += 1;
             continue;
         };
         let sheet = checked.sheet.as_ref().expect("checked");
-        let name = scene
-            .file_stem()
-            .map_or_else(|| "scene".into(), |s| s.to_string_lossy().into_owned());
+        let name = name_of(scene);
         let (set, from_scene) = match &args.frames {
             Some(spec) => match spec.resolve(sheet.film.frames) {
                 Ok(set) => (set, false),

@@ -1,7 +1,7 @@
 //! `inbetween watch`: render, then render again whenever a file of the scene changes.
 
 use super::args::{Frames, Jobs, Scene, parse_scale};
-use super::scene::{load, plural, usage};
+use super::scene::{load, output_failed, plural, usage};
 use inbetween::batch;
 use inbetween::export::{FramePattern, PngCompression, PreviewFormat};
 use indicatif::ProgressBar;
@@ -30,7 +30,8 @@ pub struct Args {
     scale: f64,
     #[command(flatten)]
     jobs: Jobs,
-    /// Stop after this many renders (for scripts and tests); default: watch until interrupted
+    /// Stop after this many builds, good or not (for scripts and tests), with the exit status of the
+    /// last one; default: watch until interrupted
     #[arg(long, value_name = "N")]
     exit_after: Option<u32>,
 }
@@ -56,6 +57,12 @@ pub fn run(args: Args) -> ExitCode {
     let mut files = vec![scene.clone()];
     let mut last: Option<Vec<Option<Vec<u8>>>> = None;
     let mut renders = 0;
+    // A scene that is not there to begin with is a mistake in the command, as for every other command.
+    if let Err(e) = std::fs::metadata(scene) {
+        return usage(&format!("cannot read `{}`: {e}", scene.display()));
+    }
+    // The exit status of the last build, for `--exit-after`.
+    let mut status: ExitCode;
     eprintln!("watching {} (Ctrl-C to stop)", scene.display());
     loop {
         let now = snapshot(&files);
@@ -64,7 +71,10 @@ pub fn run(args: Args) -> ExitCode {
             renders += 1;
             let stamp = std::time::Instant::now();
             match load(scene, false, "") {
-                Err(_) => eprintln!("waiting for the scene to be fixed…"),
+                Err(code) => {
+                    status = code;
+                    eprintln!("waiting for the scene to be fixed…");
+                }
                 Ok(checked) => {
                     if checked.files != files {
                         files = checked.files.clone();
@@ -72,7 +82,9 @@ pub fn run(args: Args) -> ExitCode {
                     }
                     let sheet = checked.sheet.as_ref().expect("checked");
                     match args.frames.of(sheet.film.frames) {
-                        Err(e) => eprintln!("error: {e}"),
+                        Err(e) => {
+                            status = usage(&e);
+                        }
                         Ok(frames) => {
                             let count = frames.len();
                             let outcome = match &pattern {
@@ -101,20 +113,23 @@ pub fn run(args: Args) -> ExitCode {
                                     batch::render(&job, &|_| {}).map(|_| ()).map_err(|e| e.to_string())
                                 }
                             };
-                            match outcome {
-                                Ok(()) => eprintln!(
-                                    "rendered {} in {:.2} s to {output}",
-                                    plural(count, "frame"),
-                                    stamp.elapsed().as_secs_f64()
-                                ),
-                                Err(e) => eprintln!("error: {e}"),
-                            }
+                            status = match outcome {
+                                Ok(()) => {
+                                    eprintln!(
+                                        "rendered {} in {:.2} s to {output}",
+                                        plural(count, "frame"),
+                                        stamp.elapsed().as_secs_f64()
+                                    );
+                                    ExitCode::SUCCESS
+                                }
+                                Err(e) => output_failed(&e),
+                            };
                         }
                     }
                 }
             }
             if args.exit_after.is_some_and(|n| renders >= n) {
-                return ExitCode::SUCCESS;
+                return status;
             }
         }
         std::thread::sleep(std::time::Duration::from_millis(250));

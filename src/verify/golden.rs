@@ -95,7 +95,16 @@ pub fn check_frame(job: &VerifyJob<'_>, frame: u32, pixmap: &Pixmap) -> Result<F
         (Picture::Linear(e), Picture::Linear(a)) => judge_linear(e, a, &job.tolerance),
         _ => unreachable!("a golden is read in the form the frame is compared in"),
     };
+    // A diff image left by an earlier failure of a frame that now passes would only mislead.
+    let clear_diff = || -> Result<(), ExportError> {
+        let diff = job.diff_dir.join(job.scene).join(format!("{frame:04}.png"));
+        if diff.is_file() {
+            export::remove_file(&diff)?;
+        }
+        Ok(())
+    };
     if job.update && !verdict.passed() {
+        clear_diff()?;
         let was = match verdict {
             Verdict::Fail { difference, .. } => Some(difference),
             _ => None,
@@ -114,7 +123,10 @@ pub fn check_frame(job: &VerifyJob<'_>, frame: u32, pixmap: &Pixmap) -> Result<F
             let images = [png_bytes(&e), diff_png, png_bytes(&a)];
             Ok(result(Verdict::Fail { difference, ssim, diff }, Some(images)))
         }
-        other => Ok(result(other, None)),
+        other => {
+            clear_diff()?;
+            Ok(result(other, None))
+        }
     }
 }
 
