@@ -26,7 +26,9 @@
 //! across the edges between quads and can be in-betweened like absolute ones. Points in no quad are
 //! outside the skeleton and stay where they are. Where quads overlap (the inner side of a bent
 //! skeleton) a point belongs to the quad where it is nearest the core (smallest `|w|`), the first such
-//! quad in order (piece, core edge, positive side first) on a tie — a deterministic rule.
+//! quad in order (piece, core edge, positive side first) on a tie — a deterministic rule. `|w|` values
+//! within a relative 1e-12 of each other tie, so rounding cannot split the seam of a mirror-image pose.
+//! A point on a zero-length rib (a pointed tip, a pinched node) is on the core: `W = 0` at that node.
 
 use crate::model::{Drawing, Rel, Skeleton};
 use glam::DVec2;
@@ -37,6 +39,9 @@ fn cross(a: DVec2, b: DVec2) -> f64 {
 
 /// Slack on the unit ranges, so points on a quad's edges (and rounding) count as inside.
 const EDGE: f64 = 1e-9;
+
+/// Relative difference of `|w|` under which two overlapping quads tie (the overlap rule).
+const TIE: f64 = 1e-12;
 
 impl Skeleton {
     /// The quads that cannot carry relative coordinates, as (piece, core edge, positive side, twisted):
@@ -78,7 +83,9 @@ impl Skeleton {
             for i in 0..piece.core.len().saturating_sub(1) {
                 for (sign, b) in [(1.0, &piece.plus), (-1.0, &piece.minus)] {
                     if let Some((l, w)) = quad_coords(p, piece.core[i], piece.core[i + 1], b[i], b[i + 1]) {
-                        if best.is_none_or(|(bw, _)| w < bw) {
+                        // Equal within rounding is a tie, which the earlier quad keeps: points on the
+                        // seam of two mirror-image quads must not be dealt out by their last bits.
+                        if best.is_none_or(|(bw, _)| w < bw - TIE * bw) {
                             best = Some((
                                 w,
                                 Rel::Inside {
@@ -159,7 +166,12 @@ fn quad_coords(p: DVec2, p1: DVec2, p2: DVec2, p3: DVec2, p4: DVec2) -> Option<(
         let p6 = p3 + (p4 - p3) * l;
         let across = p6 - p5;
         let len2 = across.length_squared();
-        if len2 <= 1e-300 {
+        if len2 <= EDGE * EDGE * scale {
+            // A zero-length rib: a pointed tip (the boundary meets the core at a node) or a pinched
+            // node. Its only point is the node itself, on the core: W = 0, so it follows the node.
+            if (p - p5).length_squared() <= EDGE * EDGE * scale && best.is_none_or(|(_, bw)| bw > 0.0) {
+                best = Some((l, 0.0));
+            }
             continue;
         }
         let w = (p - p5).dot(across) / len2;
@@ -344,6 +356,78 @@ pub(crate) mod tests {
         assert!(l >= 1.0, "second bone: l = {l}");
         assert!((sk.to_display(0, l, w) - p).length() < 1e-9);
         assert!(sk.bad_quads().is_empty());
+    }
+
+    /// A pointed tip: both boundaries meet the core at node 1, so the rib there has zero length. A point
+    /// on that node is on the core (W = 0) and follows the node; so does one on a pinched first node.
+    #[test]
+    fn a_point_on_a_pointed_tip_follows_the_node() {
+        let tip = Skeleton {
+            pieces: vec![Piece {
+                core: vec![v(100.0, 100.0), v(150.0, 100.0)],
+                plus: vec![v(100.0, 80.0), v(150.0, 100.0)],
+                minus: vec![v(100.0, 120.0), v(150.0, 100.0)],
+            }],
+        };
+        assert!(tip.bad_quads().is_empty(), "a triangle is a good quad");
+        assert_eq!(
+            tip.to_relative(v(150.0, 100.0)),
+            Rel::Inside {
+                piece: 0,
+                l: 1.0,
+                w: 0.0
+            }
+        );
+        let moved = tip.transformed(&glam::DAffine2::from_angle_translation(0.4, v(7.0, -3.0)));
+        let c1 = moved.pieces[0].core[1];
+        assert!((map(&moved, tip.to_relative(v(150.0, 100.0)), v(150.0, 100.0)) - c1).length() < 1e-9);
+
+        let pinched = Skeleton {
+            pieces: vec![Piece {
+                core: vec![v(100.0, 100.0), v(150.0, 100.0)],
+                plus: vec![v(100.0, 100.0), v(150.0, 80.0)],
+                minus: vec![v(100.0, 100.0), v(150.0, 120.0)],
+            }],
+        };
+        assert_eq!(
+            pinched.to_relative(v(100.0, 100.0)),
+            Rel::Inside {
+                piece: 0,
+                l: 0.0,
+                w: 0.0
+            }
+        );
+        let moved = pinched.transformed(&glam::DAffine2::from_angle_translation(-1.1, v(-20.0, 5.0)));
+        let c0 = moved.pieces[0].core[0];
+        assert!((map(&moved, pinched.to_relative(v(100.0, 100.0)), v(100.0, 100.0)) - c0).length() < 1e-9);
+    }
+
+    /// A hairpin whose two arms are mirror images across y = 0: the inner quads of bones 0 and 2
+    /// overlap, and every point on the mirror line is equally near both cores. Rounding must not
+    /// decide: the first quad in order takes them all, so neighbours on the seam stay neighbours.
+    #[test]
+    fn seam_points_of_a_mirrored_hairpin_go_to_the_first_quad() {
+        let hairpin = Skeleton {
+            pieces: vec![Piece {
+                core: vec![v(0.0, -20.0), v(100.0, -10.0), v(100.0, 10.0), v(0.0, 20.0)],
+                plus: vec![v(0.0, 10.0), v(80.0, -5.0), v(80.0, 5.0), v(0.0, -10.0)],
+                minus: vec![v(0.0, -40.0), v(120.0, -20.0), v(120.0, 20.0), v(0.0, 40.0)],
+            }],
+        };
+        assert!(hairpin.bad_quads().is_empty());
+        let piece = &hairpin.pieces[0];
+        for k in 1..500 {
+            let p = v(f64::from(k) * 0.1, 0.0);
+            let arm = |i: usize| quad_coords(p, piece.core[i], piece.core[i + 1], piece.plus[i], piece.plus[i + 1]);
+            let (Some((_, w0)), Some((_, w2))) = (arm(0), arm(2)) else {
+                panic!("{p} is in both arms")
+            };
+            assert!((w0 - w2).abs() <= 1e-12 * w0.max(w2), "{p}: a tie in exact arithmetic");
+            let Rel::Inside { l, .. } = hairpin.to_relative(p) else {
+                panic!("{p} is inside")
+            };
+            assert!(l <= 1.0, "{p} went to a later quad: l = {l}");
+        }
     }
 
     #[test]

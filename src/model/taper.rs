@@ -158,9 +158,9 @@ pub fn smooth_runs(intervals: &[Taper]) -> Vec<(usize, usize)> {
 /// Matches `scipy.interpolate.Akima1DInterpolator(method="akima")`, including its end rule: two
 /// secant slopes are extrapolated past each end (`m₋₁ = 2m₀ − m₁`, `m₋₂ = 2m₋₁ − m₀`, and likewise on
 /// the right). The slope at node i is `(|m_{i+1} − m_i|·m_{i−1} + |m_{i−1} − m_{i−2}|·m_i) /
-/// (|m_{i+1} − m_i| + |m_{i−1} − m_{i−2}|)`; where that denominator is zero (equal neighbouring slopes
-/// on both sides, the degenerate case) it is the mean `(m_{i−1} + m_i) / 2`, with scipy's threshold
-/// `1e-9 · max` of all denominators. Two points give a straight line.
+/// (|m_{i+1} − m_i| + |m_{i−1} − m_{i−2}|)`; where that denominator is at most `1e-9 · max` of all
+/// denominators (equal neighbouring slopes on both sides, the degenerate case) it is scipy's fill
+/// `(m_{i−2} + m_{i+1}) / 2`. Two points give a straight line.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Akima {
     x: Vec<f64>,
@@ -195,7 +195,10 @@ impl Akima {
                     if f12 > 1e-9 * max {
                         (f1[i] * m[i + 1] + f2[i] * m[i + 2]) / f12
                     } else {
-                        0.5 * (m[i + 1] + m[i + 2])
+                        // scipy's fill, (m_{i−2} + m_{i+1}) / 2: the same as (m_{i−1} + m_i) / 2 where
+                        // both differences are exactly 0, but not below the threshold, where the two
+                        // would part by up to 1e-9 · max.
+                        0.5 * (m[i] + m[i + 3])
                     }
                 })
                 .collect()
@@ -398,6 +401,35 @@ mod tests {
                 18.619024080220328,
             ],
         );
+    }
+
+    /// Nearly degenerate: at node 2 both slope differences are 4e-7, under scipy's `1e-9 · max` (max
+    /// ≈ 1000), so the slope is scipy's fill `(m₀ + m₃)/2`, which differs from `(m₁ + m₂)/2` by 4e-7.
+    /// Values from `scipy.interpolate.Akima1DInterpolator(x, y, method="akima")(at)`, scipy 1.17.1,
+    /// numpy 2.4.6 (`pip install scipy` in a venv).
+    #[test]
+    fn akima_fills_a_degenerate_node_as_scipy_does() {
+        let a = Akima::new(
+            &[0.0, 1.0, 2.0, 3.0, 4.0, 5.0],
+            &[0.0, 0.0, 4e-7, 1000.0 + 4e-7, 2000.0, 2000.0],
+        );
+        let at = [0.5, 1.5, 2.25, 2.5, 2.75, 3.5, 4.5];
+        let scipy = [
+            -2.5000000019999992e-08,
+            -62.499999775000006,
+            179.68750038125,
+            437.5000004,
+            726.5625004187499,
+            1500.000000275,
+            2187.499999875,
+        ];
+        for (x, want) in at.iter().zip(scipy) {
+            let got = a.eval(*x);
+            assert!(
+                (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+                "at {x}: {got} != {want}"
+            );
+        }
     }
 
     #[test]
