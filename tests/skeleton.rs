@@ -676,6 +676,43 @@ fn smooth_keys_on_a_bound_cel_are_linear() {
     }
 }
 
+// ------------------------------------------------------------------ index pairing
+
+/// Key drawings with equal point counts are paired point by point (the drawer's own correspondence),
+/// bound or not: the issue's keys (0,0) (10,0) (20,0) and (0,10) (2,10) (20,10), moved onto the
+/// skeleton, meet halfway at (0,5) (6,5) (20,5). Binding splits the pair's segments alike, so the bound
+/// cel keeps the pairing: its in-between holds the same three points, with the added ones on its edges.
+#[test]
+fn equal_point_counts_pair_by_index_bound_or_not() {
+    let s = sheet(&scene(
+        "drawing a { stroke (60,90) (70,90) (80,90) }
+         drawing b { stroke (60,100) (62,100) (80,100) }
+         control m { key 0 rest  key 40 rest }
+         cel plain { key 0 a  key 20 b }
+         cel c skeleton rest control m { key 0 a  key 20 b }",
+    ));
+    let halfway = [v(60.0, 95.0), v(66.0, 95.0), v(80.0, 95.0)];
+    let plain = points(&cel_at(&s.cels[0], 10.0));
+    assert!(max_distance(&plain, &halfway) < 1e-12, "{plain:?}");
+    let bound = points(&cel_at(&s.cels[1], 10.0));
+    assert!(bound.len() > 3, "binding split the segments: {bound:?}");
+    for want in halfway {
+        assert!(
+            bound.iter().any(|p| p.distance(want) < 1e-9),
+            "{want} is in the bound in-between {bound:?}"
+        );
+    }
+    assert!(
+        bound
+            .iter()
+            .all(|p| (p.y - 95.0).abs() < 1e-9 && (60.0..=80.0).contains(&p.x))
+    );
+    assert!(
+        bound.windows(2).all(|w| w[0].x < w[1].x),
+        "in order along the stroke: {bound:?}"
+    );
+}
+
 // ------------------------------------------------------------------ (h) no garbage
 
 #[test]

@@ -1,10 +1,13 @@
 //! Stroke correspondence: key drawings resampled so in-betweening is a weighted sum, computed once per
 //! key pair by `resolve`.
 //!
-//! Stroke k of one key drawing maps to stroke k of the next, fill k to fill k. Two polylines with
-//! different vertex counts are both resampled at the union of their normalised arc-length vertex
-//! positions (closed outlines include the closing edge), so each keeps all of its own vertices — and
-//! therefore its exact shape on its own key frame — and both get the same number of points.
+//! Stroke k of one key drawing maps to stroke k of the next, fill k to fill k. Polylines with equal
+//! vertex counts pair vertex i with vertex i: the drawer's own point-to-point correspondence, as in
+//! Lottie, Flash and Toon Boom. Polylines with different vertex counts are all resampled at the union
+//! of their normalised arc-length vertex positions (closed outlines include the closing edge). Either
+//! way each keeps all of its own vertices — and therefore its exact shape on its own key frame — and
+//! all get the same number of points. Skeleton binding densifies a corresponded pair with
+//! [`densify_pair`], which splits edge i of both alike, so the pairing survives it.
 
 use crate::model::{Akima, Drawing, Fill, SmoothRun, Stroke};
 use glam::DVec2;
@@ -87,8 +90,12 @@ fn resample(points: &[DVec2], closed: bool, own: &[f64], at: &[f64]) -> Vec<DVec
     out
 }
 
-/// Resamples corresponding outlines of several drawings to one shared set of parameters.
+/// Corresponding outlines of several drawings with one point count: as drawn where they already share
+/// one (paired by index), else resampled to one shared set of arc-length parameters.
 fn resample_all(outlines: &[(&[DVec2], bool)]) -> Vec<Vec<DVec2>> {
+    if outlines.windows(2).all(|w| w[0].0.len() == w[1].0.len()) {
+        return outlines.iter().map(|(p, _)| p.to_vec()).collect();
+    }
     let params: Vec<Vec<f64>> = outlines.iter().map(|(p, c)| arc_params(p, *c)).collect();
     let at = union(&params);
     outlines
@@ -150,43 +157,81 @@ pub fn correspond(a: &Drawing, b: &Drawing) -> Result<(Drawing, Drawing), Mismat
     Ok((from, to))
 }
 
-/// The same drawing with every segment longer than `step` split evenly into segments of at most `step`
-/// (the closing edge of closed outlines too). The shape is unchanged; only points are added.
-pub fn densify(d: &Drawing, step: f64) -> Drawing {
-    let split = |points: &[DVec2], closed: bool| -> Vec<DVec2> {
-        let n = points.len();
-        let mut out = Vec::with_capacity(n);
-        let edges = if closed { n } else { n.saturating_sub(1) };
-        for i in 0..n {
-            out.push(points[i]);
-            if i < edges {
-                let (a, b) = (points[i], points[(i + 1) % n]);
-                let parts = (a.distance(b) / step).ceil() as usize;
-                for k in 1..parts {
-                    out.push(a.lerp(b, k as f64 / parts as f64));
-                }
+/// How many equal pieces the edge from `a` to `b` needs so that none is longer than `step`.
+fn pieces(a: DVec2, b: DVec2, step: f64) -> usize {
+    (a.distance(b) / step).ceil() as usize
+}
+
+/// An outline with edge `i` (the closing edge of a closed one too) split evenly into `parts(i)` pieces.
+fn split(points: &[DVec2], closed: bool, parts: impl Fn(usize) -> usize) -> Vec<DVec2> {
+    let n = points.len();
+    let mut out = Vec::with_capacity(n);
+    let edges = if closed { n } else { n.saturating_sub(1) };
+    for i in 0..n {
+        out.push(points[i]);
+        if i < edges {
+            let (a, b) = (points[i], points[(i + 1) % n]);
+            let parts = parts(i);
+            for k in 1..parts {
+                out.push(a.lerp(b, k as f64 / parts as f64));
             }
         }
-        out
-    };
+    }
+    out
+}
+
+/// A drawing with each outline replaced by `outline(points, closed, k)` (k: the outline's index in
+/// [`Drawing::points`] order, strokes first).
+fn map_outlines(d: &Drawing, outline: impl Fn(&[DVec2], bool, usize) -> Vec<DVec2>) -> Drawing {
+    let strokes = d.strokes.len();
     Drawing {
         strokes: d
             .strokes
             .iter()
-            .map(|s| Stroke {
-                points: split(&s.points, s.closed),
+            .enumerate()
+            .map(|(k, s)| Stroke {
+                points: outline(&s.points, s.closed, k),
                 ..s.clone()
             })
             .collect(),
         fills: d
             .fills
             .iter()
-            .map(|f| Fill {
-                points: split(&f.points, true),
+            .enumerate()
+            .map(|(k, f)| Fill {
+                points: outline(&f.points, true, strokes + k),
                 color: f.color,
             })
             .collect(),
     }
+}
+
+/// The same drawing with every segment longer than `step` split evenly into segments of at most `step`
+/// (the closing edge of closed outlines too). The shape is unchanged; only points are added.
+pub fn densify(d: &Drawing, step: f64) -> Drawing {
+    map_outlines(d, |points, closed, _| {
+        let n = points.len();
+        split(points, closed, |i| pieces(points[i], points[(i + 1) % n], step))
+    })
+}
+
+/// [`densify`] for a corresponded pair (equal point counts, as [`correspond`] gives): edge i of both is
+/// split into the same number of pieces, enough for both steps, so point k of one still pairs with
+/// point k of the other, and each keeps its shape.
+pub fn densify_pair(a: &Drawing, b: &Drawing, step_a: f64, step_b: f64) -> (Drawing, Drawing) {
+    fn outline(d: &Drawing, k: usize) -> &[DVec2] {
+        match d.strokes.get(k) {
+            Some(s) => &s.points,
+            None => &d.fills[k - d.strokes.len()].points,
+        }
+    }
+    let parts = |k: usize, i: usize| {
+        let (pa, pb) = (outline(a, k), outline(b, k));
+        let n = pa.len();
+        pieces(pa[i], pa[(i + 1) % n], step_a).max(pieces(pb[i], pb[(i + 1) % n], step_b))
+    };
+    let dense = |d: &Drawing| map_outlines(d, |points, closed, k| split(points, closed, |i| parts(k, i)));
+    (dense(a), dense(b))
 }
 
 /// The summed length of every stroke and fill outline of a drawing.
@@ -323,6 +368,46 @@ mod tests {
         .unwrap();
         assert_eq!(a.strokes[0].points.len(), b.strokes[0].points.len());
         assert!(a.strokes[0].points.iter().all(|p| *p == DVec2::new(3.0, 3.0)));
+    }
+
+    /// Equal point counts pair by index (the example), different ones by arc length; a smooth
+    /// run whose drawings all have stroke k's count keeps that count.
+    #[test]
+    fn equal_counts_pair_by_index_and_others_by_arc_length() {
+        let one = |points: &[(f64, f64)]| Drawing {
+            strokes: vec![stroke(points, false)],
+            fills: vec![],
+        };
+        let a = one(&[(0.0, 0.0), (10.0, 0.0), (20.0, 0.0)]);
+        let b = one(&[(0.0, 10.0), (2.0, 10.0), (20.0, 10.0)]);
+        let (ra, rb) = correspond(&a, &b).unwrap();
+        assert_eq!((&ra, &rb), (&a, &b), "paired as drawn");
+        let middle: Vec<DVec2> = ra.strokes[0]
+            .points
+            .iter()
+            .zip(&rb.strokes[0].points)
+            .map(|(p, q)| p.lerp(*q, 0.5))
+            .collect();
+        assert_eq!(
+            middle,
+            [DVec2::new(0.0, 5.0), DVec2::new(6.0, 5.0), DVec2::new(20.0, 5.0)]
+        );
+        let c = one(&[(0.0, 10.0), (2.0, 10.0), (5.0, 10.0), (20.0, 10.0)]);
+        let (ra, rc) = correspond(&a, &c).unwrap();
+        assert_eq!(
+            ra.strokes[0].points.len(),
+            5,
+            "the union of 0, ½, 1 and 0, 0.1, 0.25, 1"
+        );
+        assert_eq!(rc.strokes[0].points[2], DVec2::new(5.0, 10.0));
+        let run = smooth_run(&[&a, &b, &a], &[0.0, 10.0, 20.0]).unwrap();
+        assert_eq!(run.layout.strokes[0].points.len(), 3);
+        assert_eq!(run.curves.len(), 6);
+        assert_eq!(
+            run.curves[2].eval(10.0),
+            2.0,
+            "point 1 of the middle key is its own point 1"
+        );
     }
 
     #[test]

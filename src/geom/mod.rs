@@ -5,4 +5,4 @@
 mod correspond;
 pub mod rubber;
 
-pub use correspond::{Mismatch, correspond, densify, flatten, smooth_run, total_length};
+pub use correspond::{Mismatch, correspond, densify, densify_pair, flatten, smooth_run, total_length};

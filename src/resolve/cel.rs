@@ -3,12 +3,12 @@
 
 use super::Resolver;
 use super::names::Defs;
-use super::rig::Rigs;
+use super::rig::{Rigs, bind_step};
 use super::timeline::{Event, Expanded, KeyKind, Wording};
 use crate::diag::Diagnostic;
 use crate::diag::Span;
 use crate::geom::rubber::relative;
-use crate::geom::{Mismatch, correspond, smooth_run};
+use crate::geom::{Mismatch, correspond, densify_pair, smooth_run};
 use crate::model::{Bound, Cel, Drawing, Interval, Key, Pose, Taper};
 use crate::syntax::{CelAst, KeyAst, Spanned};
 use glam::DVec2;
@@ -207,27 +207,36 @@ impl Resolver {
         if !ok {
             return None;
         }
+        // Binding densifies the key drawings; intervals correspond the drawings as drawn, so that equal
+        // point counts pair by index, and densify each pair alike.
+        let drawn: Vec<Arc<Drawing>> = keys.iter().map(|k| k.pose.drawing.clone()).collect();
         let control = self.bind(cel, &timeline, rigs, &mut keys)?;
         let rigged = keys.iter().all(|k| k.bound.is_some());
         let mut intervals = Vec::new();
         let mut reported: Vec<(Span, Span)> = Vec::new();
-        for pair in keys.windows(2) {
+        for (i, pair) in keys.windows(2).enumerate() {
             let (a, b) = (&pair[0], &pair[1]);
-            match correspond(&a.pose.drawing, &b.pose.drawing) {
+            let (da, db) = (&drawn[i], &drawn[i + 1]);
+            match correspond(da, db) {
                 Ok((from, to)) => {
                     // Bound cels in-between in relative coordinates: the resampled points converted once.
-                    let bound = match (&a.bound, &b.bound) {
-                        (Some(ba), Some(bb)) => Some((
-                            Bound {
-                                reference: ba.reference.clone(),
-                                rel: Arc::new(relative(&from, &ba.reference)),
-                            },
-                            Bound {
-                                reference: bb.reference.clone(),
-                                rel: Arc::new(relative(&to, &bb.reference)),
-                            },
-                        )),
-                        _ => None,
+                    let (from, to, bound) = match (&a.bound, &b.bound) {
+                        (Some(ba), Some(bb)) => {
+                            let (sa, sb) = (bind_step(da, &ba.reference), bind_step(db, &bb.reference));
+                            let (from, to) = densify_pair(&from, &to, sa, sb);
+                            let bound = (
+                                Bound {
+                                    reference: ba.reference.clone(),
+                                    rel: Arc::new(relative(&from, &ba.reference)),
+                                },
+                                Bound {
+                                    reference: bb.reference.clone(),
+                                    rel: Arc::new(relative(&to, &bb.reference)),
+                                },
+                            );
+                            (from, to, Some(bound))
+                        }
+                        _ => (from, to, None),
                     };
                     intervals.push(Interval {
                         start: a.frame,

@@ -8,7 +8,9 @@ use super::timeline::{Expanded, KeyKind, Wording};
 use crate::diag::{Diagnostic, Span};
 use crate::geom::rubber::relative;
 use crate::geom::{densify, total_length};
-use crate::model::{Bound, CameraKey, Control, ControlCamera, ControlKey, Key, MAX_BOUND_POINTS, Piece, Rel, Skeleton};
+use crate::model::{
+    Bound, CameraKey, Control, ControlCamera, ControlKey, Drawing, Key, MAX_BOUND_POINTS, Piece, Rel, Skeleton,
+};
 use crate::syntax::{CelAst, ControlAst, ControlKeyAst, PieceAst, PoseAst, SkeletonAst, Spanned};
 use glam::DVec2;
 use std::collections::HashMap;
@@ -349,14 +351,9 @@ impl Resolver {
                 continue;
             };
             // Rubber-sheet mapping moves points, so long straight segments are split first: then lines
-            // bend with the skeleton instead of cutting across its bends. Once per key, here.
-            // At most an eighth of the shortest bone, at least a pixel, and never more than a million points
-            // per drawing (a longer drawing gets proportionally longer pieces).
-            let length = total_length(&key.pose.drawing);
-            let step = (own.shortest_bone() / 8.0)
-                .max(1.0)
-                .max(length / MAX_BOUND_POINTS as f64);
-            key.pose.drawing = Arc::new(densify(&key.pose.drawing, step));
+            // bend with the skeleton instead of cutting across its bends. Once per key, here; the
+            // intervals split their corresponded pairs alike (`Resolver::cel`).
+            key.pose.drawing = Arc::new(densify(&key.pose.drawing, bind_step(&key.pose.drawing, &own)));
             let rel = relative(&key.pose.drawing, &own);
             any_inside |= rel.iter().any(|r| matches!(r, Rel::Inside { .. }));
             key.bound = Some(Bound {
@@ -464,6 +461,15 @@ impl Resolver {
         }
         Some(control)
     }
+}
+
+/// The longest segment binding leaves in a drawing bound to `reference`: an eighth of its shortest
+/// bone, at least a pixel, and never more than a million points per drawing (a longer drawing gets
+/// proportionally longer pieces).
+pub(super) fn bind_step(drawing: &Drawing, reference: &Skeleton) -> f64 {
+    (reference.shortest_bone() / 8.0)
+        .max(1.0)
+        .max(total_length(drawing) / MAX_BOUND_POINTS as f64)
 }
 
 /// "3 pieces of 4, 2 and 2 nodes", for shape mismatches.
