@@ -9,11 +9,29 @@ pub enum PngCompression {
     /// fdeflate's fast mode with the `Up` filter: about 10x faster than `default`, files ~1.5-2x larger.
     #[default]
     Fast,
-    /// zlib level 6 with adaptive filtering.
+    /// zlib level 6 with adaptive (minimum-sum) filtering.
     Default,
-    /// zlib level 9 with adaptive filtering: the smallest files (golden references use it).
+    /// The smallest of [`BEST_CANDIDATES`], `Default`'s settings among them, so never larger than
+    /// `Default`: about 8x its time. Golden references, sheets and report images use it.
     Best,
 }
+
+/// What `Best` tries, in order (the first of equal sizes wins, so the bytes are deterministic): zlib
+/// 6 and 9 with each of the filters that win on drawn frames. One setting is not enough: the png
+/// crate's `Compression::High` (zlib 9, adaptive) is larger than `Balanced` (zlib 6, adaptive) on
+/// every frame of the reference film (97 289 against 94 896 bytes on frame 72), because
+/// miniz_oxide's level 9 does not always compress better than 6, and `Up` or minimum-entropy
+/// filtering beat minimum-sum on flat colour and anti-aliased edges.
+const BEST_CANDIDATES: [(u8, png::Filter); 8] = [
+    (6, png::Filter::Adaptive),
+    (6, png::Filter::MinEntropy),
+    (6, png::Filter::Up),
+    (6, png::Filter::Paeth),
+    (9, png::Filter::Adaptive),
+    (9, png::Filter::MinEntropy),
+    (9, png::Filter::Up),
+    (9, png::Filter::Paeth),
+];
 
 /// A premultiplied pixmap's pixels as straight RGBA bytes, into `out` (cleared first).
 pub fn straight_rgba(pixmap: &Pixmap, out: &mut Vec<u8>) {
@@ -46,18 +64,30 @@ pub fn encode_rgba(
     compression: PngCompression,
     out: &mut Vec<u8>,
 ) -> Result<(), png::EncodingError> {
-    let mut encoder = png::Encoder::new(&mut *out, width, height);
-    encoder.set_color(png::ColorType::Rgba);
-    encoder.set_depth(png::BitDepth::Eight);
+    let encode = |out: &mut Vec<u8>, deflate: png::DeflateCompression, filter: png::Filter| {
+        let mut encoder = png::Encoder::new(out, width, height);
+        encoder.set_color(png::ColorType::Rgba);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_deflate_compression(deflate);
+        encoder.set_filter(filter);
+        let mut writer = encoder.write_header()?;
+        writer.write_image_data(rgba)?;
+        writer.finish()
+    };
     match compression {
-        PngCompression::Fast => {
-            encoder.set_compression(png::Compression::Fast);
-            encoder.set_filter(png::Filter::Up);
+        PngCompression::Fast => encode(out, png::DeflateCompression::FdeflateUltraFast, png::Filter::Up),
+        PngCompression::Default => encode(out, png::DeflateCompression::Level(6), png::Filter::Adaptive),
+        PngCompression::Best => {
+            let mut smallest: Option<Vec<u8>> = None;
+            for (level, filter) in BEST_CANDIDATES {
+                let mut candidate = Vec::new();
+                encode(&mut candidate, png::DeflateCompression::Level(level), filter)?;
+                if smallest.as_ref().is_none_or(|s| candidate.len() < s.len()) {
+                    smallest = Some(candidate);
+                }
+            }
+            out.extend_from_slice(&smallest.expect("at least one candidate"));
+            Ok(())
         }
-        PngCompression::Default => encoder.set_compression(png::Compression::Balanced),
-        PngCompression::Best => encoder.set_compression(png::Compression::High),
     }
-    let mut writer = encoder.write_header()?;
-    writer.write_image_data(rgba)?;
-    writer.finish()
 }
