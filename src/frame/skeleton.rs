@@ -72,6 +72,7 @@ mod tests {
             frame,
             pose: Arc::new(pose.clone()),
             taper,
+            span: Default::default(),
         };
         let lin = Control::new("c".into(), vec![key(0, &a, Taper::EaseIn), key(10, &b, Taper::Linear)]);
         let mid = lin.pose_at(5.0);

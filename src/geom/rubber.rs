@@ -30,7 +30,7 @@
 //! within a relative 1e-12 of each other tie, so rounding cannot split the seam of a mirror-image pose.
 //! A point on a zero-length rib (a pointed tip, a pinched node) is on the core: `W = 0` at that node.
 
-use crate::model::{Drawing, Rel, Skeleton};
+use crate::model::{Drawing, Piece, Rel, Skeleton};
 use glam::DVec2;
 
 fn cross(a: DVec2, b: DVec2) -> f64 {
@@ -120,6 +120,54 @@ impl Skeleton {
     }
 }
 
+impl Skeleton {
+    /// The pieces of this pose (same shape as `reference`) whose `plus` or `minus` boundary lies on the
+    /// other side of the core from the reference's, as (piece, plus flipped, minus flipped): a boundary
+    /// is flipped when every quad of it that is not flat in both skeletons has its boundary edge across
+    /// the bone from the reference's. Such a pose mirrors the drawing across the core — `plus` and
+    /// `minus` swapped, most likely.
+    pub fn flipped_boundaries(&self, reference: &Skeleton) -> Vec<(usize, bool, bool)> {
+        // The side of a quad: the boundary edge's midpoint against the bone, in units of the quad's size
+        // squared, or `None` where the quad is flat (a pose may squash a boundary onto its bone).
+        fn side(c0: DVec2, c1: DVec2, b0: DVec2, b1: DVec2) -> Option<f64> {
+            let s = cross(c1 - c0, (b0 + b1) - (c0 + c1));
+            let size = c0
+                .distance_squared(c1)
+                .max(c0.distance_squared(b0))
+                .max(c1.distance_squared(b1));
+            (s.abs() > 1e-9 * size).then_some(s.signum())
+        }
+        let flipped = |pose: &Piece, rest: &Piece, plus: bool| {
+            let (bp, br) = if plus {
+                (&pose.plus, &rest.plus)
+            } else {
+                (&pose.minus, &rest.minus)
+            };
+            let mut seen = false;
+            for i in 0..pose.core.len().saturating_sub(1) {
+                let now = side(pose.core[i], pose.core[i + 1], bp[i], bp[i + 1]);
+                let then = side(rest.core[i], rest.core[i + 1], br[i], br[i + 1]);
+                if let (Some(now), Some(then)) = (now, then) {
+                    if now == then {
+                        return false;
+                    }
+                    seen = true;
+                }
+            }
+            seen
+        };
+        self.pieces
+            .iter()
+            .zip(&reference.pieces)
+            .enumerate()
+            .filter_map(|(i, (pose, rest))| {
+                let (plus, minus) = (flipped(pose, rest, true), flipped(pose, rest, false));
+                (plus || minus).then_some((i, plus, minus))
+            })
+            .collect()
+    }
+}
+
 /// Whether segments `a0 a1` and `b0 b1` cross at a point inside both (touching ends do not count).
 fn crosses(a0: DVec2, a1: DVec2, b0: DVec2, b1: DVec2) -> bool {
     let d1 = cross(a1 - a0, b0 - a0);
@@ -190,7 +238,6 @@ pub fn relative(d: &Drawing, skeleton: &Skeleton) -> Vec<Rel> {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::model::Piece;
 
     fn v(x: f64, y: f64) -> DVec2 {
         DVec2::new(x, y)

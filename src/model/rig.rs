@@ -4,6 +4,7 @@
 //! skeleton of a frame in `frame::skeleton`.
 
 use super::{Akima, Camera, Taper};
+use crate::diag::Span;
 use glam::DVec2;
 use std::sync::Arc;
 
@@ -114,6 +115,8 @@ pub struct ControlKey {
     pub pose: Arc<Skeleton>,
     /// The law from this control frame to the next.
     pub taper: Taper,
+    /// The control frame's statement (or the hold that copied it), for warnings about its pose.
+    pub span: Span,
 }
 
 /// A control sequence: skeleton poses at control frames, checked to share one shape.

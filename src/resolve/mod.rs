@@ -22,7 +22,7 @@ use camera::CameraKeys;
 use cel::CelKeys;
 use names::Defs;
 use rig::Rigs;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
 use timeline::Expanded;
 
@@ -48,6 +48,9 @@ pub fn resolve(ast: &SceneAst) -> Resolved {
 #[derive(Default)]
 struct Resolver {
     diags: Vec<Diagnostic>,
+    /// Control frames already warned about as mirroring their drawings: once, however many cels the
+    /// control sequence drives.
+    mirrored: HashSet<Span>,
 }
 
 impl Resolver {

@@ -292,6 +292,9 @@ impl Resolver {
             ok &= self.convertible(r, span);
         }
         let mut any_inside = false;
+        // The reference skeletons the cel's drawings are converted on: what a control pose's sides must
+        // agree with. Each with how messages name it and where.
+        let mut references: Vec<(Arc<Skeleton>, String, Span)> = Vec::new();
         for (key, event) in keys.iter_mut().zip(&timeline.keys) {
             let own = match &event.payload.skeleton {
                 Some(n) => {
@@ -354,6 +357,18 @@ impl Resolver {
             // bend with the skeleton instead of cutting across its bends. Once per key, here; the
             // intervals split their corresponded pairs alike (`Resolver::cel`).
             key.pose.drawing = Arc::new(densify(&key.pose.drawing, bind_step(&key.pose.drawing, &own)));
+            if !references.iter().any(|(r, _, _)| Arc::ptr_eq(r, &own)) {
+                let named = event.payload.skeleton.as_ref().or(cel_skeleton.as_ref());
+                let (what, span) = match (named, &control) {
+                    (Some(n), _) => (format!("the reference skeleton `{}`", n.value), n.span),
+                    (None, Some(c)) => (
+                        format!("`{}`'s first pose (the cel's reference)", c.name),
+                        c.keys[0].span,
+                    ),
+                    (None, None) => (String::from("the reference skeleton"), event.placed),
+                };
+                references.push((own.clone(), what, span));
+            }
             let rel = relative(&key.pose.drawing, &own);
             any_inside |= rel.iter().any(|r| matches!(r, Rel::Inside { .. }));
             key.bound = Some(Bound {
@@ -363,6 +378,9 @@ impl Resolver {
         }
         if !ok {
             return None;
+        }
+        if let Some(c) = &control {
+            self.mirroring_poses(c, &references);
         }
         if !any_inside {
             self.diags.push(
@@ -375,6 +393,53 @@ impl Resolver {
             );
         }
         Some(control)
+    }
+
+    /// Warns at each pose of a control sequence that mirrors the drawings converted on one of the
+    /// `references`: a boundary on the other side of the core (`plus` and `minus` swapped, most likely).
+    /// Once per control frame, however many cels the sequence drives; a pose shown at several control
+    /// frames (named, or held) once, at the first.
+    fn mirroring_poses(&mut self, control: &Control, references: &[(Arc<Skeleton>, String, Span)]) {
+        for (k, key) in control.keys.iter().enumerate() {
+            if self.mirrored.contains(&key.span) || control.keys[..k].iter().any(|e| Arc::ptr_eq(&e.pose, &key.pose)) {
+                continue;
+            }
+            let Some((flipped, what, at)) = references.iter().find_map(|(r, what, at)| {
+                Some((key.pose.flipped_boundaries(r), what, *at)).filter(|f| !f.0.is_empty())
+            }) else {
+                continue;
+            };
+            self.mirrored.insert(key.span);
+            let (piece, plus, minus) = flipped[0];
+            let piece = if key.pose.pieces.len() > 1 {
+                format!(" in piece {}", piece + 1)
+            } else {
+                String::new()
+            };
+            let (message, label) = match (plus, minus) {
+                (true, true) => (
+                    format!(
+                        "this pose has `plus` and `minus` swapped{piece}: each lies on the other side of its core than in {what}"
+                    ),
+                    "the drawing is mirrored across the core here".to_string(),
+                ),
+                _ => {
+                    let side = if plus { "plus" } else { "minus" };
+                    (
+                        format!(
+                            "the `{side}` boundary of this pose{piece} lies on the other side of its core than in {what}"
+                        ),
+                        format!("the drawing on the `{side}` side is mirrored across the core here"),
+                    )
+                }
+            };
+            self.diags.push(
+                Diagnostic::warning(key.span, message)
+                    .with_label(label)
+                    .with_related(at, "drawings are converted to relative coordinates on this skeleton")
+                    .with_hint("`plus`, written first, is the W = +1 boundary: keep each boundary on the same side of the core as in the reference skeleton"),
+            );
+        }
     }
 
     /// A skeleton by name; an unknown name is reported once per place.
@@ -448,6 +513,7 @@ impl Resolver {
                 frame: e.frame as u32,
                 pose: e.payload?,
                 taper: e.taper?,
+                span: e.origin,
             });
         }
         let mut control = Control::new(c.name.value.clone(), keys);
