@@ -410,6 +410,28 @@ mod tests {
         );
     }
 
+    /// Densifying a corresponded pair splits edge i of both into as many pieces, enough for either
+    /// step: vertex i of one stays at the same index as vertex i of the other.
+    #[test]
+    fn a_pair_densifies_alike_and_keeps_its_pairing() {
+        let a = Drawing {
+            strokes: vec![stroke(&[(0.0, 0.0), (10.0, 0.0), (20.0, 0.0)], false)],
+            fills: vec![],
+        };
+        let b = Drawing {
+            strokes: vec![stroke(&[(0.0, 10.0), (2.0, 10.0), (20.0, 10.0)], false)],
+            fills: vec![],
+        };
+        let (da, db) = densify_pair(&a, &b, 5.0, 6.0);
+        let (pa, pb) = (&da.strokes[0].points, &db.strokes[0].points);
+        assert_eq!(pa.len(), pb.len());
+        // Edge 0: 2 pieces for a (10 / 5), 1 for b; edge 1: 2 for a, 3 for b (18 / 6).
+        assert_eq!(pa.len(), 6);
+        assert_eq!((pa[2], pb[2]), (DVec2::new(10.0, 0.0), DVec2::new(2.0, 10.0)));
+        assert!(pa.windows(2).all(|w| w[0].distance(w[1]) <= 5.0 + 1e-12));
+        assert!(pb.windows(2).all(|w| w[0].distance(w[1]) <= 6.0 + 1e-12));
+    }
+
     #[test]
     fn densify_splits_long_segments_only() {
         let d = Drawing {
