@@ -376,6 +376,8 @@ pub struct Look {
     pub layers: bool,
     /// EXR: 32-bit floats instead of half floats.
     pub float: bool,
+    /// EXR: the compression.
+    pub exr_compression: export::ExrCompression,
 }
 
 impl Look {
@@ -460,7 +462,7 @@ fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, Error> {
 fn options_of(job: &Job<'_>) -> String {
     let l = &job.look;
     format!(
-        "format {:?}, pass {:?}, cels {:?}, occlusion {}, transparent {}, skeletons {}, layers {}, float {}, png {:?}",
+        "format {:?}, pass {:?}, cels {:?}, occlusion {}, transparent {}, skeletons {}, layers {}, float {}, png {:?}, exr {:?}",
         job.pattern.format,
         l.pass,
         l.cels,
@@ -469,7 +471,8 @@ fn options_of(job: &Job<'_>) -> String {
         l.show_skeletons,
         l.layers,
         l.float,
-        job.compression
+        job.compression,
+        l.exr_compression
     )
 }
 
@@ -513,6 +516,7 @@ pub fn render(job: &Job<'_>, on_frame: &(dyn Fn(&Written<'_>) + Sync)) -> Result
         png: job.compression,
         layers: job.look.layers,
         float: job.look.float,
+        exr: job.look.exr_compression,
     };
     let format = job.pattern.format;
     let options = options_of(job);

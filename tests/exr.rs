@@ -143,3 +143,37 @@ fn exr_options_need_exr_output() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--layers is for EXR output"));
 }
+
+#[test]
+fn every_exr_compression_round_trips_and_opaque_pngs_are_rgb() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/two_cels.dope");
+    for c in ["none", "rle", "zips", "zip", "piz", "pxr24", "b44", "b44a"] {
+        let out = dir.path().join(format!("{c}_#.exr"));
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_inbetween"))
+            .args(["render", scene, "-q", "--frames", "3", "--exr-compression", c, "-o"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{c}: {}", String::from_utf8_lossy(&o.stderr));
+        let file = dir.path().join(format!("{c}_3.exr"));
+        let image = exr::prelude::read_all_flat_layers_from_file(&file).expect("readable");
+        assert_eq!(image.layer_data.len(), 1, "{c}");
+    }
+    let png = dir.path().join("f_#.png");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_inbetween"))
+        .args(["render", scene, "-q", "--frames", "3", "-o"])
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0));
+    let decoder = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(dir.path().join("f_3.png")).unwrap(),
+    ));
+    let reader = decoder.read_info().unwrap();
+    assert_eq!(
+        reader.info().color_type,
+        png::ColorType::Rgb,
+        "an opaque film's frames are RGB"
+    );
+}

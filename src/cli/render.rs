@@ -55,6 +55,9 @@ pub struct Args {
     /// EXR: 32-bit float channels instead of half floats
     #[arg(long)]
     float: bool,
+    /// EXR compression (`zip` is read by every compositor; see README for sizes and speeds)
+    #[arg(long, value_enum, value_name = "KIND", default_value_t = ExrCompressionArg::Zip)]
+    exr_compression: ExrCompressionArg,
     /// Render only shard I of N of the frames (`I/N`, 0-based: N contiguous blocks differing by at most
     /// one frame), or `auto` / `auto/N` from a Slurm job array or Kubernetes Indexed Job (docs/farm.md)
     #[arg(long, value_name = "I/N|auto")]
@@ -72,6 +75,34 @@ pub struct Args {
     /// The format of a frame written to standard output (`-o -`)
     #[arg(long, value_enum, value_name = "FORMAT")]
     format: Option<StdoutFormat>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ExrCompressionArg {
+    None,
+    Rle,
+    Zips,
+    Zip,
+    Piz,
+    Pxr24,
+    B44,
+    B44a,
+}
+
+impl From<ExrCompressionArg> for export::ExrCompression {
+    fn from(a: ExrCompressionArg) -> Self {
+        use export::ExrCompression as C;
+        match a {
+            ExrCompressionArg::None => C::None,
+            ExrCompressionArg::Rle => C::Rle,
+            ExrCompressionArg::Zips => C::Zips,
+            ExrCompressionArg::Zip => C::Zip,
+            ExrCompressionArg::Piz => C::Piz,
+            ExrCompressionArg::Pxr24 => C::Pxr24,
+            ExrCompressionArg::B44 => C::B44,
+            ExrCompressionArg::B44a => C::B44a,
+        }
+    }
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -125,8 +156,15 @@ pub fn run(args: Args) -> ExitCode {
             Err(e) => return usage(&e.0),
         }
     };
-    if (args.layers || args.float) && pattern.format != export::Format::Exr {
-        let flag = if args.layers { "--layers" } else { "--float" };
+    let exr_flag = args.exr_compression != ExrCompressionArg::Zip;
+    if (args.layers || args.float || exr_flag) && pattern.format != export::Format::Exr {
+        let flag = if args.layers {
+            "--layers"
+        } else if args.float {
+            "--float"
+        } else {
+            "--exr-compression"
+        };
         return usage(&format!(
             "{flag} is for EXR output; name the output like `out/shot_####.exr`"
         ));
@@ -201,6 +239,7 @@ pub fn run(args: Args) -> ExitCode {
             show_skeletons: args.show_skeletons,
             layers: args.layers,
             float: args.float,
+            exr_compression: args.exr_compression.into(),
         },
         farm: Farm {
             shard,

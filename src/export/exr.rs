@@ -9,37 +9,76 @@ pub struct ExrLayer<'a> {
     pub pixmap: &'a Pixmap,
 }
 
-/// The sRGB transfer function inverted: 8-bit sRGB value → linear light.
-fn srgb_to_linear_table() -> [f32; 256] {
-    let mut t = [0.0; 256];
-    for (i, v) in t.iter_mut().enumerate() {
-        let c = i as f64 / 255.0;
-        *v = if c <= 0.04045 {
-            c / 12.92
-        } else {
-            ((c + 0.055) / 1.055).powf(2.4)
-        } as f32;
-    }
-    t
+/// The sRGB transfer function inverted: 8-bit sRGB value → linear light, as f32 and as the half float
+/// of that f32 (made once).
+fn srgb_to_linear() -> &'static ([f32; 256], [exr::prelude::f16; 256]) {
+    static TABLES: std::sync::OnceLock<([f32; 256], [exr::prelude::f16; 256])> = std::sync::OnceLock::new();
+    TABLES.get_or_init(|| {
+        let mut t = [0.0; 256];
+        for (i, v) in t.iter_mut().enumerate() {
+            let c = i as f64 / 255.0;
+            *v = if c <= 0.04045 {
+                c / 12.92
+            } else {
+                ((c + 0.055) / 1.055).powf(2.4)
+            } as f32;
+        }
+        (t, t.map(exr::prelude::f16::from_f32))
+    })
 }
 
 /// A pixmap's pixels in linear light with premultiplied alpha, as four planes R, G, B, A.
 pub fn linear_premultiplied(pixmap: &Pixmap) -> [Vec<f32>; 4] {
-    let lut = srgb_to_linear_table();
+    planes(pixmap, |v| v, |c, a| c * a)
+}
+
+/// [`linear_premultiplied`] as half floats: the same values rounded once, opaque pixels (most of a
+/// film) straight from a table.
+fn linear_premultiplied_f16(pixmap: &Pixmap) -> [Vec<exr::prelude::f16>; 4] {
+    let (_, half) = srgb_to_linear();
+    let one = exr::prelude::f16::from_f32(1.0);
     let n = pixmap.pixels().len();
-    let mut planes = [
-        Vec::with_capacity(n),
-        Vec::with_capacity(n),
-        Vec::with_capacity(n),
-        Vec::with_capacity(n),
-    ];
+    let mut planes: [Vec<exr::prelude::f16>; 4] = std::array::from_fn(|_| Vec::with_capacity(n));
+    let (lut, _) = srgb_to_linear();
     for p in pixmap.pixels() {
-        let c = p.demultiply();
-        let a = f32::from(c.alpha()) / 255.0;
-        planes[0].push(lut[usize::from(c.red())] * a);
-        planes[1].push(lut[usize::from(c.green())] * a);
-        planes[2].push(lut[usize::from(c.blue())] * a);
-        planes[3].push(a);
+        if p.alpha() == 255 {
+            planes[0].push(half[usize::from(p.red())]);
+            planes[1].push(half[usize::from(p.green())]);
+            planes[2].push(half[usize::from(p.blue())]);
+            planes[3].push(one);
+        } else {
+            let c = p.demultiply();
+            let a = f32::from(c.alpha()) / 255.0;
+            let h = exr::prelude::f16::from_f32;
+            planes[0].push(h(lut[usize::from(c.red())] * a));
+            planes[1].push(h(lut[usize::from(c.green())] * a));
+            planes[2].push(h(lut[usize::from(c.blue())] * a));
+            planes[3].push(h(a));
+        }
+    }
+    planes
+}
+
+/// The four planes of a pixmap, each sample `premultiply(table value, alpha)`, opaque pixels through
+/// `opaque` alone.
+fn planes(pixmap: &Pixmap, opaque: impl Fn(f32) -> f32, premultiply: impl Fn(f32, f32) -> f32) -> [Vec<f32>; 4] {
+    let (lut, _) = srgb_to_linear();
+    let n = pixmap.pixels().len();
+    let mut planes: [Vec<f32>; 4] = std::array::from_fn(|_| Vec::with_capacity(n));
+    for p in pixmap.pixels() {
+        if p.alpha() == 255 {
+            planes[0].push(opaque(lut[usize::from(p.red())]));
+            planes[1].push(opaque(lut[usize::from(p.green())]));
+            planes[2].push(opaque(lut[usize::from(p.blue())]));
+            planes[3].push(1.0);
+        } else {
+            let c = p.demultiply();
+            let a = f32::from(c.alpha()) / 255.0;
+            planes[0].push(premultiply(lut[usize::from(c.red())], a));
+            planes[1].push(premultiply(lut[usize::from(c.green())], a));
+            planes[2].push(premultiply(lut[usize::from(c.blue())], a));
+            planes[3].push(a);
+        }
     }
     planes
 }
@@ -50,22 +89,76 @@ pub fn linear_premultiplied(pixmap: &Pixmap) -> [Vec<f32>; 4] {
 /// DaVinci Resolve read). The header holds the frame rate (`framesPerSecond`), the frame number
 /// (`frameNumber`) and, for integer rates up to 30, a SMPTE time code.
 pub fn encode_exr(layers: &[ExrLayer<'_>], rate: f64, frame: u32, float: bool) -> Result<Vec<u8>, String> {
+    encode_exr_with(layers, rate, frame, float, ExrCompression::Zip)
+}
+
+/// The compressions OpenEXR files can use, as the exr crate writes them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ExrCompression {
+    /// Uncompressed: the largest files, the least work.
+    None,
+    /// Run-length encoding: fast, good for flat colour.
+    Rle,
+    /// Deflate per scan line (ZIPS).
+    Zips,
+    /// Deflate per 16 scan lines (ZIP): lossless, read by every compositor; the default.
+    #[default]
+    Zip,
+    /// Wavelet, lossless, good for grainy images.
+    Piz,
+    /// Lossy for 32-bit floats (24-bit), lossless for halves.
+    Pxr24,
+    /// Lossy, fixed rate, for half floats.
+    B44,
+    /// B44 with flat areas smaller.
+    B44a,
+}
+
+impl ExrCompression {
+    fn exr(self) -> exr::prelude::Compression {
+        use exr::prelude::Compression as C;
+        match self {
+            ExrCompression::None => C::Uncompressed,
+            ExrCompression::Rle => C::RLE,
+            ExrCompression::Zips => C::ZIP1,
+            ExrCompression::Zip => C::ZIP16,
+            ExrCompression::Piz => C::PIZ,
+            ExrCompression::Pxr24 => C::PXR24,
+            ExrCompression::B44 => C::B44,
+            ExrCompression::B44a => C::B44A,
+        }
+    }
+}
+
+/// [`encode_exr`] with a chosen compression.
+pub fn encode_exr_with(
+    layers: &[ExrLayer<'_>],
+    rate: f64,
+    frame: u32,
+    float: bool,
+    compression: ExrCompression,
+) -> Result<Vec<u8>, String> {
     use exr::prelude::*;
     let first = layers.first().ok_or("no image to write")?;
     let (w, h) = (first.pixmap.width() as usize, first.pixmap.height() as usize);
     let mut channels: Vec<AnyChannel<FlatSamples>> = Vec::new();
     for layer in layers {
-        let planes = linear_premultiplied(layer.pixmap);
-        for (name, values) in ["R", "G", "B", "A"].iter().zip(planes) {
+        let samples: Vec<FlatSamples> = if float {
+            linear_premultiplied(layer.pixmap)
+                .into_iter()
+                .map(FlatSamples::F32)
+                .collect()
+        } else {
+            linear_premultiplied_f16(layer.pixmap)
+                .into_iter()
+                .map(FlatSamples::F16)
+                .collect()
+        };
+        for (name, samples) in ["R", "G", "B", "A"].iter().zip(samples) {
             let full = if layer.prefix.is_empty() {
                 name.to_string()
             } else {
                 format!("{}.{name}", layer.prefix)
-            };
-            let samples = if float {
-                FlatSamples::F32(values)
-            } else {
-                FlatSamples::F16(values.into_iter().map(f16::from_f32).collect())
             };
             channels.push(AnyChannel::new(full.as_str(), samples));
         }
@@ -84,7 +177,7 @@ pub fn encode_exr(layers: &[ExrLayer<'_>], rate: f64, frame: u32, float: bool) -
         exr::meta::attribute::AttributeValue::I32(frame as i32),
     );
     let encoding = Encoding {
-        compression: Compression::ZIP16,
+        compression: compression.exr(),
         blocks: Blocks::ScanLines,
         line_order: LineOrder::Increasing,
     };

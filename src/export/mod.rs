@@ -16,11 +16,11 @@ mod png;
 mod svg;
 
 pub use animation::{FFMPEG_ENV, GIF_SPEED, Preview};
-pub use exr::{ExrLayer, encode_exr, linear_premultiplied};
+pub use exr::{ExrCompression, ExrLayer, encode_exr, encode_exr_with, linear_premultiplied};
 pub use file::{PartFile, Staged, create_folder, prepare, remove_file, write_file, write_file_creating, write_image};
 pub use json::frame_json;
 pub use pattern::{FramePattern, PatternError};
-pub use png::{PngCompression, encode_png, encode_rgba, straight_rgba};
+pub use png::{PngCompression, encode_png, encode_png_rgb, encode_rgba, straight_rgba};
 pub use svg::{frame_svg, frame_svg_pass};
 
 use crate::frame::{self, Frame, Options};
@@ -174,7 +174,14 @@ impl Format {
         match self {
             Format::Png => {
                 let (_, pixmap) = images.first().ok_or("no image to write")?;
-                encode_png(pixmap, settings.png, out).map_err(|e| e.to_string())
+                // An opaque background under everything makes every frame of the film opaque: RGB, the
+                // same for every frame of the sequence.
+                if frame.background.is_some_and(|c| c.a >= 1.0) {
+                    encode_png_rgb(pixmap, settings.png, out)
+                } else {
+                    encode_png(pixmap, settings.png, out)
+                }
+                .map_err(|e| e.to_string())
             }
             Format::Exr => {
                 let layers: Vec<ExrLayer<'_>> = images
@@ -184,7 +191,7 @@ impl Format {
                         pixmap,
                     })
                     .collect();
-                *out = encode_exr(&layers, sheet.film.rate, frame.number, settings.float)?;
+                *out = encode_exr_with(&layers, sheet.film.rate, frame.number, settings.float, settings.exr)?;
                 Ok(())
             }
             Format::Svg => {
@@ -203,6 +210,8 @@ pub struct Settings {
     pub layers: bool,
     /// EXR: 32-bit floats instead of half floats.
     pub float: bool,
+    /// EXR: the compression.
+    pub exr: ExrCompression,
 }
 
 impl PreviewFormat {

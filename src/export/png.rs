@@ -56,6 +56,28 @@ pub fn encode_png(pixmap: &Pixmap, compression: PngCompression, out: &mut Vec<u8
     encode_rgba(pixmap.width(), pixmap.height(), data, compression, out)
 }
 
+/// Encodes an opaque pixmap as an 8-bit RGB PNG: a quarter less data to filter and deflate than RGBA,
+/// and what Blender and ffmpeg write for opaque frames. Alpha is dropped: the caller knows the frame is
+/// opaque (an opaque background under everything).
+pub fn encode_png_rgb(
+    pixmap: &Pixmap,
+    compression: PngCompression,
+    out: &mut Vec<u8>,
+) -> Result<(), png::EncodingError> {
+    let mut rgb = vec![0u8; pixmap.data().len() / 4 * 3];
+    for (to, from) in rgb.chunks_exact_mut(3).zip(pixmap.data().chunks_exact(4)) {
+        to.copy_from_slice(&from[..3]);
+    }
+    encode_rows(
+        pixmap.width(),
+        pixmap.height(),
+        png::ColorType::Rgb,
+        &rgb,
+        compression,
+        out,
+    )
+}
+
 /// Encodes straight 8-bit RGBA rows (`width * height * 4` bytes) as a PNG.
 pub fn encode_rgba(
     width: u32,
@@ -64,9 +86,21 @@ pub fn encode_rgba(
     compression: PngCompression,
     out: &mut Vec<u8>,
 ) -> Result<(), png::EncodingError> {
+    encode_rows(width, height, png::ColorType::Rgba, rgba, compression, out)
+}
+
+/// Encodes 8-bit rows of `color` samples as a PNG at the given effort.
+fn encode_rows(
+    width: u32,
+    height: u32,
+    color: png::ColorType,
+    rgba: &[u8],
+    compression: PngCompression,
+    out: &mut Vec<u8>,
+) -> Result<(), png::EncodingError> {
     let encode = |out: &mut Vec<u8>, deflate: png::DeflateCompression, filter: png::Filter| {
         let mut encoder = png::Encoder::new(out, width, height);
-        encoder.set_color(png::ColorType::Rgba);
+        encoder.set_color(color);
         encoder.set_depth(png::BitDepth::Eight);
         encoder.set_deflate_compression(deflate);
         encoder.set_filter(filter);
