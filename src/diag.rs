@@ -135,6 +135,11 @@ impl Sources {
         FileId(self.files.add(name.into(), text.into()) as u32)
     }
 
+    /// The name a file was added under (its path as given).
+    pub fn name(&self, id: FileId) -> &str {
+        self.files.get(id.0 as usize).map(|f| f.name().as_str()).unwrap_or("")
+    }
+
     pub fn text(&self, id: FileId) -> &str {
         self.files.get(id.0 as usize).map(|f| f.source().as_str()).unwrap_or("")
     }
@@ -178,6 +183,69 @@ impl Sources {
     }
 }
 
+/// Line starts of a text, to turn byte offsets into positions and back: 1-based lines and columns in
+/// characters for people and JSON (`check --message-format json`), 0-based lines and UTF-16 columns
+/// for editors (the Language Server Protocol's default).
+#[derive(Debug, Clone)]
+pub struct LineIndex {
+    starts: Vec<usize>,
+}
+
+impl LineIndex {
+    pub fn new(text: &str) -> Self {
+        let mut starts = vec![0];
+        starts.extend(text.match_indices('\n').map(|(i, _)| i + 1));
+        LineIndex { starts }
+    }
+
+    /// The 0-based line of a byte offset and the byte offset of that line's start.
+    fn line_of(&self, offset: usize) -> (usize, usize) {
+        let line = self.starts.partition_point(|&s| s <= offset).saturating_sub(1);
+        (line, self.starts[line])
+    }
+
+    /// 1-based line and column (in characters) of a byte offset; offsets past the end or inside a
+    /// character are clamped to it.
+    pub fn line_column(&self, text: &str, offset: usize) -> (usize, usize) {
+        let offset = floor_char_boundary(text, offset);
+        let (line, start) = self.line_of(offset);
+        (line + 1, text[start..offset].chars().count() + 1)
+    }
+
+    /// 0-based line and UTF-16 column of a byte offset.
+    pub fn utf16_position(&self, text: &str, offset: usize) -> (u32, u32) {
+        let offset = floor_char_boundary(text, offset);
+        let (line, start) = self.line_of(offset);
+        let column: usize = text[start..offset].chars().map(char::len_utf16).sum();
+        (line as u32, column as u32)
+    }
+
+    /// The byte offset of a 0-based line and UTF-16 column; past a line's end is its end, past the
+    /// last line is the end of the text.
+    pub fn utf16_offset(&self, text: &str, line: u32, column: u32) -> usize {
+        let Some(&start) = self.starts.get(line as usize) else {
+            return text.len();
+        };
+        let end = self.starts.get(line as usize + 1).map_or(text.len(), |&e| e - 1);
+        let mut units = 0;
+        for (i, c) in text[start..end].char_indices() {
+            if units >= column as usize {
+                return start + i;
+            }
+            units += c.len_utf16();
+        }
+        end
+    }
+}
+
+fn floor_char_boundary(text: &str, offset: usize) -> usize {
+    let mut offset = offset.min(text.len());
+    while !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    offset
+}
+
 /// Counts errors (not warnings) in a list.
 pub fn error_count(diagnostics: &[Diagnostic]) -> usize {
     diagnostics.iter().filter(|d| d.is_error()).count()
@@ -208,5 +276,19 @@ mod tests {
         assert_eq!(edit_distance("arm_up", "arm_upp"), 1);
         assert_eq!(edit_distance("kitten", "sitting"), 3);
         assert_eq!(edit_distance("", "key"), 3);
+    }
+
+    #[test]
+    fn line_index_counts_characters_and_utf16_units() {
+        let text = "ab\nκ𝄞x\n";
+        let index = LineIndex::new(text);
+        assert_eq!(index.line_column(text, 0), (1, 1));
+        assert_eq!(index.line_column(text, 3), (2, 1));
+        let x = text.find('x').unwrap();
+        assert_eq!(index.line_column(text, x), (2, 3));
+        assert_eq!(index.utf16_position(text, x), (1, 3));
+        assert_eq!(index.utf16_offset(text, 1, 3), x);
+        assert_eq!(index.utf16_offset(text, 0, 99), 2);
+        assert_eq!(index.utf16_offset(text, 9, 0), text.len());
     }
 }

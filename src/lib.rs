@@ -7,13 +7,14 @@
 //! (every file format; the only writer of files); `verify` judges frames against goldens; `batch`
 //! runs frames in parallel. `model` holds the resolved types, `geom` the math computed once per scene,
 //! `diag` spans and diagnostics. [`check`] runs syntax and resolve over a scene read through a
-//! [`Loader`].
+//! [`Loader`]; `ide` answers an editor's questions about a checked scene (the language server).
 
 pub mod batch;
 pub mod diag;
 pub mod export;
 pub mod frame;
 pub mod geom;
+pub mod ide;
 pub mod model;
 pub mod paint;
 pub mod resolve;
@@ -31,6 +32,9 @@ pub struct Checked {
     pub sources: Sources,
     pub diagnostics: Vec<Diagnostic>,
     pub sheet: Option<Sheet>,
+    /// The scene as parsed: every item that parsed, even when others had syntax errors (the language
+    /// server navigates it while a line is half typed).
+    pub ast: syntax::SceneAst,
     /// The files read, the scene first: what `watch` watches.
     pub files: Vec<PathBuf>,
 }
@@ -79,17 +83,18 @@ pub fn check_file(loader: &dyn Loader, path: &Path) -> Result<Checked, String> {
 pub fn check(name: &str, text: &str) -> Checked {
     let mut sources = Sources::new();
     let file = sources.add(name, text);
-    let (diagnostics, sheet) = match syntax::parse(file, text) {
-        Err(diagnostics) => (diagnostics, None),
-        Ok(ast) => {
-            let resolved = resolve::resolve(&ast);
-            (resolved.diagnostics, resolved.sheet)
-        }
+    let (ast, errors) = syntax::parse_partial(file, text);
+    let (diagnostics, sheet) = if errors.is_empty() {
+        let resolved = resolve::resolve(&ast);
+        (resolved.diagnostics, resolved.sheet)
+    } else {
+        (errors, None)
     };
     Checked {
         sources,
         diagnostics,
         sheet,
+        ast,
         files: Vec::new(),
     }
 }

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 /// Each stage and the stages it may import, lowest first. `cli` (the binary: `main.rs` and `cli/`)
 /// may use any of them.
-const RANKS: [(&str, &[&str]); 10] = [
+const RANKS: [(&str, &[&str]); 11] = [
     ("diag", &[]),
     ("model", &["diag"]),
     ("syntax", &["diag"]),
@@ -17,6 +17,7 @@ const RANKS: [(&str, &[&str]); 10] = [
     ("export", &["diag", "model", "geom", "frame", "paint"]),
     ("verify", &["diag", "model", "frame", "paint", "export"]),
     ("batch", &["diag", "model", "frame", "paint", "export", "verify"]),
+    ("ide", &["diag", "model", "syntax", "resolve"]),
 ];
 
 struct Source {

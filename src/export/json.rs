@@ -4,7 +4,10 @@
 //!
 //! The layout keeps the document readable and diffable line by line: the top-level keys one per line,
 //! each cel on its own line, and each cel's fills, strokes and skeleton on a line of their own.
+//!
+//! Also `check --message-format json`: one line of JSON per diagnostic, per file and a summary.
 
+use crate::diag::{Diagnostic, LineIndex, Severity, Sources, Span};
 use crate::frame::Frame;
 use crate::model::{Piece, Sheet};
 use serde::Serialize;
@@ -202,4 +205,140 @@ impl Formatter for Layout {
     fn begin_object_value<W: ?Sized + io::Write>(&mut self, writer: &mut W) -> io::Result<()> {
         writer.write_all(b": ")
     }
+}
+
+/// Where a span is, for `check --message-format json`: 1-based lines and columns (in characters) and
+/// byte offsets.
+#[derive(Serialize)]
+struct Place<'a> {
+    file: &'a str,
+    line: usize,
+    column: usize,
+    end_line: usize,
+    end_column: usize,
+    byte_start: u32,
+    byte_end: u32,
+}
+
+fn place(sources: &Sources, span: Span) -> Place<'_> {
+    let text = sources.text(span.file);
+    let index = LineIndex::new(text);
+    let (line, column) = index.line_column(text, span.start as usize);
+    let (end_line, end_column) = index.line_column(text, span.end as usize);
+    Place {
+        file: sources.name(span.file),
+        line,
+        column,
+        end_line,
+        end_column,
+        byte_start: span.start,
+        byte_end: span.end,
+    }
+}
+
+#[derive(Serialize)]
+struct LabelJson<'a> {
+    primary: bool,
+    message: &'a str,
+    #[serde(flatten)]
+    place: Place<'a>,
+}
+
+#[derive(Serialize)]
+struct DiagnosticJson<'a> {
+    #[serde(rename = "type")]
+    kind: &'static str,
+    severity: &'static str,
+    message: &'a str,
+    #[serde(flatten)]
+    place: Place<'a>,
+    labels: Vec<LabelJson<'a>>,
+    hints: &'a [String],
+}
+
+/// One diagnostic as one line of JSON (the schema is in README.md, "Machine-readable diagnostics").
+pub fn diagnostic_json(sources: &Sources, d: &Diagnostic) -> String {
+    let mut labels = vec![LabelJson {
+        primary: true,
+        message: &d.label,
+        place: place(sources, d.span),
+    }];
+    labels.extend(d.related.iter().map(|(span, message)| LabelJson {
+        primary: false,
+        message,
+        place: place(sources, *span),
+    }));
+    let json = DiagnosticJson {
+        kind: "diagnostic",
+        severity: match d.severity {
+            Severity::Error => "error",
+            Severity::Warning => "warning",
+        },
+        message: &d.message,
+        place: place(sources, d.span),
+        labels,
+        hints: &d.hints,
+    };
+    serde_json::to_string(&json).expect("plain data serialises")
+}
+
+/// How checking one file of `check` went.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FileStatus {
+    /// No errors (warnings allowed).
+    Ok,
+    /// The scene has errors.
+    Errors,
+    /// The file could not be read.
+    Unreadable,
+}
+
+#[derive(Serialize)]
+struct FileJson<'a> {
+    #[serde(rename = "type")]
+    kind: &'static str,
+    file: &'a str,
+    status: FileStatus,
+    errors: usize,
+    warnings: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    message: Option<&'a str>,
+}
+
+/// The line of JSON that ends one file's diagnostics.
+pub fn file_json(file: &str, status: FileStatus, errors: usize, warnings: usize, message: Option<&str>) -> String {
+    let json = FileJson {
+        kind: "file",
+        file,
+        status,
+        errors,
+        warnings,
+        message,
+    };
+    serde_json::to_string(&json).expect("plain data serialises")
+}
+
+#[derive(Serialize)]
+struct SummaryJson {
+    #[serde(rename = "type")]
+    kind: &'static str,
+    files: usize,
+    ok: usize,
+    failed: usize,
+    errors: usize,
+    warnings: usize,
+}
+
+/// The last line of `check --message-format json`: totals over every file.
+pub fn summary_json(files: usize, ok: usize, errors: usize, warnings: usize) -> String {
+    let json = SummaryJson {
+        kind: "summary",
+        files,
+        ok,
+        failed: files - ok,
+        errors,
+        warnings,
+    };
+    serde_json::to_string(&json).expect("plain data serialises")
 }

@@ -14,7 +14,7 @@ mod svg;
 
 pub use animation::{FFMPEG_ENV, GIF_SPEED, Preview};
 pub use exr::{ExrLayer, encode_exr, linear_premultiplied};
-pub use json::frame_json;
+pub use json::{FileStatus, diagnostic_json, file_json, frame_json, summary_json};
 pub use pattern::{FramePattern, PatternError};
 pub use png::{PngCompression, encode_png, encode_rgba, straight_rgba};
 pub use svg::{frame_svg, frame_svg_pass};

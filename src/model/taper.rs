@@ -50,6 +50,30 @@ impl Taper {
         })
     }
 
+    /// The law's formula in words, as the README's table and each variant's doc give it (the language
+    /// server's hover on a law).
+    pub fn formula(self) -> String {
+        match self {
+            Taper::Linear => "s = u".into(),
+            Taper::EaseIn => "s = u² (CSS cubic-bezier(1/3, 0, 2/3, 1/3), easeInQuad)".into(),
+            Taper::EaseOut => "s = 1 − (1 − u)² (CSS cubic-bezier(1/3, 2/3, 2/3, 1), easeOutQuad)".into(),
+            Taper::EaseInOut => "s = 3u² − 2u³ (smoothstep; CSS cubic-bezier(1/3, 0, 2/3, 1))".into(),
+            Taper::CubicBezier { x1, y1, x2, y2 } if self == Taper::EASE => {
+                format!("CSS ease: s = y(t) where x(t) = u on the Bézier (0,0) ({x1},{y1}) ({x2},{y2}) (1,1)")
+            }
+            Taper::CubicBezier { x1, y1, x2, y2 } => {
+                format!("s = y(t) where x(t) = u on the Bézier (0,0) ({x1},{y1}) ({x2},{y2}) (1,1), as CSS")
+            }
+            Taper::Steps(n) => format!("s = ⌊{n}·u⌋ / {n}, and 1 at u = 1 (CSS steps({n}, jump-end))"),
+            Taper::Hold => "s = 0 until the next key: the image holds (CSS steps(1, jump-end))".into(),
+            Taper::Smooth => {
+                "Akima's smooth curve through the positions at the keys of a run of three or more smooth keys \
+                 (continuous in position and rate); s = u for two"
+                    .into()
+            }
+        }
+    }
+
     /// The weight of the later key at normalised time `u` (clamped to `[0, 1]`).
     pub fn weight(self, u: f64) -> f64 {
         let u = u.clamp(0.0, 1.0);

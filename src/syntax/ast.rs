@@ -15,6 +15,10 @@ pub struct Spanned<T> {
 #[derive(Debug, Clone, Default)]
 pub struct SceneAst {
     pub items: Vec<Item>,
+    /// Every comment, in source order, its text from `#` or `//` to the end of its line: layout is not
+    /// in the AST, but what the author wrote is (the formatter lays out [`tokens`](super::tokens),
+    /// which hold both).
+    pub comments: Vec<Spanned<String>>,
 }
 
 #[derive(Debug, Clone)]

@@ -7,11 +7,15 @@
 
 mod ast;
 mod describe;
+mod format;
 mod lower;
+mod tokens;
 
 pub use ast::*;
+pub use format::format;
+pub use tokens::{Token, TokenKind, comment_spans, tokens};
 
-use crate::diag::{Diagnostic, FileId};
+use crate::diag::{Diagnostic, FileId, Span};
 use describe::syntax_error;
 use lower::Builder;
 use pest::Parser;
@@ -27,6 +31,13 @@ pub const MAX_NUMBER: f64 = 1_000_000.0;
 
 /// Parses a whole scene. Returns every syntax error found, resuming at the next top-level item after each.
 pub fn parse(file: FileId, src: &str) -> Result<SceneAst, Vec<Diagnostic>> {
+    let (ast, errors) = parse_partial(file, src);
+    if errors.is_empty() { Ok(ast) } else { Err(errors) }
+}
+
+/// Parses a whole scene, keeping the items that parsed even when others did not (what an editor
+/// shows while a line is half typed), with every syntax error.
+pub fn parse_partial(file: FileId, src: &str) -> (SceneAst, Vec<Diagnostic>) {
     let mut items = Vec::new();
     let mut errors = Vec::new();
     let mut pos = skip_trivia(src, 0);
@@ -58,11 +69,14 @@ pub fn parse(file: FileId, src: &str) -> Result<SceneAst, Vec<Diagnostic>> {
             }
         }
     }
-    if errors.is_empty() {
-        Ok(SceneAst { items })
-    } else {
-        Err(errors)
-    }
+    let comments = tokens::comment_spans(src)
+        .into_iter()
+        .map(|(start, end)| Spanned {
+            value: src[start..end].to_string(),
+            span: Span::new(file, start, end),
+        })
+        .collect();
+    (SceneAst { items, comments }, errors)
 }
 
 /// Skips whitespace and comments, with the grammar's comment rule.

@@ -1,0 +1,475 @@
+//! What an editor asks about a scene, answered from its AST (and its sheet, when it checks): the
+//! names it defines and uses, hover text, completions and the outline. `cli/lsp.rs` speaks the
+//! Language Server Protocol over this; everything here is plain data in byte offsets, so it is tested
+//! without a client.
+//!
+//! Ranked above `syntax` and `resolve` (it reads the AST and the resolved [`Sheet`]) and below `cli`.
+
+mod hover;
+
+use crate::diag::Span;
+use crate::model::Sheet;
+use crate::syntax::{
+    CameraAst, CelAst, ControlStmt, DrawingStmt, Item, LawAst, PoseAst, SceneAst, Spanned, Time, TimelineStmt,
+};
+
+/// The kinds of names a scene defines. Each kind is its own namespace: a cel and a drawing may both be
+/// called `background`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum NameKind {
+    Drawing,
+    Skeleton,
+    Control,
+    Sequence,
+    Cel,
+}
+
+impl NameKind {
+    /// How the language says it: `drawing`, `control sequence`, …
+    pub fn word(self) -> &'static str {
+        match self {
+            NameKind::Drawing => "drawing",
+            NameKind::Skeleton => "skeleton",
+            NameKind::Control => "control sequence",
+            NameKind::Sequence => "sequence",
+            NameKind::Cel => "cel",
+        }
+    }
+}
+
+/// A name where it is defined or used.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Name {
+    pub kind: NameKind,
+    pub name: String,
+    pub span: Span,
+}
+
+/// What completion offers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CompletionKind {
+    Keyword,
+    Law,
+    Name(NameKind),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Completion {
+    pub label: String,
+    pub kind: CompletionKind,
+    /// One line on what it is.
+    pub detail: String,
+}
+
+/// What the outline shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SymbolKind {
+    Film,
+    Camera,
+    Key,
+    Name(NameKind),
+}
+
+/// One entry of the outline: an item, or a key inside a cel, sequence or control sequence.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Symbol {
+    pub name: String,
+    pub detail: String,
+    pub kind: SymbolKind,
+    /// The whole item or statement.
+    pub span: Span,
+    /// Its name (what the editor selects).
+    pub name_span: Span,
+    pub children: Vec<Symbol>,
+}
+
+/// Keywords of the language, for completion.
+pub const KEYWORDS: [&str; 37] = [
+    "film",
+    "size",
+    "rate",
+    "frames",
+    "background",
+    "none",
+    "transparent",
+    "verify",
+    "drawing",
+    "pen",
+    "stroke",
+    "closed",
+    "fill",
+    "width",
+    "color",
+    "use",
+    "translate",
+    "skeleton",
+    "core",
+    "plus",
+    "minus",
+    "control",
+    "sequence",
+    "length",
+    "cel",
+    "level",
+    "key",
+    "rotate",
+    "about",
+    "hold",
+    "play",
+    "at",
+    "times",
+    "camera",
+    "pan",
+    "tilt",
+    "zoom",
+];
+
+/// The laws, as a scene writes them (with their parameters for the two that take some).
+pub const LAWS: [&str; 10] = [
+    "linear",
+    "ease",
+    "ease-in",
+    "ease-out",
+    "ease-in-out",
+    "cubic-bezier(0.25, 0.1, 0.25, 1)",
+    "steps(4)",
+    "hold",
+    "constant",
+    "smooth",
+];
+
+/// A scene indexed for an editor.
+#[derive(Debug, Clone, Default)]
+pub struct Analysis {
+    defs: Vec<Name>,
+    uses: Vec<Name>,
+    laws: Vec<Spanned<LawAst>>,
+    symbols: Vec<Symbol>,
+    /// Hover text per definition, in the order of `defs`.
+    hovers: Vec<String>,
+}
+
+impl Analysis {
+    /// Indexes a scene: `ast` as parsed (possibly partial), `sheet` when it checked without errors.
+    pub fn new(ast: &SceneAst, sheet: Option<&Sheet>) -> Self {
+        let mut a = Analysis::default();
+        for item in &ast.items {
+            match item {
+                Item::Film(f) => a.symbols.push(Symbol {
+                    name: format!("film \"{}\"", f.title.value),
+                    detail: String::new(),
+                    kind: SymbolKind::Film,
+                    span: f.span,
+                    name_span: f.title.span,
+                    children: Vec::new(),
+                }),
+                Item::Drawing(d) => {
+                    a.define(NameKind::Drawing, &d.name, d.span, Vec::new());
+                    for stmt in &d.stmts {
+                        if let DrawingStmt::Use { name, .. } = stmt {
+                            a.used(NameKind::Drawing, name);
+                        }
+                    }
+                }
+                Item::Skeleton(s) => a.define(NameKind::Skeleton, &s.name, s.span, Vec::new()),
+                Item::Control(c) => {
+                    let mut keys = Vec::new();
+                    for stmt in &c.stmts {
+                        if let ControlStmt::Key(k) = stmt {
+                            let pose = match &k.pose {
+                                PoseAst::Named(n) => {
+                                    a.used(NameKind::Skeleton, n);
+                                    n.value.clone()
+                                }
+                                PoseAst::Inline { .. } => "a pose in place".to_string(),
+                            };
+                            keys.push(key_symbol(&k.time, pose, k.span));
+                            a.laws.extend(k.laws.iter().cloned());
+                        }
+                    }
+                    for camera in &c.cameras {
+                        a.camera_laws(camera);
+                    }
+                    a.define(NameKind::Control, &c.name, c.span, keys);
+                }
+                Item::Sequence(s) => {
+                    let keys = a.timeline(&s.stmts);
+                    a.define(NameKind::Sequence, &s.name, s.span, keys);
+                }
+                Item::Cel(c) => {
+                    a.cel_uses(c);
+                    let keys = a.timeline(&c.stmts);
+                    a.define(NameKind::Cel, &c.name, c.span, keys);
+                }
+                Item::Camera(c) => {
+                    a.camera_laws(c);
+                    a.symbols.push(Symbol {
+                        name: "camera".into(),
+                        detail: String::new(),
+                        kind: SymbolKind::Camera,
+                        span: c.span,
+                        name_span: Span { end: c.span.start + 6, ..c.span },
+                        children: Vec::new(),
+                    });
+                }
+            }
+        }
+        a.hovers = a.defs.iter().map(|d| hover::describe(ast, sheet, d)).collect();
+        a
+    }
+
+    fn define(&mut self, kind: NameKind, name: &Spanned<String>, span: Span, children: Vec<Symbol>) {
+        self.defs.push(Name {
+            kind,
+            name: name.value.clone(),
+            span: name.span,
+        });
+        self.symbols.push(Symbol {
+            name: name.value.clone(),
+            detail: kind.word().to_string(),
+            kind: SymbolKind::Name(kind),
+            span,
+            name_span: name.span,
+            children,
+        });
+    }
+
+    fn used(&mut self, kind: NameKind, name: &Spanned<String>) {
+        self.uses.push(Name {
+            kind,
+            name: name.value.clone(),
+            span: name.span,
+        });
+    }
+
+    fn cel_uses(&mut self, cel: &CelAst) {
+        for s in &cel.skeletons {
+            self.used(NameKind::Skeleton, s);
+        }
+        for c in &cel.controls {
+            self.used(NameKind::Control, c);
+        }
+    }
+
+    fn camera_laws(&mut self, camera: &CameraAst) {
+        for stmt in &camera.stmts {
+            if let TimelineStmt::Key(k) = stmt {
+                self.laws.extend(k.laws.iter().cloned());
+            }
+        }
+    }
+
+    /// The names a cel's or sequence's timeline uses; its keys as outline entries.
+    fn timeline(&mut self, stmts: &[TimelineStmt]) -> Vec<Symbol> {
+        let mut keys = Vec::new();
+        for stmt in stmts {
+            match stmt {
+                TimelineStmt::Key(k) => {
+                    self.used(NameKind::Drawing, &k.drawing);
+                    for s in &k.skeletons {
+                        self.used(NameKind::Skeleton, s);
+                    }
+                    self.laws.extend(k.laws.iter().cloned());
+                    keys.push(key_symbol(&k.time, k.drawing.value.clone(), k.span));
+                }
+                TimelineStmt::Play { name, .. } => self.used(NameKind::Sequence, name),
+                TimelineStmt::Hold { .. } => {}
+            }
+        }
+        keys
+    }
+
+    /// The name (defined or used) at a byte offset; a cursor just past a name's end counts.
+    pub fn name_at(&self, offset: usize) -> Option<&Name> {
+        let offset = offset as u32;
+        self.defs
+            .iter()
+            .chain(&self.uses)
+            .find(|n| n.span.start <= offset && offset <= n.span.end)
+    }
+
+    /// Where the name at `offset` is defined (the first definition, if it is defined twice).
+    pub fn definition(&self, offset: usize) -> Option<Span> {
+        let at = self.name_at(offset)?;
+        self.defs
+            .iter()
+            .find(|d| d.kind == at.kind && d.name == at.name)
+            .map(|d| d.span)
+    }
+
+    /// Every use of the name at `offset`, in source order, its definitions too when `declarations`.
+    pub fn references(&self, offset: usize, declarations: bool) -> Vec<Span> {
+        let Some(at) = self.name_at(offset) else {
+            return Vec::new();
+        };
+        let same = |n: &&Name| n.kind == at.kind && n.name == at.name;
+        let mut spans: Vec<Span> = self.uses.iter().filter(same).map(|n| n.span).collect();
+        if declarations {
+            spans.extend(self.defs.iter().filter(same).map(|n| n.span));
+        }
+        spans.sort_by_key(|s| s.start);
+        spans
+    }
+
+    /// Markdown on what is at `offset` (a name: what it is; a law: its formula), with the span it is about.
+    pub fn hover(&self, offset: usize) -> Option<(Span, String)> {
+        if let Some(at) = self.name_at(offset) {
+            let def = self.defs.iter().position(|d| d.kind == at.kind && d.name == at.name);
+            let text = match def {
+                Some(i) => self.hovers[i].clone(),
+                None => format!("{} `{}` — not defined in this scene", at.kind.word(), at.name),
+            };
+            return Some((at.span, text));
+        }
+        let offset = offset as u32;
+        let law = self
+            .laws
+            .iter()
+            .find(|l| l.span.start <= offset && offset <= l.span.end)?;
+        Some((law.span, hover::law(&law.value)))
+    }
+
+    /// What may be written at `offset` of `text`: after `key N` or `use` the drawings (the skeletons
+    /// inside a control sequence), after `play` the sequences, after `skeleton` the skeletons, after
+    /// `control` in a cel's header the control sequences; elsewhere keywords, laws and every name.
+    pub fn completions(&self, text: &str, offset: usize) -> Vec<Completion> {
+        let mut offset = offset.min(text.len());
+        while !text.is_char_boundary(offset) {
+            offset -= 1;
+        }
+        let before = &text[..offset];
+        // The word being typed is not context; the two before it are.
+        let typed = before.len() - before.trim_end_matches(|c: char| c.is_ascii_alphanumeric() || c == '_').len();
+        let words: Vec<&str> = before[..before.len() - typed].split_whitespace().rev().take(2).collect();
+        let inside_control = self.symbols.iter().any(|s| {
+            s.kind == SymbolKind::Name(NameKind::Control) && s.span.start as usize <= offset && offset <= s.span.end as usize
+        });
+        let wanted: Option<&[NameKind]> = match words.as_slice() {
+            ["use", ..] => Some(&[NameKind::Drawing]),
+            ["play", ..] => Some(&[NameKind::Sequence]),
+            ["skeleton", ..] => Some(&[NameKind::Skeleton]),
+            ["control", ..] if !before.trim_end().ends_with('}') => Some(&[NameKind::Control]),
+            [time, "key"] if time.trim_start_matches('+').chars().all(|c| c.is_ascii_digit()) => {
+                Some(if inside_control { &[NameKind::Skeleton] } else { &[NameKind::Drawing] })
+            }
+            _ => None,
+        };
+        let mut out: Vec<Completion> = Vec::new();
+        let mut seen = std::collections::HashSet::new();
+        for d in &self.defs {
+            if wanted.is_none_or(|w| w.contains(&d.kind)) && seen.insert((d.kind, d.name.clone())) {
+                out.push(Completion {
+                    label: d.name.clone(),
+                    kind: CompletionKind::Name(d.kind),
+                    detail: d.kind.word().to_string(),
+                });
+            }
+        }
+        if wanted.is_none() {
+            out.extend(KEYWORDS.iter().map(|k| Completion {
+                label: k.to_string(),
+                kind: CompletionKind::Keyword,
+                detail: "keyword".into(),
+            }));
+            out.extend(LAWS.iter().map(|l| Completion {
+                label: l.to_string(),
+                kind: CompletionKind::Law,
+                detail: "law (taper)".into(),
+            }));
+        }
+        out
+    }
+
+    /// The outline: items in source order, keys under their cel, sequence or control sequence.
+    pub fn symbols(&self) -> &[Symbol] {
+        &self.symbols
+    }
+
+    /// Every definition, in source order.
+    pub fn definitions(&self) -> &[Name] {
+        &self.defs
+    }
+}
+
+fn key_symbol(time: &Spanned<Time>, what: String, span: Span) -> Symbol {
+    let at = match time.value {
+        Time::At(f) => f.to_string(),
+        Time::After(d) => format!("+{d}"),
+    };
+    Symbol {
+        name: format!("key {at}"),
+        detail: what,
+        kind: SymbolKind::Key,
+        span,
+        name_span: time.span,
+        children: Vec::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SCENE: &str = "film \"t\" { size 64 x 48 frames 30 }\n\
+        drawing a { stroke (0,0) (9,9) fill (0,0) (9,0) (9,9) }\n\
+        drawing b { use a translate (1,1) stroke (1,1) (2,2) width 2 }\n\
+        sequence walk length 10 { key 0 a ease-in key 5 a }\n\
+        cel background level 3 { key 0 a cubic-bezier(0.25, 0.1, 0.25, 1) key 20 a steps(2) play walk }\n";
+
+    fn analysis(text: &str) -> Analysis {
+        let checked = crate::check("t.dope", text);
+        Analysis::new(&checked.ast, checked.sheet.as_ref())
+    }
+
+    #[test]
+    fn definitions_and_references_follow_kinds() {
+        let a = analysis(SCENE);
+        let use_a = SCENE.find("use a").unwrap() + 4;
+        let def_a = SCENE.find("drawing a").unwrap() + 8;
+        assert_eq!(a.definition(use_a).map(|s| s.start as usize), Some(def_a));
+        assert_eq!(a.references(def_a, false).len(), 5);
+        assert_eq!(a.references(def_a, true).len(), 6);
+        let play = SCENE.find("play walk").unwrap() + 6;
+        assert_eq!(
+            a.definition(play).map(|s| s.start as usize),
+            SCENE.find("walk length")
+        );
+        assert_eq!(a.symbols().len(), 5);
+        assert_eq!(a.symbols()[4].children.len(), 2);
+    }
+
+    #[test]
+    fn hover_says_what_a_name_and_a_law_are() {
+        let a = analysis(SCENE);
+        let (_, b) = a.hover(SCENE.find("drawing b").unwrap() + 8).unwrap();
+        assert!(b.contains("2 strokes") && b.contains("1 fill"), "{b}");
+        let (_, cel) = a.hover(SCENE.find("background").unwrap() + 2).unwrap();
+        assert!(cel.contains("level 3") && cel.contains("0, 5, 20"), "{cel}");
+        let (_, law) = a.hover(SCENE.find("ease-in").unwrap() + 3).unwrap();
+        assert!(law.contains("s = u²"), "{law}");
+        let (_, steps) = a.hover(SCENE.find("steps").unwrap() + 1).unwrap();
+        assert!(steps.contains("⌊2·u⌋"), "{steps}");
+        let (_, ease) = a.hover(SCENE.find("cubic").unwrap()).unwrap();
+        assert!(ease.contains("CSS ease"), "{ease}");
+    }
+
+    #[test]
+    fn completion_knows_its_context() {
+        let a = analysis(SCENE);
+        let labels = |text: &str| -> Vec<String> {
+            a.completions(text, text.len()).into_iter().map(|c| c.label).collect()
+        };
+        assert_eq!(labels("cel c { key 0 "), ["a", "b"]);
+        assert_eq!(labels("cel c { play w"), ["walk"]);
+        let all = labels("cel c { key 0 a ");
+        assert!(all.contains(&"ease-in-out".to_string()) && all.contains(&"hold".to_string()));
+        assert!(all.contains(&"background".to_string()));
+    }
+
+    #[test]
+    fn a_half_typed_scene_still_navigates() {
+        let text = format!("{SCENE}cel broken {{ key 0 }}\n");
+        let a = analysis(&text);
+        assert!(a.definition(text.find("use a").unwrap() + 4).is_some());
+    }
+}
