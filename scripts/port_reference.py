@@ -1,7 +1,11 @@
 #!/usr/bin/env python3
 """Ports the team's reference film (shared/bench/reference-scene.json) to a dope sheet.
 
-    python3 scripts/port_reference.py ../shared/bench/reference-scene.json > scenes/reference.dope
+    python3 scripts/port_reference.py ../shared/bench/reference-scene.json \
+        | cargo run --release -- fmt - > scenes/reference.dope
+
+The output goes through `inbetween fmt` so that the scene is in the canonical layout that
+tests/fmt.rs keeps every scene in.
 
 The JSON is plain geometry in pixels and maps one to one onto the language: cels with their levels,
 key drawings and laws, the tube's rest skeleton and its control sequence (smooth), and the camera.

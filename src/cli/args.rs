@@ -155,3 +155,25 @@ pub fn parse_range(text: &str) -> Result<FrameRange, String> {
         end: Some(n.checked_add(1).ok_or("frame number too large")?),
     })
 }
+
+/// Scene paths as given on the command line, globs expanded (`scenes/*.dope`, for shells that do not
+/// expand them): a pattern with `*`, `?` or `[` that is not itself a file names its matches, sorted;
+/// one that matches nothing is an error.
+pub fn expand(patterns: &[String]) -> Result<Vec<PathBuf>, String> {
+    let mut paths = Vec::new();
+    for pattern in patterns {
+        let path = PathBuf::from(pattern);
+        if !pattern.contains(['*', '?', '[']) || path.exists() {
+            paths.push(path);
+            continue;
+        }
+        let matches = glob::glob(pattern).map_err(|e| format!("bad pattern `{pattern}`: {e}"))?;
+        let mut found: Vec<PathBuf> = matches.filter_map(Result::ok).collect();
+        if found.is_empty() {
+            return Err(format!("no file matches `{pattern}`"));
+        }
+        found.sort();
+        paths.extend(found);
+    }
+    Ok(paths)
+}

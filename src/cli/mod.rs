@@ -3,7 +3,10 @@
 
 mod args;
 mod check;
+mod completions;
 mod eval;
+mod fmt;
+mod lsp;
 mod onion;
 mod preview;
 mod render;
@@ -43,6 +46,10 @@ enum Command {
     Sheet(sheet::Args),
     Watch(watch::Args),
     Check(check::Args),
+    Fmt(fmt::Args),
+    Lsp(lsp::Args),
+    Completions(completions::CompletionsArgs),
+    Man(completions::ManArgs),
 }
 
 impl Cli {
@@ -57,6 +64,10 @@ impl Cli {
             Command::Sheet(a) => sheet::run(a),
             Command::Watch(a) => watch::run(a),
             Command::Check(a) => check::run(a),
+            Command::Fmt(a) => fmt::run(a),
+            Command::Lsp(a) => lsp::run(a),
+            Command::Completions(a) => completions::completions(a),
+            Command::Man(a) => completions::man(a),
         }
     }
 }

@@ -18,19 +18,31 @@ pub const EXIT_OUTPUT: u8 = 3;
 /// A checked scene (diagnostics printed: only errors when `quiet`), or the exit code already decided:
 /// usage for an unreadable file, scene errors (with a count, and `consequence` after it) otherwise.
 pub fn load(path: &Path, quiet: bool, consequence: &str) -> Result<Checked, ExitCode> {
-    let checked = inbetween::check_file(&FileLoader, path).map_err(|e| usage(&e))?;
+    load_status(path, quiet, consequence).map_err(ExitCode::from)
+}
+
+/// [`load`], with the exit status as a number (for commands that weigh several files).
+pub fn load_status(path: &Path, quiet: bool, consequence: &str) -> Result<Checked, u8> {
+    let checked = inbetween::check_file(&FileLoader, path).map_err(|e| {
+        eprintln!("error: {e}");
+        EXIT_USAGE
+    })?;
     print_diagnostics(&checked, quiet);
     if checked.sheet.is_none() {
         let errors = diag::error_count(&checked.diagnostics);
         eprintln!("{}: {}{consequence}", path.display(), plural(errors, "error"));
-        return Err(ExitCode::from(EXIT_SCENE));
+        return Err(EXIT_SCENE);
     }
     Ok(checked)
 }
 
 pub fn print_diagnostics(checked: &Checked, quiet: bool) {
-    let shown: Vec<diag::Diagnostic> = checked
-        .diagnostics
+    emit_diagnostics(&checked.sources, &checked.diagnostics, quiet);
+}
+
+/// Prints diagnostics on stderr (only errors when `quiet`), coloured on a terminal.
+pub fn emit_diagnostics(sources: &diag::Sources, diagnostics: &[diag::Diagnostic], quiet: bool) {
+    let shown: Vec<diag::Diagnostic> = diagnostics
         .iter()
         .filter(|d| !quiet || d.is_error())
         .cloned()
@@ -44,7 +56,7 @@ pub fn print_diagnostics(checked: &Checked, quiet: bool) {
         ColorChoice::Never
     };
     let mut stderr = StandardStream::stderr(choice);
-    checked.sources.emit(&mut stderr, &shown);
+    sources.emit(&mut stderr, &shown);
 }
 
 /// Reports bad usage.

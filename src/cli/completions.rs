@@ -1,0 +1,63 @@
+//! `inbetween completions SHELL` and `inbetween man`: shell completion scripts (clap_complete) and the
+//! man page (clap_mangen), both generated from the same clap definitions as `--help`, so they never
+//! fall behind the commands.
+
+use clap::CommandFactory;
+use std::io::Write;
+use std::process::ExitCode;
+
+/// Print a shell completion script (bash, zsh, fish, elvish or powershell)
+#[derive(clap::Args)]
+#[command(after_help = "Install, for example:\n  \
+    inbetween completions bash > ~/.local/share/bash-completion/completions/inbetween\n  \
+    inbetween completions zsh > ~/.zfunc/_inbetween\n  \
+    inbetween completions fish > ~/.config/fish/completions/inbetween.fish")]
+pub struct CompletionsArgs {
+    /// The shell
+    #[arg(value_enum)]
+    shell: clap_complete::Shell,
+}
+
+/// Print the man page (roff) on stdout: of `inbetween`, or of one command
+#[derive(clap::Args)]
+#[command(after_help = "Install, for example:\n  \
+    inbetween man > ~/.local/share/man/man1/inbetween.1\n  \
+    inbetween man render > ~/.local/share/man/man1/inbetween-render.1   (then `man inbetween-render`)")]
+pub struct ManArgs {
+    /// A command (`render`, `check`, …): its own page, `inbetween-COMMAND(1)`
+    #[arg(value_name = "COMMAND")]
+    command: Option<String>,
+}
+
+pub fn completions(args: CompletionsArgs) -> ExitCode {
+    let mut command = super::Cli::command();
+    clap_complete::generate(args.shell, &mut command, "inbetween", &mut std::io::stdout());
+    ExitCode::SUCCESS
+}
+
+pub fn man(args: ManArgs) -> ExitCode {
+    let top = super::Cli::command();
+    let command = match &args.command {
+        None => top,
+        Some(name) => {
+            let Some(sub) = top.find_subcommand(name) else {
+                let names: Vec<String> = top.get_subcommands().map(|c| format!("`{}`", c.get_name())).collect();
+                return super::scene::usage(&format!(
+                    "there is no command `{name}`; the commands are {}",
+                    names.join(", ")
+                ));
+            };
+            // The page is `inbetween-NAME`, its synopsis `inbetween NAME …`.
+            let page: &'static str = format!("inbetween-{name}").leak();
+            sub.clone().name(page).bin_name(format!("inbetween {name}"))
+        }
+    };
+    let mut page = Vec::new();
+    if let Err(e) = clap_mangen::Man::new(command).render(&mut page) {
+        return super::scene::output_failed(&e);
+    }
+    match std::io::stdout().write_all(&page) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => super::scene::output_failed(&e),
+    }
+}

@@ -1,0 +1,97 @@
+//! `inbetween fmt`: rewrite scenes in the canonical layout (`syntax::format`), or with `--check` only
+//! list the ones that would change, for CI.
+
+use super::args::expand;
+use super::scene::{EXIT_OUTPUT, EXIT_SCENE, EXIT_USAGE, emit_diagnostics, output_failed, plural, usage};
+use inbetween::diag::{FileId, Sources};
+use inbetween::{FileLoader, Loader};
+use std::io::Read;
+use std::path::Path;
+use std::process::ExitCode;
+
+/// Lay scenes out canonically: indentation, one statement per line, aligned keys, comments kept
+#[derive(clap::Args)]
+#[command(after_help = "`-` reads a scene on stdin and writes it formatted to stdout.\n\n\
+    Exit status: 0 done (with --check: every file is formatted), 1 with --check a file would change, \
+    or a scene has syntax errors (it is left as it is), 2 bad usage or an unreadable file, \
+    3 a file could not be written.")]
+pub struct Args {
+    /// The scene files (.dope); globs like `scenes/*.dope` are expanded
+    #[arg(required = true, value_name = "SCENE")]
+    scenes: Vec<String>,
+    /// Change nothing: list the files whose layout would change and exit 1 if there are any
+    #[arg(long)]
+    check: bool,
+}
+
+pub fn run(args: Args) -> ExitCode {
+    if args.scenes.iter().any(|s| s == "-") {
+        if args.scenes.len() > 1 {
+            return usage("`-` (stdin) cannot be mixed with files");
+        }
+        return stdin(args.check);
+    }
+    let paths = match expand(&args.scenes) {
+        Ok(p) => p,
+        Err(e) => return usage(&e),
+    };
+    let mut code = 0;
+    for path in &paths {
+        code = code.max(one(path, args.check));
+    }
+    ExitCode::from(code)
+}
+
+/// Formats one file; returns its exit status.
+fn one(path: &Path, check: bool) -> u8 {
+    let text = match FileLoader.load(path) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("error: cannot read `{}`: {e}", path.display());
+            return EXIT_USAGE;
+        }
+    };
+    let formatted = match formatted(&path.display().to_string(), &text) {
+        Ok(f) => f,
+        Err(()) => return EXIT_SCENE,
+    };
+    if formatted == text {
+        return 0;
+    }
+    if check {
+        println!("{}", path.display());
+        return EXIT_SCENE;
+    }
+    match inbetween::export::write_file(path, formatted.as_bytes()) {
+        Ok(()) => 0,
+        Err(e) => {
+            output_failed(&e);
+            EXIT_OUTPUT
+        }
+    }
+}
+
+fn stdin(check: bool) -> ExitCode {
+    let mut text = String::new();
+    if let Err(e) = std::io::stdin().read_to_string(&mut text) {
+        return usage(&format!("cannot read stdin: {e}"));
+    }
+    match formatted("<stdin>", &text) {
+        Err(()) => ExitCode::from(EXIT_SCENE),
+        Ok(f) if check => ExitCode::from(if f == text { 0 } else { EXIT_SCENE }),
+        Ok(f) => {
+            print!("{f}");
+            ExitCode::SUCCESS
+        }
+    }
+}
+
+/// The formatted text, or `Err` after printing the syntax errors that stop formatting.
+fn formatted(name: &str, text: &str) -> Result<String, ()> {
+    inbetween::syntax::format(FileId(0), text).map_err(|diagnostics| {
+        let mut sources = Sources::new();
+        sources.add(name, text);
+        emit_diagnostics(&sources, &diagnostics, false);
+        eprintln!("{name}: not formatted, {}", plural(diagnostics.len(), "syntax error"));
+    })
+}

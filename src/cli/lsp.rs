@@ -1,0 +1,413 @@
+//! `inbetween lsp`: the language server, over stdio (JSON-RPC with `Content-Length` headers). The
+//! transport only: documents are checked with `inbetween::check`, the code path of `inbetween check`,
+//! and questions are answered by `inbetween::ide`; this file converts byte offsets to the protocol's
+//! UTF-16 positions and back.
+//!
+//! Diagnostics are debounced: a change marks its document dirty, and the document is checked once no
+//! message has come for [`DEBOUNCE`] (a burst of keystrokes is checked once), at the latest
+//! [`MAX_DELAY`] after its first unchecked change, and at once when a request needs its answers.
+
+use inbetween::diag::{Diagnostic, LineIndex, Severity, Span};
+use inbetween::ide::{self, Analysis, CompletionKind, NameKind};
+use lsp_server::{Connection, ErrorCode, Message, Notification, Request, Response};
+use lsp_types as lsp;
+use lsp_types::notification::Notification as _;
+use lsp_types::request::Request as _;
+use std::collections::HashMap;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+/// Quiet time after a change before its document is checked.
+const DEBOUNCE: Duration = Duration::from_millis(15);
+/// The longest a changed document waits for its diagnostics while changes keep coming.
+const MAX_DELAY: Duration = Duration::from_millis(150);
+
+/// Run the language server on stdin and stdout (for editors; see editors/ in the repository)
+#[derive(clap::Args)]
+#[command(after_help = "Speaks the Language Server Protocol on stdin/stdout: diagnostics as you type, \
+    go to definition, references, hover, completion, outline and formatting for .dope files.")]
+pub struct Args {
+    /// Accepted for editors that pass it; stdio is the only transport
+    #[arg(long)]
+    stdio: bool,
+}
+
+pub fn run(_: Args) -> ExitCode {
+    let (connection, io) = Connection::stdio();
+    let code = match serve(&connection) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: language server: {e}");
+            ExitCode::from(super::scene::EXIT_USAGE)
+        }
+    };
+    drop(connection);
+    // The reader thread ends with stdin; a broken pipe there changes nothing any more.
+    let _ = io.join();
+    code
+}
+
+/// The capabilities the server announces.
+fn capabilities() -> lsp::ServerCapabilities {
+    lsp::ServerCapabilities {
+        text_document_sync: Some(lsp::TextDocumentSyncCapability::Kind(lsp::TextDocumentSyncKind::FULL)),
+        definition_provider: Some(lsp::OneOf::Left(true)),
+        references_provider: Some(lsp::OneOf::Left(true)),
+        hover_provider: Some(lsp::HoverProviderCapability::Simple(true)),
+        completion_provider: Some(lsp::CompletionOptions::default()),
+        document_symbol_provider: Some(lsp::OneOf::Left(true)),
+        document_formatting_provider: Some(lsp::OneOf::Left(true)),
+        ..Default::default()
+    }
+}
+
+/// An open document and what was worked out from it.
+struct Doc {
+    uri: lsp::Uri,
+    text: String,
+    lines: LineIndex,
+    analysis: Analysis,
+    /// When the first change not yet checked came, and the last one.
+    dirty: Option<(Instant, Instant)>,
+}
+
+impl Doc {
+    fn new(uri: lsp::Uri, text: String) -> Self {
+        Doc {
+            uri,
+            lines: LineIndex::new(&text),
+            text,
+            analysis: Analysis::default(),
+            dirty: Some((Instant::now(), Instant::now())),
+        }
+    }
+
+    fn range(&self, span: Span) -> lsp::Range {
+        let (sl, sc) = self.lines.utf16_position(&self.text, span.start as usize);
+        let (el, ec) = self.lines.utf16_position(&self.text, span.end as usize);
+        lsp::Range::new(lsp::Position::new(sl, sc), lsp::Position::new(el, ec))
+    }
+
+    fn offset(&self, p: lsp::Position) -> usize {
+        self.lines.utf16_offset(&self.text, p.line, p.character)
+    }
+
+    fn location(&self, span: Span) -> lsp::Location {
+        lsp::Location::new(self.uri.clone(), self.range(span))
+    }
+
+    /// Checks the text, re-indexes it and returns its diagnostics for the client.
+    fn check(&mut self) -> lsp::PublishDiagnosticsParams {
+        let checked = inbetween::check(self.uri.as_str(), &self.text);
+        self.analysis = Analysis::new(&checked.ast, checked.sheet.as_ref());
+        self.dirty = None;
+        let diagnostics = checked.diagnostics.iter().map(|d| self.diagnostic(d)).collect();
+        lsp::PublishDiagnosticsParams::new(self.uri.clone(), diagnostics, None)
+    }
+
+    fn diagnostic(&self, d: &Diagnostic) -> lsp::Diagnostic {
+        let mut related: Vec<lsp::DiagnosticRelatedInformation> = d
+            .related
+            .iter()
+            .map(|(span, label)| lsp::DiagnosticRelatedInformation {
+                location: self.location(*span),
+                message: label.clone(),
+            })
+            .collect();
+        related.extend(d.hints.iter().map(|h| lsp::DiagnosticRelatedInformation {
+            location: self.location(d.span),
+            message: format!("hint: {h}"),
+        }));
+        let message = if d.label.is_empty() {
+            d.message.clone()
+        } else {
+            format!("{}\n{}", d.message, d.label)
+        };
+        lsp::Diagnostic {
+            range: self.range(d.span),
+            severity: Some(match d.severity {
+                Severity::Error => lsp::DiagnosticSeverity::ERROR,
+                Severity::Warning => lsp::DiagnosticSeverity::WARNING,
+            }),
+            source: Some("inbetween".into()),
+            message,
+            related_information: (!related.is_empty()).then_some(related),
+            ..Default::default()
+        }
+    }
+}
+
+struct Server<'c> {
+    connection: &'c Connection,
+    docs: HashMap<String, Doc>,
+}
+
+type Failure = Box<dyn std::error::Error + Send + Sync>;
+
+fn serve(connection: &Connection) -> Result<(), Failure> {
+    let caps = serde_json::to_value(capabilities())?;
+    connection.initialize(caps)?;
+    let mut server = Server {
+        connection,
+        docs: HashMap::new(),
+    };
+    loop {
+        let message = match server.next_deadline() {
+            None => match connection.receiver.recv() {
+                Ok(m) => m,
+                Err(_) => return Ok(()),
+            },
+            Some(deadline) => {
+                match connection
+                    .receiver
+                    .recv_timeout(deadline.saturating_duration_since(Instant::now()))
+                {
+                    Ok(m) => m,
+                    Err(e) if e.is_timeout() => {
+                        server.publish_due()?;
+                        continue;
+                    }
+                    Err(_) => return Ok(()),
+                }
+            }
+        };
+        match message {
+            Message::Request(req) => {
+                if connection.handle_shutdown(&req)? {
+                    return Ok(());
+                }
+                server.request(req)?;
+            }
+            Message::Notification(n) => server.notification(n)?,
+            Message::Response(_) => {}
+        }
+    }
+}
+
+impl Server<'_> {
+    /// When the next dirty document is due for checking.
+    fn next_deadline(&self) -> Option<Instant> {
+        self.docs
+            .values()
+            .filter_map(|d| d.dirty)
+            .map(|(first, last)| (last + DEBOUNCE).min(first + MAX_DELAY))
+            .min()
+    }
+
+    fn publish_due(&mut self) -> Result<(), Failure> {
+        let now = Instant::now();
+        let due: Vec<String> = self
+            .docs
+            .iter()
+            .filter(|(_, d)| d.dirty.is_some_and(|(first, last)| now >= (last + DEBOUNCE).min(first + MAX_DELAY)))
+            .map(|(k, _)| k.clone())
+            .collect();
+        for key in due {
+            self.refresh(&key)?;
+        }
+        Ok(())
+    }
+
+    /// Checks a document now and publishes its diagnostics.
+    fn refresh(&mut self, key: &str) -> Result<(), Failure> {
+        let Some(doc) = self.docs.get_mut(key) else {
+            return Ok(());
+        };
+        let params = doc.check();
+        self.notify::<lsp::notification::PublishDiagnostics>(params)
+    }
+
+    fn notify<N: lsp::notification::Notification>(&self, params: N::Params) -> Result<(), Failure> {
+        let n = Notification::new(N::METHOD.to_string(), params);
+        self.connection.sender.send(Message::Notification(n))?;
+        Ok(())
+    }
+
+    fn notification(&mut self, n: Notification) -> Result<(), Failure> {
+        match n.method.as_str() {
+            lsp::notification::DidOpenTextDocument::METHOD => {
+                if let Ok(p) = serde_json::from_value::<lsp::DidOpenTextDocumentParams>(n.params) {
+                    let key = p.text_document.uri.as_str().to_string();
+                    self.docs.insert(key, Doc::new(p.text_document.uri, p.text_document.text));
+                }
+            }
+            lsp::notification::DidChangeTextDocument::METHOD => {
+                let Ok(p) = serde_json::from_value::<lsp::DidChangeTextDocumentParams>(n.params) else {
+                    return Ok(());
+                };
+                if let Some(doc) = self.docs.get_mut(p.text_document.uri.as_str()) {
+                    for change in p.content_changes {
+                        match change.range {
+                            None => doc.text = change.text,
+                            Some(r) => {
+                                let start = doc.offset(r.start);
+                                let end = doc.offset(r.end).max(start);
+                                doc.text.replace_range(start..end, &change.text);
+                            }
+                        }
+                        doc.lines = LineIndex::new(&doc.text);
+                    }
+                    let now = Instant::now();
+                    doc.dirty = Some((doc.dirty.map_or(now, |(first, _)| first), now));
+                }
+            }
+            lsp::notification::DidCloseTextDocument::METHOD => {
+                let Ok(p) = serde_json::from_value::<lsp::DidCloseTextDocumentParams>(n.params) else {
+                    return Ok(());
+                };
+                if let Some(doc) = self.docs.remove(p.text_document.uri.as_str()) {
+                    self.notify::<lsp::notification::PublishDiagnostics>(lsp::PublishDiagnosticsParams::new(
+                        doc.uri,
+                        Vec::new(),
+                        None,
+                    ))?;
+                }
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    fn request(&mut self, req: Request) -> Result<(), Failure> {
+        let id = req.id.clone();
+        let result = self.answer(&req);
+        let response = match result {
+            Ok(value) => Response {
+                id,
+                response_result: Ok(value),
+            },
+            Err((code, message)) => Response::new_err(id, code as i32, message),
+        };
+        self.connection.sender.send(Message::Response(response))?;
+        Ok(())
+    }
+
+    /// The document a request is about, checked if it changed since.
+    fn doc(&mut self, uri: &lsp::Uri) -> Result<&Doc, (ErrorCode, String)> {
+        let key = uri.as_str();
+        if self.docs.get(key).is_some_and(|d| d.dirty.is_some()) {
+            self.refresh(key).map_err(|e| (ErrorCode::InternalError, e.to_string()))?;
+        }
+        self.docs
+            .get(key)
+            .ok_or_else(|| (ErrorCode::InvalidParams, format!("`{key}` is not open")))
+    }
+
+    fn answer(&mut self, req: &Request) -> Result<serde_json::Value, (ErrorCode, String)> {
+        fn params<P: serde::de::DeserializeOwned>(req: &Request) -> Result<P, (ErrorCode, String)> {
+            serde_json::from_value(req.params.clone()).map_err(|e| (ErrorCode::InvalidParams, e.to_string()))
+        }
+        fn json<T: serde::Serialize>(value: T) -> Result<serde_json::Value, (ErrorCode, String)> {
+            serde_json::to_value(value).map_err(|e| (ErrorCode::InternalError, e.to_string()))
+        }
+        match req.method.as_str() {
+            lsp::request::GotoDefinition::METHOD => {
+                let p: lsp::GotoDefinitionParams = params(req)?;
+                let at = &p.text_document_position_params;
+                let doc = self.doc(&at.text_document.uri)?;
+                let found = doc.analysis.definition(doc.offset(at.position));
+                json(found.map(|span| lsp::GotoDefinitionResponse::Scalar(doc.location(span))))
+            }
+            lsp::request::References::METHOD => {
+                let p: lsp::ReferenceParams = params(req)?;
+                let at = &p.text_document_position;
+                let doc = self.doc(&at.text_document.uri)?;
+                let spans = doc
+                    .analysis
+                    .references(doc.offset(at.position), p.context.include_declaration);
+                json(spans.into_iter().map(|s| doc.location(s)).collect::<Vec<_>>())
+            }
+            lsp::request::HoverRequest::METHOD => {
+                let p: lsp::HoverParams = params(req)?;
+                let at = &p.text_document_position_params;
+                let doc = self.doc(&at.text_document.uri)?;
+                json(doc.analysis.hover(doc.offset(at.position)).map(|(span, text)| lsp::Hover {
+                    contents: lsp::HoverContents::Markup(lsp::MarkupContent {
+                        kind: lsp::MarkupKind::Markdown,
+                        value: text,
+                    }),
+                    range: Some(doc.range(span)),
+                }))
+            }
+            lsp::request::Completion::METHOD => {
+                let p: lsp::CompletionParams = params(req)?;
+                let at = &p.text_document_position;
+                let doc = self.doc(&at.text_document.uri)?;
+                let items: Vec<lsp::CompletionItem> = doc
+                    .analysis
+                    .completions(&doc.text, doc.offset(at.position))
+                    .into_iter()
+                    .map(|c| lsp::CompletionItem {
+                        kind: Some(match c.kind {
+                            CompletionKind::Keyword => lsp::CompletionItemKind::KEYWORD,
+                            CompletionKind::Law => lsp::CompletionItemKind::FUNCTION,
+                            CompletionKind::Name(k) => completion_kind(k),
+                        }),
+                        detail: Some(c.detail),
+                        label: c.label,
+                        ..Default::default()
+                    })
+                    .collect();
+                json(lsp::CompletionResponse::Array(items))
+            }
+            lsp::request::DocumentSymbolRequest::METHOD => {
+                let p: lsp::DocumentSymbolParams = params(req)?;
+                let doc = self.doc(&p.text_document.uri)?;
+                let symbols: Vec<lsp::DocumentSymbol> =
+                    doc.analysis.symbols().iter().map(|s| document_symbol(doc, s)).collect();
+                json(lsp::DocumentSymbolResponse::Nested(symbols))
+            }
+            lsp::request::Formatting::METHOD => {
+                let p: lsp::DocumentFormattingParams = params(req)?;
+                let doc = self.doc(&p.text_document.uri)?;
+                // A scene with syntax errors is left alone (its diagnostics say why): no edits.
+                let edits = inbetween::syntax::format(inbetween::diag::FileId(0), &doc.text)
+                    .ok()
+                    .map(|formatted| {
+                        if formatted == doc.text {
+                            Vec::new()
+                        } else {
+                            let whole = Span::new(inbetween::diag::FileId(0), 0, doc.text.len());
+                            vec![lsp::TextEdit::new(doc.range(whole), formatted)]
+                        }
+                    });
+                json(edits)
+            }
+            other => Err((ErrorCode::MethodNotFound, format!("`{other}` is not supported"))),
+        }
+    }
+}
+
+fn completion_kind(kind: NameKind) -> lsp::CompletionItemKind {
+    match kind {
+        NameKind::Drawing => lsp::CompletionItemKind::CLASS,
+        NameKind::Skeleton => lsp::CompletionItemKind::STRUCT,
+        NameKind::Control => lsp::CompletionItemKind::EVENT,
+        NameKind::Sequence => lsp::CompletionItemKind::MODULE,
+        NameKind::Cel => lsp::CompletionItemKind::VARIABLE,
+    }
+}
+
+#[allow(deprecated)] // `DocumentSymbol::deprecated` must be written although it is deprecated.
+fn document_symbol(doc: &Doc, s: &ide::Symbol) -> lsp::DocumentSymbol {
+    let kind = match s.kind {
+        ide::SymbolKind::Film => lsp::SymbolKind::FILE,
+        ide::SymbolKind::Camera => lsp::SymbolKind::OBJECT,
+        ide::SymbolKind::Key => lsp::SymbolKind::EVENT,
+        ide::SymbolKind::Name(NameKind::Drawing) => lsp::SymbolKind::CLASS,
+        ide::SymbolKind::Name(NameKind::Skeleton) => lsp::SymbolKind::STRUCT,
+        ide::SymbolKind::Name(NameKind::Control) => lsp::SymbolKind::FUNCTION,
+        ide::SymbolKind::Name(NameKind::Sequence) => lsp::SymbolKind::MODULE,
+        ide::SymbolKind::Name(NameKind::Cel) => lsp::SymbolKind::VARIABLE,
+    };
+    lsp::DocumentSymbol {
+        name: s.name.clone(),
+        detail: (!s.detail.is_empty()).then(|| s.detail.clone()),
+        kind,
+        tags: None,
+        deprecated: None,
+        range: doc.range(s.span),
+        selection_range: doc.range(s.name_span),
+        children: (!s.children.is_empty()).then(|| s.children.iter().map(|c| document_symbol(doc, c)).collect()),
+    }
+}
