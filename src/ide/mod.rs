@@ -410,11 +410,11 @@ fn key_symbol(time: &Spanned<Time>, what: String, span: Span) -> Symbol {
 mod tests {
     use super::*;
 
-    const SCENE: &str = "film \"t\" { size 64 x 48 frames 30 }\n\
+    const SCENE: &str = "film \"t\" { size 64 x 48 frames 40 }\n\
         drawing a { stroke (0,0) (9,9) fill (0,0) (9,0) (9,9) }\n\
         drawing b { use a translate (1,1) stroke (1,1) (2,2) width 2 }\n\
         sequence walk length 10 { key 0 a ease-in key 5 a }\n\
-        cel background level 3 { key 0 a cubic-bezier(0.25, 0.1, 0.25, 1) key 20 a steps(2) play walk }\n";
+        cel background level 3 { key 0 a cubic-bezier(0.25, 0.1, 0.25, 1) key 20 a steps(2) play walk at 25 }\n";
 
     fn analysis(text: &str) -> Analysis {
         let checked = crate::check("t.dope", text);
@@ -444,7 +444,7 @@ mod tests {
         let (_, b) = a.hover(SCENE.find("drawing b").unwrap() + 8).unwrap();
         assert!(b.contains("2 strokes") && b.contains("1 fill"), "{b}");
         let (_, cel) = a.hover(SCENE.find("background").unwrap() + 2).unwrap();
-        assert!(cel.contains("level 3") && cel.contains("0, 5, 20"), "{cel}");
+        assert!(cel.contains("level 3") && cel.contains("key frames: 0 `a`, 20 `a`, 25 `a`, 30 `a`"), "{cel}");
         let (_, law) = a.hover(SCENE.find("ease-in").unwrap() + 3).unwrap();
         assert!(law.contains("s = u²"), "{law}");
         let (_, steps) = a.hover(SCENE.find("steps").unwrap() + 1).unwrap();

@@ -208,7 +208,7 @@ fn render(lines: &mut [Line]) -> String {
         if line.parts.len() >= 3 {
             w.0 = w.0.max(line.parts[1].chars().count());
         }
-        if line.parts.len() >= 4 && line.parts[2] != "{" {
+        if line.parts.len() >= 3 && line.parts[2] != "{" {
             w.1 = w.1.max(line.parts[2].chars().count());
         }
     }

@@ -1,0 +1,304 @@
+//! `inbetween lsp` end to end: the binary is spawned and driven over stdio with scripted JSON-RPC
+//! (initialize, didOpen with a broken scene, didChange fixing it, definition, references, hover,
+//! completion, outline, formatting, shutdown and exit), and its answers are checked. Also measures
+//! didChange → publishDiagnostics on `scenes/reference.dope` (run with `--nocapture` to see it).
+
+use serde_json::{Value, json};
+use std::io::{BufRead, BufReader, Read, Write};
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::sync::mpsc::{Receiver, channel};
+use std::time::{Duration, Instant};
+
+struct Server {
+    child: Child,
+    stdin: ChildStdin,
+    messages: Receiver<Value>,
+    next_id: i64,
+}
+
+impl Server {
+    fn start() -> Server {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_inbetween"))
+            .arg("lsp")
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .expect("inbetween lsp starts");
+        let stdin = child.stdin.take().unwrap();
+        let mut stdout = BufReader::new(child.stdout.take().unwrap());
+        let (send, messages) = channel();
+        std::thread::spawn(move || {
+            loop {
+                let mut length = None;
+                loop {
+                    let mut line = String::new();
+                    if stdout.read_line(&mut line).unwrap_or(0) == 0 {
+                        return;
+                    }
+                    let line = line.trim_end();
+                    if line.is_empty() {
+                        break;
+                    }
+                    if let Some(n) = line.strip_prefix("Content-Length: ") {
+                        length = n.parse::<usize>().ok();
+                    }
+                }
+                let mut body = vec![0; length.expect("a Content-Length header")];
+                stdout.read_exact(&mut body).expect("the whole message");
+                if send.send(serde_json::from_slice(&body).expect("JSON")).is_err() {
+                    return;
+                }
+            }
+        });
+        Server {
+            child,
+            stdin,
+            messages,
+            next_id: 1,
+        }
+    }
+
+    fn send(&mut self, message: Value) {
+        let body = message.to_string();
+        write!(self.stdin, "Content-Length: {}\r\n\r\n{body}", body.len()).unwrap();
+        self.stdin.flush().unwrap();
+    }
+
+    fn notify(&mut self, method: &str, params: Value) {
+        self.send(json!({"jsonrpc": "2.0", "method": method, "params": params}));
+    }
+
+    /// Sends a request and returns its result (notifications that come first are skipped).
+    fn request(&mut self, method: &str, params: Value) -> Value {
+        let id = self.next_id;
+        self.next_id += 1;
+        self.send(json!({"jsonrpc": "2.0", "id": id, "method": method, "params": params}));
+        loop {
+            let m = self.next();
+            if m["id"] == json!(id) {
+                assert!(m.get("error").is_none(), "{method} failed: {m}");
+                return m["result"].clone();
+            }
+        }
+    }
+
+    fn next(&mut self) -> Value {
+        self.messages
+            .recv_timeout(Duration::from_secs(20))
+            .expect("the server answers within 20 s")
+    }
+
+    /// The next publishDiagnostics.
+    fn diagnostics(&mut self) -> Value {
+        loop {
+            let m = self.next();
+            if m["method"] == "textDocument/publishDiagnostics" {
+                return m["params"].clone();
+            }
+        }
+    }
+}
+
+const URI: &str = "file:///tmp/wave.dope";
+
+const FIXED: &str = "film \"wave\" { size 64 x 48 frames 30 }
+drawing arm_up { stroke (0,0) (10,10) }
+drawing arm_down { use arm_up translate (0, 5) }
+cel arm level 2 { key 0 arm_up ease-in-out key 24 arm_down }
+";
+
+fn position(text: &str, needle: &str, plus: usize) -> Value {
+    let at = text.find(needle).expect("needle") + plus;
+    let line = text[..at].matches('\n').count();
+    let column = at - text[..at].rfind('\n').map_or(0, |i| i + 1);
+    json!({"line": line, "character": column})
+}
+
+fn at(text: &str, needle: &str, plus: usize) -> Value {
+    json!({"textDocument": {"uri": URI}, "position": position(text, needle, plus)})
+}
+
+#[test]
+fn a_scripted_session() {
+    let mut s = Server::start();
+    let init = s.request("initialize", json!({"processId": null, "rootUri": null, "capabilities": {}}));
+    let caps = &init["capabilities"];
+    for cap in [
+        "definitionProvider",
+        "referencesProvider",
+        "hoverProvider",
+        "documentSymbolProvider",
+        "documentFormattingProvider",
+    ] {
+        assert_eq!(caps[cap], json!(true), "{cap}: {init}");
+    }
+    assert!(caps["completionProvider"].is_object());
+    s.notify("initialized", json!({}));
+
+    // Broken: a misspelt drawing.
+    let broken = FIXED.replace("key 24 arm_down", "key 24 arm_dwn");
+    s.notify(
+        "textDocument/didOpen",
+        json!({"textDocument": {"uri": URI, "languageId": "dope", "version": 1, "text": broken}}),
+    );
+    let d = s.diagnostics();
+    assert_eq!(d["uri"], URI);
+    let list = d["diagnostics"].as_array().unwrap();
+    assert_eq!(list.len(), 2, "{d}");
+    // Warnings come too: `arm_down` is unused while the key misspells it.
+    let w = list.iter().find(|d| d["severity"] == 2).expect("a warning");
+    assert!(w["message"].as_str().unwrap().contains("never used"), "{w}");
+    let e = list.iter().find(|d| d["severity"] == 1).expect("an error");
+    assert_eq!(e["severity"], 1);
+    assert_eq!(e["source"], "inbetween");
+    assert!(e["message"].as_str().unwrap().contains("`arm_dwn`"), "{e}");
+    assert_eq!(e["range"]["start"], position(&broken, "arm_dwn", 0));
+    let related = e["relatedInformation"].as_array().expect("hints and related spans");
+    assert!(
+        related.iter().any(|r| r["message"].as_str().unwrap().contains("arm_down")),
+        "a did-you-mean hint: {e}"
+    );
+
+    // Fixed: the diagnostics clear.
+    s.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": URI, "version": 2}, "contentChanges": [{"text": FIXED}]}),
+    );
+    let d = s.diagnostics();
+    assert_eq!(d["diagnostics"], json!([]), "{d}");
+
+    // Go to definition: from the key's drawing to the drawing, from `use` too.
+    let def = s.request("textDocument/definition", at(FIXED, "key 24 arm_down", 9));
+    assert_eq!(def["uri"], URI);
+    assert_eq!(def["range"]["start"], position(FIXED, "drawing arm_down", 8));
+    let def = s.request("textDocument/definition", at(FIXED, "use arm_up", 5));
+    assert_eq!(def["range"]["start"], position(FIXED, "drawing arm_up", 8));
+
+    // References of arm_up: its `use` and its key, and the definition when asked.
+    let mut params = at(FIXED, "drawing arm_up", 9);
+    params["context"] = json!({"includeDeclaration": true});
+    let refs = s.request("textDocument/references", params);
+    assert_eq!(refs.as_array().unwrap().len(), 3, "{refs}");
+
+    // Hover: a drawing's counts, a cel's level and key frames, a law's formula.
+    let hover = |s: &mut Server, needle: &str, plus: usize| -> String {
+        let h = s.request("textDocument/hover", at(FIXED, needle, plus));
+        assert_eq!(h["contents"]["kind"], "markdown");
+        h["contents"]["value"].as_str().unwrap().to_string()
+    };
+    let text = hover(&mut s, "drawing arm_down", 10);
+    assert!(text.contains("1 stroke, 0 fills"), "{text}");
+    let text = hover(&mut s, "cel arm", 4);
+    assert!(text.contains("level 2") && text.contains("0 `arm_up`, 24 `arm_down`"), "{text}");
+    let text = hover(&mut s, "ease-in-out", 2);
+    assert!(text.contains("3u² − 2u³"), "{text}");
+
+    // Completion after `key N`: the drawings.
+    let edited = FIXED.replace("key 24 arm_down }", "key 24 arm_down key 28  }");
+    s.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": URI, "version": 3}, "contentChanges": [{"text": edited}]}),
+    );
+    let items = s.request("textDocument/completion", at(&edited, "key 28 ", 7));
+    let labels: Vec<&str> = items.as_array().unwrap().iter().map(|i| i["label"].as_str().unwrap()).collect();
+    assert_eq!(labels, ["arm_up", "arm_down"]);
+    s.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": URI, "version": 4}, "contentChanges": [{"text": FIXED}]}),
+    );
+
+    // The outline.
+    let symbols = s.request("textDocument/documentSymbol", json!({"textDocument": {"uri": URI}}));
+    let names: Vec<&str> = symbols.as_array().unwrap().iter().map(|i| i["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["film \"wave\"", "arm_up", "arm_down", "arm"]);
+    assert_eq!(symbols[3]["children"].as_array().unwrap().len(), 2);
+
+    // Formatting: one edit, the whole text, the formatter's layout.
+    let edits = s.request(
+        "textDocument/formatting",
+        json!({"textDocument": {"uri": URI}, "options": {"tabSize": 2, "insertSpaces": true}}),
+    );
+    let edits = edits.as_array().unwrap();
+    assert_eq!(edits.len(), 1);
+    assert_eq!(edits[0]["range"]["start"], json!({"line": 0, "character": 0}));
+    let expected = inbetween::syntax::format(inbetween::diag::FileId(0), FIXED).unwrap();
+    assert_eq!(edits[0]["newText"], expected);
+    assert!(expected.contains("  key 0  arm_up   ease-in-out\n  key 24 arm_down\n"), "{expected}");
+
+    // Shutdown, then exit: the server ends cleanly.
+    assert_eq!(s.request("shutdown", Value::Null), Value::Null);
+    s.notify("exit", Value::Null);
+    drop(s.stdin);
+    let status = s.child.wait().unwrap();
+    assert!(status.success(), "{status}");
+}
+
+#[test]
+fn unknown_requests_get_an_error_not_a_crash() {
+    let mut s = Server::start();
+    s.request("initialize", json!({"capabilities": {}}));
+    s.notify("initialized", json!({}));
+    s.send(json!({"jsonrpc": "2.0", "id": 99, "method": "textDocument/rename", "params": {}}));
+    let m = s.next();
+    assert_eq!(m["id"], 99);
+    assert_eq!(m["error"]["code"], -32601, "{m}");
+    s.send(json!({"jsonrpc": "2.0", "id": 100, "method": "textDocument/hover", "params": {"bad": 1}}));
+    let m = s.next();
+    assert_eq!(m["error"]["code"], -32602, "{m}");
+    assert_eq!(s.request("shutdown", Value::Null), Value::Null);
+    s.notify("exit", Value::Null);
+    assert!(s.child.wait().unwrap().success());
+}
+
+/// didChange → publishDiagnostics on the 35 kB reference scene, each change a different valid text
+/// (the median of 15 is printed; the issue's target is 50 ms, the assertion leaves room for a busy
+/// CI machine), and the formatter's time on the same text.
+#[test]
+fn latency_on_the_reference_scene() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/reference.dope");
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut s = Server::start();
+    s.request("initialize", json!({"capabilities": {}}));
+    s.notify("initialized", json!({}));
+    let uri = "file:///tmp/reference.dope";
+    s.notify(
+        "textDocument/didOpen",
+        json!({"textDocument": {"uri": uri, "languageId": "dope", "version": 1, "text": text}}),
+    );
+    assert_eq!(s.diagnostics()["diagnostics"], json!([]));
+    let mut times = Vec::new();
+    for version in 2..17 {
+        let changed = format!("{text}\n# edit {version}\n");
+        let start = Instant::now();
+        s.notify(
+            "textDocument/didChange",
+            json!({"textDocument": {"uri": uri, "version": version}, "contentChanges": [{"text": changed}]}),
+        );
+        let d = s.diagnostics();
+        times.push(start.elapsed());
+        assert_eq!(d["diagnostics"], json!([]));
+    }
+    times.sort();
+    let median = times[times.len() / 2];
+    let mut fmt_times: Vec<Duration> = (0..15)
+        .map(|_| {
+            let start = Instant::now();
+            inbetween::syntax::format(inbetween::diag::FileId(0), &text).unwrap();
+            start.elapsed()
+        })
+        .collect();
+    fmt_times.sort();
+    eprintln!(
+        "lsp didChange → publishDiagnostics on reference.dope: median {:.1} ms (min {:.1}, max {:.1}); \
+         fmt: median {:.1} ms",
+        median.as_secs_f64() * 1e3,
+        times[0].as_secs_f64() * 1e3,
+        times[times.len() - 1].as_secs_f64() * 1e3,
+        fmt_times[7].as_secs_f64() * 1e3
+    );
+    assert!(median < Duration::from_millis(500), "median {median:?}");
+    assert_eq!(s.request("shutdown", Value::Null), Value::Null);
+    s.notify("exit", Value::Null);
+    assert!(s.child.wait().unwrap().success());
+}
