@@ -1,0 +1,53 @@
+//! The editor files in `editors/`: the VS Code extension's JSON is valid and names the grammar and
+//! the language configuration it ships, and the TextMate grammar passes its Node test
+//! (`editors/vscode/test/grammar.test.js`: every scene tokenized with nothing unmatched, snapshot
+//! lines scoped) when `node` and that folder's `node_modules` exist (`.ci/run` always runs it).
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn vscode() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("editors/vscode")
+}
+
+fn json(path: &Path) -> Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+#[test]
+fn the_extension_manifest_names_its_files() {
+    let manifest = json(&vscode().join("package.json"));
+    let language = &manifest["contributes"]["languages"][0];
+    assert_eq!(language["id"], "dope");
+    assert_eq!(language["extensions"][0], ".dope");
+    let config = vscode().join(language["configuration"].as_str().unwrap());
+    let config = json(&config);
+    assert_eq!(config["comments"]["lineComment"], "#");
+    assert_eq!(config["brackets"][0][0], "{");
+    let grammar = &manifest["contributes"]["grammars"][0];
+    assert_eq!(grammar["scopeName"], "source.dope");
+    let grammar = json(&vscode().join(grammar["path"].as_str().unwrap()));
+    assert_eq!(grammar["scopeName"], "source.dope");
+    let main = manifest["main"].as_str().unwrap();
+    let extension = std::fs::read_to_string(vscode().join(main)).unwrap();
+    assert!(extension.contains("args: ['lsp']"), "the extension starts `inbetween lsp`");
+}
+
+#[test]
+fn the_textmate_grammar_tokenizes_every_scene() {
+    let test = vscode().join("test");
+    let has_node = Command::new("node").arg("--version").output().is_ok_and(|o| o.status.success());
+    if !has_node || !test.join("node_modules/vscode-textmate").is_dir() {
+        eprintln!("skipped: needs node and `npm ci` in editors/vscode/test (.ci/run does both)");
+        return;
+    }
+    let o = Command::new("node").arg("grammar.test.js").current_dir(&test).output().unwrap();
+    assert!(
+        o.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
