@@ -50,15 +50,24 @@ fn json_reports_every_diagnostic_with_places_labels_and_hints() {
         .expect("the unknown drawing");
     assert_eq!(unknown["severity"], "error");
     assert_eq!(unknown["file"], bad.as_str());
-    assert_eq!((unknown["line"].as_u64(), unknown["column"].as_u64()), (Some(3), Some(15)));
-    assert_eq!((unknown["end_line"].as_u64(), unknown["end_column"].as_u64()), (Some(3), Some(22)));
+    assert_eq!(
+        (unknown["line"].as_u64(), unknown["column"].as_u64()),
+        (Some(3), Some(15))
+    );
+    assert_eq!(
+        (unknown["end_line"].as_u64(), unknown["end_column"].as_u64()),
+        (Some(3), Some(22))
+    );
     let start = BAD.find("arm_upp").unwrap() as u64;
     assert_eq!(unknown["byte_start"].as_u64(), Some(start));
     assert_eq!(unknown["byte_end"].as_u64(), Some(start + 7));
     assert_eq!(unknown["labels"][0]["primary"], true);
     assert_eq!(unknown["labels"][0]["line"], 3);
     assert!(unknown["hints"][0].as_str().unwrap().contains("arm_up"), "{unknown}");
-    let file = lines.iter().find(|l| l["type"] == "file" && l["file"] == bad.as_str()).unwrap();
+    let file = lines
+        .iter()
+        .find(|l| l["type"] == "file" && l["file"] == bad.as_str())
+        .unwrap();
     assert_eq!(file["status"], "errors");
     let summary = lines.last().unwrap();
     assert_eq!(summary["files"], 2);
@@ -82,10 +91,18 @@ fn several_files_and_globs_are_each_reported() {
     let bad = write(dir.path(), "bad.dope", BAD);
     let missing = dir.path().join("missing.dope");
     let o = check(&[&bad, missing.to_str().unwrap(), pattern.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(2), "an unreadable file is bad usage, and outranks errors");
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "an unreadable file is bad usage, and outranks errors"
+    );
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("bad.dope: ") && err.contains("cannot read"), "{err}");
-    assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 2, "the good files still report");
+    assert_eq!(
+        String::from_utf8_lossy(&o.stdout).lines().count(),
+        2,
+        "the good files still report"
+    );
 
     let o = check(&["--message-format", "json", missing.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));

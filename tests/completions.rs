@@ -4,7 +4,10 @@
 use std::process::Command;
 
 fn run(args: &[&str]) -> (Option<i32>, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_inbetween")).args(args).output().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_inbetween"))
+        .args(args)
+        .output()
+        .unwrap();
     (o.status.code(), String::from_utf8_lossy(&o.stdout).into_owned())
 }
 
@@ -24,10 +27,17 @@ fn completions_name_every_command_for_each_shell() {
 fn man_pages_are_roff() {
     let (code, out) = run(&["man"]);
     assert_eq!(code, Some(0));
-    assert!(out.starts_with(".ie") || out.contains(".TH inbetween"), "{}", &out[..200.min(out.len())]);
+    assert!(
+        out.starts_with(".ie") || out.contains(".TH inbetween"),
+        "{}",
+        &out[..200.min(out.len())]
+    );
     assert!(out.contains("render") && out.contains("fmt"));
     let (code, out) = run(&["man", "check"]);
     assert_eq!(code, Some(0));
-    assert!(out.contains(".TH inbetween-check") && out.contains("message\\-format"), "{out}");
+    assert!(
+        out.contains(".TH inbetween-check") && out.contains("message\\-format"),
+        "{out}"
+    );
     assert_eq!(run(&["man", "nope"]).0, Some(2));
 }

@@ -32,18 +32,28 @@ fn the_extension_manifest_names_its_files() {
     assert_eq!(grammar["scopeName"], "source.dope");
     let main = manifest["main"].as_str().unwrap();
     let extension = std::fs::read_to_string(vscode().join(main)).unwrap();
-    assert!(extension.contains("args: ['lsp']"), "the extension starts `inbetween lsp`");
+    assert!(
+        extension.contains("args: ['lsp']"),
+        "the extension starts `inbetween lsp`"
+    );
 }
 
 #[test]
 fn the_textmate_grammar_tokenizes_every_scene() {
     let test = vscode().join("test");
-    let has_node = Command::new("node").arg("--version").output().is_ok_and(|o| o.status.success());
+    let has_node = Command::new("node")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
     if !has_node || !test.join("node_modules/vscode-textmate").is_dir() {
         eprintln!("skipped: needs node and `npm ci` in editors/vscode/test (.ci/run does both)");
         return;
     }
-    let o = Command::new("node").arg("grammar.test.js").current_dir(&test).output().unwrap();
+    let o = Command::new("node")
+        .arg("grammar.test.js")
+        .current_dir(&test)
+        .output()
+        .unwrap();
     assert!(
         o.status.success(),
         "{}{}",

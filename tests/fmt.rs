@@ -73,7 +73,10 @@ fn formatting_is_idempotent_on_every_scene_and_fixture_that_parses() {
     for dir in ["scenes", "tests/bad", "tests/warn"] {
         for path in dope_files(dir) {
             let text = std::fs::read_to_string(&path).unwrap();
-            for variant in [text.clone(), tokens(&text).map(|_| scrambled(&text)).unwrap_or_default()] {
+            for variant in [
+                text.clone(),
+                tokens(&text).map(|_| scrambled(&text)).unwrap_or_default(),
+            ] {
                 let Ok(once) = format(FileId(0), &variant) else {
                     continue;
                 };
@@ -109,8 +112,16 @@ fn a_formatted_scene_evaluates_identically_on_every_frame() {
         let messy = scrambled(&text);
         let formatted = format(FileId(0), &messy).unwrap();
         let expected = eval_all(&name, &text);
-        assert_eq!(eval_all(&name, &messy), expected, "{name}: scrambling changed the scene");
-        assert_eq!(eval_all(&name, &formatted), expected, "{name}: formatting changed the scene");
+        assert_eq!(
+            eval_all(&name, &messy),
+            expected,
+            "{name}: scrambling changed the scene"
+        );
+        assert_eq!(
+            eval_all(&name, &formatted),
+            expected,
+            "{name}: formatting changed the scene"
+        );
     }
 }
 
@@ -132,24 +143,38 @@ fn fmt_rewrites_files_and_check_lists_those_that_would_change() {
     let o = bin().arg("fmt").arg("--check").arg(&messy).arg(&tidy).output().unwrap();
     assert_eq!(o.status.code(), Some(1));
     assert_eq!(String::from_utf8_lossy(&o.stdout).trim(), messy.display().to_string());
-    assert_eq!(std::fs::read_to_string(&messy).unwrap(), scene, "--check changes nothing");
+    assert_eq!(
+        std::fs::read_to_string(&messy).unwrap(),
+        scene,
+        "--check changes nothing"
+    );
 
     let pattern = dir.path().join("*y.dope");
     let o = bin().arg("fmt").arg(pattern.to_str().unwrap()).output().unwrap();
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-    assert_eq!(std::fs::read_to_string(&messy).unwrap(), std::fs::read_to_string(&tidy).unwrap());
+    assert_eq!(
+        std::fs::read_to_string(&messy).unwrap(),
+        std::fs::read_to_string(&tidy).unwrap()
+    );
     let o = bin().arg("fmt").arg("--check").arg(&messy).output().unwrap();
     assert_eq!(o.status.code(), Some(0));
 
     let o = bin().arg("fmt").arg(&broken).output().unwrap();
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("broken.dope:1:13") && err.contains("not formatted"), "{err}");
+    assert!(
+        err.contains("broken.dope:1:13") && err.contains("not formatted"),
+        "{err}"
+    );
     assert_eq!(std::fs::read_to_string(&broken).unwrap(), "cel c { key }\n");
 
     let o = bin().arg("fmt").arg(dir.path().join("none.dope")).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
-    let o = bin().arg("fmt").arg(dir.path().join("*.nothing").to_str().unwrap()).output().unwrap();
+    let o = bin()
+        .arg("fmt")
+        .arg(dir.path().join("*.nothing").to_str().unwrap())
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no file matches"));
 }

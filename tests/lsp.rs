@@ -122,7 +122,10 @@ fn at(text: &str, needle: &str, plus: usize) -> Value {
 #[test]
 fn a_scripted_session() {
     let mut s = Server::start();
-    let init = s.request("initialize", json!({"processId": null, "rootUri": null, "capabilities": {}}));
+    let init = s.request(
+        "initialize",
+        json!({"processId": null, "rootUri": null, "capabilities": {}}),
+    );
     let caps = &init["capabilities"];
     for cap in [
         "definitionProvider",
@@ -156,7 +159,9 @@ fn a_scripted_session() {
     assert_eq!(e["range"]["start"], position(&broken, "arm_dwn", 0));
     let related = e["relatedInformation"].as_array().expect("hints and related spans");
     assert!(
-        related.iter().any(|r| r["message"].as_str().unwrap().contains("arm_down")),
+        related
+            .iter()
+            .any(|r| r["message"].as_str().unwrap().contains("arm_down")),
         "a did-you-mean hint: {e}"
     );
 
@@ -190,7 +195,10 @@ fn a_scripted_session() {
     let text = hover(&mut s, "drawing arm_down", 10);
     assert!(text.contains("1 stroke, 0 fills"), "{text}");
     let text = hover(&mut s, "cel arm", 4);
-    assert!(text.contains("level 2") && text.contains("0 `arm_up`, 24 `arm_down`"), "{text}");
+    assert!(
+        text.contains("level 2") && text.contains("0 `arm_up`, 24 `arm_down`"),
+        "{text}"
+    );
     let text = hover(&mut s, "ease-in-out", 2);
     assert!(text.contains("3u² − 2u³"), "{text}");
 
@@ -201,7 +209,12 @@ fn a_scripted_session() {
         json!({"textDocument": {"uri": URI, "version": 3}, "contentChanges": [{"text": edited}]}),
     );
     let items = s.request("textDocument/completion", at(&edited, "key 28 ", 7));
-    let labels: Vec<&str> = items.as_array().unwrap().iter().map(|i| i["label"].as_str().unwrap()).collect();
+    let labels: Vec<&str> = items
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|i| i["label"].as_str().unwrap())
+        .collect();
     assert_eq!(labels, ["arm_up", "arm_down"]);
     s.notify(
         "textDocument/didChange",
@@ -210,7 +223,12 @@ fn a_scripted_session() {
 
     // The outline.
     let symbols = s.request("textDocument/documentSymbol", json!({"textDocument": {"uri": URI}}));
-    let names: Vec<&str> = symbols.as_array().unwrap().iter().map(|i| i["name"].as_str().unwrap()).collect();
+    let names: Vec<&str> = symbols
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|i| i["name"].as_str().unwrap())
+        .collect();
     assert_eq!(names, ["film \"wave\"", "arm_up", "arm_down", "arm"]);
     assert_eq!(symbols[3]["children"].as_array().unwrap().len(), 2);
 
@@ -224,7 +242,10 @@ fn a_scripted_session() {
     assert_eq!(edits[0]["range"]["start"], json!({"line": 0, "character": 0}));
     let expected = inbetween::syntax::format(inbetween::diag::FileId(0), FIXED).unwrap();
     assert_eq!(edits[0]["newText"], expected);
-    assert!(expected.contains("  key 0  arm_up   ease-in-out\n  key 24 arm_down\n"), "{expected}");
+    assert!(
+        expected.contains("  key 0  arm_up   ease-in-out\n  key 24 arm_down\n"),
+        "{expected}"
+    );
 
     // Shutdown, then exit: the server ends cleanly.
     assert_eq!(s.request("shutdown", Value::Null), Value::Null);

@@ -10,10 +10,12 @@ use std::process::ExitCode;
 
 /// Parse and validate scenes without rendering; prints every diagnostic
 #[derive(clap::Args)]
-#[command(after_help = "Exit status: 0 every scene is valid (warnings allowed), 1 a scene has errors, \
+#[command(
+    after_help = "Exit status: 0 every scene is valid (warnings allowed), 1 a scene has errors, \
     2 bad usage or an unreadable file.\n\n\
     With --message-format json, stdout has one JSON object per line: a `diagnostic` for each \
-    diagnostic, a `file` after each file's diagnostics and a `summary` last (schema in README.md).")]
+    diagnostic, a `file` after each file's diagnostics and a `summary` last (schema in README.md)."
+)]
 pub struct Args {
     /// The scene files (.dope); globs like `scenes/*.dope` are expanded
     #[arg(required = true, value_name = "SCENE")]

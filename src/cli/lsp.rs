@@ -24,8 +24,10 @@ const MAX_DELAY: Duration = Duration::from_millis(150);
 
 /// Run the language server on stdin and stdout (for editors; see editors/ in the repository)
 #[derive(clap::Args)]
-#[command(after_help = "Speaks the Language Server Protocol on stdin/stdout: diagnostics as you type, \
-    go to definition, references, hover, completion, outline and formatting for .dope files.")]
+#[command(
+    after_help = "Speaks the Language Server Protocol on stdin/stdout: diagnostics as you type, \
+    go to definition, references, hover, completion, outline and formatting for .dope files."
+)]
 pub struct Args {
     /// Accepted for editors that pass it; stdio is the only transport
     #[arg(long)]
@@ -199,7 +201,10 @@ impl Server<'_> {
         let due: Vec<String> = self
             .docs
             .iter()
-            .filter(|(_, d)| d.dirty.is_some_and(|(first, last)| now >= (last + DEBOUNCE).min(first + MAX_DELAY)))
+            .filter(|(_, d)| {
+                d.dirty
+                    .is_some_and(|(first, last)| now >= (last + DEBOUNCE).min(first + MAX_DELAY))
+            })
             .map(|(k, _)| k.clone())
             .collect();
         for key in due {
@@ -228,7 +233,8 @@ impl Server<'_> {
             lsp::notification::DidOpenTextDocument::METHOD => {
                 if let Ok(p) = serde_json::from_value::<lsp::DidOpenTextDocumentParams>(n.params) {
                     let key = p.text_document.uri.as_str().to_string();
-                    self.docs.insert(key, Doc::new(p.text_document.uri, p.text_document.text));
+                    self.docs
+                        .insert(key, Doc::new(p.text_document.uri, p.text_document.text));
                 }
             }
             lsp::notification::DidChangeTextDocument::METHOD => {
@@ -286,7 +292,8 @@ impl Server<'_> {
     fn doc(&mut self, uri: &lsp::Uri) -> Result<&Doc, (ErrorCode, String)> {
         let key = uri.as_str();
         if self.docs.get(key).is_some_and(|d| d.dirty.is_some()) {
-            self.refresh(key).map_err(|e| (ErrorCode::InternalError, e.to_string()))?;
+            self.refresh(key)
+                .map_err(|e| (ErrorCode::InternalError, e.to_string()))?;
         }
         self.docs
             .get(key)
@@ -321,13 +328,17 @@ impl Server<'_> {
                 let p: lsp::HoverParams = params(req)?;
                 let at = &p.text_document_position_params;
                 let doc = self.doc(&at.text_document.uri)?;
-                json(doc.analysis.hover(doc.offset(at.position)).map(|(span, text)| lsp::Hover {
-                    contents: lsp::HoverContents::Markup(lsp::MarkupContent {
-                        kind: lsp::MarkupKind::Markdown,
-                        value: text,
-                    }),
-                    range: Some(doc.range(span)),
-                }))
+                json(
+                    doc.analysis
+                        .hover(doc.offset(at.position))
+                        .map(|(span, text)| lsp::Hover {
+                            contents: lsp::HoverContents::Markup(lsp::MarkupContent {
+                                kind: lsp::MarkupKind::Markdown,
+                                value: text,
+                            }),
+                            range: Some(doc.range(span)),
+                        }),
+                )
             }
             lsp::request::Completion::METHOD => {
                 let p: lsp::CompletionParams = params(req)?;

@@ -42,11 +42,7 @@ pub fn print_diagnostics(checked: &Checked, quiet: bool) {
 
 /// Prints diagnostics on stderr (only errors when `quiet`), coloured on a terminal.
 pub fn emit_diagnostics(sources: &diag::Sources, diagnostics: &[diag::Diagnostic], quiet: bool) {
-    let shown: Vec<diag::Diagnostic> = diagnostics
-        .iter()
-        .filter(|d| !quiet || d.is_error())
-        .cloned()
-        .collect();
+    let shown: Vec<diag::Diagnostic> = diagnostics.iter().filter(|d| !quiet || d.is_error()).cloned().collect();
     if shown.is_empty() {
         return;
     }

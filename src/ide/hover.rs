@@ -41,7 +41,11 @@ pub(super) fn law(law: &LawAst) -> String {
 }
 
 fn plural(n: usize, word: &str) -> String {
-    if n == 1 { format!("1 {word}") } else { format!("{n} {word}s") }
+    if n == 1 {
+        format!("1 {word}")
+    } else {
+        format!("{n} {word}s")
+    }
 }
 
 fn time(t: Time) -> String {
@@ -220,11 +224,14 @@ fn cel(ast: &SceneAst, sheet: Option<&Sheet>, def: &Name) -> String {
     }
     match resolved {
         Some(r) => {
-            let frames: Vec<String> = r.keys.iter().map(|k| format!("{} `{}`", k.frame, k.drawing_name)).collect();
+            let frames: Vec<String> = r
+                .keys
+                .iter()
+                .map(|k| format!("{} `{}`", k.frame, k.drawing_name))
+                .collect();
             text.push_str(&format!("\n\nkey frames: {}", frames.join(", ")));
         }
         None => text.push_str(&format!("\n\nkeys as written: {}", timeline_times(&c.stmts))),
     }
     text
 }
-

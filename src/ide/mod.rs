@@ -208,7 +208,10 @@ impl Analysis {
                         detail: String::new(),
                         kind: SymbolKind::Camera,
                         span: c.span,
-                        name_span: Span { end: c.span.start + 6, ..c.span },
+                        name_span: Span {
+                            end: c.span.start + 6,
+                            ..c.span
+                        },
                         children: Vec::new(),
                     });
                 }
@@ -339,10 +342,19 @@ impl Analysis {
         }
         let before = &text[..offset];
         // The word being typed is not context; the two before it are.
-        let typed = before.len() - before.trim_end_matches(|c: char| c.is_ascii_alphanumeric() || c == '_').len();
-        let words: Vec<&str> = before[..before.len() - typed].split_whitespace().rev().take(2).collect();
+        let typed = before.len()
+            - before
+                .trim_end_matches(|c: char| c.is_ascii_alphanumeric() || c == '_')
+                .len();
+        let words: Vec<&str> = before[..before.len() - typed]
+            .split_whitespace()
+            .rev()
+            .take(2)
+            .collect();
         let inside_control = self.symbols.iter().any(|s| {
-            s.kind == SymbolKind::Name(NameKind::Control) && s.span.start as usize <= offset && offset <= s.span.end as usize
+            s.kind == SymbolKind::Name(NameKind::Control)
+                && s.span.start as usize <= offset
+                && offset <= s.span.end as usize
         });
         let wanted: Option<&[NameKind]> = match words.as_slice() {
             ["use", ..] => Some(&[NameKind::Drawing]),
@@ -350,7 +362,11 @@ impl Analysis {
             ["skeleton", ..] => Some(&[NameKind::Skeleton]),
             ["control", ..] if !before.trim_end().ends_with('}') => Some(&[NameKind::Control]),
             [time, "key"] if time.trim_start_matches('+').chars().all(|c| c.is_ascii_digit()) => {
-                Some(if inside_control { &[NameKind::Skeleton] } else { &[NameKind::Drawing] })
+                Some(if inside_control {
+                    &[NameKind::Skeleton]
+                } else {
+                    &[NameKind::Drawing]
+                })
             }
             _ => None,
         };
@@ -430,10 +446,7 @@ mod tests {
         assert_eq!(a.references(def_a, false).len(), 5);
         assert_eq!(a.references(def_a, true).len(), 6);
         let play = SCENE.find("play walk").unwrap() + 6;
-        assert_eq!(
-            a.definition(play).map(|s| s.start as usize),
-            SCENE.find("walk length")
-        );
+        assert_eq!(a.definition(play).map(|s| s.start as usize), SCENE.find("walk length"));
         assert_eq!(a.symbols().len(), 5);
         assert_eq!(a.symbols()[4].children.len(), 2);
     }
@@ -444,7 +457,10 @@ mod tests {
         let (_, b) = a.hover(SCENE.find("drawing b").unwrap() + 8).unwrap();
         assert!(b.contains("2 strokes") && b.contains("1 fill"), "{b}");
         let (_, cel) = a.hover(SCENE.find("background").unwrap() + 2).unwrap();
-        assert!(cel.contains("level 3") && cel.contains("key frames: 0 `a`, 20 `a`, 25 `a`, 30 `a`"), "{cel}");
+        assert!(
+            cel.contains("level 3") && cel.contains("key frames: 0 `a`, 20 `a`, 25 `a`, 30 `a`"),
+            "{cel}"
+        );
         let (_, law) = a.hover(SCENE.find("ease-in").unwrap() + 3).unwrap();
         assert!(law.contains("s = u²"), "{law}");
         let (_, steps) = a.hover(SCENE.find("steps").unwrap() + 1).unwrap();
@@ -456,9 +472,8 @@ mod tests {
     #[test]
     fn completion_knows_its_context() {
         let a = analysis(SCENE);
-        let labels = |text: &str| -> Vec<String> {
-            a.completions(text, text.len()).into_iter().map(|c| c.label).collect()
-        };
+        let labels =
+            |text: &str| -> Vec<String> { a.completions(text, text.len()).into_iter().map(|c| c.label).collect() };
         assert_eq!(labels("cel c { key 0 "), ["a", "b"]);
         assert_eq!(labels("cel c { play w"), ["walk"]);
         let all = labels("cel c { key 0 a ");

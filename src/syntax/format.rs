@@ -24,7 +24,10 @@ pub fn format(file: FileId, src: &str) -> Result<String, Vec<Diagnostic>> {
     super::parse(file, src)?;
     let tokens = tokens(src).ok_or_else(|| {
         // parse() and the whole-scene rule accept the same texts; this only guards that promise.
-        vec![Diagnostic::error(Span::new(file, 0, 0), "the scene cannot be formatted")]
+        vec![Diagnostic::error(
+            Span::new(file, 0, 0),
+            "the scene cannot be formatted",
+        )]
     })?;
     Ok(layout(src, &tokens))
 }
@@ -138,7 +141,10 @@ fn layout(src: &str, tokens: &[Token]) -> String {
                 }
                 let outer = *blocks.last().unwrap_or(&0);
                 let empty_block = prev.is_some_and(|(k, _)| k == TokenKind::Open);
-                let brace = lines.last_mut().and_then(|l| l.parts.last_mut()).filter(|_| empty_block);
+                let brace = lines
+                    .last_mut()
+                    .and_then(|l| l.parts.last_mut())
+                    .filter(|_| empty_block);
                 if let Some(part) = brace {
                     part.push('}');
                 } else {

@@ -243,7 +243,10 @@ mod tests {
             .map(|t| &src[t.start..t.end])
             .collect();
         assert_eq!(comments, ["# one", "# two", "// three"]);
-        assert!(t.iter().any(|t| t.kind == TokenKind::Color && &src[t.start..t.end] == "#c84"));
+        assert!(
+            t.iter()
+                .any(|t| t.kind == TokenKind::Color && &src[t.start..t.end] == "#c84")
+        );
         let spans: Vec<(usize, usize)> = t
             .iter()
             .filter(|t| t.kind == TokenKind::Comment)
@@ -267,8 +270,16 @@ mod tests {
     fn statements_are_marked() {
         let src = "cel c { key 0 a hold 2 }";
         let t = tokens(src).unwrap();
-        let starts: Vec<&str> = t.iter().filter(|t| t.starts_statement).map(|t| &src[t.start..t.end]).collect();
-        let ends: Vec<&str> = t.iter().filter(|t| t.ends_statement).map(|t| &src[t.start..t.end]).collect();
+        let starts: Vec<&str> = t
+            .iter()
+            .filter(|t| t.starts_statement)
+            .map(|t| &src[t.start..t.end])
+            .collect();
+        let ends: Vec<&str> = t
+            .iter()
+            .filter(|t| t.ends_statement)
+            .map(|t| &src[t.start..t.end])
+            .collect();
         assert_eq!(starts, ["cel", "key", "hold"]);
         assert_eq!(ends, ["a", "2", "}"]);
     }
