@@ -177,7 +177,22 @@ fn each_outside_crate_stays_in_its_stage() {
         set(&["export", "verify"]),
         "image encodes GIF previews and decodes goldens"
     );
-    assert_eq!(stages_using("serde"), set(&["export"]), "JSON is an export format");
+    assert_eq!(
+        stages_using("serde"),
+        set(&["cli", "export"]),
+        "JSON is an export format, and the language server's wire format (cli/lsp.rs)"
+    );
+    assert_eq!(
+        users("serde"),
+        ["cli/lsp.rs", "export/json.rs"],
+        "serde in the CLI is the LSP transport"
+    );
+    assert_eq!(
+        users("lsp_"),
+        ["cli/lsp.rs"],
+        "the protocol stays in the transport; `ide` answers in byte offsets"
+    );
+    assert_eq!(stages_using("glob::"), set(&["cli"]), "globs are a command-line matter");
     let model_crates: BTreeSet<String> = sources()
         .iter()
         .filter(|s| s.stage == "model")
