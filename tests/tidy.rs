@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 /// Each stage and the stages it may import, lowest first. `cli` (the binary: `main.rs` and `cli/`)
 /// may use any of them.
-const RANKS: [(&str, &[&str]); 10] = [
+const RANKS: [(&str, &[&str]); 11] = [
     ("diag", &[]),
     ("model", &["diag"]),
     ("syntax", &["diag"]),
@@ -17,6 +17,7 @@ const RANKS: [(&str, &[&str]); 10] = [
     ("export", &["diag", "model", "geom", "frame", "paint"]),
     ("verify", &["diag", "model", "frame", "paint", "export"]),
     ("batch", &["diag", "model", "frame", "paint", "export", "verify"]),
+    ("ide", &["diag", "model", "syntax", "resolve"]),
 ];
 
 struct Source {
@@ -179,8 +180,19 @@ fn each_outside_crate_stays_in_its_stage() {
     assert_eq!(
         stages_using("serde"),
         set(&["cli", "export"]),
-        "JSON is written by export (eval, manifests) and the CLI's logs"
+        "JSON is an export format (eval, manifests), the CLI's logs and the language server's wire format (cli/lsp.rs)"
     );
+    assert_eq!(
+        users("serde"),
+        ["cli/lsp.rs", "cli/render.rs", "export/json.rs", "export/manifest.rs"],
+        "serde in the CLI is the LSP transport and render's JSON log lines"
+    );
+    assert_eq!(
+        users("lsp_"),
+        ["cli/lsp.rs"],
+        "the protocol stays in the transport; `ide` answers in byte offsets"
+    );
+    assert_eq!(stages_using("glob::"), set(&["cli"]), "globs are a command-line matter");
     assert_eq!(stages_using("sha2::"), set(&["export"]), "export hashes what it writes");
     assert_eq!(
         stages_using("signal_hook"),
