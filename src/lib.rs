@@ -44,6 +44,9 @@ pub struct Checked {
 pub trait Loader {
     /// The bytes of a file, or why it cannot be read (said as `cannot read `PATH`: WHY`).
     fn load(&self, path: &Path) -> Result<Vec<u8>, String>;
+    /// The path with every symbolic link resolved (`..` folded), or why it cannot be found: what tells
+    /// whether a path a scene names stays inside its folder, and two names of one file apart.
+    fn canonical(&self, path: &Path) -> Result<PathBuf, String>;
 }
 
 /// Reads scene files from disk.
@@ -53,6 +56,10 @@ pub struct FileLoader;
 impl Loader for FileLoader {
     fn load(&self, path: &Path) -> Result<Vec<u8>, String> {
         std::fs::read(path).map_err(|e| e.to_string())
+    }
+
+    fn canonical(&self, path: &Path) -> Result<PathBuf, String> {
+        std::fs::canonicalize(path).map_err(|e| e.to_string())
     }
 }
 
@@ -66,22 +73,44 @@ impl Loader for MemoryLoader {
     fn load(&self, path: &Path) -> Result<Vec<u8>, String> {
         self.files.get(path).cloned().ok_or_else(|| "no such file".to_string())
     }
+
+    /// Memory has no links: the path with `..` folded, if it is a file or a folder of files.
+    fn canonical(&self, path: &Path) -> Result<PathBuf, String> {
+        let path = resolve::files::normalise(path);
+        let found = self.files.keys().any(|f| {
+            let f = resolve::files::normalise(f);
+            f == path || f.starts_with(&path)
+        });
+        if found {
+            Ok(path)
+        } else {
+            Err("no such file or folder".to_string())
+        }
+    }
 }
 
 /// Reads a scene through `loader` and checks it; `Err` names the file that could not be read and why.
 /// A file that is not UTF-8 is a scene error at its first bad byte; a UTF-8 byte-order mark is skipped.
 /// Never panics, whatever the bytes.
 pub fn check_file(loader: &dyn Loader, path: &Path) -> Result<Checked, String> {
+    check_file_allowing(loader, path, &[])
+}
+
+/// [`check_file`], where the files the scene names (`include`, SVG artwork) may also lie in the
+/// folders `allow` (`--allow-path`), not only in the scene's own folder tree.
+pub fn check_file_allowing(loader: &dyn Loader, path: &Path, allow: &[PathBuf]) -> Result<Checked, String> {
     let bytes = loader
         .load(path)
         .map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
     let name = path.display().to_string();
     let bytes = bytes.strip_prefix("\u{feff}".as_bytes()).unwrap_or(&bytes);
     let mut checked = match std::str::from_utf8(bytes) {
-        Ok(text) => check(&name, text),
+        Ok(text) => check_source(loader, path, text, allow)?,
         Err(e) => not_utf8(&name, bytes, e),
     };
-    checked.files.push(path.to_path_buf());
+    if !checked.files.contains(&path.to_path_buf()) {
+        checked.files.insert(0, path.to_path_buf());
+    }
     Ok(checked)
 }
 
@@ -105,22 +134,32 @@ fn not_utf8(name: &str, bytes: &[u8], e: std::str::Utf8Error) -> Checked {
     }
 }
 
-/// Parses and resolves scene text. Never panics, whatever the text.
+/// Parses and resolves scene text that has no file of its own: `include` and `from` find nothing.
+/// Never panics, whatever the text.
 pub fn check(name: &str, text: &str) -> Checked {
+    check_source(&MemoryLoader::default(), Path::new(name), text, &[])
+        .unwrap_or_else(|e| unreachable!("a memory loader allows no folders to refuse: {e}"))
+}
+
+/// Parses scene text read from `path`, brings in what it includes and imports through `loader`, and
+/// resolves it; `Err` when a folder in `allow` cannot be found. Never panics, whatever the text.
+pub fn check_source(loader: &dyn Loader, path: &Path, text: &str, allow: &[PathBuf]) -> Result<Checked, String> {
+    let mut project = resolve::files::Project::new(loader, path, allow)?;
     let mut sources = Sources::new();
-    let file = sources.add(name, text);
-    let (ast, errors) = syntax::parse_partial(file, text);
-    let (diagnostics, sheet) = if errors.is_empty() {
-        let resolved = resolve::resolve(&ast);
-        (resolved.diagnostics, resolved.sheet)
-    } else {
-        (errors, None)
-    };
-    Checked {
+    let file = sources.add(path.display().to_string(), text);
+    project.add_source(file, path);
+    let (ast, mut diagnostics) = syntax::parse_partial(file, text);
+    let mut sheet = None;
+    if diagnostics.is_empty() {
+        let resolved = resolve::resolve_project(&mut project, &mut sources, ast.clone());
+        diagnostics = resolved.diagnostics;
+        sheet = resolved.sheet;
+    }
+    Ok(Checked {
         sources,
         diagnostics,
         sheet,
         ast,
-        files: Vec::new(),
-    }
+        files: project.files,
+    })
 }

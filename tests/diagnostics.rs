@@ -23,12 +23,14 @@ fn check(dir: &str, path: &Path) -> (String, inbetween::Checked) {
         text.starts_with("# "),
         "{name} should start with a `# ` comment saying what it checks"
     );
-    let checked = inbetween::check(&name, &text);
+    // Through the file loader, as the CLI reads it: fixtures include files and import SVG beside them.
+    let checked =
+        inbetween::check_source(&inbetween::FileLoader, Path::new(&name), &text, &[]).expect("no folders to allow");
     (name, checked)
 }
 
 /// What every message must look like: lowercase start, no trailing period, a span inside the file.
-fn assert_well_formed(name: &str, text_len: usize, diagnostics: &[Diagnostic]) {
+fn assert_well_formed(name: &str, sources: &inbetween::diag::Sources, diagnostics: &[Diagnostic]) {
     for d in diagnostics {
         let first = d.message.chars().next().expect("a message is not empty");
         assert!(
@@ -42,6 +44,7 @@ fn assert_well_formed(name: &str, text_len: usize, diagnostics: &[Diagnostic]) {
             d.message
         );
         for span in std::iter::once(&d.span).chain(d.related.iter().map(|(s, _)| s)) {
+            let text_len = sources.text(span.file).len();
             assert!(
                 span.start <= span.end && span.end as usize <= text_len,
                 "{name}: span {span:?} outside the file ({text_len} bytes): {:?}",
@@ -55,12 +58,11 @@ fn assert_well_formed(name: &str, text_len: usize, diagnostics: &[Diagnostic]) {
 fn bad_scenes_report_errors() {
     insta::glob!("bad/*.dope", |path| {
         let (name, checked) = check("bad", path);
-        let text_len = checked.sources.text(inbetween::diag::FileId(0)).len();
         let rendered = checked.sources.render(&checked.diagnostics, false);
         let errors = error_count(&checked.diagnostics);
         assert!(errors >= 1, "{name} should have errors:\n{rendered}");
         assert!(checked.sheet.is_none(), "{name} has errors but still gave a sheet");
-        assert_well_formed(&name, text_len, &checked.diagnostics);
+        assert_well_formed(&name, &checked.sources, &checked.diagnostics);
         if name.ends_with("/many_errors.dope") {
             assert!(
                 errors >= MANY_ERRORS,
@@ -81,7 +83,6 @@ fn bad_scenes_report_errors() {
 fn warned_scenes_still_check() {
     insta::glob!("warn/*.dope", |path| {
         let (name, checked) = check("warn", path);
-        let text_len = checked.sources.text(inbetween::diag::FileId(0)).len();
         let rendered = checked.sources.render(&checked.diagnostics, false);
         assert_eq!(
             error_count(&checked.diagnostics),
@@ -95,7 +96,7 @@ fn warned_scenes_still_check() {
             .count();
         assert!(warnings >= 1, "{name} should have a warning");
         assert!(checked.sheet.is_some(), "{name} has no errors but gave no sheet");
-        assert_well_formed(&name, text_len, &checked.diagnostics);
+        assert_well_formed(&name, &checked.sources, &checked.diagnostics);
         insta::assert_snapshot!(rendered);
     });
 }

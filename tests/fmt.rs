@@ -23,7 +23,9 @@ fn dope_files(dir: &str) -> Vec<PathBuf> {
 
 /// Every frame of a scene as `eval --json` prints it.
 fn eval_all(name: &str, text: &str) -> Vec<String> {
-    let checked = inbetween::check(name, text);
+    // Read as the file `name` (relative to the package root, the tests' folder), so includes resolve.
+    let checked = inbetween::check_source(&inbetween::FileLoader, std::path::Path::new(name), text, &[])
+        .expect("no folders to allow");
     let sheet = checked
         .sheet
         .unwrap_or_else(|| panic!("{name}: {}", checked.sources.render(&checked.diagnostics, false)));

@@ -66,7 +66,11 @@ fn example_scenes_evaluate_as_snapshotted() {
         if path.file_stem().is_some_and(|s| s == "reference") {
             return; // 1080p with hundreds of points: covered by its golden frames instead.
         }
-        let s = sheet(&std::fs::read_to_string(path).unwrap());
+        // Read as a file: a scene may include files and import SVG beside it.
+        let checked = inbetween::check_file(&inbetween::FileLoader, path).unwrap();
+        let s = checked
+            .sheet
+            .unwrap_or_else(|| panic!("{}", checked.sources.render(&checked.diagnostics, false)));
         let mut text = String::new();
         for &f in &s.film.verify {
             text.push_str(&describe(&s, &frame::frame(&s, f)));

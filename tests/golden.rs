@@ -33,8 +33,9 @@ fn every_scene_matches_its_golden_frames() {
             .and_then(|s| s.to_str())
             .expect("utf-8 name")
             .to_string();
-        let text = std::fs::read_to_string(&path).expect("readable scene");
-        let checked = inbetween::check(&format!("scenes/{name}.dope"), &text);
+        // Through the file loader: a scene may include files and import SVG artwork beside it.
+        let scene = PathBuf::from(format!("scenes/{name}.dope"));
+        let checked = inbetween::check_file(&inbetween::FileLoader, &scene).expect("readable scene");
         let Some(sheet) = checked.sheet else {
             failures.push(format!(
                 "{name}: invalid scene\n{}",

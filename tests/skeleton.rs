@@ -734,8 +734,7 @@ fn every_frame_of_the_limb_films_is_finite_and_on_the_page() {
     films.sort();
     assert!(films.len() >= 7);
     for name in &films {
-        let text = std::fs::read_to_string(root.join(name)).unwrap();
-        let checked = inbetween::check(name, &text);
+        let checked = inbetween::check_file(&inbetween::FileLoader, &root.join(name)).unwrap();
         let sheet = checked.sheet.unwrap_or_else(|| panic!("{name} checks"));
         let (w, h) = (f64::from(sheet.film.width), f64::from(sheet.film.height));
         for f in 0..sheet.film.frames {

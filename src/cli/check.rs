@@ -76,7 +76,7 @@ fn json(paths: &[std::path::PathBuf]) -> Vec<u8> {
     let mut codes = Vec::new();
     for path in paths {
         let name = path.display().to_string();
-        let checked = match inbetween::check_file(&FileLoader, path) {
+        let checked = match inbetween::check_file_allowing(&FileLoader, path, super::scene::allowed()) {
             Ok(c) => c,
             Err(message) => {
                 println!("{}", file_json(&name, FileStatus::Unreadable, 0, 0, Some(&message)));

@@ -100,10 +100,26 @@ impl Doc {
 
     /// Checks the text, re-indexes it and returns its diagnostics for the client.
     fn check(&mut self) -> lsp::PublishDiagnosticsParams {
-        let checked = inbetween::check(self.uri.as_str(), &self.text);
+        // A document saved as a file reads what it includes and imports from beside it.
+        let checked = match self.uri.as_str().strip_prefix("file://").filter(|p| !p.contains('%')) {
+            Some(path) => inbetween::check_source(
+                &inbetween::FileLoader,
+                std::path::Path::new(path),
+                &self.text,
+                super::scene::allowed(),
+            )
+            .unwrap_or_else(|_| inbetween::check(self.uri.as_str(), &self.text)),
+            None => inbetween::check(self.uri.as_str(), &self.text),
+        };
         self.analysis = Analysis::new(&checked.ast, checked.sheet.as_ref());
         self.dirty = None;
-        let diagnostics = checked.diagnostics.iter().map(|d| self.diagnostic(d)).collect();
+        // Positions are this document's: what is about an included file is shown when that file is open.
+        let diagnostics = checked
+            .diagnostics
+            .iter()
+            .filter(|d| d.span.file.0 == 0)
+            .map(|d| self.diagnostic(d))
+            .collect();
         lsp::PublishDiagnosticsParams::new(self.uri.clone(), diagnostics, None)
     }
 
@@ -111,6 +127,7 @@ impl Doc {
         let mut related: Vec<lsp::DiagnosticRelatedInformation> = d
             .related
             .iter()
+            .filter(|(span, _)| span.file.0 == 0)
             .map(|(span, label)| lsp::DiagnosticRelatedInformation {
                 location: self.location(*span),
                 message: label.clone(),

@@ -7,6 +7,7 @@ mod completions;
 mod eval;
 mod fmt;
 mod lsp;
+mod new;
 mod onion;
 mod preview;
 mod render;
@@ -34,6 +35,10 @@ use std::process::ExitCode;
 pub struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Let the scene's `include` and `from` paths reach files in DIR too (repeatable); by default a
+    /// scene reads only files in its own folder and below
+    #[arg(long, global = true, value_name = "DIR")]
+    allow_path: Vec<std::path::PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -50,11 +55,13 @@ enum Command {
     Lsp(lsp::Args),
     Completions(completions::CompletionsArgs),
     Man(completions::ManArgs),
+    New(new::Args),
 }
 
 impl Cli {
     /// Runs the command.
     pub fn run(self) -> ExitCode {
+        scene::allow_paths(self.allow_path);
         match self.command {
             Command::Render(a) => render::run(a),
             Command::Verify(a) => verify::run(a),
@@ -68,6 +75,7 @@ impl Cli {
             Command::Lsp(a) => lsp::run(a),
             Command::Completions(a) => completions::completions(a),
             Command::Man(a) => completions::man(a),
+            Command::New(a) => new::run(a),
         }
     }
 }

@@ -5,8 +5,9 @@ use codespan_reporting::term::termcolor::{ColorChoice, StandardStream};
 use inbetween::{Checked, FileLoader, diag};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::OnceLock;
 
 /// Exit status for a scene with errors.
 pub const EXIT_SCENE: u8 = 1;
@@ -14,6 +15,19 @@ pub const EXIT_SCENE: u8 = 1;
 pub const EXIT_USAGE: u8 = 2;
 /// Exit status when frames could not be written.
 pub const EXIT_OUTPUT: u8 = 3;
+
+/// The folders besides the scene's own that its `include` and `from` may read (`--allow-path`).
+static ALLOWED: OnceLock<Vec<PathBuf>> = OnceLock::new();
+
+/// Sets the `--allow-path` folders, once, before any scene is loaded.
+pub fn allow_paths(dirs: Vec<PathBuf>) {
+    let _ = ALLOWED.set(dirs);
+}
+
+/// The `--allow-path` folders.
+pub fn allowed() -> &'static [PathBuf] {
+    ALLOWED.get().map_or(&[], Vec::as_slice)
+}
 
 /// A checked scene (diagnostics printed: only errors when `quiet`), or the exit code already decided:
 /// usage for an unreadable file, scene errors (with a count, and `consequence` after it) otherwise.
@@ -23,7 +37,7 @@ pub fn load(path: &Path, quiet: bool, consequence: &str) -> Result<Checked, Exit
 
 /// [`load`], with the exit status as a number (for commands that weigh several files).
 pub fn load_status(path: &Path, quiet: bool, consequence: &str) -> Result<Checked, u8> {
-    let checked = inbetween::check_file(&FileLoader, path).map_err(|e| {
+    let checked = inbetween::check_file_allowing(&FileLoader, path, allowed()).map_err(|e| {
         eprintln!("error: {e}");
         EXIT_USAGE
     })?;

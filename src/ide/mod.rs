@@ -84,7 +84,7 @@ pub struct Symbol {
 }
 
 /// Keywords of the language, for completion.
-pub const KEYWORDS: [&str; 37] = [
+pub const KEYWORDS: [&str; 42] = [
     "film",
     "size",
     "rate",
@@ -94,6 +94,11 @@ pub const KEYWORDS: [&str; 37] = [
     "transparent",
     "verify",
     "drawing",
+    "drawings",
+    "from",
+    "tolerance",
+    "scale",
+    "include",
     "pen",
     "stroke",
     "closed",
@@ -155,6 +160,8 @@ impl Analysis {
         let mut a = Analysis::default();
         for item in &ast.items {
             match item {
+                // What an included file or an SVG defines is known once the scene is checked.
+                Item::Include(_) | Item::Drawings(_) => {}
                 Item::Film(f) => a.symbols.push(Symbol {
                     name: format!("film \"{}\"", f.title.value),
                     detail: String::new(),

@@ -348,5 +348,48 @@ impl Resolver {
             "stroke k of one key drawing is in-betweened with stroke k of the next: draw both with the same strokes and fills, in the same order"
                 .into(),
         );
+        if let Some(hint) = self.unpartnered(defs, na, nb, m) {
+            self.diags.last_mut().expect("just pushed").hints.push(hint);
+        }
+    }
+
+    /// For key drawings imported from SVG: the element of the first stroke or fill that has no partner
+    /// (or whose partner differs), so the animator knows which shape to fix in the editor.
+    fn unpartnered(&self, defs: &Defs, na: &str, nb: &str, m: &Mismatch) -> Option<String> {
+        let imported = |name: &str| {
+            let (ast, _) = defs.drawings.get(name)?;
+            let art = ast.artwork.as_ref()?;
+            self.imports
+                .get(&(ast.span, art.layer.clone().unwrap_or_default()))?
+                .as_ref()
+        };
+        let (ia, ib) = (imported(na), imported(nb));
+        let element = |i: Option<&super::artwork::Imported>, fill: bool, k: usize| {
+            let i = i?;
+            let list = if fill { &i.fill_elements } else { &i.stroke_elements };
+            Some(format!("{} in `{}`", list.get(k)?, i.source))
+        };
+        let describe = |fill: bool, x: usize, y: usize| {
+            let what = if fill { "fill" } else { "stroke" };
+            let k = x.min(y);
+            let (longer, name, other) = if x > y { (ia, na, nb) } else { (ib, nb, na) };
+            element(longer, fill, k)
+                .map(|e| format!("{what} {} of `{name}` is {e}; it has no partner in `{other}`", k + 1))
+        };
+        match m {
+            Mismatch::Strokes(x, y) => describe(false, *x, *y),
+            Mismatch::Fills(x, y) => describe(true, *x, *y),
+            Mismatch::Closed(k) => {
+                let (ea, eb) = (element(ia, false, *k), element(ib, false, *k));
+                (ea.is_some() || eb.is_some()).then(|| {
+                    format!(
+                        "stroke {} is {} and {}",
+                        k + 1,
+                        ea.unwrap_or_else(|| format!("drawn in `{na}`")),
+                        eb.unwrap_or_else(|| format!("drawn in `{nb}`"))
+                    )
+                })
+            }
+        }
     }
 }

@@ -16,6 +16,20 @@ impl Resolver {
             return d.clone();
         }
         let ast: &DrawingAst = ast;
+        if let Some(art) = &ast.artwork {
+            let key = (ast.span, art.layer.clone().unwrap_or_default());
+            let imported = match self.imports.get(&key) {
+                Some(imported) => imported.as_ref().map(|i| i.drawing.clone()),
+                None => {
+                    self.error(art.path.span, "artwork is read only from a scene saved as a file")
+                        .label("this file is not read")
+                        .hint("save the scene and check it as a file: paths are relative to it");
+                    None
+                }
+            };
+            defs.drawings.get_mut(name).expect("looked up above").1 = Some(imported.clone());
+            return imported;
+        }
         stack.push(name.to_string());
         let mut out = Drawing::default();
         let mut ok = true;

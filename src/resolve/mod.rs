@@ -7,10 +7,13 @@
 //! expander of keys, holds and plays), `cel` (cels and sequences), `rig` (skeletons, control sequences,
 //! binding) and `camera`.
 
+mod artwork;
 mod camera;
 mod cel;
 mod drawing;
+pub mod files;
 mod film;
+mod include;
 mod names;
 mod rig;
 mod timeline;
@@ -32,9 +35,38 @@ pub struct Resolved {
     pub diagnostics: Vec<Diagnostic>,
 }
 
-/// Resolves and validates a parsed scene, collecting every error.
+/// Resolves and validates a parsed scene that reads no other file, collecting every error.
 pub fn resolve(ast: &SceneAst) -> Resolved {
-    let mut r = Resolver::default();
+    finish(Resolver::default(), ast)
+}
+
+/// Resolves a parsed scene that may read other files through `project`: each `include` is replaced by
+/// the included file's items (its text added to `sources`, so diagnostics name it), then the SVG
+/// artwork is imported, then names are resolved. Include errors stop there (the names an unreadable
+/// file would define would only be reported as unknown); an SVG that cannot be imported leaves its
+/// drawings undefined without further errors.
+pub fn resolve_project(project: &mut files::Project, sources: &mut crate::diag::Sources, ast: SceneAst) -> Resolved {
+    let (ast, mut diags) = include::expand(project, sources, ast);
+    if diags.iter().any(Diagnostic::is_error) {
+        // The artwork's errors are independent of the includes': report them too.
+        diags.extend(artwork::import_all(project, ast).2);
+        diags.sort_by_key(|d| (d.span.file.0, d.span.start));
+        return Resolved {
+            sheet: None,
+            diagnostics: diags,
+        };
+    }
+    let (ast, imports, artwork_diags) = artwork::import_all(project, ast);
+    diags.extend(artwork_diags);
+    let r = Resolver {
+        diags,
+        imports,
+        ..Resolver::default()
+    };
+    finish(r, &ast)
+}
+
+fn finish(mut r: Resolver, ast: &SceneAst) -> Resolved {
     let sheet = r.scene(ast);
     // In reading order, whatever order the checks ran in.
     r.diags.sort_by_key(|d| (d.span.file.0, d.span.start));
@@ -51,6 +83,9 @@ struct Resolver {
     /// Control frames already warned about as mirroring their drawings: once, however many cels the
     /// control sequence drives.
     mirrored: HashSet<Span>,
+    /// Drawings imported from SVG, by the span of their `drawing` item (`None`: the import failed and
+    /// was reported).
+    imports: HashMap<artwork::ImportKey, Option<artwork::Imported>>,
 }
 
 impl Resolver {
@@ -241,6 +276,8 @@ impl<'a> Items<'a> {
                 Item::Camera(c) => items.cameras.push(c),
                 Item::Skeleton(k) => items.skeletons.push(k),
                 Item::Control(c) => items.controls.push(c),
+                // Replaced before resolving (`include`, `artwork`).
+                Item::Include(_) | Item::Drawings(_) => {}
             }
         }
         items

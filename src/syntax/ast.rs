@@ -24,6 +24,10 @@ pub struct SceneAst {
 #[derive(Debug, Clone)]
 pub enum Item {
     Film(FilmAst),
+    /// `include "path"`: replaced by the included file's items before names are resolved.
+    Include(IncludeAst),
+    /// `drawings from "art.svg"`: one drawing per top-level layer, defined when the file is read.
+    Drawings(ArtworkAst),
     Drawing(DrawingAst),
     Sequence(SequenceAst),
     Skeleton(SkeletonAst),
@@ -57,10 +61,31 @@ pub enum FilmStmt {
 }
 
 #[derive(Debug, Clone)]
+pub struct IncludeAst {
+    pub span: Span,
+    pub path: Spanned<String>,
+}
+
+#[derive(Debug, Clone)]
 pub struct DrawingAst {
     pub span: Span,
     pub name: Spanned<String>,
     pub stmts: Vec<DrawingStmt>,
+    /// `from "file.svg#id" ...`: the drawing is imported (then `stmts` is empty).
+    pub artwork: Option<ArtworkAst>,
+}
+
+/// `from "file.svg[#id]" [tolerance T] [scale S] [translate (dx, dy)]`, options repeated as written.
+#[derive(Debug, Clone)]
+pub struct ArtworkAst {
+    pub span: Span,
+    /// The path as written, `#fragment` included.
+    pub path: Spanned<String>,
+    pub tolerances: Vec<Spanned<f64>>,
+    pub scales: Vec<Spanned<f64>>,
+    pub translates: Vec<Spanned<DVec2>>,
+    /// For a drawing defined by `drawings from`: the id of its layer (the path names no fragment).
+    pub layer: Option<String>,
 }
 
 #[derive(Debug, Clone)]

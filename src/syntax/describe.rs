@@ -35,6 +35,11 @@ pub(super) fn syntax_error(file: FileId, src: &str, at: usize, variant: &ErrorVa
             .with_label("this title")
             .with_hint("a title is written on one line: `film \"my film\" { ... }`");
     }
+    if found.starts_with('"') && expected.contains(&describe(Rule::path)) {
+        return Diagnostic::error(span, "the path is missing its closing `\"`")
+            .with_label("this path")
+            .with_hint("a path is written on one line: `include \"shared/character.dope\"`");
+    }
     let message = if expected.is_empty() {
         format!("unexpected {shown}")
     } else {
@@ -142,6 +147,18 @@ fn describe(rule: Rule) -> &'static str {
         Rule::number => "a number",
         Rule::integer => "a whole number",
         Rule::string => "a title in double quotes",
+        Rule::path => "a path in double quotes like `\"art/arm.svg\"`",
+        Rule::include => "an `include \"file.dope\"`",
+        Rule::drawings_from => "a `drawings from \"file.svg\"`",
+        Rule::artwork => "`from \"file.svg\"`",
+        Rule::tolerance_opt => "`tolerance PX`",
+        Rule::scale_opt => "`scale S`",
+        Rule::translate_opt => "`translate (dx, dy)`",
+        Rule::kw_from => "`from`",
+        Rule::kw_tolerance => "`tolerance`",
+        Rule::kw_scale => "`scale`",
+        Rule::kw_include => "`include`",
+        Rule::kw_drawings => "`drawings`",
         Rule::color => "a colour like `#c84` or `#f6f1e7`",
         Rule::point => "a point like `(120, 40)`",
         Rule::size_stmt => "`size W x H`",

@@ -141,6 +141,11 @@ impl Builder<'_> {
         match pair.as_rule() {
             Rule::film => Item::Film(self.film(pair)),
             Rule::drawing => Item::Drawing(self.drawing(pair)),
+            Rule::include => Item::Include(self.include(pair)),
+            Rule::drawings_from => {
+                let art = pair.into_inner().nth(1).expect("drawings from has its artwork");
+                Item::Drawings(self.artwork(art))
+            }
             Rule::sequence => Item::Sequence(self.sequence(pair)),
             Rule::skeleton => Item::Skeleton(self.skeleton(pair)),
             Rule::control => Item::Control(self.control(pair)),
@@ -199,6 +204,7 @@ impl Builder<'_> {
         let mut inner = block(pair).skip(1);
         let name = self.ident(inner.next().expect("drawing has a name"));
         let mut stmts = Vec::new();
+        let mut artwork = None;
         for stmt in inner {
             let stmt_span = self.span(&stmt);
             match stmt.as_rule() {
@@ -259,10 +265,52 @@ impl Builder<'_> {
                         translate,
                     });
                 }
+                Rule::artwork => artwork = Some(self.artwork(stmt)),
                 other => unreachable!("grammar: unexpected drawing statement {other:?}"),
             }
         }
-        DrawingAst { span, name, stmts }
+        DrawingAst {
+            span,
+            name,
+            stmts,
+            artwork,
+        }
+    }
+
+    /// A quoted path without its quotes (the span still covers them, so a caret shows the whole path).
+    fn path(&self, pair: Pair<'_, Rule>) -> Spanned<String> {
+        let text = pair.as_str();
+        self.spanned(&pair, text[1..text.len() - 1].to_string())
+    }
+
+    fn artwork(&mut self, pair: Pair<'_, Rule>) -> ArtworkAst {
+        let span = self.span(&pair);
+        let mut parts = pair.into_inner().skip(1);
+        let path = self.path(parts.next().expect("artwork has a path"));
+        let mut art = ArtworkAst {
+            span,
+            path,
+            tolerances: Vec::new(),
+            scales: Vec::new(),
+            translates: Vec::new(),
+            layer: None,
+        };
+        for opt in parts {
+            let rule = opt.as_rule();
+            let value = opt.into_inner().nth(1).expect("an option has a value");
+            match rule {
+                Rule::tolerance_opt => art.tolerances.push(self.number(value)),
+                Rule::scale_opt => art.scales.push(self.number(value)),
+                _ => art.translates.push(self.point(value)),
+            }
+        }
+        art
+    }
+
+    fn include(&mut self, pair: Pair<'_, Rule>) -> IncludeAst {
+        let span = self.span(&pair);
+        let path = self.path(pair.into_inner().nth(1).expect("include has a path"));
+        IncludeAst { span, path }
     }
 
     fn attr(&mut self, attr: Pair<'_, Rule>, widths: &mut Vec<Spanned<f64>>, colors: &mut Vec<Spanned<String>>) {

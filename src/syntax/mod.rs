@@ -99,7 +99,9 @@ fn line_end(src: &str, pos: usize) -> usize {
     src[pos..].find('\n').map_or(src.len(), |i| pos + i)
 }
 
-pub(crate) const ITEM_KEYWORDS: [&str; 7] = ["film", "drawing", "skeleton", "control", "sequence", "cel", "camera"];
+pub(crate) const ITEM_KEYWORDS: [&str; 9] = [
+    "film", "include", "drawings", "drawing", "skeleton", "control", "sequence", "cel", "camera",
+];
 
 /// The start of the first line at or after the error's line (and after the failed item's start) that
 /// begins with a top-level keyword.

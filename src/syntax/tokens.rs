@@ -20,7 +20,7 @@ pub enum TokenKind {
     Number,
     /// `#c84`.
     Color,
-    /// A quoted title, quotes included.
+    /// A quoted title or path, quotes included.
     Str,
     Open,
     Close,
@@ -47,8 +47,10 @@ pub struct Token {
 }
 
 /// Rules whose text is one statement (or item): a line of its own in formatted text.
-const STATEMENTS: [Rule; 22] = [
+const STATEMENTS: [Rule; 24] = [
     Rule::film,
+    Rule::include,
+    Rule::drawings_from,
     Rule::drawing,
     Rule::skeleton,
     Rule::control,
@@ -136,13 +138,13 @@ fn walk(pair: Pair<'_, Rule>, out: &mut Vec<Token>, mark: &mut bool) {
     if statement {
         *mark = true;
     }
-    let leaf = matches!(rule, Rule::string | Rule::rel_time) || pair.clone().into_inner().next().is_none();
+    let leaf = matches!(rule, Rule::string | Rule::path | Rule::rel_time) || pair.clone().into_inner().next().is_none();
     if leaf {
         let span = pair.as_span();
         let kind = match rule {
             Rule::number | Rule::integer | Rule::rel_time => TokenKind::Number,
             Rule::color => TokenKind::Color,
-            Rule::string => TokenKind::Str,
+            Rule::string | Rule::path => TokenKind::Str,
             Rule::open => TokenKind::Open,
             Rule::close => TokenKind::Close,
             Rule::lparen => TokenKind::LParen,

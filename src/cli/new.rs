@@ -1,0 +1,45 @@
+//! `inbetween new NAME`: a small, commented starter scene (one cel, two keys, a skeleton and a control
+//! sequence) that checks and renders as written, so a first film starts from something that works.
+
+use super::scene::{EXIT_OUTPUT, EXIT_USAGE};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Write a starter scene: NAME.dope (refuses to replace an existing file)
+#[derive(clap::Args)]
+pub struct Args {
+    /// The scene's name or path; `.dope` is added when missing
+    pub name: PathBuf,
+}
+
+/// The starter scene; `{title}` is replaced by the scene's name.
+pub const STARTER: &str = include_str!("starter.dope");
+
+pub fn run(args: Args) -> ExitCode {
+    let mut path = args.name;
+    if path.extension().is_none_or(|e| e != "dope") {
+        path.as_mut_os_string().push(".dope");
+    }
+    let title = path
+        .file_stem()
+        .map_or_else(String::new, |s| s.to_string_lossy().replace('"', "'"));
+    if path.exists() || path.is_symlink() {
+        eprintln!("error: `{}` exists; `new` writes only new files", path.display());
+        return ExitCode::from(EXIT_USAGE);
+    }
+    let text = STARTER.replace("{title}", &title);
+    match inbetween::export::write_file_creating(&path, text.as_bytes()) {
+        Ok(()) => {
+            eprintln!(
+                "wrote {}: try `inbetween render {} -o out/{title}_####.png`",
+                path.display(),
+                path.display()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(EXIT_OUTPUT)
+        }
+    }
+}
