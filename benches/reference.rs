@@ -1,6 +1,8 @@
 //! Benchmarks on the reference film (`scenes/reference.dope`, 1920 x 1080, 240 frames), reported as
-//! frames per second: the whole film to PNG files (with and without skeleton control), and each stage
-//! alone on one thread.
+//! frames per second: the whole film to PNG files (with and without skeleton control, with each
+//! rasteriser), and each stage alone on one thread: raster per backend on the sparse reference frames
+//! (27 strokes) and on a dense frame (the reference geometry repeated 75 times: 2,025 strokes), EXR
+//! encoding per compression.
 //!
 //! `cargo bench` — throughput lines read "items/s" = frames/s.
 
@@ -9,6 +11,7 @@ use divan::{Bencher, black_box};
 use inbetween::export::{FramePattern, PngCompression};
 use inbetween::model::Sheet;
 
+use inbetween::paint::Raster;
 use inbetween::{batch, export, frame, paint};
 
 fn main() {
@@ -79,6 +82,16 @@ fn film_to_png_files(bencher: Bencher) {
     render_all(bencher, reference());
 }
 
+/// The whole film to PNG files with all cores, rasterised by vello_cpu (`--raster vello`).
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn film_to_png_files_vello(bencher: Bencher) {
+    let look = batch::Look {
+        raster: Raster::Vello,
+        ..Default::default()
+    };
+    render_as(bencher, reference(), "png", look);
+}
+
 /// The same film without skeleton control (the tube static), to measure what skeletons cost.
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn film_to_png_files_without_skeletons(bencher: Bencher) {
@@ -109,19 +122,71 @@ fn evaluate_one_thread(bencher: Bencher) {
     });
 }
 
-/// Stage 2 alone: rasterising every (pre-composed) frame, one thread.
-#[divan::bench(sample_count = 3, sample_size = 1)]
-fn raster_one_thread(bencher: Bencher) {
+/// Every fourth frame of the reference film, composed.
+fn sparse_frames() -> Vec<frame::Frame> {
     let sheet = reference();
-    let frames: Vec<_> = (0..sheet.film.frames)
+    (0..sheet.film.frames)
         .step_by(4)
         .map(|n| frame::frame(&sheet, n))
-        .collect();
+        .collect()
+}
+
+/// A dense frame: the reference film's middle key frame with its planes repeated 75 times (2,025
+/// strokes), each copy shifted on a grid and staying in the frame.
+fn dense_frame() -> frame::Frame {
+    let mut f = frame::frame(&reference(), 120);
+    let planes = std::mem::take(&mut f.planes);
+    for i in 0..75 {
+        let shift = glam::DVec2::new(f64::from(i % 15) * 24.0 - 168.0, f64::from(i / 15) * 30.0 - 60.0);
+        for plane in &planes {
+            let mut p = plane.clone();
+            p.skeleton = None;
+            p.strokes
+                .iter_mut()
+                .flat_map(|s| s.points.iter_mut())
+                .for_each(|q| *q += shift);
+            p.fills
+                .iter_mut()
+                .flat_map(|s| s.points.iter_mut())
+                .for_each(|q| *q += shift);
+            f.planes.push(p);
+        }
+    }
+    let strokes: usize = f.planes.iter().map(|p| p.strokes.len()).sum();
+    assert!(strokes >= 2000, "{strokes} strokes");
+    f
+}
+
+fn raster_frames(bencher: Bencher, frames: &[frame::Frame], raster: Raster) {
     bencher.counter(ItemsCount::new(frames.len())).bench_local(|| {
-        for f in &frames {
-            black_box(paint::raster(f));
+        for f in frames {
+            black_box(paint::raster_with(f, paint::Pass::Composite, raster));
         }
     });
+}
+
+/// Stage 2 alone: rasterising every fourth (pre-composed) frame, one thread, tiny-skia.
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn raster_one_thread(bencher: Bencher) {
+    raster_frames(bencher, &sparse_frames(), Raster::TinySkia);
+}
+
+/// The same with vello_cpu.
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn raster_one_thread_vello(bencher: Bencher) {
+    raster_frames(bencher, &sparse_frames(), Raster::Vello);
+}
+
+/// A dense frame (2,025 strokes), one thread, tiny-skia.
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn raster_dense_frame(bencher: Bencher) {
+    raster_frames(bencher, &[dense_frame()], Raster::TinySkia);
+}
+
+/// A dense frame (2,025 strokes), one thread, vello_cpu.
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn raster_dense_frame_vello(bencher: Bencher) {
+    raster_frames(bencher, &[dense_frame()], Raster::Vello);
 }
 
 /// Stage 3 alone: PNG encoding (fast) of rasterised frames, one thread.
@@ -130,7 +195,7 @@ fn encode_png_one_thread(bencher: Bencher) {
     let sheet = reference();
     let pixmaps: Vec<_> = (0..sheet.film.frames)
         .step_by(24)
-        .map(|n| batch::frame_pixmap(&sheet, n))
+        .map(|n| batch::frame_pixmap(&sheet, n, Default::default()))
         .collect();
     let mut out = Vec::new();
     bencher.counter(ItemsCount::new(pixmaps.len())).bench_local(|| {
@@ -138,6 +203,40 @@ fn encode_png_one_thread(bencher: Bencher) {
             out.clear();
             export::encode_png(p, PngCompression::Fast, &mut out).expect("encode");
             black_box(&out);
+        }
+    });
+}
+
+/// EXR encoding (half floats, one layer) of rasterised frames, one thread, per compression.
+#[divan::bench(
+    sample_count = 3,
+    sample_size = 1,
+    args = ["none", "rle", "zips", "zip", "piz", "pxr24", "b44", "b44a"]
+)]
+fn encode_exr_one_thread(bencher: Bencher, compression: &str) {
+    use export::ExrCompression as C;
+    let compression = match compression {
+        "none" => C::None,
+        "rle" => C::Rle,
+        "zips" => C::Zips,
+        "zip" => C::Zip,
+        "piz" => C::Piz,
+        "pxr24" => C::Pxr24,
+        "b44" => C::B44,
+        _ => C::B44a,
+    };
+    let sheet = reference();
+    let pixmaps: Vec<_> = (0..sheet.film.frames)
+        .step_by(60)
+        .map(|n| batch::frame_pixmap(&sheet, n, Default::default()))
+        .collect();
+    bencher.counter(ItemsCount::new(pixmaps.len())).bench_local(|| {
+        for (n, p) in pixmaps.iter().enumerate() {
+            let layers = [export::ExrLayer {
+                prefix: String::new(),
+                pixmap: p,
+            }];
+            black_box(export::encode_exr_with(&layers, 24.0, n as u32, false, compression).expect("encode"));
         }
     });
 }

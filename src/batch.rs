@@ -378,6 +378,8 @@ pub struct Look {
     pub float: bool,
     /// EXR: the compression.
     pub exr_compression: export::ExrCompression,
+    /// Which rasteriser draws the pixels.
+    pub raster: paint::Raster,
 }
 
 impl Look {
@@ -399,12 +401,12 @@ impl Look {
 
 /// One frame's pixels with a look applied.
 pub fn frame_pixmap_with(sheet: &Sheet, number: u32, look: &Look) -> Pixmap {
-    paint::raster_pass(&look.frame(sheet, number), look.pass)
+    paint::raster_with(&look.frame(sheet, number), look.pass, look.raster)
 }
 
-/// Renders one frame to pixels, without writing anything.
-pub fn frame_pixmap(sheet: &Sheet, number: u32) -> Pixmap {
-    paint::raster(&frame::frame(sheet, number))
+/// Renders one frame to pixels with a rasteriser, without writing anything.
+pub fn frame_pixmap(sheet: &Sheet, number: u32, raster: paint::Raster) -> Pixmap {
+    paint::raster_with(&frame::frame(sheet, number), Pass::Composite, raster)
 }
 
 /// Time spent in each stage, summed over all workers.
@@ -462,7 +464,7 @@ fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, Error> {
 fn options_of(job: &Job<'_>) -> String {
     let l = &job.look;
     format!(
-        "format {:?}, pass {:?}, cels {:?}, occlusion {}, transparent {}, skeletons {}, layers {}, float {}, png {:?}, exr {:?}",
+        "format {:?}, pass {:?}, cels {:?}, occlusion {}, transparent {}, skeletons {}, layers {}, float {}, png {:?}, exr {:?}{}",
         job.pattern.format,
         l.pass,
         l.cels,
@@ -472,7 +474,12 @@ fn options_of(job: &Job<'_>) -> String {
         l.layers,
         l.float,
         job.compression,
-        l.exr_compression
+        l.exr_compression,
+        // Said only when not the reference, so manifests written before `--raster` still match.
+        match l.raster {
+            paint::Raster::TinySkia => String::new(),
+            other => format!(", raster {other:?}"),
+        }
     )
 }
 
@@ -517,6 +524,7 @@ pub fn render(job: &Job<'_>, on_frame: &(dyn Fn(&Written<'_>) + Sync)) -> Result
         layers: job.look.layers,
         float: job.look.float,
         exr: job.look.exr_compression,
+        raster: job.look.raster,
     };
     let format = job.pattern.format;
     let options = options_of(job);
@@ -663,7 +671,7 @@ pub fn verify(job: &VerifyJob<'_>) -> Result<Vec<FrameResult>, Error> {
     let mut results: Vec<FrameResult> = pool(job.threads)?.install(|| {
         job.frames
             .par_iter()
-            .map(|&frame| verify::check_frame(job, frame, &frame_pixmap(job.sheet, frame)))
+            .map(|&frame| verify::check_frame(job, frame, &frame_pixmap(job.sheet, frame, job.raster)))
             .collect::<Result<Vec<_>, ExportError>>()
     })?;
     if job.frames_from_scene {
@@ -693,6 +701,7 @@ pub fn preview(
     frames: &FrameSet,
     scale: f64,
     threads: Option<usize>,
+    raster: paint::Raster,
     preview: &mut Preview,
     on_frame: &(dyn Fn(u32) + Sync),
 ) -> Result<(), String> {
@@ -704,7 +713,7 @@ pub fn preview(
             chunk
                 .par_iter()
                 .map(|&n| {
-                    let p = paint::resample::scale(&frame_pixmap(sheet, n), scale);
+                    let p = paint::resample::scale(&frame_pixmap(sheet, n, raster), scale);
                     on_frame(n);
                     p
                 })

@@ -2,9 +2,10 @@
 
 use inbetween::batch;
 use inbetween::export::{FramePattern, PngCompression};
+use inbetween::paint::Raster;
 use std::path::Path;
 
-fn render_to(dir: &Path, threads: usize) -> Vec<(String, Vec<u8>)> {
+fn render_to(dir: &Path, threads: usize, raster: Raster) -> Vec<(String, Vec<u8>)> {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/reference.dope");
     let text = std::fs::read_to_string(path).expect("reference scene");
     let sheet = inbetween::check("scenes/reference.dope", &text)
@@ -18,7 +19,10 @@ fn render_to(dir: &Path, threads: usize) -> Vec<(String, Vec<u8>)> {
         pattern: &pattern,
         compression: PngCompression::Fast,
         threads: Some(threads),
-        look: Default::default(),
+        look: batch::Look {
+            raster,
+            ..Default::default()
+        },
         farm: Default::default(),
     };
     let stats = batch::render(&job, &|_| {}).expect("render");
@@ -39,14 +43,23 @@ fn render_to(dir: &Path, threads: usize) -> Vec<(String, Vec<u8>)> {
 
 #[test]
 fn one_and_four_threads_write_the_same_bytes() {
+    same_bytes_for_any_thread_count(Raster::TinySkia);
+}
+
+#[test]
+fn one_and_four_threads_write_the_same_bytes_with_vello() {
+    same_bytes_for_any_thread_count(Raster::Vello);
+}
+
+fn same_bytes_for_any_thread_count(raster: Raster) {
     let (a, b, c) = (
         tempfile::tempdir().unwrap(),
         tempfile::tempdir().unwrap(),
         tempfile::tempdir().unwrap(),
     );
-    let one = render_to(a.path(), 1);
-    let four = render_to(b.path(), 4);
-    let again = render_to(c.path(), 4);
+    let one = render_to(a.path(), 1, raster);
+    let four = render_to(b.path(), 4, raster);
+    let again = render_to(c.path(), 4, raster);
     assert_eq!(one.len(), 16);
     assert!(
         one.iter()
@@ -59,6 +72,12 @@ fn one_and_four_threads_write_the_same_bytes() {
 
 #[test]
 fn passes_and_subsets_are_deterministic_too() {
+    for raster in [Raster::TinySkia, Raster::Vello] {
+        passes_and_subsets_deterministic(raster);
+    }
+}
+
+fn passes_and_subsets_deterministic(raster: Raster) {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/two_cels.dope");
     let text = std::fs::read_to_string(path).expect("two_cels scene");
     let sheet = inbetween::check("scenes/two_cels.dope", &text)
@@ -77,6 +96,7 @@ fn passes_and_subsets_are_deterministic_too() {
                 pass: inbetween::paint::Pass::Lines,
                 cels: Some(vec![0]),
                 transparent: true,
+                raster,
                 ..Default::default()
             },
             farm: Default::default(),
@@ -93,5 +113,8 @@ fn passes_and_subsets_are_deterministic_too() {
     };
     let (one, four) = (render(1), render(4));
     assert_eq!(one.len(), sheet.film.frames as usize);
-    assert!(one == four, "lines pass of a subset differs between 1 and 4 threads");
+    assert!(
+        one == four,
+        "{raster:?}: lines pass of a subset differs between 1 and 4 threads"
+    );
 }

@@ -56,6 +56,7 @@ fn every_scene_matches_its_golden_frames() {
             update: bless,
             exr: false,
             threads: None,
+            raster: Default::default(),
         };
         for r in batch::verify(&job).expect("verify writes its diff images") {
             if bless {

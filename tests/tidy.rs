@@ -166,6 +166,11 @@ fn each_outside_crate_stays_in_its_stage() {
         "pixels live in paint, export, verify and batch"
     );
     assert_eq!(
+        stages_using("vello_cpu"),
+        set(&["paint"]),
+        "the second rasteriser is paint's alone"
+    );
+    assert_eq!(
         stages_using("codespan_reporting"),
         set(&["cli", "diag"]),
         "only diag renders and the CLI prints"

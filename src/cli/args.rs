@@ -44,6 +44,30 @@ impl Jobs {
     }
 }
 
+/// Which rasteriser draws the frames.
+#[derive(Args)]
+pub struct Raster {
+    /// The rasteriser: `tiny-skia` (the reference; goldens are made with it) or `vello` (vello_cpu,
+    /// faster, within the tolerance the README states of tiny-skia)
+    #[arg(long, value_enum, value_name = "BACKEND", default_value_t = RasterArg::TinySkia)]
+    pub raster: RasterArg,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RasterArg {
+    TinySkia,
+    Vello,
+}
+
+impl Raster {
+    pub fn backend(&self) -> inbetween::paint::Raster {
+        match self.raster {
+            RasterArg::TinySkia => inbetween::paint::Raster::TinySkia,
+            RasterArg::Vello => inbetween::paint::Raster::Vello,
+        }
+    }
+}
+
 /// Quiet output.
 #[derive(Args)]
 pub struct Quiet {

@@ -1,6 +1,6 @@
 //! `inbetween preview`: the paper's ANIMATE display, the film looping in a GIF, APNG or video file.
 
-use super::args::{Frames, Jobs, Quiet, Scene, parse_scale};
+use super::args::{Frames, Jobs, Quiet, Raster, Scene, parse_scale};
 use super::scene::{EXIT_OUTPUT, EXIT_USAGE, load, plural, progress};
 use inbetween::batch::{self, FrameSet};
 use inbetween::export::{Preview, PreviewFormat};
@@ -30,6 +30,8 @@ pub struct Args {
     #[command(flatten)]
     jobs: Jobs,
     #[command(flatten)]
+    raster: Raster,
+    #[command(flatten)]
     quiet: Quiet,
 }
 
@@ -47,7 +49,14 @@ pub fn run(args: Args) -> ExitCode {
     let count = frames.len();
     let bar = progress(count as u64, quiet);
     let start = std::time::Instant::now();
-    let result = write(sheet, &args.output, &frames, args.scale, args.jobs.threads(), &bar);
+    let result = write(
+        sheet,
+        &args.output,
+        &frames,
+        (args.scale, args.raster.backend()),
+        args.jobs.threads(),
+        &bar,
+    );
     bar.finish_and_clear();
     match result {
         Ok(()) => {
@@ -73,7 +82,7 @@ pub fn write(
     sheet: &Sheet,
     output: &Path,
     frames: &FrameSet,
-    scale: f64,
+    (scale, raster): (f64, inbetween::paint::Raster),
     threads: Option<usize>,
     bar: &ProgressBar,
 ) -> Result<(), (u8, String)> {
@@ -84,6 +93,7 @@ pub fn write(
     );
     let mut preview =
         Preview::create(format, output, w, h, sheet.film.rate, frames.len() as u32).map_err(|e| (EXIT_OUTPUT, e))?;
-    batch::preview(sheet, frames, scale, threads, &mut preview, &|_| bar.inc(1)).map_err(|e| (EXIT_OUTPUT, e))?;
+    batch::preview(sheet, frames, scale, threads, raster, &mut preview, &|_| bar.inc(1))
+        .map_err(|e| (EXIT_OUTPUT, e))?;
     preview.finish().map_err(|e| (EXIT_OUTPUT, e))
 }

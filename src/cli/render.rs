@@ -1,6 +1,6 @@
 //! `inbetween render`: frames of a scene to numbered PNG, EXR or SVG files.
 
-use super::args::{Cels, Frames, Jobs, Quiet, Scene};
+use super::args::{Cels, Frames, Jobs, Quiet, Raster, Scene};
 use super::scene::{load, output_failed, plural, progress, usage};
 use clap::ValueEnum;
 use inbetween::batch::{self, Farm, ShardSpec, Written};
@@ -25,6 +25,8 @@ pub struct Args {
     frames: Frames,
     #[command(flatten)]
     jobs: Jobs,
+    #[command(flatten)]
+    raster: Raster,
     #[command(flatten)]
     quiet: Quiet,
     /// PNG encoder effort
@@ -240,6 +242,7 @@ pub fn run(args: Args) -> ExitCode {
             layers: args.layers,
             float: args.float,
             exr_compression: args.exr_compression.into(),
+            raster: args.raster.backend(),
         },
         farm: Farm {
             shard,

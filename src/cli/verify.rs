@@ -1,6 +1,6 @@
 //! `inbetween verify`: chosen frames against golden references, with HTML and JUnit reports.
 
-use super::args::{Jobs, Quiet, parse_unit};
+use super::args::{Jobs, Quiet, Raster, parse_unit};
 use super::scene::{EXIT_SCENE, EXIT_USAGE, load, output_failed};
 use inbetween::batch::{self, FrameSpec, ShardSpec, VerifyJob};
 use inbetween::{export, verify};
@@ -64,6 +64,8 @@ pub struct Args {
     diff_dir: PathBuf,
     #[command(flatten)]
     jobs: Jobs,
+    #[command(flatten)]
+    raster: Raster,
     #[command(flatten)]
     quiet: Quiet,
 }
@@ -149,13 +151,14 @@ pub fn run(args: Args) -> ExitCode {
             scene_errors += 1;
             continue;
         }
-        if !args.golden.join(&name).exists() && !args.update {
-            if let Some(similar) = verify::similar_folder(&args.golden, &name) {
-                eprintln!(
-                    "note: {} has no folder `{name}`; was the scene called `{similar}`?",
-                    args.golden.display()
-                );
-            }
+        if !args.golden.join(&name).exists()
+            && !args.update
+            && let Some(similar) = verify::similar_folder(&args.golden, &name)
+        {
+            eprintln!(
+                "note: {} has no folder `{name}`; was the scene called `{similar}`?",
+                args.golden.display()
+            );
         }
         let job = VerifyJob {
             sheet,
@@ -168,6 +171,7 @@ pub fn run(args: Args) -> ExitCode {
             update: args.update,
             exr: args.exr,
             threads: args.jobs.threads(),
+            raster: args.raster.backend(),
         };
         match batch::verify(&job) {
             Ok(scene_results) => {
@@ -185,10 +189,10 @@ pub fn run(args: Args) -> ExitCode {
         (args.report.as_ref(), verify::html_report(&results)),
         (args.junit.as_ref(), verify::junit(&results)),
     ] {
-        if let Some(path) = path {
-            if let Err(e) = export::write_file_creating(path, text.as_bytes()) {
-                return output_failed(&e);
-            }
+        if let Some(path) = path
+            && let Err(e) = export::write_file_creating(path, text.as_bytes())
+        {
+            return output_failed(&e);
         }
     }
     println!("verify: {}", verify::summary(&results));

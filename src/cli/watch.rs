@@ -1,6 +1,6 @@
 //! `inbetween watch`: render, then render again whenever a file of the scene changes.
 
-use super::args::{Frames, Jobs, Scene, parse_scale};
+use super::args::{Frames, Jobs, Raster, Scene, parse_scale};
 use super::scene::{load, output_failed, plural, usage};
 use inbetween::batch;
 use inbetween::export::{FramePattern, PngCompression, PreviewFormat};
@@ -30,6 +30,8 @@ pub struct Args {
     scale: f64,
     #[command(flatten)]
     jobs: Jobs,
+    #[command(flatten)]
+    raster: Raster,
     /// Stop after this many builds, good or not (for scripts and tests), with the exit status of the
     /// last one; default: watch until interrupted
     #[arg(long, value_name = "N")]
@@ -92,7 +94,7 @@ pub fn run(args: Args) -> ExitCode {
                                     sheet,
                                     Path::new(output),
                                     &frames,
-                                    args.scale,
+                                    (args.scale, args.raster.backend()),
                                     args.jobs.threads(),
                                     &ProgressBar::hidden(),
                                 )
@@ -107,7 +109,10 @@ pub fn run(args: Args) -> ExitCode {
                                         pattern,
                                         compression: PngCompression::Fast,
                                         threads: args.jobs.threads(),
-                                        look: batch::Look::default(),
+                                        look: batch::Look {
+                                            raster: args.raster.backend(),
+                                            ..Default::default()
+                                        },
                                         farm: batch::Farm::default(),
                                     };
                                     batch::render(&job, &|_| {}).map(|_| ()).map_err(|e| e.to_string())

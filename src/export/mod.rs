@@ -138,12 +138,13 @@ impl Format {
     pub fn render(self, sheet: &Sheet, frame: &Frame, pass: Pass, settings: &Settings) -> Vec<(String, Pixmap)> {
         match self {
             Format::Svg => Vec::new(),
-            Format::Png => vec![(String::new(), paint::raster_pass(frame, pass))],
+            Format::Png => vec![(String::new(), paint::raster_with(frame, pass, settings.raster))],
             Format::Exr => {
-                let mut images = vec![(String::new(), paint::raster_pass(frame, pass))];
+                let raster = |frame: &Frame, pass| paint::raster_with(frame, pass, settings.raster);
+                let mut images = vec![(String::new(), raster(frame, pass))];
                 if settings.layers {
-                    images.push(("lines".into(), paint::raster_pass(frame, Pass::Lines)));
-                    images.push(("surfaces".into(), paint::raster_pass(frame, Pass::Surfaces)));
+                    images.push(("lines".into(), raster(frame, Pass::Lines)));
+                    images.push(("surfaces".into(), raster(frame, Pass::Surfaces)));
                     for (index, cel) in sheet.cels.iter().enumerate() {
                         let only = [index];
                         let options = Options {
@@ -154,7 +155,7 @@ impl Format {
                         };
                         let mut alone = frame::frame_with(sheet, frame.number, options);
                         alone.background = None;
-                        images.push((format!("cel_{}", cel.name), paint::raster(&alone)));
+                        images.push((format!("cel_{}", cel.name), raster(&alone, Pass::Composite)));
                     }
                 }
                 images
@@ -212,6 +213,8 @@ pub struct Settings {
     pub float: bool,
     /// EXR: the compression.
     pub exr: ExrCompression,
+    /// Which rasteriser draws the pixels (`--raster`).
+    pub raster: paint::Raster,
 }
 
 impl PreviewFormat {

@@ -1,4 +1,4 @@
-//! Frames → pixels and pictures: the raster backend (tiny-skia), the skeleton overlay, the one box
+//! Frames → pixels and pictures: the raster (tiny-skia, the reference, or vello_cpu), the skeleton overlay, the one box
 //! filter, hidden-line vectors and the INBETWEEN / contact-sheet overviews. Pure functions of frames;
 //! nothing here writes a file.
 
@@ -8,7 +8,7 @@ mod raster;
 pub mod resample;
 pub mod vector;
 
-pub use raster::{Pass, raster, raster_pass};
+pub use raster::{Canvas, Pass, Raster, Skia, raster, raster_pass, raster_with};
 
 use crate::model::Rgba;
 use glam::DVec2;

@@ -1,9 +1,8 @@
 //! The one skeleton painter: boundaries thin, the core thicker, its nodes as dots — the paper's stick
-//! figure, over frames (`--show-skeletons`) and in the INBETWEEN display.
+//! figure, over frames (`--show-skeletons`, either raster backend) and in the INBETWEEN display.
 
-use super::{line, path};
-use crate::model::Skeleton;
-use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Transform};
+use super::raster::Canvas;
+use crate::model::{Rgba, Skeleton};
 
 /// The skeleton's colour, as every overlay (raster and SVG) draws it.
 pub const BONE: [u8; 3] = [232, 64, 42];
@@ -11,8 +10,7 @@ pub const BONE: [u8; 3] = [232, 64, 42];
 /// Draws a skeleton: strong (key frames, overlays: core 2 px, dots of radius 3, boundaries at alpha 140)
 /// or light (in-betweens: core 1 px at alpha 80, dots of radius 2, boundaries at alpha 40); boundaries
 /// only when asked for.
-pub fn skeleton(pixmap: &mut Pixmap, sk: &Skeleton, strong: bool, boundaries: bool, paint: &mut Paint) {
-    let [r, g, b] = BONE;
+pub fn skeleton(canvas: &mut impl Canvas, sk: &Skeleton, strong: bool, boundaries: bool) {
     let (alpha, width, dot, edge) = if strong {
         (255, 2.0, 3.0, 140)
     } else {
@@ -20,21 +18,25 @@ pub fn skeleton(pixmap: &mut Pixmap, sk: &Skeleton, strong: bool, boundaries: bo
     };
     for piece in &sk.pieces {
         if boundaries {
-            paint.set_color(Color::from_rgba8(r, g, b, edge));
             for boundary in [&piece.plus, &piece.minus] {
-                if let Some(p) = path(boundary, false) {
-                    pixmap.stroke_path(&p, paint, &line(1.0), Transform::identity(), None);
-                }
+                canvas.stroke(boundary, false, 1.0, bone(edge));
             }
         }
-        paint.set_color(Color::from_rgba8(r, g, b, alpha));
-        if let Some(p) = path(&piece.core, false) {
-            pixmap.stroke_path(&p, paint, &line(width), Transform::identity(), None);
-        }
+        canvas.stroke(&piece.core, false, width, bone(alpha));
         for node in &piece.core {
-            if let Some(d) = PathBuilder::from_circle(node.x as f32, node.y as f32, dot) {
-                pixmap.fill_path(&d, paint, FillRule::Winding, Transform::identity(), None);
-            }
+            canvas.dot(*node, dot, bone(alpha));
         }
+    }
+}
+
+/// [`BONE`] at an alpha of 0-255, as tiny-skia's `Color::from_rgba8` makes it.
+fn bone(alpha: u8) -> Rgba {
+    let [r, g, b] = BONE;
+    let unit = |v: u8| f32::from(v) / 255.0;
+    Rgba {
+        r: unit(r),
+        g: unit(g),
+        b: unit(b),
+        a: unit(alpha),
     }
 }

@@ -116,7 +116,7 @@ pub fn onion(sheet: &Sheet, options: &OnionOptions) -> Pixmap {
     for want_strong in [false, true] {
         for (_, _, frame) in frames.iter().filter(|(f, _, _)| strong(*f) == want_strong) {
             for sk in frame.planes.iter().filter_map(|p| p.skeleton.as_ref()) {
-                stick_figure(&mut pixmap, sk, want_strong, options.boundaries, &mut paint);
+                stick_figure(&mut pixmap, sk, want_strong, options.boundaries);
             }
         }
     }
@@ -257,8 +257,8 @@ fn draw_drawings(pixmap: &mut Pixmap, frame: &Frame, ink: f32, fills: f32, paint
 }
 
 /// The stick figure: core lines and node dots; boundaries thin when asked for.
-fn stick_figure(pixmap: &mut Pixmap, sk: &Skeleton, strong: bool, boundaries: bool, paint: &mut Paint) {
-    overlay::skeleton(pixmap, sk, strong, boundaries, paint);
+fn stick_figure(pixmap: &mut Pixmap, sk: &Skeleton, strong: bool, boundaries: bool) {
+    overlay::skeleton(&mut super::Skia::new(pixmap), sk, strong, boundaries);
 }
 
 /// What a trail follows: a skeleton node (cel, piece, node) or a stroke end (cel, stroke, last?).

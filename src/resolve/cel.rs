@@ -339,10 +339,10 @@ impl Resolver {
         if let Some(s) = def_span(na) {
             d.related.push((s, format!("`{na}` is drawn here")));
         }
-        if let Some(s) = def_span(nb) {
-            if na != nb {
-                d.related.push((s, format!("`{nb}` is drawn here")));
-            }
+        if let Some(s) = def_span(nb)
+            && na != nb
+        {
+            d.related.push((s, format!("`{nb}` is drawn here")));
         }
         d.hints.push(
             "stroke k of one key drawing is in-betweened with stroke k of the next: draw both with the same strokes and fills, in the same order"

@@ -266,21 +266,21 @@ impl Resolver {
                 .map(|r| (r.shape(), format!("the cel's skeleton `{}` has", sn.value), sn.span)),
             _ => None,
         };
-        if let (Some(r), Some((shape, what, span)), Some(sn)) = (&reference, &standard, &cel_skeleton) {
-            if r.shape() != *shape {
-                self.error(
-                    sn.span,
-                    format!(
-                        "the skeleton `{}` has {} but {what} {}",
-                        sn.value,
-                        describe_shape(&r.shape()),
-                        describe_shape(shape)
-                    ),
-                )
-                .label("not compatible with the cel's control sequence")
-                .related_to(*span, "the control sequence");
-                return None;
-            }
+        if let (Some(r), Some((shape, what, span)), Some(sn)) = (&reference, &standard, &cel_skeleton)
+            && r.shape() != *shape
+        {
+            self.error(
+                sn.span,
+                format!(
+                    "the skeleton `{}` has {} but {what} {}",
+                    sn.value,
+                    describe_shape(&r.shape()),
+                    describe_shape(shape)
+                ),
+            )
+            .label("not compatible with the cel's control sequence")
+            .related_to(*span, "the control sequence");
+            return None;
         }
         // Without `skeleton`, the reference is the control sequence's first pose.
         let reference = reference.or_else(|| control.as_ref().map(|c| c.keys[0].pose.clone()));

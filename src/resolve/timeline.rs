@@ -111,23 +111,23 @@ impl Resolver {
                     ok &= good;
                     let law = self.single(k.laws(), wording.law).cloned();
                     let taper = self.taper(&law);
-                    if let Some(prev) = out.keys.last() {
-                        if frame <= prev.frame {
-                            let (prev_frame, prev_span) = (prev.frame, prev.placed);
-                            self.error(
-                                time.span,
-                                format!(
-                                    "this {} at frame {frame} is not after {} at frame {prev_frame}",
-                                    wording.key, wording.previous
-                                ),
-                            )
-                            .label(wording.order_label)
-                            .related_to(
-                                prev_span,
-                                format!("{} is at frame {prev_frame}", wording.previous_named),
-                            );
-                            ok = false;
-                        }
+                    if let Some(prev) = out.keys.last()
+                        && frame <= prev.frame
+                    {
+                        let (prev_frame, prev_span) = (prev.frame, prev.placed);
+                        self.error(
+                            time.span,
+                            format!(
+                                "this {} at frame {frame} is not after {} at frame {prev_frame}",
+                                wording.key, wording.previous
+                            ),
+                        )
+                        .label(wording.order_label)
+                        .related_to(
+                            prev_span,
+                            format!("{} is at frame {prev_frame}", wording.previous_named),
+                        );
+                        ok = false;
                     }
                     if !self.within_limit(frame, time.span) {
                         return None;
@@ -229,10 +229,11 @@ impl Resolver {
             let offset = start + r * seq.end;
             for k in &seq.keys {
                 let frame = offset + k.frame;
-                if let Some(prev) = out.keys.last() {
-                    if frame <= prev.frame {
-                        let (prev_frame, prev_span) = (prev.frame, prev.placed);
-                        let d = self
+                if let Some(prev) = out.keys.last()
+                    && frame <= prev.frame
+                {
+                    let (prev_frame, prev_span) = (prev.frame, prev.placed);
+                    let d = self
                             .error(
                                 span,
                                 format!(
@@ -242,14 +243,13 @@ impl Resolver {
                             .label(format!("`{}` starts at frame {offset}", name.value))
                             .related_to(k.origin, "this key of the sequence")
                             .related_to(prev_span, format!("the previous key is at frame {prev_frame}"));
-                        if !seq.explicit_length {
-                            d.hints.push(format!(
-                                "give `{}` a `length` so that plays follow each other",
-                                name.value
-                            ));
-                        }
-                        return false;
+                    if !seq.explicit_length {
+                        d.hints.push(format!(
+                            "give `{}` a `length` so that plays follow each other",
+                            name.value
+                        ));
                     }
+                    return false;
                 }
                 out.keys.push(Event {
                     frame,

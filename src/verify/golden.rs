@@ -29,6 +29,8 @@ pub struct VerifyJob<'a> {
     /// New references are EXR files (compared as floats) instead of PNG.
     pub exr: bool,
     pub threads: Option<usize>,
+    /// Which rasteriser draws the frames (the goldens are tiny-skia's, the reference).
+    pub raster: crate::paint::Raster,
 }
 
 /// A frame in the form its golden is compared in.

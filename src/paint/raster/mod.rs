@@ -1,0 +1,134 @@
+//! A [`Frame`] → pixels: anti-aliased, painted bottom plane first, by one of two backends.
+//!
+//! Each plane paints its fills (non-zero winding) and then strokes its lines with round joins and caps,
+//! so upper planes cover lower ones: the composite with hidden lines and surfaces removed by plane order.
+//! The lines and surfaces passes keep ink or paint only; in the lines pass a plane's paint erases the
+//! ink below it instead of covering it. Every path is rasterised exactly once.
+//!
+//! What is drawn is decided here, once ([`planes`], [`overlays`]), against the [`Canvas`] both backends
+//! implement; a backend only says how a fill, a stroke and a dot are put down and how the background
+//! goes under them. tiny-skia ([`skia`]) is the reference the goldens are made with; vello_cpu
+//! ([`vello`]) is the fast one, within a stated tolerance of it (README, `tests/raster_fidelity.rs`).
+
+mod skia;
+mod vello;
+
+pub use skia::Skia;
+
+use super::overlay;
+use crate::frame::{Frame, Plane};
+use crate::model::Rgba;
+use glam::DVec2;
+use tiny_skia::Pixmap;
+
+/// Which image of the composite playback to produce (the paper's "composite line image with hidden
+/// lines removed and a composite surface sequence", and their composite).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Pass {
+    /// Paint and ink of every plane, bottom to top.
+    #[default]
+    Composite,
+    /// Only ink (strokes); each plane's paint still hides the ink of the planes below: hidden lines removed.
+    Lines,
+    /// Only paint (fills), composited by plane order.
+    Surfaces,
+}
+
+/// The rasteriser that turns a frame into pixels (`--raster`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Raster {
+    /// tiny-skia: the reference, which the goldens are made with.
+    #[default]
+    TinySkia,
+    /// vello_cpu (its u8 pipeline, one thread per frame, SIMD level pinned): faster, within the
+    /// tolerance `tests/raster_fidelity.rs` states of tiny-skia.
+    Vello,
+}
+
+/// A surface the raster draws on. Colours are straight (not premultiplied) RGBA.
+pub trait Canvas {
+    /// Fills a closed polygon with the non-zero rule; with `erase`, removes what lies below instead
+    /// (destination-out), by the fill's coverage and alpha.
+    fn fill(&mut self, points: &[DVec2], color: Rgba, erase: bool);
+    /// Strokes a polyline `width` pixels wide with round joins and caps.
+    fn stroke(&mut self, points: &[DVec2], closed: bool, width: f32, color: Rgba);
+    /// Fills a disc.
+    fn dot(&mut self, center: DVec2, radius: f32, color: Rgba);
+}
+
+/// Rasterises a frame's composite with the reference backend. The pixmap is premultiplied RGBA.
+pub fn raster(frame: &Frame) -> Pixmap {
+    raster_pass(frame, Pass::Composite)
+}
+
+/// Rasterises one pass of a frame with the reference backend.
+pub fn raster_pass(frame: &Frame, pass: Pass) -> Pixmap {
+    raster_with(frame, pass, Raster::TinySkia)
+}
+
+/// Rasterises one pass of a frame with a backend. Occluding planes (cels left out of a `--cels`
+/// subset) only hide what is below them.
+pub fn raster_with(frame: &Frame, pass: Pass, backend: Raster) -> Pixmap {
+    match backend {
+        Raster::TinySkia => skia::raster(frame, pass),
+        Raster::Vello => vello::raster(frame, pass),
+    }
+}
+
+/// Whether the pass erases (the lines pass, or occluders): hiding without painting removes what lies
+/// below, and the background must not be removed with it, so it goes under the planes afterwards.
+fn erases(frame: &Frame, pass: Pass) -> bool {
+    pass == Pass::Lines || frame.planes.iter().any(|p| p.occluder)
+}
+
+/// What a plane does in a pass: (paints its fills, erases with its fills, inks its strokes).
+fn roles(plane: &Plane, pass: Pass) -> (bool, bool, bool) {
+    match (plane.occluder, pass) {
+        (true, _) => (false, true, false),
+        (false, Pass::Composite) => (true, false, true),
+        (false, Pass::Lines) => (false, true, true),
+        (false, Pass::Surfaces) => (true, false, false),
+    }
+}
+
+/// The planes, bottom to top: per plane its fills (painting or erasing), then its strokes.
+fn planes(canvas: &mut impl Canvas, frame: &Frame, pass: Pass) {
+    for plane in &frame.planes {
+        let (paint_fills, erase_fills, ink) = roles(plane, pass);
+        if paint_fills || erase_fills {
+            for fill in &plane.fills {
+                canvas.fill(&fill.points, fill.color, erase_fills);
+            }
+        }
+        if ink {
+            for stroke in &plane.strokes {
+                canvas.stroke(&stroke.points, stroke.closed, stroke.width as f32, stroke.color);
+            }
+        }
+    }
+}
+
+/// Skeleton overlays (`--show-skeletons`), over every plane and the background.
+fn overlays(canvas: &mut impl Canvas, frame: &Frame) {
+    for sk in frame.planes.iter().filter_map(|p| p.skeleton.as_ref()) {
+        overlay::skeleton(canvas, sk, true, true);
+    }
+}
+
+/// Whether tiny-skia can draw a polyline (the rule [`super::path`] applies): two points or more whose
+/// coordinates, as `f32`, are finite and span a finite box. Both backends skip the same paths.
+fn drawable(points: &[DVec2]) -> bool {
+    if points.len() < 2 {
+        return false;
+    }
+    let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
+    for p in points {
+        let (x, y) = (p.x as f32, p.y as f32);
+        if !x.is_finite() || !y.is_finite() {
+            return false;
+        }
+        lo = [lo[0].min(x), lo[1].min(y)];
+        hi = [hi[0].max(x), hi[1].max(y)];
+    }
+    (hi[0] - lo[0]).is_finite() && (hi[1] - lo[1]).is_finite()
+}

@@ -1,0 +1,205 @@
+//! The fast backend: vello_cpu's u8 pipeline, single-threaded (frames are the unit of parallelism, in
+//! `batch`), at a pinned SIMD level so bytes do not depend on the CPU. The background is vello's
+//! isolated clear colour, under the whole scene, so erasing (destination-out) in the lines pass and by
+//! occluders removes ink and paint but never the background — what tiny-skia gets by drawing on a
+//! clear pixmap and putting it over the background.
+
+use super::{Canvas, Pass, drawable, overlays, planes};
+use crate::frame::Frame;
+use crate::model::Rgba;
+use glam::DVec2;
+use tiny_skia::Pixmap;
+use vello_cpu::color::{AlphaColor, Srgb};
+use vello_cpu::kurbo::{BezPath, Cap, Circle, Join, Shape, Stroke};
+use vello_cpu::peniko::{BlendMode, Compose, Fill, Mix};
+use vello_cpu::{
+    Level, PixmapMut, RasterizerSettings, RenderContext, RenderMode, RenderSettings, Resources, TargetInit,
+};
+
+/// The SIMD level every frame is drawn at: the architecture's baseline (SSE2 on x86-64), which every
+/// CPU of it has. Levels differ in the last bits (AVX2 and SSE2 do), so a detected level would make
+/// bytes depend on the CPU; a unit test below checks the pinned level's bytes against recorded hashes.
+fn level() -> Level {
+    Level::baseline()
+}
+
+/// A vello_cpu render context as a [`Canvas`].
+struct Vello {
+    ctx: RenderContext,
+    path: BezPath,
+}
+
+fn paint(c: Rgba) -> AlphaColor<Srgb> {
+    let unit = |v: f32| v.clamp(0.0, 1.0);
+    AlphaColor::new([unit(c.r), unit(c.g), unit(c.b), unit(c.a)])
+}
+
+impl Vello {
+    /// Loads `points` into the path buffer as tiny-skia would see them (`f32`); false when tiny-skia
+    /// would not draw them.
+    fn load(&mut self, points: &[DVec2], closed: bool) -> bool {
+        if !drawable(points) {
+            return false;
+        }
+        self.path.truncate(0);
+        let at = |p: &DVec2| (f64::from(p.x as f32), f64::from(p.y as f32));
+        self.path.move_to(at(&points[0]));
+        for p in &points[1..] {
+            self.path.line_to(at(p));
+        }
+        if closed {
+            self.path.close_path();
+        }
+        true
+    }
+}
+
+impl Canvas for Vello {
+    fn fill(&mut self, points: &[DVec2], c: Rgba, erase: bool) {
+        if self.load(points, true) {
+            self.ctx.set_paint(paint(c));
+            if erase {
+                self.ctx.set_blend_mode(BlendMode::new(Mix::Normal, Compose::DestOut));
+            }
+            self.ctx.fill_path(&self.path);
+            self.ctx.set_blend_mode(BlendMode::default());
+        }
+    }
+
+    fn stroke(&mut self, points: &[DVec2], closed: bool, width: f32, c: Rgba) {
+        if self.load(points, closed) {
+            self.ctx.set_paint(paint(c));
+            self.ctx.set_stroke(
+                Stroke::new(f64::from(width))
+                    .with_join(Join::Round)
+                    .with_caps(Cap::Round),
+            );
+            self.ctx.stroke_path(&self.path);
+        }
+    }
+
+    fn dot(&mut self, center: DVec2, radius: f32, c: Rgba) {
+        let circle = Circle::new(
+            (f64::from(center.x as f32), f64::from(center.y as f32)),
+            f64::from(radius),
+        );
+        self.ctx.set_paint(paint(c));
+        self.ctx.fill_path(&circle.to_path(0.1));
+    }
+}
+
+pub(super) fn raster(frame: &Frame, pass: Pass) -> Pixmap {
+    raster_at(frame, pass, level())
+}
+
+fn raster_at(frame: &Frame, pass: Pass, level: Level) -> Pixmap {
+    // The sheet keeps frames within 16384 pixels a side.
+    let (w, h) = (frame.width as u16, frame.height as u16);
+    let settings = RenderSettings { level, num_threads: 0 };
+    let mut canvas = Vello {
+        ctx: RenderContext::new_with(w, h, settings),
+        path: BezPath::new(),
+    };
+    canvas.ctx.set_fill_rule(Fill::NonZero);
+    planes(&mut canvas, frame, pass);
+    overlays(&mut canvas, frame);
+    canvas.ctx.flush();
+    let mut pixmap = Pixmap::new(frame.width, frame.height).expect("sheet guarantees a valid frame size");
+    let target = PixmapMut::new(w, h, pixmap.data_mut()).expect("a pixmap of the frame's size");
+    let background = frame.background.map_or(AlphaColor::TRANSPARENT, paint);
+    canvas.ctx.render_with(
+        target,
+        &mut Resources::new(),
+        RasterizerSettings {
+            render_mode: RenderMode::OptimizeSpeed,
+            target_init: TargetInit::Clear(background),
+            ..RasterizerSettings::default()
+        },
+    );
+    pixmap
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// FNV-1a, 64 bits: a fixed hash of a frame's bytes.
+    fn fnv(bytes: &[u8]) -> u64 {
+        bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+        })
+    }
+
+    fn frames() -> Vec<(String, Frame, Pass)> {
+        let text = include_str!("../../../scenes/reference.dope");
+        let sheet = crate::check("scenes/reference.dope", text).sheet.expect("valid scene");
+        let options = crate::frame::Options {
+            cull: true,
+            skeletons: true,
+            only: Some(&[0]),
+            occlusion: true,
+        };
+        let mut out = Vec::new();
+        for number in [0, 118, 180] {
+            let plain = crate::frame::frame(&sheet, number);
+            out.push((format!("{number} composite"), plain.clone(), Pass::Composite));
+            out.push((format!("{number} lines"), plain, Pass::Lines));
+            let subset = crate::frame::frame_with(&sheet, number, options);
+            out.push((format!("{number} subset"), subset, Pass::Composite));
+        }
+        out
+    }
+
+    /// The SIMD levels differ in their last bits (AVX2 and SSE2 do on the reference film), so the
+    /// level is pinned: what `raster` draws is the baseline's bytes whatever this CPU has, and those
+    /// bytes are the ones recorded here (hashes of the reference film's frames 0, 118 and 180: the
+    /// composite, the lines pass and a `--cels` subset with occluders and skeletons). Other levels are
+    /// compared and reported, not required to agree.
+    #[test]
+    fn frames_are_drawn_at_the_pinned_level_with_the_recorded_bytes() {
+        let detected = Level::new();
+        let mut levels = vec![("detected", detected)];
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        {
+            levels.extend(detected.as_sse4_2().map(|l| ("sse4.2", Level::Sse4_2(l))));
+            levels.extend(detected.as_avx2().map(|l| ("avx2", Level::Avx2(l))));
+            levels.extend(detected.as_avx512().map(|l| ("avx512", Level::Avx512(l))));
+        }
+        let mut hashes = Vec::new();
+        for (name, frame, pass) in frames() {
+            let pinned = raster(&frame, pass);
+            assert!(
+                pinned.data() == raster_at(&frame, pass, Level::baseline()).data(),
+                "{name}: raster is not the baseline level's"
+            );
+            for (level, l) in &levels {
+                let other = raster_at(&frame, pass, *l);
+                let max = pinned
+                    .data()
+                    .iter()
+                    .zip(other.data())
+                    .map(|(a, b)| a.abs_diff(*b))
+                    .max()
+                    .unwrap_or(0);
+                eprintln!("{name}: {level} differs from the pinned level by at most {max}");
+            }
+            hashes.push((name, fnv(pinned.data())));
+        }
+        eprintln!("{hashes:#x?}");
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        assert_eq!(hashes, RECORDED.map(|(n, h)| (n.to_string(), h)).to_vec());
+    }
+
+    /// The pinned level's bytes on x86-64 (SSE2), recorded on the machine the README's numbers come from.
+    const RECORDED: [(&str, u64); 9] = [
+        ("0 composite", 0x1931cc043d9ef3a2),
+        ("0 lines", 0x41721a66e3a34798),
+        ("0 subset", 0x8fd2db70d03423c1),
+        ("118 composite", 0xda39d665a7c658c9),
+        ("118 lines", 0x30cc47d58a646b14),
+        ("118 subset", 0x66bda910e792491),
+        ("180 composite", 0xc7fcbf9909ba87e2),
+        ("180 lines", 0x4721baa100b11c80),
+        ("180 subset", 0x345344c612d84cf8),
+    ];
+}
