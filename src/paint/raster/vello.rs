@@ -92,19 +92,41 @@ pub(super) fn raster(frame: &Frame, pass: Pass) -> Pixmap {
     raster_at(frame, pass, level())
 }
 
+thread_local! {
+    /// Each worker's render context, reset for every frame (vello's buffers are kept, not its state).
+    static CONTEXT: std::cell::RefCell<Option<Vello>> = const { std::cell::RefCell::new(None) };
+}
+
 fn raster_at(frame: &Frame, pass: Pass, level: Level) -> Pixmap {
     // The sheet keeps frames within 16384 pixels a side.
     let (w, h) = (frame.width as u16, frame.height as u16);
-    let settings = RenderSettings { level, num_threads: 0 };
-    let mut canvas = Vello {
-        ctx: RenderContext::new_with(w, h, settings),
-        path: BezPath::new(),
-    };
-    canvas.ctx.set_fill_rule(Fill::NonZero);
-    planes(&mut canvas, frame, pass);
-    overlays(&mut canvas, frame);
-    canvas.ctx.flush();
     let mut pixmap = Pixmap::new(frame.width, frame.height).expect("sheet guarantees a valid frame size");
+    CONTEXT.with_borrow_mut(|slot| {
+        let fits = slot.as_ref().is_some_and(|c| {
+            (c.ctx.width(), c.ctx.height()) == (w, h)
+                && std::mem::discriminant(&c.ctx.render_settings().level) == std::mem::discriminant(&level)
+        });
+        let canvas = match slot {
+            Some(c) if fits => {
+                c.ctx.reset();
+                c
+            }
+            _ => slot.insert(Vello {
+                ctx: RenderContext::new_with(w, h, RenderSettings { level, num_threads: 0 }),
+                path: BezPath::new(),
+            }),
+        };
+        draw(canvas, frame, pass, &mut pixmap);
+    });
+    pixmap
+}
+
+fn draw(canvas: &mut Vello, frame: &Frame, pass: Pass, pixmap: &mut Pixmap) {
+    let (w, h) = (frame.width as u16, frame.height as u16);
+    canvas.ctx.set_fill_rule(Fill::NonZero);
+    planes(canvas, frame, pass);
+    overlays(canvas, frame);
+    canvas.ctx.flush();
     let target = PixmapMut::new(w, h, pixmap.data_mut()).expect("a pixmap of the frame's size");
     let background = frame.background.map_or(AlphaColor::TRANSPARENT, paint);
     canvas.ctx.render_with(
@@ -116,7 +138,6 @@ fn raster_at(frame: &Frame, pass: Pass, level: Level) -> Pixmap {
             ..RasterizerSettings::default()
         },
     );
-    pixmap
 }
 
 #[cfg(test)]
