@@ -250,3 +250,48 @@ fn help_is_complete_enough_to_use() {
         assert!(text.contains(word), "render --help mentions {word}: {text}");
     }
 }
+
+#[test]
+fn raster_vello_renders_close_to_tiny_skia_and_resume_tells_them_apart() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(dir.path(), "s.dope", GOOD);
+    let out = |name: &str| dir.path().join(name).join("f_####.png").display().to_string();
+    let skia = run(&["render", &s, "-o", &out("skia"), "-q"]);
+    assert!(skia.status.success(), "{}", stderr(&skia));
+    let vello = run(&["render", &s, "-o", &out("vello"), "-q", "--raster", "vello"]);
+    assert!(vello.status.success(), "{}", stderr(&vello));
+    let read = |p: std::path::PathBuf| image::open(p).expect("a PNG").to_rgba8();
+    let (a, b) = (
+        read(dir.path().join("skia/f_0006.png")),
+        read(dir.path().join("vello/f_0006.png")),
+    );
+    assert_eq!(a.dimensions(), b.dimensions());
+    let max = a
+        .as_raw()
+        .iter()
+        .zip(b.as_raw())
+        .map(|(p, q)| p.abs_diff(*q))
+        .max()
+        .unwrap();
+    assert!(max > 0 && max <= 96, "vello differs from tiny-skia by {max} levels");
+    // Resuming the tiny-skia render with vello renders every frame again: the manifest names the backend.
+    let resumed = run(&[
+        "render",
+        &s,
+        "-o",
+        &out("skia"),
+        "--resume",
+        "--raster",
+        "vello",
+        "--log-format",
+        "json",
+    ]);
+    assert!(resumed.status.success(), "{}", stderr(&resumed));
+    assert_eq!(
+        read(dir.path().join("skia/f_0006.png")),
+        b,
+        "frames were rendered anew with vello"
+    );
+    let bad = run(&["render", &s, "-o", &out("x"), "--raster", "cairo"]);
+    assert_eq!(bad.status.code(), Some(2));
+}
