@@ -221,10 +221,11 @@ fn parse(bytes: &[u8]) -> Result<Document, String> {
             labels.entry(label.to_string()).or_insert_with(|| id.to_string());
         }
         let tag = node.tag_name().name();
-        if node.parent() == Some(root) && tag == "g" {
-            if let Some(id) = id {
-                layers.push((id.to_string(), node.attribute((INKSCAPE, "label")).map(str::to_string)));
-            }
+        if node.parent() == Some(root)
+            && tag == "g"
+            && let Some(id) = id
+        {
+            layers.push((id.to_string(), node.attribute((INKSCAPE, "label")).map(str::to_string)));
         }
         let what = match tag {
             "text" => "text (convert it to paths: Inkscape's Path > Object to Path)",
@@ -271,10 +272,10 @@ fn element_id(
     if doc.tree.node_by_id(fragment).is_some() {
         return Some(fragment.to_string());
     }
-    if let Some(id) = doc.labels.get(fragment) {
-        if doc.tree.node_by_id(id).is_some() {
-            return Some(id.clone());
-        }
+    if let Some(id) = doc.labels.get(fragment)
+        && doc.tree.node_by_id(id).is_some()
+    {
+        return Some(id.clone());
     }
     let known: Vec<String> = doc
         .layers
@@ -323,25 +324,24 @@ fn placement(art: &ArtworkAst, diags: &mut Vec<Diagnostic>) -> Option<Placement>
         "translate",
     );
     let tolerance = art.tolerances.first().map_or(TOLERANCE, |t| t.value);
-    if let Some(t) = art.tolerances.first() {
-        if !(t.value > 0.0 && t.value.is_finite()) {
-            diags.push(
-                Diagnostic::error(t.span, "the tolerance must be more than 0")
-                    .with_label("the largest distance in pixels between a curve and its polyline")
-                    .with_hint(format!("the default is {TOLERANCE}")),
-            );
-            ok = false;
-        }
+    if let Some(t) = art.tolerances.first()
+        && !(t.value > 0.0 && t.value.is_finite())
+    {
+        diags.push(
+            Diagnostic::error(t.span, "the tolerance must be more than 0")
+                .with_label("the largest distance in pixels between a curve and its polyline")
+                .with_hint(format!("the default is {TOLERANCE}")),
+        );
+        ok = false;
     }
     let scale = art.scales.first().map_or(1.0, |s| s.value);
-    if let Some(s) = art.scales.first() {
-        if !(s.value > 0.0 && s.value.is_finite()) {
-            diags.push(
-                Diagnostic::error(s.span, "the scale must be more than 0")
-                    .with_label("SVG units to the scene's pixels"),
-            );
-            ok = false;
-        }
+    if let Some(s) = art.scales.first()
+        && !(s.value > 0.0 && s.value.is_finite())
+    {
+        diags.push(
+            Diagnostic::error(s.span, "the scale must be more than 0").with_label("SVG units to the scene's pixels"),
+        );
+        ok = false;
     }
     let translate = art.translates.first().map_or(DVec2::ZERO, |t| t.value);
     ok.then_some(Placement {
@@ -432,10 +432,10 @@ fn opacity_above(group: &usvg::Group, id: &str) -> f32 {
             if child.id() == id {
                 return Some(above);
             }
-            if let usvg::Node::Group(g) = child {
-                if let Some(found) = find(g, id, above * g.opacity().get()) {
-                    return Some(found);
-                }
+            if let usvg::Node::Group(g) = child
+                && let Some(found) = find(g, id, above * g.opacity().get())
+            {
+                return Some(found);
             }
         }
         None
@@ -499,60 +499,58 @@ impl Import {
         let named = self.named(path.id(), "path");
         let transform = path.abs_transform();
         let subpaths = self.flatten(path.data(), transform);
-        if let Some(fill) = path.fill() {
-            if let Some(color) = self.paint(&named, fill.paint(), fill.opacity().get() * opacity, "fill") {
-                if fill.rule() == usvg::FillRule::EvenOdd {
-                    self.lose(&named, "an even-odd fill, filled non-zero");
-                }
-                let closed: Vec<_> = subpaths.iter().filter(|(points, _)| points.len() >= 3).collect();
-                if closed.len() > 1 {
-                    self.lose(
-                        &named,
-                        format!(
-                            "a fill of {} subpaths, each filled on its own (holes are not cut)",
-                            closed.len()
-                        ),
-                    );
-                }
-                for (points, _) in closed {
-                    self.drawing.fills.push(Fill {
-                        points: points.clone(),
-                        color,
-                    });
-                    self.fill_elements.push(named.clone());
-                }
+        if let Some(fill) = path.fill()
+            && let Some(color) = self.paint(&named, fill.paint(), fill.opacity().get() * opacity, "fill")
+        {
+            if fill.rule() == usvg::FillRule::EvenOdd {
+                self.lose(&named, "an even-odd fill, filled non-zero");
+            }
+            let closed: Vec<_> = subpaths.iter().filter(|(points, _)| points.len() >= 3).collect();
+            if closed.len() > 1 {
+                self.lose(
+                    &named,
+                    format!(
+                        "a fill of {} subpaths, each filled on its own (holes are not cut)",
+                        closed.len()
+                    ),
+                );
+            }
+            for (points, _) in closed {
+                self.drawing.fills.push(Fill {
+                    points: points.clone(),
+                    color,
+                });
+                self.fill_elements.push(named.clone());
             }
         }
-        if let Some(stroke) = path.stroke() {
-            if let Some(color) = self.paint(&named, stroke.paint(), stroke.opacity().get() * opacity, "stroke") {
-                if stroke.dasharray().is_some() {
-                    self.lose(&named, "a dashed stroke, drawn solid");
+        if let Some(stroke) = path.stroke()
+            && let Some(color) = self.paint(&named, stroke.paint(), stroke.opacity().get() * opacity, "stroke")
+        {
+            if stroke.dasharray().is_some() {
+                self.lose(&named, "a dashed stroke, drawn solid");
+            }
+            // A join's shape shows only at a corner; flattened curves turn by a few degrees a vertex.
+            if stroke.linejoin() != usvg::LineJoin::Round && subpaths.iter().any(|(p, closed)| has_corner(p, *closed)) {
+                self.lose(&named, "joins that are not round, drawn round");
+            }
+            if stroke.linecap() != usvg::LineCap::Round && subpaths.iter().any(|(_, closed)| !closed) {
+                self.lose(&named, "caps that are not round, drawn round");
+            }
+            // A transform that scales the shape scales its stroke's width by the square root of its area ratio.
+            let area = f64::from((transform.sx * transform.sy - transform.kx * transform.ky).abs());
+            let width = f64::from(stroke.width().get()) * area.sqrt() * self.placement.scale;
+            for (points, closed) in &subpaths {
+                let min = if *closed { 3 } else { 2 };
+                if points.len() < min {
+                    continue;
                 }
-                // A join's shape shows only at a corner; flattened curves turn by a few degrees a vertex.
-                if stroke.linejoin() != usvg::LineJoin::Round
-                    && subpaths.iter().any(|(p, closed)| has_corner(p, *closed))
-                {
-                    self.lose(&named, "joins that are not round, drawn round");
-                }
-                if stroke.linecap() != usvg::LineCap::Round && subpaths.iter().any(|(_, closed)| !closed) {
-                    self.lose(&named, "caps that are not round, drawn round");
-                }
-                // A transform that scales the shape scales its stroke's width by the square root of its area ratio.
-                let area = f64::from((transform.sx * transform.sy - transform.kx * transform.ky).abs());
-                let width = f64::from(stroke.width().get()) * area.sqrt() * self.placement.scale;
-                for (points, closed) in &subpaths {
-                    let min = if *closed { 3 } else { 2 };
-                    if points.len() < min {
-                        continue;
-                    }
-                    self.drawing.strokes.push(Stroke {
-                        points: points.clone(),
-                        closed: *closed,
-                        width,
-                        color,
-                    });
-                    self.stroke_elements.push(named.clone());
-                }
+                self.drawing.strokes.push(Stroke {
+                    points: points.clone(),
+                    closed: *closed,
+                    width,
+                    color,
+                });
+                self.stroke_elements.push(named.clone());
             }
         }
     }

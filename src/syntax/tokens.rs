@@ -165,10 +165,10 @@ fn walk(pair: Pair<'_, Rule>, out: &mut Vec<Token>, mark: &mut bool) {
             walk(inner, out, mark);
         }
     }
-    if STATEMENTS.contains(&rule) {
-        if let Some(last) = out.last_mut() {
-            last.ends_statement = true;
-        }
+    if STATEMENTS.contains(&rule)
+        && let Some(last) = out.last_mut()
+    {
+        last.ends_statement = true;
     }
 }
 
