@@ -240,3 +240,45 @@ fn encode_exr_one_thread(bencher: Bencher, compression: &str) {
         }
     });
 }
+
+/// `check` on huge scenes must stay near-linear: 100,000 cels, 100,000 unused drawings (a warning
+/// each, rendered as the CLI prints them), 300 errors on one line.
+#[divan::bench_group(sample_count = 3)]
+mod check_at_scale {
+    use divan::black_box;
+
+    fn header() -> String {
+        "film \"t\" { size 64 x 64 frames 10 }\ndrawing a { stroke (0,0) (1,1) }\n".to_string()
+    }
+
+    #[divan::bench]
+    fn cels_100k(bencher: divan::Bencher) {
+        let mut text = header();
+        for i in 0..100_000 {
+            text.push_str(&format!("cel c{i} {{ key 0 a }}\n"));
+        }
+        bencher.bench(|| black_box(inbetween::check("many.dope", &text).sheet.is_some()));
+    }
+
+    #[divan::bench]
+    fn unused_drawings_100k_rendered(bencher: divan::Bencher) {
+        let mut text = header() + "cel c { key 0 a }\n";
+        for i in 0..100_000 {
+            text.push_str(&format!("drawing d{i} {{ stroke (0,0) (1,1) }}\n"));
+        }
+        bencher.bench(|| {
+            let checked = inbetween::check("many.dope", &text);
+            black_box(checked.sources.render(&checked.diagnostics, false).len())
+        });
+    }
+
+    #[divan::bench]
+    fn errors_300_on_one_line_rendered(bencher: divan::Bencher) {
+        let keys: Vec<&str> = std::iter::repeat_n("key 5 a", 301).collect();
+        let text = header() + &format!("cel c {{ {} }}\n", keys.join(" "));
+        bencher.bench(|| {
+            let checked = inbetween::check("errors.dope", &text);
+            black_box(checked.sources.render(&checked.diagnostics, false).len())
+        });
+    }
+}

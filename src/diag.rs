@@ -116,12 +116,15 @@ impl Diagnostic {
 /// The source files of a scene, kept so diagnostics can quote them.
 pub struct Sources {
     files: SimpleFiles<String, String>,
+    /// Each file's line starts, built once: placing many diagnostics in one file stays linear.
+    lines: Vec<LineIndex>,
 }
 
 impl Default for Sources {
     fn default() -> Self {
         Sources {
             files: SimpleFiles::new(),
+            lines: Vec::new(),
         }
     }
 }
@@ -132,7 +135,18 @@ impl Sources {
     }
 
     pub fn add(&mut self, name: impl Into<String>, text: impl Into<String>) -> FileId {
-        FileId(self.files.add(name.into(), text.into()) as u32)
+        let text = text.into();
+        self.lines.push(LineIndex::new(&text));
+        FileId(self.files.add(name.into(), text) as u32)
+    }
+
+    /// 1-based line and column (in characters) of a byte offset in a file, as
+    /// [`LineIndex::line_column`] gives them.
+    pub fn line_column(&self, id: FileId, offset: usize) -> (usize, usize) {
+        match self.lines.get(id.0 as usize) {
+            Some(index) => index.line_column(self.text(id), offset),
+            None => (1, 1),
+        }
     }
 
     /// The name a file was added under (its path as given).

@@ -1,7 +1,7 @@
 //! What every command does first and last: load a scene, print its diagnostics, decide the exit code;
 //! progress bars and plurals.
 
-use codespan_reporting::term::termcolor::{ColorChoice, StandardStream};
+use codespan_reporting::term::termcolor::{BufferWriter, ColorChoice};
 use inbetween::{Checked, FileLoader, diag};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
@@ -65,8 +65,11 @@ pub fn emit_diagnostics(sources: &diag::Sources, diagnostics: &[diag::Diagnostic
     } else {
         ColorChoice::Never
     };
-    let mut stderr = StandardStream::stderr(choice);
-    sources.emit(&mut stderr, &shown);
+    // One write for all of them: unbuffered, thousands of diagnostics cost a system call per fragment.
+    let writer = BufferWriter::stderr(choice);
+    let mut buffer = writer.buffer();
+    sources.emit(&mut buffer, &shown);
+    let _ = writer.print(&buffer);
 }
 
 /// Reports bad usage.

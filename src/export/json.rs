@@ -7,7 +7,7 @@
 //!
 //! Also `check --message-format json`: one line of JSON per diagnostic, per file and a summary.
 
-use crate::diag::{Diagnostic, LineIndex, Severity, Sources, Span};
+use crate::diag::{Diagnostic, Severity, Sources, Span};
 use crate::frame::Frame;
 use crate::model::{Piece, Sheet};
 use serde::Serialize;
@@ -221,10 +221,8 @@ struct Place<'a> {
 }
 
 fn place(sources: &Sources, span: Span) -> Place<'_> {
-    let text = sources.text(span.file);
-    let index = LineIndex::new(text);
-    let (line, column) = index.line_column(text, span.start as usize);
-    let (end_line, end_column) = index.line_column(text, span.end as usize);
+    let (line, column) = sources.line_column(span.file, span.start as usize);
+    let (end_line, end_column) = sources.line_column(span.file, span.end as usize);
     Place {
         file: sources.name(span.file),
         line,

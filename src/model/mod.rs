@@ -43,6 +43,14 @@ pub const MAX_OVERSHOOT: f64 = 10.0;
 /// The most points a drawing may have after being split for skeleton control.
 pub const MAX_BOUND_POINTS: usize = 1_000_000;
 
+/// The most points one drawing may hold after its `use`s are spliced in.
+pub const MAX_DRAWING_POINTS: usize = 1_000_000;
+/// The most points all of a scene's drawings may hold together (each drawing counted once).
+pub const MAX_SCENE_POINTS: usize = 10_000_000;
+/// The most key frames a scene's timelines may hold after every `play` is expanded (about 1.3 KB
+/// each, so at most a few hundred megabytes).
+pub const MAX_KEYS: usize = 250_000;
+
 /// The widest stroke, in pixels.
 pub const MAX_WIDTH: f64 = 10_000.0;
 

@@ -3,7 +3,7 @@
 
 use super::Resolver;
 use super::names::Defs;
-use crate::model::{Drawing, Fill, Rgba, Stroke};
+use crate::model::{Drawing, Fill, MAX_DRAWING_POINTS, MAX_SCENE_POINTS, Rgba, Stroke};
 use crate::syntax::{DrawingAst, DrawingStmt};
 use glam::DVec2;
 use std::sync::Arc;
@@ -118,6 +118,15 @@ impl Resolver {
                         continue;
                     }
                     match self.drawing(defs, &used.value, stack) {
+                        Some(d) if out.points().count() + d.points().count() > MAX_DRAWING_POINTS => {
+                            let total = out.points().count() + d.points().count();
+                            self.error(
+                                used.span,
+                                format!("this `use` makes `{name}` hold {total} points, more than a drawing may ({MAX_DRAWING_POINTS})"),
+                            )
+                            .label(format!("`{}` has {} points", used.value, d.points().count()));
+                            ok = false;
+                        }
                         Some(d) => {
                             let offset = translate.as_ref().map_or(DVec2::ZERO, |t| t.value);
                             out.strokes.extend(d.strokes.iter().map(|s| Stroke {
@@ -135,6 +144,18 @@ impl Resolver {
             }
         }
         stack.pop();
+        if ok {
+            self.drawing_points += out.points().count();
+            if self.drawing_points > MAX_SCENE_POINTS {
+                self.error(
+                    ast.name.span,
+                    format!("with `{name}` the scene's drawings hold more than {MAX_SCENE_POINTS} points"),
+                )
+                .label("this drawing passes the limit")
+                .hint("a drawing reused with `use` is counted each time it is spliced in");
+                ok = false;
+            }
+        }
         let result = ok.then(|| Arc::new(out));
         if let Some(entry) = defs.drawings.get_mut(name) {
             entry.1 = Some(result.clone());

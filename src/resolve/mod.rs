@@ -86,6 +86,12 @@ struct Resolver {
     /// Drawings imported from SVG, by the span of their `drawing` item (`None`: the import failed and
     /// was reported).
     imports: HashMap<artwork::ImportKey, Option<artwork::Imported>>,
+    /// Points in the drawings resolved so far, against [`crate::model::MAX_SCENE_POINTS`].
+    drawing_points: usize,
+    /// Keys in the timelines expanded so far, against [`crate::model::MAX_KEYS`].
+    keys_made: usize,
+    /// Whether the key limit was reported (once).
+    keys_exceeded: bool,
 }
 
 impl Resolver {
@@ -216,9 +222,11 @@ impl Resolver {
     ) -> Vec<crate::model::Cel> {
         let mut resolved_cels = Vec::new();
         let mut levels: HashMap<u32, Span> = HashMap::new();
+        let mut first_of_name: HashMap<&str, Span> = HashMap::new();
         for (index, (cel, timeline)) in cels.iter().zip(timelines).enumerate() {
-            if let Some(prev) = cels[..index].iter().find(|c| c.name.value == cel.name.value) {
-                let prev_span = prev.name.span;
+            let first = *first_of_name.entry(cel.name.value.as_str()).or_insert(cel.name.span);
+            if first != cel.name.span {
+                let prev_span = first;
                 self.error(cel.name.span, format!("the cel `{}` is defined twice", cel.name.value))
                     .label("second definition")
                     .related_to(prev_span, "first definition");

@@ -5,7 +5,7 @@
 
 use super::Resolver;
 use crate::diag::Span;
-use crate::model::{MAX_FRAMES, Taper};
+use crate::model::{MAX_FRAMES, MAX_KEYS, Taper};
 use crate::syntax::{Spanned, Time, Timed, TimelineStmt};
 
 /// A key after expanding plays and holds; its frame is relative to the timeline's origin.
@@ -206,6 +206,12 @@ impl Resolver {
                     if !self.within_limit(end.max(last), *span) {
                         return None;
                     }
+                    let adding = usize::try_from(repeat)
+                        .unwrap_or(usize::MAX)
+                        .saturating_mul(seq.keys.len());
+                    if !self.keys_fit(adding, *span, &name.value, repeat) {
+                        return None;
+                    }
                     ok &= self.place_plays(&mut out, &seq, (*span, name), start, repeat);
                     cursor = end;
                 }
@@ -213,6 +219,32 @@ impl Resolver {
         }
         out.end = cursor;
         ok.then_some(out)
+    }
+
+    /// Whether `adding` more keys fit in the scene's [`MAX_KEYS`]; reported (once) at the play that
+    /// passes it. Checked before expanding, so no play materialises more keys than the limit.
+    fn keys_fit(&mut self, adding: usize, span: Span, name: &str, repeat: u64) -> bool {
+        let total = self.keys_made.saturating_add(adding);
+        if total <= MAX_KEYS {
+            self.keys_made = total;
+            return true;
+        }
+        if !self.keys_exceeded {
+            self.keys_exceeded = true;
+            let times = if repeat == 1 {
+                String::new()
+            } else {
+                format!(" {repeat} times")
+            };
+            let before = self.keys_made;
+            self.error(
+                span,
+                format!("playing `{name}`{times} makes {adding} keys, more than a scene may hold ({MAX_KEYS} in all)"),
+            )
+            .label(format!("{before} keys before this play"))
+            .hint("a scene's timelines hold at most this many key frames once every `play` is expanded");
+        }
+        false
     }
 
     /// Puts `repeat` plays of a sequence into a timeline from `start`; false (reported) when a play
