@@ -7,6 +7,7 @@ mod completions;
 mod eval;
 mod fmt;
 mod lsp;
+mod motion;
 mod new;
 mod onion;
 mod preview;
@@ -56,6 +57,7 @@ enum Command {
     Completions(completions::CompletionsArgs),
     Man(completions::ManArgs),
     New(new::Args),
+    Motion(motion::Args),
 }
 
 impl Cli {
@@ -76,6 +78,7 @@ impl Cli {
             Command::Completions(a) => completions::completions(a),
             Command::Man(a) => completions::man(a),
             Command::New(a) => new::run(a),
+            Command::Motion(a) => motion::run(a),
         }
     }
 }

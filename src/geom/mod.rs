@@ -3,6 +3,7 @@
 //! functions of model types; no user errors (a mismatch is a value that `resolve` words).
 
 mod correspond;
+pub mod motion;
 pub mod rubber;
 
 pub use correspond::{Mismatch, correspond, densify, densify_pair, flatten, smooth_run, total_length};

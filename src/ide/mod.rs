@@ -84,7 +84,7 @@ pub struct Symbol {
 }
 
 /// Keywords of the language, for completion.
-pub const KEYWORDS: [&str; 42] = [
+pub const KEYWORDS: [&str; 52] = [
     "film",
     "size",
     "rate",
@@ -127,6 +127,16 @@ pub const KEYWORDS: [&str; 42] = [
     "pan",
     "tilt",
     "zoom",
+    "motion",
+    "on",
+    "speed",
+    "amplitude",
+    "mirror",
+    "nodes",
+    "root",
+    "bone",
+    "turn",
+    "stretch",
 ];
 
 /// The laws, as a scene writes them (with their parameters for the two that take some).
@@ -197,6 +207,9 @@ impl Analysis {
                     for camera in &c.cameras {
                         a.camera_laws(camera);
                     }
+                    if let Some(m) = &c.motion {
+                        a.used(NameKind::Skeleton, &m.skeleton);
+                    }
                     a.define(NameKind::Control, &c.name, c.span, keys);
                 }
                 Item::Sequence(s) => {
@@ -207,6 +220,11 @@ impl Analysis {
                     a.cel_uses(c);
                     let keys = a.timeline(&c.stmts);
                     a.define(NameKind::Cel, &c.name, c.span, keys);
+                }
+                Item::Motion(m) => {
+                    for k in &m.keys {
+                        a.laws.extend(k.laws.iter().cloned());
+                    }
                 }
                 Item::Camera(c) => {
                     a.camera_laws(c);

@@ -19,6 +19,7 @@ mod camera;
 mod cel;
 mod color;
 mod drawing;
+mod motion;
 mod rig;
 pub mod taper;
 
@@ -26,6 +27,7 @@ pub use camera::{Camera, CameraKey};
 pub use cel::{Bound, Cel, Interval, Key, Pose, SmoothRun};
 pub use color::Rgba;
 pub use drawing::{Drawing, Fill, Stroke};
+pub use motion::{BoneMotion, Motion, MotionKey, PieceMotion};
 pub use rig::{Control, ControlCamera, ControlKey, Piece, Rel, Skeleton};
 pub use taper::{Akima, Taper};
 
@@ -67,6 +69,10 @@ pub struct Sheet {
     /// Bottom to top.
     pub cels: Vec<Cel>,
     pub camera: Camera,
+    /// Every control sequence that resolved, by name (for `motion export`).
+    pub controls: Vec<std::sync::Arc<Control>>,
+    /// Every skeleton that resolved, by name (for `motion export --rest`).
+    pub skeletons: Vec<(String, std::sync::Arc<Skeleton>)>,
 }
 
 impl Sheet {

@@ -50,6 +50,21 @@ impl Taper {
         })
     }
 
+    /// The law as a scene writes it (`ease-in`, `steps(4)`, `cubic-bezier(…)`).
+    pub fn text(self) -> String {
+        match self {
+            Taper::Linear => "linear".into(),
+            Taper::EaseIn => "ease-in".into(),
+            Taper::EaseOut => "ease-out".into(),
+            Taper::EaseInOut => "ease-in-out".into(),
+            t if t == Taper::EASE => "ease".into(),
+            Taper::CubicBezier { x1, y1, x2, y2 } => format!("cubic-bezier({x1}, {y1}, {x2}, {y2})"),
+            Taper::Steps(n) => format!("steps({n})"),
+            Taper::Hold => "hold".into(),
+            Taper::Smooth => "smooth".into(),
+        }
+    }
+
     /// The law's formula in words, as the README's table and each variant's doc give it (the language
     /// server's hover on a law).
     pub fn formula(self) -> String {

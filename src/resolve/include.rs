@@ -9,7 +9,7 @@
 
 use super::files::Project;
 use crate::diag::{Diagnostic, FileId, Sources};
-use crate::syntax::{self, IncludeAst, Item, SceneAst};
+use crate::syntax::{self, IncludeAst, Item, MotionAst, SceneAst};
 use std::path::PathBuf;
 
 /// The files being included, outermost first: each one's resolved path and the statement naming it.
@@ -39,9 +39,16 @@ fn expand_into(
     diags: &mut Vec<Diagnostic>,
 ) {
     for item in ast.items {
-        let Item::Include(include) = item else {
-            out.push(item);
-            continue;
+        let include = match item {
+            Item::Include(include) => include,
+            Item::Motion(m) if m.from.is_some() => {
+                out.push(Item::Motion(motion_from(project, sources, m, chain, diags)));
+                continue;
+            }
+            item => {
+                out.push(item);
+                continue;
+            }
         };
         let Some(included) = read(project, sources, &include, chain, seen, diags) else {
             continue;
@@ -55,6 +62,62 @@ fn expand_into(
                 chain.pop();
             }
         }
+    }
+}
+
+/// `motion NAME from "walk.motion"`: the file's one `motion` block, under this name (the statement
+/// unchanged, so left unresolved, when the file cannot be read, does not parse or holds no single motion:
+/// reported). A motion file may be read by several statements.
+fn motion_from(
+    project: &mut Project,
+    sources: &mut Sources,
+    m: MotionAst,
+    chain: &Chain,
+    diags: &mut Vec<Diagnostic>,
+) -> MotionAst {
+    let Some(path) = m.from.clone() else { return m };
+    let statement = IncludeAst { span: m.span, path };
+    let Some((file, _, text)) = read(project, sources, &statement, chain, &mut Vec::new(), diags) else {
+        return m;
+    };
+    let inner = match syntax::parse(file, &text) {
+        Err(errors) => {
+            diags.extend(errors);
+            return m;
+        }
+        Ok(inner) => inner,
+    };
+    let mut found: Vec<MotionAst> = Vec::new();
+    let mut other = None;
+    for item in inner.items {
+        match item {
+            Item::Motion(block) if block.from.is_none() => found.push(block),
+            _ => other = other.or(Some(())),
+        }
+    }
+    if found.len() != 1 || other.is_some() {
+        diags.push(
+            Diagnostic::error(
+                statement.path.span,
+                format!("`{}` is not a motion file", statement.path.value),
+            )
+            .with_label(format!(
+                "it holds {} `motion {{ … }}` block{} and {} other item{}",
+                found.len(),
+                if found.len() == 1 { "" } else { "s" },
+                if other.is_some() { "some" } else { "no" },
+                if other.is_some() { "s" } else { "" }
+            ))
+            .with_hint("a motion file holds one `motion NAME { … }` block, as `inbetween motion export` writes it"),
+        );
+        return m;
+    }
+    let block = found.remove(0);
+    MotionAst {
+        span: m.span,
+        name: m.name,
+        from: None,
+        ..block
     }
 }
 

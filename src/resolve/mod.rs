@@ -14,13 +14,16 @@ mod drawing;
 pub mod files;
 mod film;
 mod include;
+mod motion;
 mod names;
 mod rig;
 mod timeline;
 
 use crate::diag::{Diagnostic, Span};
 use crate::model::{Camera, Control, Film, Sheet};
-use crate::syntax::{CameraAst, CelAst, ControlAst, DrawingAst, FilmAst, Item, SceneAst, SequenceAst, SkeletonAst};
+use crate::syntax::{
+    CameraAst, CelAst, ControlAst, DrawingAst, FilmAst, Item, MotionAst, SceneAst, SequenceAst, SkeletonAst,
+};
 use camera::CameraKeys;
 use cel::CelKeys;
 use names::Defs;
@@ -102,7 +105,8 @@ impl Resolver {
         let defs = self.definitions(&items.drawings, &items.sequences);
         let film = film_ast.and_then(|f| self.film_header(f));
         let skeletons = self.skeletons(&items.skeletons);
-        let control_events = self.control_timelines(&items.controls, &skeletons);
+        let motions = self.motions(&items.motions);
+        let control_events = self.control_timelines(&items.controls, &skeletons, &motions);
 
         // Timelines first: the film's length may come from them.
         let mut cel_keys = CelKeys {
@@ -163,6 +167,13 @@ impl Resolver {
         };
 
         let cels = self.cels(&items.cels, cel_timelines, &defs, &rigs, film_frames);
+        let mut rig_controls: Vec<Arc<Control>> = controls.values().flatten().cloned().collect();
+        rig_controls.sort_by(|a, b| a.name.cmp(&b.name));
+        let mut rig_skeletons: Vec<(String, Arc<crate::model::Skeleton>)> = skeletons
+            .iter()
+            .filter_map(|(n, (_, s))| Some((n.clone(), s.clone()?)))
+            .collect();
+        rig_skeletons.sort_by(|a, b| a.0.cmp(&b.0));
         let camera = match (items.cameras.first(), camera_keys.flatten()) {
             (Some(_), Some(keys)) => self.camera(keys, film.frames, frames_span),
             _ => Camera::default(),
@@ -173,7 +184,13 @@ impl Resolver {
         if !header_ok {
             return None;
         }
-        Some(Sheet { film, cels, camera })
+        Some(Sheet {
+            film,
+            cels,
+            camera,
+            controls: rig_controls,
+            skeletons: rig_skeletons,
+        })
     }
 
     /// The scene's one `film` header (reported when missing or repeated); a second `camera` reported.
@@ -254,6 +271,7 @@ struct Items<'a> {
     sequences: Vec<&'a SequenceAst>,
     skeletons: Vec<&'a SkeletonAst>,
     controls: Vec<&'a ControlAst>,
+    motions: Vec<&'a MotionAst>,
 }
 
 impl<'a> Items<'a> {
@@ -266,6 +284,7 @@ impl<'a> Items<'a> {
             sequences: Vec::new(),
             skeletons: Vec::new(),
             controls: Vec::new(),
+            motions: Vec::new(),
         };
         for item in &ast.items {
             match item {
@@ -276,6 +295,7 @@ impl<'a> Items<'a> {
                 Item::Camera(c) => items.cameras.push(c),
                 Item::Skeleton(k) => items.skeletons.push(k),
                 Item::Control(c) => items.controls.push(c),
+                Item::Motion(m) => items.motions.push(m),
                 // Replaced before resolving (`include`, `artwork`).
                 Item::Include(_) | Item::Drawings(_) => {}
             }

@@ -152,6 +152,7 @@ impl Resolver {
             }
         }
         for c in controls {
+            used_skeletons.extend(c.motion.iter().map(|m| m.skeleton.value.as_str()));
             for stmt in &c.stmts {
                 if let TimelineStmt::Key(ControlKeyAst {
                     pose: PoseAst::Named(n),

@@ -116,6 +116,7 @@ impl Resolver {
         &mut self,
         controls: &[&ControlAst],
         skeletons: &HashMap<String, (Span, Option<Arc<Skeleton>>)>,
+        motions: &super::motion::Motions,
     ) -> Vec<Option<ControlTimeline>> {
         let mut control_events = Vec::new();
         for (i, c) in controls.iter().enumerate() {
@@ -135,7 +136,11 @@ impl Resolver {
                 skeletons,
                 first: None,
             };
-            let events = self.expand(&mut kind, &c.stmts).and_then(|e| {
+            let events = match &c.motion {
+                Some(m) => self.motion_events(&c.name.value, m, motions, skeletons),
+                None => self.expand(&mut kind, &c.stmts),
+            };
+            let events = events.and_then(|e| {
                 if e.keys.is_empty() {
                     self.error(
                         c.name.span,
@@ -539,7 +544,7 @@ pub(super) fn bind_step(drawing: &Drawing, reference: &Skeleton) -> f64 {
 }
 
 /// "3 pieces of 4, 2 and 2 nodes", for shape mismatches.
-fn describe_shape(shape: &[usize]) -> String {
+pub(super) fn describe_shape(shape: &[usize]) -> String {
     match shape {
         [n] => format!("{n} nodes"),
         _ => format!(

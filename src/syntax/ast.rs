@@ -32,6 +32,9 @@ pub enum Item {
     Sequence(SequenceAst),
     Skeleton(SkeletonAst),
     Control(ControlAst),
+    /// `motion NAME { … }`, or `motion NAME from "file"` (replaced by the file's block before names are
+    /// resolved).
+    Motion(MotionAst),
     Cel(CelAst),
     Camera(CameraAst),
 }
@@ -231,6 +234,59 @@ pub struct ControlAst {
     pub stmts: Vec<ControlStmt>,
     /// Camera blocks on the skeleton (one is allowed; `sheet` reports more).
     pub cameras: Vec<CameraAst>,
+    /// `from motion NAME on SKELETON …`: the control frames come from a motion (then `stmts` is empty).
+    pub motion: Option<MotionUseAst>,
+}
+
+/// `from motion walk on bob_rest [at F] [times N] [speed S] [amplitude A] [mirror]`.
+#[derive(Debug, Clone)]
+pub struct MotionUseAst {
+    pub span: Span,
+    pub motion: Spanned<String>,
+    pub skeleton: Spanned<String>,
+    pub at: Option<Spanned<u64>>,
+    pub times: Option<Spanned<u64>>,
+    pub speed: Option<Spanned<f64>>,
+    pub amplitude: Option<Spanned<f64>>,
+    pub mirror: Option<Span>,
+}
+
+/// A motion of the library of movements, as written (`from`: to be read from that file).
+#[derive(Debug, Clone)]
+pub struct MotionAst {
+    pub span: Span,
+    pub name: Spanned<String>,
+    pub from: Option<Spanned<String>>,
+    /// `nodes …`: core node counts per piece.
+    pub nodes: Vec<Spanned<u64>>,
+    pub keys: Vec<MotionKeyAst>,
+}
+
+#[derive(Debug, Clone)]
+pub struct MotionKeyAst {
+    pub span: Span,
+    pub frame: Spanned<u64>,
+    pub laws: Vec<Spanned<LawAst>>,
+    pub pieces: Vec<MotionPieceAst>,
+}
+
+#[derive(Debug, Clone)]
+pub struct MotionPieceAst {
+    pub span: Span,
+    pub root: Spanned<DVec2>,
+    pub plus: Spanned<DVec2>,
+    pub minus: Spanned<DVec2>,
+    pub bones: Vec<MotionBoneAst>,
+}
+
+#[derive(Debug, Clone)]
+pub struct MotionBoneAst {
+    pub span: Span,
+    pub index: Spanned<u64>,
+    pub turn: Spanned<f64>,
+    pub stretch: Spanned<f64>,
+    pub plus: Spanned<DVec2>,
+    pub minus: Spanned<DVec2>,
 }
 
 #[derive(Debug, Clone)]

@@ -149,6 +149,7 @@ impl Builder<'_> {
             Rule::sequence => Item::Sequence(self.sequence(pair)),
             Rule::skeleton => Item::Skeleton(self.skeleton(pair)),
             Rule::control => Item::Control(self.control(pair)),
+            Rule::motion => Item::Motion(self.motion(pair)),
             Rule::cel => Item::Cel(self.cel(pair)),
             Rule::camera => Item::Camera(self.camera(pair)),
             other => unreachable!("grammar: unexpected item {other:?}"),
@@ -487,15 +488,125 @@ impl Builder<'_> {
         SkeletonAst { span, name, pieces }
     }
 
+    fn motion_use(&mut self, pair: Pair<'_, Rule>) -> MotionUseAst {
+        let span = self.span(&pair);
+        let mut inner = pair.into_inner().skip(2); // from motion
+        let motion = self.ident(inner.next().expect("motion use has a motion"));
+        let skeleton = self.ident(inner.nth(1).expect("motion use has a skeleton"));
+        let mut m = MotionUseAst {
+            span,
+            motion,
+            skeleton,
+            at: None,
+            times: None,
+            speed: None,
+            amplitude: None,
+            mirror: None,
+        };
+        for opt in inner {
+            let rule = opt.as_rule();
+            let opt_span = self.span(&opt);
+            let value = opt.into_inner().nth(1);
+            match rule {
+                Rule::motion_at => m.at = value.map(|v| self.integer(v)),
+                Rule::motion_times => m.times = value.map(|v| self.integer(v)),
+                Rule::motion_speed => m.speed = value.map(|v| self.number(v)),
+                Rule::motion_amplitude => m.amplitude = value.map(|v| self.number(v)),
+                _ => m.mirror = Some(opt_span),
+            }
+        }
+        m
+    }
+
+    fn motion(&mut self, pair: Pair<'_, Rule>) -> MotionAst {
+        let span = self.span(&pair);
+        let mut inner = block(pair).skip(1);
+        let name = self.ident(inner.next().expect("motion has a name"));
+        let mut m = MotionAst {
+            span,
+            name,
+            from: None,
+            nodes: Vec::new(),
+            keys: Vec::new(),
+        };
+        for part in inner {
+            match part.as_rule() {
+                Rule::path => m.from = Some(self.path(part)),
+                Rule::motion_nodes => m.nodes = part.into_inner().skip(1).map(|n| self.integer(n)).collect(),
+                Rule::motion_key => {
+                    let key_span = self.span(&part);
+                    let mut parts = block(part).skip(1);
+                    let frame = self.integer(parts.next().expect("motion key has a frame"));
+                    let (mut laws, mut pieces) = (Vec::new(), Vec::new());
+                    for p in parts {
+                        if p.as_rule() == Rule::law {
+                            laws.push(self.law(p));
+                        } else {
+                            pieces.push(self.motion_piece(p));
+                        }
+                    }
+                    m.keys.push(MotionKeyAst {
+                        span: key_span,
+                        frame,
+                        laws,
+                        pieces,
+                    });
+                }
+                _ => {}
+            }
+        }
+        m
+    }
+
+    fn motion_piece(&mut self, pair: Pair<'_, Rule>) -> MotionPieceAst {
+        let span = self.span(&pair);
+        let mut parts = pair
+            .into_inner()
+            .filter(|p| matches!(p.as_rule(), Rule::point | Rule::motion_bone));
+        let root = self.point(parts.next().expect("motion piece has a root"));
+        let plus = self.point(parts.next().expect("motion piece has plus"));
+        let minus = self.point(parts.next().expect("motion piece has minus"));
+        let bones = parts
+            .map(|bone| {
+                let bone_span = self.span(&bone);
+                let mut v = bone
+                    .into_inner()
+                    .filter(|p| matches!(p.as_rule(), Rule::integer | Rule::number | Rule::point));
+                let index = self.integer(v.next().expect("bone has an index"));
+                let turn = self.number(v.next().expect("bone has a turn"));
+                let stretch = self.number(v.next().expect("bone has a stretch"));
+                let plus = self.point(v.next().expect("bone has plus"));
+                let minus = self.point(v.next().expect("bone has minus"));
+                MotionBoneAst {
+                    span: bone_span,
+                    index,
+                    turn,
+                    stretch,
+                    plus,
+                    minus,
+                }
+            })
+            .collect();
+        MotionPieceAst {
+            span,
+            root,
+            plus,
+            minus,
+            bones,
+        }
+    }
+
     fn control(&mut self, pair: Pair<'_, Rule>) -> ControlAst {
         let span = self.span(&pair);
         let mut inner = block(pair).skip(1);
         let name = self.ident(inner.next().expect("control has a name"));
         let mut stmts = Vec::new();
         let mut cameras = Vec::new();
+        let mut motion = None;
         for stmt in inner {
             let stmt_span = self.span(&stmt);
             match stmt.as_rule() {
+                Rule::control_motion => motion = Some(self.motion_use(stmt)),
                 Rule::control_camera => cameras.push(self.camera(stmt)),
                 Rule::control_key => {
                     let mut parts = stmt.into_inner().skip(1);
@@ -532,6 +643,7 @@ impl Builder<'_> {
             name,
             stmts,
             cameras,
+            motion,
         }
     }
 

@@ -47,7 +47,7 @@ pub struct Token {
 }
 
 /// Rules whose text is one statement (or item): a line of its own in formatted text.
-const STATEMENTS: [Rule; 24] = [
+const STATEMENTS: [Rule; 28] = [
     Rule::film,
     Rule::include,
     Rule::drawings_from,
@@ -72,6 +72,10 @@ const STATEMENTS: [Rule; 24] = [
     Rule::control_key,
     Rule::control_camera,
     Rule::camera_key,
+    Rule::motion,
+    Rule::motion_nodes,
+    Rule::motion_key,
+    Rule::motion_bone,
 ];
 
 /// The tokens of a scene, or `None` when it does not parse (its diagnostics come from
@@ -134,7 +138,8 @@ fn walk(pair: Pair<'_, Rule>, out: &mut Vec<Token>, mark: &mut bool) {
     if rule == Rule::EOI {
         return;
     }
-    let statement = STATEMENTS.contains(&rule) || matches!(rule, Rule::kw_core | Rule::kw_plus | Rule::kw_minus);
+    let statement =
+        STATEMENTS.contains(&rule) || matches!(rule, Rule::kw_core | Rule::kw_plus | Rule::kw_minus | Rule::kw_root);
     if statement {
         *mark = true;
     }
