@@ -1,0 +1,284 @@
+//! The library of movements, as properties over random skeletons and poses (a seeded generator, so
+//! every run checks the same cases): export then apply reproduces a control sequence; applied to a
+//! skeleton of other proportions, a motion keeps that skeleton's lengths and widths and the source's
+//! joint angles; `mirror` twice is the identity; amplitude 0 is the rest pose at every frame.
+
+use glam::DVec2;
+use inbetween::geom::motion::{Apply, apply, first_bone, mirrored, normalize, size};
+use inbetween::model::{Motion, Piece, Skeleton, Taper};
+
+/// A small deterministic generator (SplitMix64).
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        (z ^ (z >> 31)) as f64 / u64::MAX as f64
+    }
+    fn range(&mut self, a: f64, b: f64) -> f64 {
+        a + (b - a) * self.next()
+    }
+}
+
+/// A chain from `start` with these bone lengths and joint turns (radians), boundaries `width` across.
+fn chain(start: DVec2, lengths: &[f64], turns: &[f64], widths: &[f64]) -> Piece {
+    let mut core = vec![start];
+    let mut theta = -std::f64::consts::FRAC_PI_2;
+    let mut dirs = Vec::new();
+    for (l, t) in lengths.iter().zip(turns) {
+        theta += t;
+        let u = DVec2::new(theta.cos(), theta.sin());
+        core.push(*core.last().unwrap() + u * *l);
+        dirs.push(u);
+    }
+    let normal = |j: usize| dirs[j.saturating_sub(1)].perp();
+    let plus = (0..core.len()).map(|j| core[j] + normal(j) * widths[j]).collect();
+    let minus = (0..core.len()).map(|j| core[j] - normal(j) * widths[j]).collect();
+    Piece { core, plus, minus }
+}
+
+/// A random skeleton of `shape`, and a second one with the same joint angles but other lengths and widths.
+fn skeletons(rng: &mut Rng, shape: &[usize]) -> (Skeleton, Skeleton) {
+    let (mut a, mut b) = (Skeleton::default(), Skeleton::default());
+    for (i, n) in shape.iter().enumerate() {
+        let turns: Vec<f64> = (1..*n).map(|_| rng.range(-0.6, 0.6)).collect();
+        let la: Vec<f64> = (1..*n).map(|_| rng.range(20.0, 60.0)).collect();
+        let lb: Vec<f64> = la.iter().map(|l| l * rng.range(0.4, 2.5)).collect();
+        let wa: Vec<f64> = (0..*n).map(|_| rng.range(4.0, 20.0)).collect();
+        let wb: Vec<f64> = wa.iter().map(|w| w * rng.range(0.3, 3.0)).collect();
+        let start = DVec2::new(100.0 + 80.0 * i as f64, 200.0);
+        a.pieces.push(chain(start, &la, &turns, &wa));
+        b.pieces.push(chain(start + DVec2::new(300.0, 0.0), &lb, &turns, &wb));
+    }
+    (a, b)
+}
+
+/// A random pose of `rest`: its bones turned, stretched, its boundary nodes moved, its root moved.
+fn pose(rng: &mut Rng, rest: &Skeleton) -> Skeleton {
+    let mut out = Skeleton::default();
+    for p in &rest.pieces {
+        let n = p.core.len();
+        let lengths: Vec<f64> = p
+            .core
+            .windows(2)
+            .map(|w| w[0].distance(w[1]) * rng.range(0.7, 1.4))
+            .collect();
+        let turns: Vec<f64> = (1..n).map(|_| rng.range(-1.5, 1.5)).collect();
+        let widths: Vec<f64> = (0..n).map(|_| rng.range(3.0, 25.0)).collect();
+        let start = p.core[0] + DVec2::new(rng.range(-30.0, 30.0), rng.range(-30.0, 30.0));
+        let mut q = chain(start, &lengths, &turns, &widths);
+        for v in q.plus.iter_mut().chain(&mut q.minus) {
+            *v += DVec2::new(rng.range(-3.0, 3.0), rng.range(-3.0, 3.0));
+        }
+        out.pieces.push(q);
+    }
+    out
+}
+
+fn shape(rng: &mut Rng) -> Vec<usize> {
+    let pieces = 1 + (rng.next() * 2.0) as usize;
+    (0..pieces).map(|_| 2 + (rng.next() * 4.0) as usize).collect()
+}
+
+fn max_gap(a: &Skeleton, b: &Skeleton) -> f64 {
+    a.flatten()
+        .iter()
+        .zip(b.flatten())
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+fn point(p: DVec2) -> String {
+    format!("({}, {})", p.x, p.y)
+}
+
+fn skeleton_text(name: &str, s: &Skeleton) -> String {
+    let list = |v: &[DVec2]| v.iter().map(|p| point(*p)).collect::<Vec<_>>().join(" ");
+    let pieces: Vec<String> = s
+        .pieces
+        .iter()
+        .map(|p| format!("core {} plus {} minus {}", list(&p.core), list(&p.plus), list(&p.minus)))
+        .collect();
+    format!("skeleton {name} {{ {} }}\n", pieces.join("\n"))
+}
+
+/// The poses of the control sequence `c` of a scene that checks.
+fn control_poses(text: &str) -> Vec<(u32, Skeleton)> {
+    let checked = inbetween::check("test.dope", text);
+    let errors = checked.sources.render(&checked.diagnostics, false);
+    let sheet = checked.sheet.unwrap_or_else(|| panic!("{errors}\n{text}"));
+    let c = sheet
+        .controls
+        .iter()
+        .find(|c| c.name == "c")
+        .expect("the control sequence c");
+    c.keys.iter().map(|k| (k.frame, (*k.pose).clone())).collect()
+}
+
+#[test]
+fn export_then_apply_reproduces_every_control_pose() {
+    let mut rng = Rng(13);
+    for case in 0..40 {
+        let shape = shape(&mut rng);
+        let (rest, _) = skeletons(&mut rng, &shape);
+        let poses: Vec<Skeleton> = (0..4).map(|_| pose(&mut rng, &rest)).collect();
+        let frames = [3u32, 9, 10, 20];
+        let keyed: Vec<(u32, Taper, &Skeleton)> =
+            frames.iter().zip(&poses).map(|(f, p)| (*f, Taper::Smooth, p)).collect();
+        let motion = normalize(&keyed, &rest);
+        // Through the file's text, as `motion export` writes it and a scene reads it.
+        let text = format!(
+            "film \"t\" {{ size 320 x 240  frames 30 }}\n{}{}control c from motion m on rest at 3\n",
+            skeleton_text("rest", &rest),
+            motion.to_text("m", "a test")
+        );
+        let got = control_poses(&text);
+        assert_eq!(got.len(), 4, "case {case}");
+        let scale = size(&rest);
+        for ((frame, pose), (want_frame, want)) in got.iter().zip(frames.iter().zip(&poses)) {
+            assert_eq!(frame, want_frame);
+            let gap = max_gap(pose, want);
+            assert!(
+                gap <= 1e-9 * scale,
+                "case {case}: a pose is {gap} px off (size {scale})"
+            );
+        }
+    }
+}
+
+/// The angle from bone `k − 1` to bone `k` (from the x axis for bone 0), wrapped to (−π, π].
+fn joint(core: &[DVec2], k: usize) -> f64 {
+    let a = |i: usize| {
+        let d = core[i + 1] - core[i];
+        d.y.atan2(d.x)
+    };
+    let rel = a(k) - if k == 0 { 0.0 } else { a(k - 1) };
+    let r = rel.rem_euclid(std::f64::consts::TAU);
+    if r > std::f64::consts::PI {
+        r - std::f64::consts::TAU
+    } else {
+        r
+    }
+}
+
+#[test]
+fn applied_to_other_proportions_a_motion_keeps_them_and_the_joint_angles() {
+    let mut rng = Rng(1976);
+    for case in 0..60 {
+        let shape = shape(&mut rng);
+        let (rest_a, rest_b) = skeletons(&mut rng, &shape);
+        let source = pose(&mut rng, &rest_a);
+        let motion = normalize(&[(0, Taper::Linear, &source)], &rest_a);
+        let target = &apply(&motion, &rest_b, Apply::default())[0];
+        for (i, ((s, ra), (t, rb))) in source
+            .pieces
+            .iter()
+            .zip(&rest_a.pieces)
+            .zip(target.pieces.iter().zip(&rest_b.pieces))
+            .enumerate()
+        {
+            for k in 0..s.core.len() - 1 {
+                let stretch = s.core[k].distance(s.core[k + 1]) / ra.core[k].distance(ra.core[k + 1]);
+                let length = t.core[k].distance(t.core[k + 1]);
+                let want = rb.core[k].distance(rb.core[k + 1]) * stretch;
+                assert!(
+                    (length - want).abs() < 1e-9 * want,
+                    "case {case} piece {i} bone {k}: length {length} ≠ {want}"
+                );
+                let (ja, jb) = (joint(&s.core, k), joint(&t.core, k));
+                let d = (ja - jb).rem_euclid(std::f64::consts::TAU);
+                assert!(
+                    d.min(std::f64::consts::TAU - d) < 1e-9,
+                    "case {case} piece {i} bone {k}: joint {ja} ≠ {jb}"
+                );
+            }
+            for j in 0..s.core.len() {
+                for (sp, rap, tp, rbp) in [
+                    (&s.plus, &ra.plus, &t.plus, &rb.plus),
+                    (&s.minus, &ra.minus, &t.minus, &rb.minus),
+                ] {
+                    let ratio = (sp[j] - s.core[j]).length() / (rap[j] - ra.core[j]).length();
+                    let width = (tp[j] - t.core[j]).length();
+                    let want = (rbp[j] - rb.core[j]).length() * ratio;
+                    assert!(
+                        (width - want).abs() < 1e-9 * want,
+                        "case {case} piece {i} node {j}: width {width} ≠ {want}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+fn random_motion(rng: &mut Rng) -> (Skeleton, Motion) {
+    let shape = shape(rng);
+    let (rest, _) = skeletons(rng, &shape);
+    let poses: Vec<Skeleton> = (0..3).map(|_| pose(rng, &rest)).collect();
+    let keyed: Vec<(u32, Taper, &Skeleton)> = poses
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (i as u32 * 6, Taper::Linear, p))
+        .collect();
+    let motion = normalize(&keyed, &rest);
+    (rest, motion)
+}
+
+#[test]
+fn mirror_twice_is_the_identity() {
+    let mut rng = Rng(7);
+    for case in 0..40 {
+        let (rest, motion) = random_motion(&mut rng);
+        let axis = first_bone(&rest);
+        let once = apply(
+            &motion,
+            &rest,
+            Apply {
+                amplitude: 1.0,
+                mirror: true,
+            },
+        );
+        let twice = apply(
+            &mirrored(&motion, axis),
+            &rest,
+            Apply {
+                amplitude: 1.0,
+                mirror: true,
+            },
+        );
+        let plain = apply(&motion, &rest, Apply::default());
+        for (a, b) in twice.iter().zip(&plain) {
+            assert!(max_gap(a, b) < 1e-9 * size(&rest), "case {case}");
+        }
+        // Mirroring changes a motion that is not symmetric.
+        assert!(
+            once.iter().zip(&plain).any(|(a, b)| max_gap(a, b) > 1e-6),
+            "case {case}"
+        );
+    }
+}
+
+#[test]
+fn amplitude_zero_is_the_rest_pose_at_every_frame() {
+    let mut rng = Rng(0);
+    for case in 0..20 {
+        let (rest, motion) = random_motion(&mut rng);
+        let text = format!(
+            "film \"t\" {{ size 320 x 240  frames 49 }}\n{}{}control c from motion m on rest times 2 speed 0.5 amplitude 0 mirror\n",
+            skeleton_text("rest", &rest),
+            motion.to_text("m", "a test")
+        );
+        let got = control_poses(&text);
+        // Two repetitions of keys at 0, 6, 12 at half speed: 0, 12, 24 (the next one's 0), 36, 48.
+        assert_eq!(
+            got.iter().map(|(f, _)| *f).collect::<Vec<_>>(),
+            vec![0, 12, 24, 36, 48],
+            "case {case}"
+        );
+        for (_, pose) in &got {
+            assert!(max_gap(pose, &rest) < 1e-9 * size(&rest), "case {case}");
+        }
+    }
+}
