@@ -196,8 +196,12 @@ impl Resolver {
             }
         };
         let mut ok = true;
-        let speed = m.speed.as_ref().map_or(1.0, |s| s.value);
-        if let Some(s) = &m.speed
+        let speed_given = self.single(&m.speed, "`speed`").cloned();
+        let amplitude_given = self.single(&m.amplitude, "`amplitude`").cloned();
+        let times_given = self.single(&m.times, "`times`").cloned();
+        let at_given = self.single(&m.at, "`at`").cloned();
+        let speed = speed_given.as_ref().map_or(1.0, |s| s.value);
+        if let Some(s) = &speed_given
             && !(s.value > 0.0 && s.value <= MAX_SPEED)
         {
             self.error(s.span, format!("a speed of {} is out of range", s.value))
@@ -206,8 +210,8 @@ impl Resolver {
                 ));
             ok = false;
         }
-        let amplitude = m.amplitude.as_ref().map_or(1.0, |a| a.value);
-        if let Some(a) = &m.amplitude
+        let amplitude = amplitude_given.as_ref().map_or(1.0, |a| a.value);
+        if let Some(a) = &amplitude_given
             && !(0.0..=MAX_AMPLITUDE).contains(&a.value)
         {
             self.error(a.span, format!("an amplitude of {} is out of range", a.value))
@@ -216,8 +220,8 @@ impl Resolver {
                 ));
             ok = false;
         }
-        let times = m.times.as_ref().map_or(1, |t| t.value);
-        if let Some(t) = &m.times
+        let times = times_given.as_ref().map_or(1, |t| t.value);
+        if let Some(t) = &times_given
             && !(1..=MAX_TIMES).contains(&t.value)
         {
             self.error(t.span, format!("`times {}` is out of range", t.value))
@@ -228,7 +232,7 @@ impl Resolver {
         let (want, have) = (motion.shape(), skeleton.shape());
         if want != have {
             let differs = if want.len() != have.len() {
-                format!("{} pieces against {}", have.len(), want.len())
+                format!("it has {} pieces, the motion {}", have.len(), want.len())
             } else {
                 let i = want.iter().zip(&have).position(|(a, b)| a != b).unwrap_or(0);
                 format!("piece {} has {} nodes, the motion's has {}", i + 1, have[i], want[i])
@@ -265,7 +269,7 @@ impl Resolver {
                 mirror: m.mirror.is_some(),
             },
         );
-        let at = m.at.as_ref().map_or(0, |a| a.value);
+        let at = at_given.as_ref().map_or(0, |a| a.value);
         let period = u64::from(motion.keys.last().map_or(0, |k| k.frame));
         let mut keys: Vec<Event<Pose>> = Vec::new();
         for r in 0..times {
@@ -286,7 +290,7 @@ impl Resolver {
                         keys.pop();
                     }
                     Some(last) if last.frame >= frame => {
-                        let speed_span = m.speed.as_ref().map_or(m.span, |s| s.span);
+                        let speed_span = speed_given.as_ref().map_or(m.span, |s| s.span);
                         self.error(
                             speed_span,
                             format!(

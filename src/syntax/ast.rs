@@ -244,10 +244,11 @@ pub struct MotionUseAst {
     pub span: Span,
     pub motion: Spanned<String>,
     pub skeleton: Spanned<String>,
-    pub at: Option<Spanned<u64>>,
-    pub times: Option<Spanned<u64>>,
-    pub speed: Option<Spanned<f64>>,
-    pub amplitude: Option<Spanned<f64>>,
+    /// Repeated options are kept so `resolve` can report them.
+    pub at: Vec<Spanned<u64>>,
+    pub times: Vec<Spanned<u64>>,
+    pub speed: Vec<Spanned<f64>>,
+    pub amplitude: Vec<Spanned<f64>>,
     pub mirror: Option<Span>,
 }
 

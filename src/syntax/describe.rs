@@ -227,7 +227,7 @@ fn describe(rule: Rule) -> &'static str {
         Rule::kw_pan => "`pan`",
         Rule::kw_tilt => "`tilt`",
         Rule::kw_zoom => "`zoom`",
-        Rule::item_alone => "a `film`, `drawing`, `skeleton`, `control`, `sequence`, `cel` or `camera` block",
+        Rule::item_alone => "a `film`, `drawing`, `skeleton`, `control`, `motion`, `sequence`, `cel` or `camera` block",
         Rule::skeleton => "a `skeleton name { core ... plus ... minus ... }`",
         Rule::control => "a `control name { key F pose ... }`",
         Rule::skeleton_piece => "a skeleton piece `core (x, y)... plus (x, y)... minus (x, y)...`",

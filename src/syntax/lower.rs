@@ -497,10 +497,10 @@ impl Builder<'_> {
             span,
             motion,
             skeleton,
-            at: None,
-            times: None,
-            speed: None,
-            amplitude: None,
+            at: Vec::new(),
+            times: Vec::new(),
+            speed: Vec::new(),
+            amplitude: Vec::new(),
             mirror: None,
         };
         for opt in inner {
@@ -508,10 +508,10 @@ impl Builder<'_> {
             let opt_span = self.span(&opt);
             let value = opt.into_inner().nth(1);
             match rule {
-                Rule::motion_at => m.at = value.map(|v| self.integer(v)),
-                Rule::motion_times => m.times = value.map(|v| self.integer(v)),
-                Rule::motion_speed => m.speed = value.map(|v| self.number(v)),
-                Rule::motion_amplitude => m.amplitude = value.map(|v| self.number(v)),
+                Rule::motion_at => m.at.extend(value.map(|v| self.integer(v))),
+                Rule::motion_times => m.times.extend(value.map(|v| self.integer(v))),
+                Rule::motion_speed => m.speed.extend(value.map(|v| self.number(v))),
+                Rule::motion_amplitude => m.amplitude.extend(value.map(|v| self.number(v))),
                 _ => m.mirror = Some(opt_span),
             }
         }
