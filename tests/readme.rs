@@ -21,7 +21,7 @@ fn text_blocks(readme: &str) -> Vec<String> {
         .collect()
 }
 
-const ITEMS: [&str; 6] = ["drawing", "skeleton", "control", "sequence", "cel", "camera"];
+const ITEMS: [&str; 7] = ["drawing", "skeleton", "control", "motion", "sequence", "cel", "camera"];
 
 /// Every complete example (a block that starts with `film`) checks with no diagnostic at all, and every
 /// fragment made of whole items (a block that starts with `drawing`, `control`, …) checks without
