@@ -250,3 +250,56 @@ fn help_is_complete_enough_to_use() {
         assert!(text.contains(word), "render --help mentions {word}: {text}");
     }
 }
+
+#[test]
+fn motion_export_writes_the_library_file_a_scene_reads() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("wave.motion");
+    let source = "scenes/motions/wave_source.dope";
+    let o = run(&[
+        "motion",
+        "export",
+        source,
+        "--control",
+        "wave",
+        "-o",
+        &out.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let written = std::fs::read_to_string(&out).unwrap();
+    // The example's motion file is what the command writes today.
+    assert_eq!(written, std::fs::read_to_string("scenes/motions/wave.motion").unwrap());
+    assert!(written.contains("motion wave {") && written.contains("bone 3 turn"));
+    // A scene beside it reads it and applies it to a skeleton of other proportions.
+    let s = scene(
+        dir.path(),
+        "use.dope",
+        "film \"t\" { size 100 x 100  frames 30 }\nmotion wave from \"wave.motion\"\n\
+         skeleton s { core (50,90) (50,80) (50,70) (50,60) plus (45,90) (45,80) (45,70) (45,60) \
+         minus (55,90) (55,80) (55,70) (55,60) }\ncontrol c from motion wave on s at 2\n\
+         drawing d { stroke (50,88) (50,62) }\ncel k skeleton s control c { key 0 d }\n",
+    );
+    let o = run(&["check", &s]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // An unknown control sequence or rest skeleton is bad usage.
+    let o = run(&["motion", "export", source, "--control", "nope", "-o", "-"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("`nope`") && stderr(&o).contains("wave"),
+        "{}",
+        stderr(&o)
+    );
+    let o = run(&[
+        "motion",
+        "export",
+        source,
+        "--control",
+        "wave",
+        "--rest",
+        "arm_left",
+        "-o",
+        "-",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("measured from `arm_left`"));
+}

@@ -181,6 +181,7 @@ impl Resolver {
 
         self.unused(&items.drawings, &items.sequences, &items.cels, &defs);
         self.unused_rigs(&items.skeletons, &items.controls, &items.cels, &items.sequences);
+        self.unused_motions(&items.motions, &items.controls);
         if !header_ok {
             return None;
         }

@@ -5,10 +5,10 @@
 use super::Resolver;
 use super::rig::{Pose, describe_shape};
 use super::timeline::{Event, Expanded};
-use crate::diag::Span;
+use crate::diag::{Diagnostic, Span};
 use crate::geom::motion::{Apply, apply};
 use crate::model::{BoneMotion, Motion, MotionKey, PieceMotion, Skeleton};
-use crate::syntax::{MotionAst, MotionUseAst};
+use crate::syntax::{ControlAst, MotionAst, MotionUseAst};
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -25,6 +25,21 @@ const MAX_AMPLITUDE: f64 = 10.0;
 const MAX_TIMES: u64 = 1000;
 
 impl Resolver {
+    /// A motion no control sequence applies is a warning.
+    pub(super) fn unused_motions(&mut self, motions: &[&MotionAst], controls: &[&ControlAst]) {
+        for m in motions {
+            if !controls
+                .iter()
+                .any(|c| c.motion.as_ref().is_some_and(|u| u.motion.value == m.name.value))
+            {
+                self.diags.push(
+                    Diagnostic::warning(m.name.span, format!("the motion `{}` is never used", m.name.value))
+                        .with_label("no `control … from motion` applies it"),
+                );
+            }
+        }
+    }
+
     /// Motions by name (a second definition reported), each checked against its `nodes`.
     pub(super) fn motions(&mut self, asts: &[&MotionAst]) -> Motions {
         let mut motions: Motions = HashMap::new();
