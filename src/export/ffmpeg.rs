@@ -50,7 +50,7 @@ impl Ffmpeg {
                 };
                 format!(
                     "`ffmpeg`{named} is needed to write `.{container}` previews and is not installed; install it \
-                     or write a `.gif` or `.apng` preview instead"
+                     (or set {FFMPEG_ENV} to the ffmpeg to run), or write a `.gif` or `.apng` preview instead"
                 )
             } else {
                 format!("cannot run `{program}`: {e}")

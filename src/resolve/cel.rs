@@ -214,6 +214,7 @@ impl Resolver {
         let rigged = keys.iter().all(|k| k.bound.is_some());
         let mut intervals = Vec::new();
         let mut reported: Vec<(Span, Span)> = Vec::new();
+        let mut reported_pairs: Vec<(String, String)> = Vec::new();
         for (i, pair) in keys.windows(2).enumerate() {
             let (a, b) = (&pair[0], &pair[1]);
             let (da, db) = (&drawn[i], &drawn[i + 1]);
@@ -251,9 +252,16 @@ impl Resolver {
                     })
                 }
                 Err(mismatch) => {
-                    // A sequence played many times repeats the same pair: report it once.
-                    if !reported.contains(&(a.span, b.span)) {
+                    // A sequence played many times repeats the same pair, and keys going A, B, A meet
+                    // the pair both ways: report each pair of drawings once a cel.
+                    let pair = if a.drawing_name <= b.drawing_name {
+                        (a.drawing_name.clone(), b.drawing_name.clone())
+                    } else {
+                        (b.drawing_name.clone(), a.drawing_name.clone())
+                    };
+                    if !reported.contains(&(a.span, b.span)) && !reported_pairs.contains(&pair) {
                         reported.push((a.span, b.span));
+                        reported_pairs.push(pair);
                         self.mismatch(a, b, defs, &mismatch);
                     }
                     ok = false;

@@ -76,7 +76,8 @@ pub(super) fn syntax_error(file: FileId, src: &str, at: usize, variant: &ErrorVa
         &[]
     };
     // "Did you mean": only for a misspelt word, never for punctuation or a keyword in the wrong place.
-    let word = found.len() >= 2 && found.chars().all(|c| c.is_ascii_alphabetic() || c == '-') && !starts_item;
+    let word =
+        found.len() >= 2 && found.chars().all(|c| c.is_ascii_alphabetic() || c == '-' || c == '_') && !starts_item;
     let keyword = expected
         .iter()
         .filter_map(|w| w.strip_prefix('`').and_then(|w| w.strip_suffix('`')))
@@ -98,7 +99,14 @@ pub(super) fn syntax_error(file: FileId, src: &str, at: usize, variant: &ErrorVa
     if let Some(k) = keyword {
         d = d.with_hint(format!("did you mean `{k}`?"));
     }
-    if !at_end && expected.contains(&describe(Rule::law)) {
+    if found == "about" && src[..at].trim_end().ends_with("camera") {
+        d = d.with_hint(
+            "only a control sequence's camera takes `about` (`control c { … camera about (x, y) { … } }`); the film's camera zooms and turns about the frame's centre",
+        );
+    }
+    // The list of laws helps when a law was meant, not when the word is a misspelt statement (`kee`).
+    let meant_statement = keyword.is_some_and(|k| !LAWS.contains(&k));
+    if !at_end && expected.contains(&describe(Rule::law)) && !meant_statement {
         d = d.with_hint(
             "the laws are `linear`, `ease-in`, `ease-out`, `ease-in-out`, `ease`, `cubic-bezier(x1, y1, x2, y2)`, `steps(n)`, `hold` and `smooth`",
         );
