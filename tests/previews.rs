@@ -276,3 +276,33 @@ fn watch_stops_on_a_missing_scene_and_exits_with_the_last_builds_status() {
         .unwrap();
     assert_eq!(o.status.code(), Some(1), "a failed build is not a success");
 }
+
+/// The INBETWEEN display leaves the film's camera out unless asked: on camera_move.dope (a still
+/// landscape under a moving camera) the sheet is byte-identical to that of the same scene with its
+/// camera block removed; with `--camera` it differs. Both end with a summary line.
+#[test]
+fn onion_leaves_the_film_camera_out_unless_asked() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(scene("camera_move.dope")).unwrap();
+    let start = text.find("\ncamera {").expect("camera_move has a film camera");
+    let end = start + text[start..].find("\n}").expect("the block ends") + 2;
+    let still = dir.path().join("still.dope");
+    std::fs::write(&still, format!("{}{}", &text[..start], &text[end..])).unwrap();
+    let out = |name: &str| dir.path().join(name).display().to_string();
+    let run = |scene: &str, name: &str, extra: &[&str]| {
+        let mut args = vec!["onion", scene, "-o"];
+        let path = out(name);
+        args.push(&path);
+        args.extend(extra);
+        let o = inbetween(dir.path(), &args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(String::from_utf8_lossy(&o.stderr).contains("wrote an onion sheet of"));
+        std::fs::read(dir.path().join(name)).unwrap()
+    };
+    let scene_path = scene("camera_move.dope");
+    let default = run(&scene_path, "default.png", &[]);
+    let without = run(&still.display().to_string(), "without.png", &[]);
+    let with_camera = run(&scene_path, "camera.png", &["--camera"]);
+    assert!(default == without, "the default onion sheet ignores the film camera");
+    assert!(default != with_camera, "--camera applies it");
+}

@@ -1,7 +1,7 @@
 //! `inbetween onion`: the paper's INBETWEEN display, frames superimposed on one image.
 
 use super::args::{Cels, Frames, Scene, parse_offset};
-use super::scene::{load, output_failed, usage};
+use super::scene::{load, output_failed, plural, usage};
 use inbetween::{export, paint};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -40,14 +40,22 @@ pub struct Args {
     /// Join successive positions of skeleton nodes (and stroke ends) with smooth paths
     #[arg(long)]
     trails: bool,
+    /// Apply the film's camera (by default the display shows the cels' own motion, as the paper's
+    /// INBETWEEN display does: a camera move would smear still artwork across the sheet)
+    #[arg(long)]
+    camera: bool,
 }
 
 pub fn run(args: Args) -> ExitCode {
-    let checked = match load(&args.scene.scene, false, "") {
+    let mut checked = match load(&args.scene.scene, false, "") {
         Ok(c) => c,
         Err(code) => return code,
     };
-    let sheet = checked.sheet.as_ref().expect("checked");
+    let sheet = checked.sheet.as_mut().expect("checked");
+    if !args.camera {
+        sheet.camera = inbetween::model::Camera::default();
+    }
+    let sheet = &*sheet;
     let frames = match args.frames.of(sheet.film.frames) {
         Ok(f) => f.frames(),
         Err(e) => return usage(&e),
@@ -82,8 +90,16 @@ pub fn run(args: Args) -> ExitCode {
         offset: args.offset.map_or(glam::DVec2::ZERO, |(x, y)| glam::DVec2::new(x, y)),
         trails: args.trails,
     };
+    let count = options.frames.len();
     match export::write_image(&args.output, &paint::overview::onion(sheet, &options)) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) => {
+            eprintln!(
+                "wrote an onion sheet of {} to {}",
+                plural(count, "frame"),
+                args.output.display()
+            );
+            ExitCode::SUCCESS
+        }
         Err(e) => output_failed(&e),
     }
 }

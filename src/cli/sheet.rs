@@ -50,7 +50,14 @@ pub fn run(args: Args) -> ExitCode {
     }
     let image = paint::overview::contact_sheet(sheet, &list, args.columns, args.scale);
     match export::write_image(&args.output, &image) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) => {
+            eprintln!(
+                "wrote a contact sheet of {} to {}",
+                super::scene::plural(list.len(), "thumbnail"),
+                args.output.display()
+            );
+            ExitCode::SUCCESS
+        }
         Err(e) => output_failed(&e),
     }
 }
