@@ -383,6 +383,24 @@ pub struct Look {
 }
 
 impl Look {
+    /// About how many bytes one worker holds while it renders and encodes a frame of `sheet` to
+    /// `format` with this look: the raster (4 bytes a pixel) and its encode buffer (2 more) for PNG and
+    /// SVG; for EXR, per layer (the composite, and with `--layers` the two passes and each cel) the
+    /// raster and its RGBA channels (2 or 4 bytes each). The peaks measured at 8192 x 8192 lie just
+    /// under it: PNG ~265 MB (estimate 403 MB), EXR `--layers --float` with 4 cels ~8.7 GB (estimate
+    /// 9.4 GB). Geometry is small beside it.
+    pub fn frame_bytes(&self, sheet: &Sheet, format: export::Format) -> u64 {
+        let pixels = u64::from(sheet.film.width) * u64::from(sheet.film.height);
+        match format {
+            export::Format::Exr => {
+                let layers = if self.layers { 3 + sheet.cels.len() as u64 } else { 1 };
+                let channel = if self.float { 4 } else { 2 };
+                pixels * layers * (4 + 4 * channel)
+            }
+            _ => pixels * 6,
+        }
+    }
+
     /// The frame composed with this look.
     fn frame(&self, sheet: &Sheet, number: u32) -> frame::Frame {
         let options = Options {

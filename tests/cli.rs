@@ -348,3 +348,47 @@ fn motion_export_writes_the_library_file_a_scene_reads() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("measured from `arm_left`"));
 }
+
+/// Workers are fitted to the memory available (here told by `INBETWEEN_MEMORY`): fewer threads, said in
+/// one line, when every worker's frame would not fit, and an error naming the estimate, with no frame
+/// written, when not even one does. The files are the same for any number of threads.
+#[test]
+fn render_fits_its_workers_to_the_memory_available() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(dir.path(), "s.dope", GOOD);
+    let out = |name: &str| dir.path().join(name).join("f_####.png").display().to_string();
+    let render = |name: &str, memory: &str| {
+        Command::new(env!("CARGO_BIN_EXE_inbetween"))
+            .args(["render", &s, "-o", &out(name), "-j", "2"])
+            .env("INBETWEEN_MEMORY", memory)
+            .output()
+            .unwrap()
+    };
+    let roomy = render("roomy", "8G");
+    assert!(
+        roomy.status.success() && !stderr(&roomy).contains("threads so that"),
+        "{}",
+        stderr(&roomy)
+    );
+    let tight = render("tight", "30K");
+    assert!(tight.status.success(), "{}", stderr(&tight));
+    assert!(
+        stderr(&tight).contains("rendering with 1 of 2 threads"),
+        "{}",
+        stderr(&tight)
+    );
+    let none = render("none", "10K");
+    assert_eq!(none.status.code(), Some(3));
+    assert!(stderr(&none).contains("a frame needs about"), "{}", stderr(&none));
+    assert!(!dir.path().join("none").exists(), "no frame and no folder written");
+    for f in std::fs::read_dir(dir.path().join("roomy")).unwrap() {
+        let f = f.unwrap();
+        let name = f.file_name();
+        if !name.to_string_lossy().starts_with('.') {
+            assert_eq!(
+                std::fs::read(f.path()).unwrap(),
+                std::fs::read(dir.path().join("tight").join(&name)).unwrap()
+            );
+        }
+    }
+}

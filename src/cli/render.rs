@@ -1,7 +1,7 @@
 //! `inbetween render`: frames of a scene to numbered PNG, EXR or SVG files.
 
 use super::args::{Cels, Frames, Jobs, Quiet, Raster, Scene};
-use super::scene::{load, output_failed, plural, progress, usage};
+use super::scene::{EXIT_OUTPUT, load, output_failed, plural, progress, usage};
 use clap::ValueEnum;
 use inbetween::batch::{self, Farm, ShardSpec, Written};
 use inbetween::export::{self, FramePattern, PngCompression};
@@ -266,6 +266,21 @@ pub fn run(args: Args) -> ExitCode {
             println!("{line}");
         }
     };
+    let mut job = job;
+    match fit_workers(&job, pattern.format) {
+        Ok(Some((threads, note))) => {
+            job.threads = Some(threads);
+            if !quiet && !json {
+                bar.suspend(|| eprintln!("{note}"));
+            }
+        }
+        Ok(None) => {}
+        Err(message) => {
+            bar.finish_and_clear();
+            eprintln!("error: {message}");
+            return ExitCode::from(EXIT_OUTPUT);
+        }
+    }
     let result = batch::render(&job, &on_frame);
     bar.finish_and_clear();
     let stats = match result {
@@ -394,4 +409,88 @@ fn describe_frames(frames: &[u32]) -> String {
     } else {
         format!("{first} … {last}")
     }
+}
+
+/// The memory this process may use: the cgroup's limit or the machine's available memory, whichever
+/// is less (Linux), or `INBETWEEN_MEMORY` (bytes, with an optional K, M or G) when set; `None` when
+/// neither can be read.
+fn memory_available() -> Option<u64> {
+    if let Ok(text) = std::env::var("INBETWEEN_MEMORY") {
+        return parse_bytes(&text);
+    }
+    let cgroup = std::fs::read_to_string("/sys/fs/cgroup/memory.max")
+        .ok()
+        .and_then(|t| t.trim().parse::<u64>().ok());
+    let meminfo = std::fs::read_to_string("/proc/meminfo").ok().and_then(|t| {
+        t.lines()
+            .find_map(|l| l.strip_prefix("MemAvailable:"))
+            .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+            .map(|kb| kb * 1024)
+    });
+    match (cgroup, meminfo) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    }
+}
+
+fn parse_bytes(text: &str) -> Option<u64> {
+    let text = text.trim();
+    let (digits, unit) = match text.char_indices().find(|(_, c)| !c.is_ascii_digit()) {
+        Some((i, _)) => text.split_at(i),
+        None => (text, ""),
+    };
+    let n: u64 = digits.parse().ok()?;
+    let scale = match unit.trim().to_ascii_uppercase().as_str() {
+        "" | "B" => 1,
+        "K" | "KB" | "KIB" => 1 << 10,
+        "M" | "MB" | "MIB" => 1 << 20,
+        "G" | "GB" | "GIB" => 1 << 30,
+        _ => return None,
+    };
+    n.checked_mul(scale)
+}
+
+fn megabytes(bytes: u64) -> String {
+    let b = bytes as f64;
+    if b >= 1e9 {
+        format!("{:.1} GB", b / 1e9)
+    } else if b >= 1e6 {
+        format!("{:.0} MB", b / 1e6)
+    } else {
+        format!("{:.0} KB", b / 1e3)
+    }
+}
+
+/// Fewer workers when every worker's frame would not fit in the memory available (nine tenths of it,
+/// for everything else), with the line that says so; an error naming the estimate when not even one
+/// frame fits. `None`: the workers asked for fit (or the memory cannot be read).
+fn fit_workers(job: &batch::Job<'_>, format: export::Format) -> Result<Option<(usize, String)>, String> {
+    let Some(available) = memory_available() else {
+        return Ok(None);
+    };
+    let budget = available / 10 * 9;
+    let per_frame = job.look.frame_bytes(job.sheet, format).max(1);
+    let asked = job
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from))
+        .min(job.frames.len().max(1));
+    let fit = usize::try_from(budget / per_frame).unwrap_or(usize::MAX);
+    if fit == 0 {
+        return Err(format!(
+            "a frame needs about {} to render and encode, more than the {} available; render fewer layers, a smaller size or half floats",
+            megabytes(per_frame),
+            megabytes(available)
+        ));
+    }
+    if fit >= asked {
+        return Ok(None);
+    }
+    Ok(Some((
+        fit,
+        format!(
+            "rendering with {fit} of {asked} threads so that the frames in flight fit in the {} available (about {} a frame)",
+            megabytes(available),
+            megabytes(per_frame)
+        ),
+    )))
 }
