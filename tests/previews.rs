@@ -306,3 +306,31 @@ fn onion_leaves_the_film_camera_out_unless_asked() {
     assert!(default == without, "the default onion sheet ignores the film camera");
     assert!(default != with_camera, "--camera applies it");
 }
+
+/// With `--offset`, the canvas grows by the whole run of offsets, on the side they point to, so no
+/// shifted frame falls off the sheet.
+#[test]
+fn onion_offset_grows_the_canvas() {
+    let dir = tempfile::tempdir().unwrap();
+    let size = |offset: &str| {
+        let o = inbetween(
+            dir.path(),
+            &[
+                "onion",
+                &scene("bouncing_ball.dope"),
+                "--frames",
+                "0..11",
+                "--offset",
+                offset,
+                "-o",
+                "o.png",
+            ],
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        image::open(dir.path().join("o.png")).unwrap().to_rgba8().dimensions()
+    };
+    // 11 frames, 10 steps: 320 x 240 grows by 10 steps of the offset.
+    assert_eq!(size("0,0"), (320, 240));
+    assert_eq!(size("3,0"), (350, 240));
+    assert_eq!(size("-2.5,4"), (345, 280));
+}

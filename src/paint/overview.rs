@@ -62,7 +62,9 @@ fn rgba8((r, g, b, a): (u8, u8, u8, u8)) -> Color {
 /// control frame of a drawn cel's control sequence. Deterministic.
 pub fn onion(sheet: &Sheet, options: &OnionOptions) -> Pixmap {
     let film = &sheet.film;
-    let mut pixmap = Pixmap::new(film.width, film.height).expect("sheet guarantees a valid frame size");
+    let (canvas, base) = onion_canvas(sheet, options);
+    let (canvas_w, canvas_h) = canvas;
+    let mut pixmap = Pixmap::new(canvas_w, canvas_h).expect("onion_canvas keeps the canvas within the limits");
     pixmap.fill(color(film.background.unwrap_or(Rgba::WHITE), 1.0));
     let drawn: Vec<usize> = match &options.cels {
         Some(only) => (0..sheet.cels.len()).filter(|i| only.contains(i)).collect(),
@@ -87,7 +89,7 @@ pub fn onion(sheet: &Sheet, options: &OnionOptions) -> Pixmap {
         .iter()
         .enumerate()
         .map(|(i, &f)| {
-            let shift = options.offset * i as f64;
+            let shift = base + options.offset * i as f64;
             let mut frame = frame::frame_with(sheet, f, compose_options);
             shift_frame(&mut frame, shift);
             (f, shift, frame)
@@ -111,7 +113,7 @@ pub fn onion(sheet: &Sheet, options: &OnionOptions) -> Pixmap {
         }
     }
     if options.trails {
-        draw_trails(&mut pixmap, sheet, options, &mut paint);
+        draw_trails(&mut pixmap, sheet, options, base, &mut paint);
     }
     for want_strong in [false, true] {
         for (_, _, frame) in frames.iter().filter(|(f, _, _)| strong(*f) == want_strong) {
@@ -135,8 +137,8 @@ pub fn onion(sheet: &Sheet, options: &OnionOptions) -> Pixmap {
         let text = f.to_string();
         let (w, h) = text_size(&text, LABEL_PX);
         let (w, h) = (f64::from(w), f64::from(h));
-        let fit_x = |x: f64| x.clamp(1.0, (f64::from(film.width) - w - 1.0).max(1.0));
-        let fit_y = |y: f64| y.clamp(1.0, (f64::from(film.height) - h - 1.0).max(1.0));
+        let fit_x = |x: f64| x.clamp(1.0, (f64::from(canvas_w) - w - 1.0).max(1.0));
+        let fit_y = |y: f64| y.clamp(1.0, (f64::from(canvas_h) - h - 1.0).max(1.0));
         let (x, mut y) = (fit_x(anchor.x), fit_y(anchor.y - h));
         // Labels of nearby keys would overprint: move a label up a line (then down) while it overlaps.
         let overlaps = |y: f64| {
@@ -159,6 +161,29 @@ pub fn onion(sheet: &Sheet, options: &OnionOptions) -> Pixmap {
         draw_text(&mut pixmap, &text, x, y, LABEL_PX, rgba8(LABEL));
     }
     pixmap
+}
+
+/// The onion sheet's canvas and where the first frame goes on it: the film's size grown by the whole
+/// `--offset` run, so that no shifted frame falls off it (the first frame moved right or down when the
+/// offset points left or up), as far as the largest frame ([`MAX_SIDE`], [`MAX_PIXELS`]) allows.
+fn onion_canvas(sheet: &Sheet, options: &OnionOptions) -> ((u32, u32), DVec2) {
+    let film = &sheet.film;
+    let run = options.offset * options.frames.len().saturating_sub(1) as f64;
+    let grow = |size: u32, by: f64| {
+        let limit = MAX_SIDE.min(MAX_PIXELS / u64::from(film.width.max(film.height).max(1))) as f64;
+        (f64::from(size) + by.abs().ceil()).min(limit.max(f64::from(size))) as u32
+    };
+    let (w, h) = (grow(film.width, run.x), grow(film.height, run.y));
+    let (w, h) = if u64::from(w) * u64::from(h) > MAX_PIXELS {
+        (film.width, film.height)
+    } else {
+        (w, h)
+    };
+    let base = DVec2::new(
+        (-run.x).max(0.0).min(f64::from(w - film.width)),
+        (-run.y).max(0.0).min(f64::from(h - film.height)),
+    );
+    ((w, h), base)
 }
 
 /// Thumbnails of `frames` (each rendered as `inbetween render` would, then area-filtered down by
@@ -270,7 +295,7 @@ enum Track {
 
 /// Trails through successive positions (offset included), Akima curves in x and y over the frame
 /// number, sampled finely. Positions come from unculled frames so stroke indices are stable.
-fn draw_trails(pixmap: &mut Pixmap, sheet: &Sheet, options: &OnionOptions, paint: &mut Paint) {
+fn draw_trails(pixmap: &mut Pixmap, sheet: &Sheet, options: &OnionOptions, base: DVec2, paint: &mut Paint) {
     let unculled = Options {
         cull: false,
         skeletons: true,
@@ -284,7 +309,7 @@ fn draw_trails(pixmap: &mut Pixmap, sheet: &Sheet, options: &OnionOptions, paint
             continue; // Akima needs strictly increasing frames
         }
         last_frame = Some(f);
-        let shift = options.offset * i as f64;
+        let shift = base + options.offset * i as f64;
         let frame = frame::frame_with(sheet, f, unculled);
         let t = f64::from(f);
         for plane in &frame.planes {
