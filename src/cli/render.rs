@@ -219,7 +219,7 @@ pub fn run(args: Args) -> ExitCode {
     }
     let stop = || signal.load(Ordering::Relaxed) != 0;
     let shard_text = shard.map(|s| s.to_string());
-    let job = batch::Job {
+    let mut job = batch::Job {
         sheet,
         frames,
         pattern: &pattern,
@@ -266,7 +266,6 @@ pub fn run(args: Args) -> ExitCode {
             println!("{line}");
         }
     };
-    let mut job = job;
     match fit_workers(&job, pattern.format) {
         Ok(Some((threads, note))) => {
             job.threads = Some(threads);

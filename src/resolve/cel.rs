@@ -366,10 +366,7 @@ impl Resolver {
     fn unpartnered(&self, defs: &Defs, na: &str, nb: &str, m: &Mismatch) -> Option<String> {
         let imported = |name: &str| {
             let (ast, _) = defs.drawings.get(name)?;
-            let art = ast.artwork.as_ref()?;
-            self.imports
-                .get(&(ast.span, art.layer.clone().unwrap_or_default()))?
-                .as_ref()
+            self.import_of(ast)?.as_ref()
         };
         let (ia, ib) = (imported(na), imported(nb));
         let element = |i: Option<&super::artwork::Imported>, fill: bool, k: usize| {

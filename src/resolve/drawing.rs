@@ -9,6 +9,13 @@ use glam::DVec2;
 use std::sync::Arc;
 
 impl Resolver {
+    /// What importing a drawing's artwork gave, keyed as `artwork::import_all` keyed it: `None` when
+    /// the drawing has no artwork or none was imported (a scene checked without its files).
+    pub(super) fn import_of(&self, ast: &DrawingAst) -> Option<&Option<super::artwork::Imported>> {
+        let art = ast.artwork.as_ref()?;
+        self.imports.get(&(ast.span, art.layer.clone().unwrap_or_default()))
+    }
+
     /// Resolves a drawing (and the drawings it uses), memoised; `None` if it has errors.
     pub(super) fn drawing(&mut self, defs: &mut Defs, name: &str, stack: &mut Vec<String>) -> Option<Arc<Drawing>> {
         let (ast, done) = defs.drawings.get(name)?;
@@ -17,8 +24,7 @@ impl Resolver {
         }
         let ast: &DrawingAst = ast;
         if let Some(art) = &ast.artwork {
-            let key = (ast.span, art.layer.clone().unwrap_or_default());
-            let imported = match self.imports.get(&key) {
+            let imported = match self.import_of(ast) {
                 Some(imported) => imported.as_ref().map(|i| i.drawing.clone()),
                 None => {
                     self.error(art.path.span, "artwork is read only from a scene saved as a file")

@@ -244,10 +244,7 @@ impl Resolver {
         for (index, (cel, timeline)) in cels.iter().zip(timelines).enumerate() {
             let first = *first_of_name.entry(cel.name.value.as_str()).or_insert(cel.name.span);
             if first != cel.name.span {
-                let prev_span = first;
-                self.error(cel.name.span, format!("the cel `{}` is defined twice", cel.name.value))
-                    .label("second definition")
-                    .related_to(prev_span, "first definition");
+                self.defined_twice("cel", &cel.name, first);
             }
             let level_ast = self.single(&cel.levels, "the cel's `level`").cloned();
             let level = level_ast.as_ref().map_or(index as u32, |l| l.value as u32);

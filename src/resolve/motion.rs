@@ -45,10 +45,8 @@ impl Resolver {
         let mut motions: Motions = HashMap::new();
         for m in asts {
             if let Some((prev, _)) = motions.get(&m.name.value) {
-                let prev = *prev;
-                self.error(m.name.span, format!("the motion `{}` is defined twice", m.name.value))
-                    .label("second definition")
-                    .related_to(prev, "first definition");
+                let first = *prev;
+                self.defined_twice("motion", &m.name, first);
                 continue;
             }
             let resolved = self.motion(m).map(Arc::new);

@@ -2,7 +2,7 @@
 //! defined but never used.
 
 use super::Resolver;
-use crate::diag::{Diagnostic, edit_distance};
+use crate::diag::{Diagnostic, Span, edit_distance};
 use crate::model::Drawing;
 use crate::syntax::{
     CelAst, ControlAst, ControlKeyAst, DrawingAst, DrawingStmt, PoseAst, SequenceAst, SkeletonAst, Spanned,
@@ -20,6 +20,14 @@ pub(super) struct Defs<'a> {
 
 impl Resolver {
     /// Drawings and sequences by name (a second definition reported), every drawing resolved.
+    /// The one "defined twice" error of every kind of name: at the second definition, pointing at the
+    /// first (which is the one that counts).
+    pub(super) fn defined_twice(&mut self, kind: &str, name: &Spanned<String>, first: Span) {
+        self.error(name.span, format!("the {kind} `{}` is defined twice", name.value))
+            .label("second definition")
+            .related_to(first, "first definition");
+    }
+
     pub(super) fn definitions<'a>(&mut self, drawings: &[&'a DrawingAst], sequences: &[&'a SequenceAst]) -> Defs<'a> {
         let mut defs = Defs {
             drawings: HashMap::new(),
@@ -27,20 +35,16 @@ impl Resolver {
         };
         for d in drawings {
             if let Some((prev, _)) = defs.drawings.get(d.name.value.as_str()) {
-                let prev_span = prev.name.span;
-                self.error(d.name.span, format!("the drawing `{}` is defined twice", d.name.value))
-                    .label("second definition")
-                    .related_to(prev_span, "first definition");
+                let first = prev.name.span;
+                self.defined_twice("drawing", &d.name, first);
             } else {
                 defs.drawings.insert(&d.name.value, (d, None));
             }
         }
         for s in sequences {
             if let Some(prev) = defs.sequences.get(s.name.value.as_str()) {
-                let prev_span = prev.name.span;
-                self.error(s.name.span, format!("the sequence `{}` is defined twice", s.name.value))
-                    .label("second definition")
-                    .related_to(prev_span, "first definition");
+                let first = prev.name.span;
+                self.defined_twice("sequence", &s.name, first);
             } else {
                 defs.sequences.insert(&s.name.value, s);
             }

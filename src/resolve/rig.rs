@@ -99,10 +99,8 @@ impl Resolver {
         let mut skeletons: HashMap<String, (Span, Option<Arc<Skeleton>>)> = HashMap::new();
         for k in asts {
             if let Some((prev, _)) = skeletons.get(&k.name.value) {
-                let prev = *prev;
-                self.error(k.name.span, format!("the skeleton `{}` is defined twice", k.name.value))
-                    .label("second definition")
-                    .related_to(prev, "first definition");
+                let first = *prev;
+                self.defined_twice("skeleton", &k.name, first);
                 continue;
             }
             let resolved = self.pieces(&k.pieces, k.name.span, &format!("the skeleton `{}`", k.name.value));
@@ -119,15 +117,11 @@ impl Resolver {
         motions: &super::motion::Motions,
     ) -> Vec<Option<ControlTimeline>> {
         let mut control_events = Vec::new();
-        for (i, c) in controls.iter().enumerate() {
-            if let Some(prev) = controls[..i].iter().find(|p| p.name.value == c.name.value) {
-                let prev = prev.name.span;
-                self.error(
-                    c.name.span,
-                    format!("the control sequence `{}` is defined twice", c.name.value),
-                )
-                .label("second definition")
-                .related_to(prev, "first definition");
+        let mut first_of_name: HashMap<&str, Span> = HashMap::new();
+        for c in controls {
+            let first = *first_of_name.entry(c.name.value.as_str()).or_insert(c.name.span);
+            if first != c.name.span {
+                self.defined_twice("control sequence", &c.name, first);
                 control_events.push(None);
                 continue;
             }
