@@ -314,14 +314,16 @@ fn motion_export_writes_the_library_file_a_scene_reads() {
     let written = std::fs::read_to_string(&out).unwrap();
     // The example's motion file is what the command writes today.
     assert_eq!(written, std::fs::read_to_string("scenes/motions/wave.motion").unwrap());
-    assert!(written.contains("motion wave {") && written.contains("bone 3 turn"));
+    assert!(written.contains("motion wave {") && written.contains("nodes 3 3 attach 1.1 3 attach 1.1"));
     // A scene beside it reads it and applies it to a skeleton of other proportions.
     let s = scene(
         dir.path(),
         "use.dope",
         "film \"t\" { size 100 x 100  frames 30 }\nmotion wave from \"wave.motion\"\n\
-         skeleton s { core (50,90) (50,80) (50,70) (50,60) plus (45,90) (45,80) (45,70) (45,60) \
-         minus (55,90) (55,80) (55,70) (55,60) }\ncontrol c from motion wave on s at 2\n\
+         skeleton s { core (50,90) (50,70) (50,60) plus (55,90) (55,70) (55,60) minus (45,90) (45,70) (45,60)\n\
+         core attach 1.1 (50,70) (60,70) (60,60) plus (50,72) (62,72) (62,60) minus (50,68) (58,68) (58,60)\n\
+         core attach 1.1 (50,70) (40,70) (40,80) plus (50,68) (38,68) (38,80) minus (50,72) (42,72) (42,80) }\n\
+         control c from motion wave on s at 2\n\
          drawing d { stroke (50,88) (50,62) }\ncel k skeleton s control c { key 0 d }\n",
     );
     let o = run(&["check", &s]);
@@ -341,12 +343,12 @@ fn motion_export_writes_the_library_file_a_scene_reads() {
         "--control",
         "wave",
         "--rest",
-        "arm_left",
+        "figure_left",
         "-o",
         "-",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("measured from `arm_left`"));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("measured from `figure_left`"));
 }
 
 /// Workers are fitted to the memory available (here told by `INBETWEEN_MEMORY`): fewer threads, said in

@@ -1,11 +1,13 @@
 //! The library of movements, as properties over random skeletons and poses (a seeded generator, so
 //! every run checks the same cases): export then apply reproduces a control sequence; applied to a
 //! skeleton of other proportions, a motion keeps that skeleton's lengths and widths and the source's
-//! joint angles; `mirror` twice is the identity; amplitude 0 is the rest pose at every frame.
+//! joint angles; `mirror` twice is the identity; amplitude 0 is the rest pose at every frame; `blend a
+//! a t` is `a`; `root off` keeps the roots at rest. Random skeletons are trees: a piece may be attached
+//! to a node of an earlier one.
 
 use glam::DVec2;
-use inbetween::geom::motion::{Apply, apply, first_bone, mirrored, normalize, size};
-use inbetween::model::{Motion, Piece, Skeleton, Taper};
+use inbetween::geom::motion::{Apply, apply, blend, first_bone, mirrored, normalize, size};
+use inbetween::model::{Attach, Motion, Piece, Skeleton, Taper};
 
 /// A small deterministic generator (SplitMix64).
 struct Rng(u64);
@@ -23,10 +25,11 @@ impl Rng {
     }
 }
 
-/// A chain from `start` with these bone lengths and joint turns (radians), boundaries `width` across.
-fn chain(start: DVec2, lengths: &[f64], turns: &[f64], widths: &[f64]) -> Piece {
+/// A chain from `start` with these bone lengths and joint turns (radians) from the direction `from`,
+/// boundaries `width` across.
+fn chain(start: DVec2, from: f64, lengths: &[f64], turns: &[f64], widths: &[f64]) -> Piece {
     let mut core = vec![start];
-    let mut theta = -std::f64::consts::FRAC_PI_2;
+    let mut theta = from;
     let mut dirs = Vec::new();
     for (l, t) in lengths.iter().zip(turns) {
         theta += t;
@@ -37,21 +40,48 @@ fn chain(start: DVec2, lengths: &[f64], turns: &[f64], widths: &[f64]) -> Piece 
     let normal = |j: usize| dirs[j.saturating_sub(1)].perp();
     let plus = (0..core.len()).map(|j| core[j] + normal(j) * widths[j]).collect();
     let minus = (0..core.len()).map(|j| core[j] - normal(j) * widths[j]).collect();
-    Piece { core, plus, minus }
+    Piece {
+        core,
+        plus,
+        minus,
+        attach: None,
+    }
+}
+
+/// Where piece `attach` of `s` (built so far) puts a new piece's root, and the angle of its parent bone
+/// (straight up for a free piece).
+fn socket(s: &Skeleton, attach: Option<Attach>, free: DVec2) -> (DVec2, f64) {
+    match attach {
+        Some(a) => {
+            let core = &s.pieces[a.piece].core;
+            let b = a.node.saturating_sub(1);
+            let d = core[b + 1] - core[b];
+            (core[a.node], d.y.atan2(d.x))
+        }
+        None => (free, -std::f64::consts::FRAC_PI_2),
+    }
 }
 
 /// A random skeleton of `shape`, and a second one with the same joint angles but other lengths and widths.
-fn skeletons(rng: &mut Rng, shape: &[usize]) -> (Skeleton, Skeleton) {
+fn skeletons(rng: &mut Rng, shape: &[(usize, Option<Attach>)]) -> (Skeleton, Skeleton) {
     let (mut a, mut b) = (Skeleton::default(), Skeleton::default());
-    for (i, n) in shape.iter().enumerate() {
+    for (i, (n, attach)) in shape.iter().enumerate() {
         let turns: Vec<f64> = (1..*n).map(|_| rng.range(-0.6, 0.6)).collect();
         let la: Vec<f64> = (1..*n).map(|_| rng.range(20.0, 60.0)).collect();
         let lb: Vec<f64> = la.iter().map(|l| l * rng.range(0.4, 2.5)).collect();
         let wa: Vec<f64> = (0..*n).map(|_| rng.range(4.0, 20.0)).collect();
         let wb: Vec<f64> = wa.iter().map(|w| w * rng.range(0.3, 3.0)).collect();
         let start = DVec2::new(100.0 + 80.0 * i as f64, 200.0);
-        a.pieces.push(chain(start, &la, &turns, &wa));
-        b.pieces.push(chain(start + DVec2::new(300.0, 0.0), &lb, &turns, &wb));
+        let (sa, fa) = socket(&a, *attach, start);
+        let (sb, fb) = socket(&b, *attach, start + DVec2::new(300.0, 0.0));
+        a.pieces.push(Piece {
+            attach: *attach,
+            ..chain(sa, fa, &la, &turns, &wa)
+        });
+        b.pieces.push(Piece {
+            attach: *attach,
+            ..chain(sb, fb, &lb, &turns, &wb)
+        });
     }
     (a, b)
 }
@@ -68,19 +98,33 @@ fn pose(rng: &mut Rng, rest: &Skeleton) -> Skeleton {
             .collect();
         let turns: Vec<f64> = (1..n).map(|_| rng.range(-1.5, 1.5)).collect();
         let widths: Vec<f64> = (0..n).map(|_| rng.range(3.0, 25.0)).collect();
-        let start = p.core[0] + DVec2::new(rng.range(-30.0, 30.0), rng.range(-30.0, 30.0));
-        let mut q = chain(start, &lengths, &turns, &widths);
+        let free = p.core[0] + DVec2::new(rng.range(-30.0, 30.0), rng.range(-30.0, 30.0));
+        let (start, from) = socket(&out, p.attach, free);
+        let mut q = chain(start, from + rng.range(-0.5, 0.5), &lengths, &turns, &widths);
         for v in q.plus.iter_mut().chain(&mut q.minus) {
             *v += DVec2::new(rng.range(-3.0, 3.0), rng.range(-3.0, 3.0));
         }
+        q.attach = p.attach;
         out.pieces.push(q);
     }
     out
 }
 
-fn shape(rng: &mut Rng) -> Vec<usize> {
-    let pieces = 1 + (rng.next() * 2.0) as usize;
-    (0..pieces).map(|_| 2 + (rng.next() * 4.0) as usize).collect()
+/// One to three pieces of 2 to 5 nodes; a later piece is attached to a random node of an earlier one
+/// two times in three.
+fn shape(rng: &mut Rng) -> Vec<(usize, Option<Attach>)> {
+    let pieces = 1 + (rng.next() * 3.0) as usize;
+    let mut out: Vec<(usize, Option<Attach>)> = Vec::new();
+    for i in 0..pieces {
+        let n = 2 + (rng.next() * 4.0) as usize;
+        let attach = (i > 0 && rng.next() < 0.67).then(|| {
+            let piece = (rng.next() * i as f64) as usize;
+            let node = (rng.next() * out[piece].0 as f64) as usize;
+            Attach { piece, node }
+        });
+        out.push((n, attach));
+    }
+    out
 }
 
 fn max_gap(a: &Skeleton, b: &Skeleton) -> f64 {
@@ -100,7 +144,15 @@ fn skeleton_text(name: &str, s: &Skeleton) -> String {
     let pieces: Vec<String> = s
         .pieces
         .iter()
-        .map(|p| format!("core {} plus {} minus {}", list(&p.core), list(&p.plus), list(&p.minus)))
+        .map(|p| {
+            let attach = p.attach.map_or(String::new(), |a| format!("attach {a} "));
+            format!(
+                "core {attach}{} plus {} minus {}",
+                list(&p.core),
+                list(&p.plus),
+                list(&p.minus)
+            )
+        })
         .collect();
     format!("skeleton {name} {{ {} }}\n", pieces.join("\n"))
 }
@@ -149,13 +201,17 @@ fn export_then_apply_reproduces_every_control_pose() {
     }
 }
 
-/// The angle from bone `k − 1` to bone `k` (from the x axis for bone 0), wrapped to (−π, π].
-fn joint(core: &[DVec2], k: usize) -> f64 {
+/// The angle from bone `k − 1` to bone `k` of piece `i` (for bone 0: from the parent bone of an
+/// attached piece, from the x axis for a free one), wrapped to (−π, π].
+fn joint(s: &Skeleton, i: usize, k: usize) -> f64 {
+    let core = &s.pieces[i].core;
     let a = |i: usize| {
         let d = core[i + 1] - core[i];
         d.y.atan2(d.x)
     };
-    let rel = a(k) - if k == 0 { 0.0 } else { a(k - 1) };
+    let parent = socket(s, s.pieces[i].attach, DVec2::ZERO).1;
+    let parent = if s.pieces[i].attach.is_some() { parent } else { 0.0 };
+    let rel = a(k) - if k == 0 { parent } else { a(k - 1) };
     let r = rel.rem_euclid(std::f64::consts::TAU);
     if r > std::f64::consts::PI {
         r - std::f64::consts::TAU
@@ -188,7 +244,7 @@ fn applied_to_other_proportions_a_motion_keeps_them_and_the_joint_angles() {
                     (length - want).abs() < 1e-9 * want,
                     "case {case} piece {i} bone {k}: length {length} ≠ {want}"
                 );
-                let (ja, jb) = (joint(&s.core, k), joint(&t.core, k));
+                let (ja, jb) = (joint(&source, i, k), joint(target, i, k));
                 let d = (ja - jb).rem_euclid(std::f64::consts::TAU);
                 assert!(
                     d.min(std::f64::consts::TAU - d) < 1e-9,
@@ -236,16 +292,16 @@ fn mirror_twice_is_the_identity() {
             &motion,
             &rest,
             Apply {
-                amplitude: 1.0,
                 mirror: true,
+                ..Apply::default()
             },
         );
         let twice = apply(
             &mirrored(&motion, axis),
             &rest,
             Apply {
-                amplitude: 1.0,
                 mirror: true,
+                ..Apply::default()
             },
         );
         let plain = apply(&motion, &rest, Apply::default());
@@ -279,6 +335,103 @@ fn amplitude_zero_is_the_rest_pose_at_every_frame() {
         );
         for (_, pose) in &got {
             assert!(max_gap(pose, &rest) < 1e-9 * size(&rest), "case {case}");
+        }
+    }
+}
+
+#[test]
+fn a_motion_blended_with_itself_is_itself_and_a_blend_ends_at_its_motions() {
+    let mut rng = Rng(31);
+    for case in 0..30 {
+        let (rest, a) = random_motion(&mut rng);
+        let b = normalize(
+            &(0..3)
+                .map(|i| (i * 5, Taper::Linear, pose(&mut rng, &rest)))
+                .collect::<Vec<_>>()
+                .iter()
+                .map(|(f, t, p)| (*f, *t, p))
+                .collect::<Vec<_>>(),
+            &rest,
+        );
+        let scale = size(&rest);
+        let posed = |m: &Motion| apply(m, &rest, Apply::default());
+        for t in [0.0, 0.3, 0.5, 1.0] {
+            for (x, y) in posed(&blend(&a, &a, t)).iter().zip(&posed(&a)) {
+                assert!(max_gap(x, y) < 1e-9 * scale, "case {case}: blend a a {t}");
+            }
+        }
+        for (t, end) in [(0.0, &a), (1.0, &b)] {
+            let mixed = blend(&a, &b, t);
+            assert_eq!(
+                mixed.keys.iter().map(|k| k.frame).collect::<Vec<_>>(),
+                end.keys.iter().map(|k| k.frame).collect::<Vec<_>>()
+            );
+            for (x, y) in posed(&mixed).iter().zip(&posed(end)) {
+                assert!(max_gap(x, y) < 1e-9 * scale, "case {case}: blend a b {t}");
+            }
+        }
+        // Halfway, frames 0, 6, 12 and 0, 5, 10 give 0, 6 (5.5 rounded), 11.
+        let half = blend(&a, &b, 0.5);
+        assert_eq!(half.keys.iter().map(|k| k.frame).collect::<Vec<_>>(), vec![0, 6, 11]);
+    }
+}
+
+#[test]
+fn turns_blend_the_shorter_way_round() {
+    let rest = skeletons(&mut Rng(5), &[(2, None)]).0;
+    let turned = |deg: f64| {
+        let mut m = normalize(&[(0, Taper::Linear, &rest)], &rest);
+        m.keys[0].pieces[0].bones[0].turn = deg;
+        m
+    };
+    let mixed = blend(&turned(170.0), &turned(-170.0), 0.5);
+    let turn = mixed.keys[0].pieces[0].bones[0].turn;
+    assert!(
+        (turn.abs() - 180.0).abs() < 1e-9,
+        "170 and -170 meet at 180, not 0: {turn}"
+    );
+}
+
+#[test]
+fn blends_and_root_off_work_from_a_scene() {
+    let mut rng = Rng(99);
+    let (rest, a) = random_motion(&mut rng);
+    let (_, b) = {
+        let poses: Vec<Skeleton> = (0..3).map(|_| pose(&mut rng, &rest)).collect();
+        let keyed: Vec<(u32, Taper, &Skeleton)> = poses
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (i as u32 * 8, Taper::Linear, p))
+            .collect();
+        ((), normalize(&keyed, &rest))
+    };
+    // Frames 0, 6, 12 and 0, 8, 16 a quarter of the way: 0, 6.5 → 7, 13. The blend is written before
+    // the motions it mixes: order does not matter.
+    let text = format!(
+        "film \"t\" {{ size 320 x 240  frames 30 }}\n{}motion mixed blend a b 0.25\n{}{}control c from motion mixed on rest root off\n",
+        skeleton_text("rest", &rest),
+        a.to_text("a", "a test"),
+        b.to_text("b", "a test")
+    );
+    let got = control_poses(&text);
+    let want = apply(
+        &blend(&a, &b, 0.25),
+        &rest,
+        Apply {
+            root: false,
+            ..Apply::default()
+        },
+    );
+    assert_eq!(got.iter().map(|(f, _)| *f).collect::<Vec<_>>(), vec![0, 7, 13]);
+    for ((_, pose), w) in got.iter().zip(&want) {
+        assert!(max_gap(pose, w) < 1e-9 * size(&rest));
+        for (p, r) in pose.pieces.iter().zip(&rest.pieces) {
+            if r.attach.is_none() {
+                assert!(
+                    p.core[0].distance(r.core[0]) < 1e-9,
+                    "a free root moved with `root off`"
+                );
+            }
         }
     }
 }

@@ -175,6 +175,7 @@ fn nodes_skeleton(n: &Nodes) -> Skeleton {
             core: n[0].clone(),
             plus: n[1].clone(),
             minus: n[2].clone(),
+            attach: None,
         }],
     }
 }

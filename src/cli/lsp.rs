@@ -413,6 +413,7 @@ fn completion_kind(kind: NameKind) -> lsp::CompletionItemKind {
         NameKind::Control => lsp::CompletionItemKind::EVENT,
         NameKind::Sequence => lsp::CompletionItemKind::MODULE,
         NameKind::Cel => lsp::CompletionItemKind::VARIABLE,
+        NameKind::Motion => lsp::CompletionItemKind::FUNCTION,
     }
 }
 
@@ -427,6 +428,7 @@ fn document_symbol(doc: &Doc, s: &ide::Symbol) -> lsp::DocumentSymbol {
         ide::SymbolKind::Name(NameKind::Control) => lsp::SymbolKind::FUNCTION,
         ide::SymbolKind::Name(NameKind::Sequence) => lsp::SymbolKind::MODULE,
         ide::SymbolKind::Name(NameKind::Cel) => lsp::SymbolKind::VARIABLE,
+        ide::SymbolKind::Name(NameKind::Motion) => lsp::SymbolKind::EVENT,
     };
     lsp::DocumentSymbol {
         name: s.name.clone(),

@@ -13,6 +13,9 @@ pub struct Apply {
     pub amplitude: f64,
     /// The motion mirrored (see [`mirrored`]).
     pub mirror: bool,
+    /// The free pieces' roots follow the motion's root path (`root off` clears it: the roots stay
+    /// where the skeleton has them, the bones still turn and stretch).
+    pub root: bool,
 }
 
 impl Default for Apply {
@@ -20,6 +23,7 @@ impl Default for Apply {
         Apply {
             amplitude: 1.0,
             mirror: false,
+            root: true,
         }
     }
 }
@@ -99,24 +103,37 @@ fn unit(offset: DVec2, u: DVec2, bone_length: f64, scale: f64) -> DVec2 {
 pub fn normalize(poses: &[(u32, Taper, &Skeleton)], rest: &Skeleton) -> Motion {
     let size = size(rest);
     let first = poses.first().map_or(0, |p| p.0);
+    let rest_dirs: Vec<Vec<DVec2>> = rest.pieces.iter().map(|r| directions(&r.core)).collect();
     let keys = poses
         .iter()
-        .map(|(frame, taper, pose)| MotionKey {
-            frame: frame - first,
-            taper: *taper,
-            pieces: pose
-                .pieces
-                .iter()
-                .zip(&rest.pieces)
-                .map(|(p, r)| normalize_piece(p, r, size))
-                .collect(),
+        .map(|(frame, taper, pose)| {
+            let dirs: Vec<Vec<DVec2>> = pose.pieces.iter().map(|p| directions(&p.core)).collect();
+            MotionKey {
+                frame: frame - first,
+                taper: *taper,
+                pieces: pose
+                    .pieces
+                    .iter()
+                    .zip(&rest.pieces)
+                    .enumerate()
+                    .map(|(i, (p, r))| {
+                        // The parent bone's angle, in the pose and at rest: the film's x axis for a free piece.
+                        let parent = |d: &[Vec<DVec2>]| r.attach.map_or(0.0, |a| angle(d[a.piece][bone_of(a.node)]));
+                        normalize_piece(p, r, size, [parent(&dirs), parent(&rest_dirs)], &dirs[i], &rest_dirs[i])
+                    })
+                    .collect(),
+            }
         })
         .collect();
-    Motion { keys }
+    Motion {
+        keys,
+        attach: rest.pieces.iter().map(|p| p.attach).collect(),
+    }
 }
 
-fn normalize_piece(p: &Piece, r: &Piece, size: f64) -> PieceMotion {
-    let (up, ur) = (directions(&p.core), directions(&r.core));
+/// One piece of a pose in normalized form; `parent` is the angle of the bone its first bone turns
+/// relative to, in the pose and at rest; `up`, `ur` its bone directions in the pose and at rest.
+fn normalize_piece(p: &Piece, r: &Piece, size: f64, parent: [f64; 2], up: &[DVec2], ur: &[DVec2]) -> PieceMotion {
     let lengths = |c: &[DVec2]| c.windows(2).map(|w| w[0].distance(w[1])).collect::<Vec<_>>();
     let (lp, lr) = (lengths(&p.core), lengths(&r.core));
     let ratio = |j: usize, bp: DVec2, br: DVec2| {
@@ -125,8 +142,8 @@ fn normalize_piece(p: &Piece, r: &Piece, size: f64) -> PieceMotion {
     };
     let mut bones = Vec::new();
     for k in 0..up.len() {
-        let rel = |u: &[DVec2]| angle(u[k]) - if k == 0 { 0.0 } else { angle(u[k - 1]) };
-        let turn = -wrap(rel(&up) - rel(&ur)).to_degrees();
+        let rel = |u: &[DVec2], parent: f64| angle(u[k]) - if k == 0 { parent } else { angle(u[k - 1]) };
+        let turn = -wrap(rel(up, parent[0]) - rel(ur, parent[1])).to_degrees();
         bones.push(BoneMotion {
             turn,
             stretch: if lr[k] > 0.0 { lp[k] / lr[k] } else { 1.0 },
@@ -135,7 +152,11 @@ fn normalize_piece(p: &Piece, r: &Piece, size: f64) -> PieceMotion {
         });
     }
     PieceMotion {
-        root: (p.core[0] - r.core[0]) / size,
+        root: if r.attach.is_some() {
+            DVec2::ZERO
+        } else {
+            (p.core[0] - r.core[0]) / size
+        },
         plus: ratio(0, p.plus[0], r.plus[0]),
         minus: ratio(0, p.minus[0], r.minus[0]),
         bones,
@@ -167,7 +188,8 @@ pub fn first_bone(rest: &Skeleton) -> DVec2 {
     rest.pieces.first().map_or(DVec2::X, |p| directions(&p.core)[0])
 }
 
-/// The pose of `rest` (same shape as the motion) at each of the motion's control frames.
+/// The pose of `rest` (same shape as the motion) at each of the motion's control frames. Pieces are
+/// posed in order, so an attached piece's root and first bone follow its parent's posed node and bone.
 pub fn apply(motion: &Motion, rest: &Skeleton, how: Apply) -> Vec<Skeleton> {
     let motion = if how.mirror {
         mirrored(motion, first_bone(rest))
@@ -176,44 +198,114 @@ pub fn apply(motion: &Motion, rest: &Skeleton, how: Apply) -> Vec<Skeleton> {
     };
     let size = size(rest);
     let a = how.amplitude;
+    let root = if how.root { size * a } else { 0.0 };
     let toward = |v: DVec2| DVec2::X + (v - DVec2::X) * a;
+    let rest_dirs: Vec<Vec<DVec2>> = rest.pieces.iter().map(|r| directions(&r.core)).collect();
     motion
         .keys
         .iter()
-        .map(|key| Skeleton {
-            pieces: key
+        .map(|key| {
+            let mut pieces: Vec<Piece> = Vec::with_capacity(rest.pieces.len());
+            let mut posed_dirs: Vec<Vec<DVec2>> = Vec::with_capacity(rest.pieces.len());
+            for (i, (m, r)) in key.pieces.iter().zip(&rest.pieces).enumerate() {
+                let ur = &rest_dirs[i];
+                let lr: Vec<f64> = r.core.windows(2).map(|w| w[0].distance(w[1])).collect();
+                // Where the root is and the angle its first bone turns from: the parent's posed node
+                // and bone for an attached piece, the rest root moved along the root path otherwise.
+                let (start, mut theta, parent_rest) = match r.attach {
+                    Some(at) => {
+                        let bone = bone_of(at.node);
+                        (
+                            pieces[at.piece].core[at.node],
+                            angle(posed_dirs[at.piece][bone]),
+                            angle(rest_dirs[at.piece][bone]),
+                        )
+                    }
+                    None => (r.core[0] + m.root * root, 0.0, 0.0),
+                };
+                let mut core = vec![start];
+                let mut dirs = Vec::new();
+                for (k, b) in m.bones.iter().enumerate() {
+                    let rel = angle(ur[k]) - if k == 0 { parent_rest } else { angle(ur[k - 1]) };
+                    theta += rel - (b.turn * a).to_radians();
+                    let u = DVec2::new(theta.cos(), theta.sin());
+                    let length = lr[k] * (1.0 + (b.stretch - 1.0) * a);
+                    core.push(core[k] + u * length);
+                    dirs.push(u);
+                }
+                let side = |j: usize, z: DVec2, rb: DVec2| {
+                    let b = bone_of(j);
+                    let o = cmul(unit(rb - r.core[j], ur[b], lr[b], size), toward(z));
+                    core[j] + global(o, dirs[b])
+                };
+                let (mut plus, mut minus) = (vec![side(0, m.plus, r.plus[0])], vec![side(0, m.minus, r.minus[0])]);
+                for (k, b) in m.bones.iter().enumerate() {
+                    plus.push(side(k + 1, b.plus, r.plus[k + 1]));
+                    minus.push(side(k + 1, b.minus, r.minus[k + 1]));
+                }
+                pieces.push(Piece {
+                    core,
+                    plus,
+                    minus,
+                    attach: r.attach,
+                });
+                posed_dirs.push(dirs);
+            }
+            Skeleton { pieces }
+        })
+        .collect()
+}
+
+/// Two motions of the same connection of bones and control-frame count mixed by `t` (0: `a`, 1: `b`):
+/// frames interpolated and rounded (they stay increasing), turns as angles the shorter way, stretches
+/// and the root path linearly, boundary ratios by magnitude and angle (the shorter way); each control
+/// frame takes the law of the nearer motion (`a`'s up to one half).
+pub fn blend(a: &Motion, b: &Motion, t: f64) -> Motion {
+    let lerp = |x: f64, y: f64| x + (y - x) * t;
+    let degrees = |x: f64, y: f64| x + wrap((y - x).to_radians()).to_degrees() * t;
+    let ratio = |x: DVec2, y: DVec2| {
+        let (mx, my) = (x.length(), y.length());
+        if mx == 0.0 || my == 0.0 {
+            return x.lerp(y, t);
+        }
+        let (ax, ay) = (angle(x), angle(y));
+        let th = ax + wrap(ay - ax) * t;
+        DVec2::new(th.cos(), th.sin()) * lerp(mx, my)
+    };
+    let keys = a
+        .keys
+        .iter()
+        .zip(&b.keys)
+        .map(|(ka, kb)| MotionKey {
+            frame: lerp(f64::from(ka.frame), f64::from(kb.frame)).round() as u32,
+            taper: if t <= 0.5 { ka.taper } else { kb.taper },
+            pieces: ka
                 .pieces
                 .iter()
-                .zip(&rest.pieces)
-                .map(|(m, r)| {
-                    let ur = directions(&r.core);
-                    let lr: Vec<f64> = r.core.windows(2).map(|w| w[0].distance(w[1])).collect();
-                    let mut core = vec![r.core[0] + m.root * size * a];
-                    let mut dirs = Vec::new();
-                    let mut theta = 0.0;
-                    for (k, b) in m.bones.iter().enumerate() {
-                        let rel = angle(ur[k]) - if k == 0 { 0.0 } else { angle(ur[k - 1]) };
-                        theta += rel - (b.turn * a).to_radians();
-                        let u = DVec2::new(theta.cos(), theta.sin());
-                        let length = lr[k] * (1.0 + (b.stretch - 1.0) * a);
-                        core.push(core[k] + u * length);
-                        dirs.push(u);
-                    }
-                    let side = |j: usize, z: DVec2, rb: DVec2| {
-                        let b = bone_of(j);
-                        let o = cmul(unit(rb - r.core[j], ur[b], lr[b], size), toward(z));
-                        core[j] + global(o, dirs[b])
-                    };
-                    let (mut plus, mut minus) = (vec![side(0, m.plus, r.plus[0])], vec![side(0, m.minus, r.minus[0])]);
-                    for (k, b) in m.bones.iter().enumerate() {
-                        plus.push(side(k + 1, b.plus, r.plus[k + 1]));
-                        minus.push(side(k + 1, b.minus, r.minus[k + 1]));
-                    }
-                    Piece { core, plus, minus }
+                .zip(&kb.pieces)
+                .map(|(pa, pb)| PieceMotion {
+                    root: pa.root.lerp(pb.root, t),
+                    plus: ratio(pa.plus, pb.plus),
+                    minus: ratio(pa.minus, pb.minus),
+                    bones: pa
+                        .bones
+                        .iter()
+                        .zip(&pb.bones)
+                        .map(|(ba, bb)| BoneMotion {
+                            turn: degrees(ba.turn, bb.turn),
+                            stretch: lerp(ba.stretch, bb.stretch),
+                            plus: ratio(ba.plus, bb.plus),
+                            minus: ratio(ba.minus, bb.minus),
+                        })
+                        .collect(),
                 })
                 .collect(),
         })
-        .collect()
+        .collect();
+    Motion {
+        keys,
+        attach: a.attach.clone(),
+    }
 }
 
 #[cfg(test)]
@@ -229,7 +321,12 @@ mod tests {
         let plus = core.iter().map(|c| *c - DVec2::new(width, 0.0)).collect();
         let minus = core.iter().map(|c| *c + DVec2::new(width, 0.0)).collect();
         Skeleton {
-            pieces: vec![Piece { core, plus, minus }],
+            pieces: vec![Piece {
+                core,
+                plus,
+                minus,
+                attach: None,
+            }],
         }
     }
 
@@ -276,7 +373,7 @@ mod tests {
                 &rest,
                 Apply {
                     amplitude: 0.0,
-                    mirror: false
+                    ..Apply::default()
                 }
             )[0],
             &rest,

@@ -251,6 +251,7 @@ pub(crate) mod tests {
                 core: ys.iter().map(|&y| v(100.0, y)).collect(),
                 plus: ys.iter().map(|&y| v(60.0, y)).collect(),
                 minus: ys.iter().map(|&y| v(140.0, y)).collect(),
+                attach: None,
             }],
         }
     }
@@ -363,6 +364,7 @@ pub(crate) mod tests {
                     core: p.core.iter().map(|&q| f(q)).collect(),
                     plus: p.plus.iter().map(|&q| f(q)).collect(),
                     minus: p.minus.iter().map(|&q| f(q)).collect(),
+                    attach: p.attach,
                 })
                 .collect(),
         };
@@ -393,6 +395,7 @@ pub(crate) mod tests {
                 core: vec![v(0.0, 0.0), v(100.0, 0.0), v(100.0, 100.0)],
                 plus: vec![v(0.0, 50.0), v(50.0, 50.0), v(50.0, 100.0)],
                 minus: vec![v(0.0, -50.0), v(150.0, -50.0), v(150.0, 100.0)],
+                attach: None,
             }],
         };
         let p = v(90.0, 30.0);
@@ -414,6 +417,7 @@ pub(crate) mod tests {
                 core: vec![v(100.0, 100.0), v(150.0, 100.0)],
                 plus: vec![v(100.0, 80.0), v(150.0, 100.0)],
                 minus: vec![v(100.0, 120.0), v(150.0, 100.0)],
+                attach: None,
             }],
         };
         assert!(tip.bad_quads().is_empty(), "a triangle is a good quad");
@@ -434,6 +438,7 @@ pub(crate) mod tests {
                 core: vec![v(100.0, 100.0), v(150.0, 100.0)],
                 plus: vec![v(100.0, 100.0), v(150.0, 80.0)],
                 minus: vec![v(100.0, 100.0), v(150.0, 120.0)],
+                attach: None,
             }],
         };
         assert_eq!(
@@ -459,6 +464,7 @@ pub(crate) mod tests {
                 core: vec![v(0.0, -20.0), v(100.0, -10.0), v(100.0, 10.0), v(0.0, 20.0)],
                 plus: vec![v(0.0, 10.0), v(80.0, -5.0), v(80.0, 5.0), v(0.0, -10.0)],
                 minus: vec![v(0.0, -40.0), v(120.0, -20.0), v(120.0, 20.0), v(0.0, 40.0)],
+                attach: None,
             }],
         };
         assert!(hairpin.bad_quads().is_empty());
@@ -484,6 +490,7 @@ pub(crate) mod tests {
                 core: vec![v(0.0, 0.0), v(10.0, 0.0)],
                 plus: vec![v(20.0, 0.0), v(30.0, 0.0)],
                 minus: vec![v(0.0, -5.0), v(10.0, -5.0)],
+                attach: None,
             }],
         };
         assert_eq!(sk.bad_quads(), vec![(0, 0, true, false)]);
@@ -492,6 +499,7 @@ pub(crate) mod tests {
                 core: vec![v(10.0, 100.0), v(110.0, 100.0)],
                 plus: vec![v(10.0, 80.0), v(110.0, 130.0)],
                 minus: vec![v(10.0, 120.0), v(110.0, 120.0)],
+                attach: None,
             }],
         };
         assert_eq!(twisted.bad_quads(), vec![(0, 0, true, true)]);

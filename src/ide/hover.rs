@@ -14,6 +14,7 @@ pub(super) fn describe(ast: &SceneAst, sheet: Option<&Sheet>, def: &Name) -> Str
         NameKind::Control => control(ast, sheet, def),
         NameKind::Sequence => sequence(ast, def),
         NameKind::Cel => cel(ast, sheet, def),
+        NameKind::Motion => motion(ast, def),
     };
     format!("**{title}**\n\n{body}")
 }
@@ -162,6 +163,62 @@ fn control(ast: &SceneAst, sheet: Option<&Sheet>, def: &Name) -> String {
     }
     if !drives.is_empty() {
         text.push_str(&format!("\n\ndrives {}", drives.join(", ")));
+    }
+    text
+}
+
+/// A motion: where it comes from, its connection of bones and control frames, what applies it.
+fn motion(ast: &SceneAst, def: &Name) -> String {
+    let Some(m) = ast.items.iter().find_map(|i| match i {
+        Item::Motion(m) if m.name.value == def.name => Some(m),
+        _ => None,
+    }) else {
+        return String::new();
+    };
+    let mut text = if let Some(b) = &m.blend {
+        format!(
+            "a blend: {:.0}% `{}`, {:.0}% `{}`",
+            (1.0 - b.t.value) * 100.0,
+            b.a.value,
+            b.t.value * 100.0,
+            b.b.value
+        )
+    } else if m.from.is_some() && m.nodes.is_empty() {
+        format!(
+            "read from `{}`",
+            m.from.as_ref().map_or(String::new(), |f| f.value.clone())
+        )
+    } else {
+        let nodes: Vec<String> = m
+            .nodes
+            .iter()
+            .map(|(n, at)| match at {
+                Some(a) => format!("{} (attached to {}.{})", n.value, a.value.piece, a.value.node),
+                None => n.value.to_string(),
+            })
+            .collect();
+        let frames: Vec<String> = m.keys.iter().map(|k| k.frame.value.to_string()).collect();
+        format!(
+            "{} of {} nodes; control frames {}",
+            plural(nodes.len(), "piece"),
+            nodes.join(", "),
+            frames.join(", ")
+        )
+    };
+    let applied: Vec<String> = ast
+        .items
+        .iter()
+        .filter_map(|i| match i {
+            Item::Control(c) => c
+                .motion
+                .as_ref()
+                .filter(|u| u.motion.value == def.name)
+                .map(|u| format!("`{}` on `{}`", c.name.value, u.skeleton.value)),
+            _ => None,
+        })
+        .collect();
+    if !applied.is_empty() {
+        text.push_str(&format!("\n\napplied by {}", applied.join(", ")));
     }
     text
 }

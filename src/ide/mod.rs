@@ -22,6 +22,7 @@ pub enum NameKind {
     Control,
     Sequence,
     Cel,
+    Motion,
 }
 
 impl NameKind {
@@ -33,6 +34,7 @@ impl NameKind {
             NameKind::Control => "control sequence",
             NameKind::Sequence => "sequence",
             NameKind::Cel => "cel",
+            NameKind::Motion => "motion",
         }
     }
 }
@@ -84,7 +86,7 @@ pub struct Symbol {
 }
 
 /// Keywords of the language, for completion.
-pub const KEYWORDS: [&str; 52] = [
+pub const KEYWORDS: [&str; 55] = [
     "film",
     "size",
     "rate",
@@ -137,6 +139,9 @@ pub const KEYWORDS: [&str; 52] = [
     "bone",
     "turn",
     "stretch",
+    "attach",
+    "blend",
+    "off",
 ];
 
 /// The laws, as a scene writes them (with their parameters for the two that take some).
@@ -208,6 +213,7 @@ impl Analysis {
                         a.camera_laws(camera);
                     }
                     if let Some(m) = &c.motion {
+                        a.used(NameKind::Motion, &m.motion);
                         a.used(NameKind::Skeleton, &m.skeleton);
                     }
                     a.define(NameKind::Control, &c.name, c.span, keys);
@@ -222,9 +228,23 @@ impl Analysis {
                     a.define(NameKind::Cel, &c.name, c.span, keys);
                 }
                 Item::Motion(m) => {
+                    let mut keys = Vec::new();
                     for k in &m.keys {
                         a.laws.extend(k.laws.iter().cloned());
+                        keys.push(key_symbol(
+                            &Spanned {
+                                span: k.frame.span,
+                                value: Time::At(k.frame.value),
+                            },
+                            format!("{} pieces", k.pieces.len()),
+                            k.span,
+                        ));
                     }
+                    if let Some(b) = &m.blend {
+                        a.used(NameKind::Motion, &b.a);
+                        a.used(NameKind::Motion, &b.b);
+                    }
+                    a.define(NameKind::Motion, &m.name, m.span, keys);
                 }
                 Item::Camera(c) => {
                     a.camera_laws(c);
@@ -384,7 +404,8 @@ impl Analysis {
         let wanted: Option<&[NameKind]> = match words.as_slice() {
             ["use", ..] => Some(&[NameKind::Drawing]),
             ["play", ..] => Some(&[NameKind::Sequence]),
-            ["skeleton", ..] => Some(&[NameKind::Skeleton]),
+            ["skeleton", ..] | ["on", ..] => Some(&[NameKind::Skeleton]),
+            ["motion", "from", ..] | ["blend", ..] | [_, "blend"] => Some(&[NameKind::Motion]),
             ["control", ..] if !before.trim_end().ends_with('}') => Some(&[NameKind::Control]),
             [time, "key"] if time.trim_start_matches('+').chars().all(|c| c.is_ascii_digit()) => {
                 Some(if inside_control {
@@ -504,6 +525,38 @@ mod tests {
         let all = labels("cel c { key 0 a ");
         assert!(all.contains(&"ease-in-out".to_string()) && all.contains(&"hold".to_string()));
         assert!(all.contains(&"background".to_string()));
+    }
+
+    #[test]
+    fn motions_are_names_with_an_outline_a_hover_and_completions() {
+        let text = "film \"t\" { size 64 x 48 frames 40 }\n\
+            motion lean { nodes 2 key 0 { root (0, 0) plus (1, 0) minus (1, 0) bone 1 turn 0 stretch 1 plus (1, 0) minus (1, 0) }\n\
+              key 6 { root (0, 0) plus (1, 0) minus (1, 0) bone 1 turn 20 stretch 1 plus (1, 0) minus (1, 0) } }\n\
+            motion half blend lean lean 0.5\n\
+            skeleton arm { core (10, 40) (10, 10) plus (5, 40) (5, 10) minus (15, 40) (15, 10) }\n\
+            control swing from motion half on arm\n";
+        let a = analysis(text);
+        let used = text.find("blend lean").unwrap() + 7;
+        assert_eq!(a.definition(used).map(|s| s.start as usize), text.find("lean {"));
+        let lean = a
+            .symbols()
+            .iter()
+            .find(|s| s.name == "lean")
+            .expect("lean in the outline");
+        assert_eq!(lean.children.len(), 2, "its control frames");
+        let (_, hover) = a.hover(text.find("motion half").unwrap() + 8).unwrap();
+        assert!(
+            hover.contains("a blend: 50% `lean`, 50% `lean`") && hover.contains("`swing` on `arm`"),
+            "{hover}"
+        );
+        let (_, hover) = a.hover(text.find("lean {").unwrap()).unwrap();
+        assert!(hover.contains("1 piece of 2 nodes; control frames 0, 6"), "{hover}");
+        let names = |at: &str| -> Vec<String> {
+            let offset = text.find(at).unwrap() + at.len();
+            a.completions(text, offset).into_iter().map(|c| c.label).collect()
+        };
+        assert_eq!(names("from motion "), vec!["lean", "half"]);
+        assert_eq!(names("half on "), vec!["arm"]);
     }
 
     #[test]

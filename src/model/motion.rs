@@ -5,8 +5,10 @@
 //! Per control frame, per piece:
 //! - `root`: the move of the first core node from its rest position, in units of the skeleton's
 //!   **size**, the sum of the rest skeleton's core bone lengths over all its pieces (x right, y down);
+//!   `(0, 0)` for an attached piece, whose root follows the node it is attached to;
 //! - per bone `k` (1-based, from core node `k − 1` to `k`): `turn`, its angle relative to its parent
-//!   bone (bone `k − 1`; the film's x axis for bone 1) as a change from the rest skeleton, in degrees
+//!   bone (bone `k − 1`; for bone 1 the parent piece's bone into the node it is attached to — its bone 1
+//!   at node C0 — or the film's x axis for a free piece) as a change from the rest skeleton, in degrees
 //!   counter-clockwise on screen; `stretch`, its length over its rest length;
 //! - per boundary node (`plus`, `minus`): its offset from its core node, in the frame of its bone (node
 //!   0 and node 1 in bone 1's, node `k` in bone `k`'s), as a multiple of the rest offset in the rest
@@ -14,7 +16,7 @@
 //!   `(0, 1)` turned a quarter. A rest offset of zero length (a pointed tip) has the bone's rest length
 //!   along the bone as its unit instead.
 
-use super::Taper;
+use super::{Attach, PieceShape, Taper};
 use glam::DVec2;
 
 /// One bone at a control frame.
@@ -55,14 +57,25 @@ pub struct MotionKey {
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Motion {
     pub keys: Vec<MotionKey>,
+    /// Per piece, the node of an earlier piece it is attached to.
+    pub attach: Vec<Option<Attach>>,
 }
 
 impl Motion {
-    /// The connection of bones: the node count of each piece (as [`super::Skeleton::shape`]).
-    pub fn shape(&self) -> Vec<usize> {
+    /// The connection of bones: node count and attachment of each piece (as [`super::Skeleton::shape`]).
+    pub fn shape(&self) -> Vec<PieceShape> {
         self.keys
             .first()
-            .map(|k| k.pieces.iter().map(|p| p.bones.len() + 1).collect())
+            .map(|k| {
+                k.pieces
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| PieceShape {
+                        nodes: p.bones.len() + 1,
+                        attach: self.attach.get(i).copied().flatten(),
+                    })
+                    .collect()
+            })
             .unwrap_or_default()
     }
 
@@ -80,16 +93,36 @@ impl Motion {
         s.push_str("#     multiple of its rest offset, in its bone's own frame ((1, 0): as at rest);\n");
         s.push_str("#   bone K: turn = degrees counter-clockwise relative to its parent bone, a change from rest;\n");
         s.push_str("#     stretch = length / rest length; plus / minus of the bone's end node.\n");
-        let shape: Vec<String> = self.shape().iter().map(|n| n.to_string()).collect();
+        let shape: Vec<String> = self
+            .shape()
+            .iter()
+            .map(|p| match p.attach {
+                Some(a) => format!("{} attach {a}", p.nodes),
+                None => p.nodes.to_string(),
+            })
+            .collect();
+        let attached = if self.attach.iter().any(Option::is_some) {
+            " (`attach P.N`: its first node on node CN of piece P)"
+        } else {
+            ""
+        };
         s.push_str(&format!(
-            "motion {name} {{\n  nodes {}  # core nodes of each piece\n",
+            "motion {name} {{\n  nodes {}  # core nodes of each piece{attached}\n",
             shape.join(" ")
         ));
         for key in &self.keys {
             s.push_str(&format!("  key {} {} {{\n", key.frame, key.taper.text()));
             for (i, p) in key.pieces.iter().enumerate() {
+                let follows = match self.attach.get(i).copied().flatten() {
+                    Some(a) => format!(
+                        " (attached: its root follows node C{} of piece {})",
+                        a.node,
+                        a.piece + 1
+                    ),
+                    None => String::new(),
+                };
                 s.push_str(&format!(
-                    "    root {} plus {} minus {}  # piece {}\n",
+                    "    root {} plus {} minus {}  # piece {}{follows}\n",
                     pt(p.root),
                     pt(p.plus),
                     pt(p.minus),

@@ -14,6 +14,31 @@ pub struct Piece {
     pub core: Vec<DVec2>,
     pub plus: Vec<DVec2>,
     pub minus: Vec<DVec2>,
+    /// The node of an earlier piece this piece's first core node is attached to (`core attach 1.2`):
+    /// the connection of bones that makes a character a tree of chains. The piece keeps its own L
+    /// space; the attachment is what a motion (`geom::motion`) turns it about.
+    pub attach: Option<Attach>,
+}
+
+/// A piece's attachment: node `node` (C0 = 0) of piece `piece` (0-based), an earlier piece.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Attach {
+    pub piece: usize,
+    pub node: usize,
+}
+
+impl std::fmt::Display for Attach {
+    /// As a scene writes it: `1.2` is piece 1 (counted from 1, as messages count pieces), node C2.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}.{}", self.piece + 1, self.node)
+    }
+}
+
+/// The connection of bones of one piece: its core node count and its attachment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct PieceShape {
+    pub nodes: usize,
+    pub attach: Option<Attach>,
 }
 
 /// A skeleton: its pieces. Poses of one skeleton share its structure (pieces and node counts).
@@ -32,9 +57,15 @@ pub enum Rel {
 }
 
 impl Skeleton {
-    /// The structure: node count of each piece.
-    pub fn shape(&self) -> Vec<usize> {
-        self.pieces.iter().map(|p| p.core.len()).collect()
+    /// The structure (the connection of bones): node count and attachment of each piece.
+    pub fn shape(&self) -> Vec<PieceShape> {
+        self.pieces
+            .iter()
+            .map(|p| PieceShape {
+                nodes: p.core.len(),
+                attach: p.attach,
+            })
+            .collect()
     }
 
     /// Node-wise `self + (other − self)·s` (same shape).
@@ -49,6 +80,7 @@ impl Skeleton {
                     core: mix(&a.core, &b.core),
                     plus: mix(&a.plus, &b.plus),
                     minus: mix(&a.minus, &b.minus),
+                    attach: a.attach,
                 })
                 .collect(),
         }
@@ -77,6 +109,7 @@ impl Skeleton {
                         core: take(n),
                         plus: take(n),
                         minus: take(n),
+                        attach: p.attach,
                     }
                 })
                 .collect(),
@@ -94,6 +127,7 @@ impl Skeleton {
                     core: map(&p.core),
                     plus: map(&p.plus),
                     minus: map(&p.minus),
+                    attach: p.attach,
                 })
                 .collect(),
         }

@@ -57,8 +57,9 @@ fn rgba8((r, g, b, a): (u8, u8, u8, u8)) -> Color {
 /// The INBETWEEN display: `options.frames` of the sheet superimposed on a film-size canvas over the
 /// film's background (white when the film has none). Drawn bottom to top: in-between drawings (light),
 /// key-frame drawings (full-colour ink, paint at a low alpha), trails, in-between stick figures (light),
-/// key-frame stick figures, then the key frames' numbers (dark, with a one-pixel halo of the background,
-/// moved a line up or down where they would overprint another). A key frame is a key of any drawn cel or a
+/// key-frame stick figures, then the key frames' numbers (dark, with a one-pixel halo of the background;
+/// one that would overprint another goes to the nearest free place, with a leader line to its anchor,
+/// and is left out when the canvas has no room left). A key frame is a key of any drawn cel or a
 /// control frame of a drawn cel's control sequence. Deterministic.
 pub fn onion(sheet: &Sheet, options: &OnionOptions) -> Pixmap {
     let film = &sheet.film;
@@ -70,12 +71,7 @@ pub fn onion(sheet: &Sheet, options: &OnionOptions) -> Pixmap {
         Some(only) => (0..sheet.cels.len()).filter(|i| only.contains(i)).collect(),
         None => (0..sheet.cels.len()).collect(),
     };
-    let keys_of = |cel: usize| -> BTreeSet<u32> {
-        let c = &sheet.cels[cel];
-        let control = c.control.iter().flat_map(|ctl| ctl.keys.iter().map(|k| k.frame));
-        c.keys.iter().map(|k| k.frame).chain(control).collect()
-    };
-    let cel_keys: Vec<(usize, BTreeSet<u32>)> = drawn.iter().map(|&c| (c, keys_of(c))).collect();
+    let cel_keys: Vec<(usize, BTreeSet<u32>)> = drawn.iter().map(|&c| (c, key_frames(sheet, c))).collect();
     let strong = |f: u32| cel_keys.iter().any(|(_, keys)| keys.contains(&f));
 
     let compose_options = Options {
@@ -137,21 +133,19 @@ pub fn onion(sheet: &Sheet, options: &OnionOptions) -> Pixmap {
         let text = f.to_string();
         let (w, h) = text_size(&text, LABEL_PX);
         let (w, h) = (f64::from(w), f64::from(h));
-        let fit_x = |x: f64| x.clamp(1.0, (f64::from(canvas_w) - w - 1.0).max(1.0));
-        let fit_y = |y: f64| y.clamp(1.0, (f64::from(canvas_h) - h - 1.0).max(1.0));
-        let (x, mut y) = (fit_x(anchor.x), fit_y(anchor.y - h));
-        // Labels of nearby keys would overprint: move a label up a line (then down) while it overlaps.
-        let overlaps = |y: f64| {
-            placed
-                .iter()
-                .any(|r| x < r[2] && x + w > r[0] && y < r[3] && y + h > r[1])
+        let want = DVec2::new(anchor.x, anchor.y - h);
+        // A label never overprints another: the free place nearest its anchor, with a leader line
+        // back to the anchor when it had to move away; none when the canvas has no room left.
+        let Some(at) = free_place(&placed, want, (w, h), (canvas_w, canvas_h)) else {
+            continue;
         };
-        if let Some(free) = (1..=4)
-            .flat_map(|k| [-1.0, 1.0].map(|dir| fit_y(y + dir * f64::from(k) * (h + 1.0))))
-            .find(|&c| !overlaps(c))
-            .filter(|_| overlaps(y))
-        {
-            y = free;
+        let (x, y) = (at.x, at.y);
+        if at.distance(want) > h + 1.0 {
+            let near = DVec2::new(anchor.x.clamp(x, x + w), anchor.y.clamp(y, y + h));
+            if let Some(leader) = path(&[near, anchor], false) {
+                paint.set_color(rgba8((LABEL.0, LABEL.1, LABEL.2, 110)));
+                pixmap.stroke_path(&leader, &paint, &line(1.0), Transform::identity(), None);
+            }
         }
         placed.push([x, y, x + w, y + h]);
         let (x, y) = (x as f32, y as f32);
@@ -161,6 +155,62 @@ pub fn onion(sheet: &Sheet, options: &OnionOptions) -> Pixmap {
         draw_text(&mut pixmap, &text, x, y, LABEL_PX, rgba8(LABEL));
     }
     pixmap
+}
+
+/// The key frames of cel `cel`: its keys and the control frames of its control sequence.
+fn key_frames(sheet: &Sheet, cel: usize) -> BTreeSet<u32> {
+    let c = &sheet.cels[cel];
+    let control = c.control.iter().flat_map(|ctl| ctl.keys.iter().map(|k| k.frame));
+    c.keys.iter().map(|k| k.frame).chain(control).collect()
+}
+
+/// The top-left corner nearest `want` (in rings of 2 px across and 3 px down, nearest first within a
+/// ring) where a `size` label lies on the canvas, a pixel in from its edges, and overlaps none of
+/// `placed` (each `[x0, y0, x1, y1]`, with a pixel between lines and a space between labels side by
+/// side, so `4` and `0` never read as `40`); `None` when there is no such place.
+fn free_place(placed: &[[f64; 4]], want: DVec2, (w, h): (f64, f64), (cw, ch): (u32, u32)) -> Option<DVec2> {
+    const GAP: f64 = 5.0;
+    let (cw, ch) = (f64::from(cw), f64::from(ch));
+    let (max_x, max_y) = (cw - w - 1.0, ch - h - 1.0);
+    if max_x < 1.0 || max_y < 1.0 {
+        return None;
+    }
+    let fit = |p: DVec2| DVec2::new(p.x.clamp(1.0, max_x), p.y.clamp(1.0, max_y));
+    let free = |p: DVec2| {
+        !placed
+            .iter()
+            .any(|r| p.x < r[2] + GAP && p.x + w + GAP > r[0] && p.y < r[3] + 1.0 && p.y + h + 1.0 > r[1])
+    };
+    let start = fit(want);
+    if free(start) {
+        return Some(start);
+    }
+    let (sx, sy) = (2.0, 3.0);
+    let rings = ((cw / sx).max(ch / sy)).ceil() as i64 + 1;
+    for k in 1..=rings {
+        let mut best: Option<(f64, DVec2)> = None;
+        let mut consider = |i: i64, j: i64| {
+            let p = start + DVec2::new(i as f64 * sx, j as f64 * sy);
+            if (1.0..=max_x).contains(&p.x) && (1.0..=max_y).contains(&p.y) && free(p) {
+                let d = p.distance_squared(want);
+                if best.is_none_or(|(bd, _)| d < bd) {
+                    best = Some((d, p));
+                }
+            }
+        };
+        for i in -k..=k {
+            consider(i, -k);
+            consider(i, k);
+        }
+        for j in (1 - k)..k {
+            consider(-k, j);
+            consider(k, j);
+        }
+        if let Some((_, p)) = best {
+            return Some(p);
+        }
+    }
+    None
 }
 
 /// The onion sheet's canvas and where the first frame goes on it: the film's size grown by the whole
@@ -188,8 +238,11 @@ fn onion_canvas(sheet: &Sheet, options: &OnionOptions) -> ((u32, u32), DVec2) {
 
 /// Thumbnails of `frames` (each rendered as `inbetween render` would, then area-filtered down by
 /// `scale`), `columns` per row (fewer when there are fewer frames), each with its frame number centred
-/// under it, on a neutral dark grey. The layout is 8 px (`MARGIN`) around and between cells, each cell a
-/// thumbnail over a 16 px (`LABEL_ROW`) label row. A sheet that would exceed the largest frame
+/// under it, on a neutral dark grey, under a title row: the film's title (shortened with `…` to fit)
+/// and, when a key frame is shown, the key's mark and the words `key frame`. A key frame (a key of any
+/// cel, or a control frame of a cel's control sequence) has its number in amber after the mark, a small
+/// diamond. The layout is 8 px (`MARGIN`) around and between cells, a 20 px (`TITLE_ROW`) title row, each
+/// cell a thumbnail over a 16 px (`LABEL_ROW`) label row. A sheet that would exceed the largest frame
 /// ([`MAX_SIDE`], [`MAX_PIXELS`]) has its scale reduced until it fits.
 pub fn contact_sheet(sheet: &Sheet, frames: &[u32], columns: u32, scale: f64) -> Pixmap {
     let film = &sheet.film;
@@ -201,7 +254,7 @@ pub fn contact_sheet(sheet: &Sheet, frames: &[u32], columns: u32, scale: f64) ->
         let tw = (f64::from(film.width) * scale).round().max(1.0) as u64;
         let th = (f64::from(film.height) * scale).round().max(1.0) as u64;
         let w = cols * (tw + MARGIN) + MARGIN;
-        let h = rows * (th + LABEL_ROW + MARGIN) + MARGIN;
+        let h = TITLE_ROW + rows * (th + LABEL_ROW + MARGIN) + MARGIN;
         (tw, th, w, h)
     };
     let (tw, th, w, h) = loop {
@@ -213,10 +266,40 @@ pub fn contact_sheet(sheet: &Sheet, frames: &[u32], columns: u32, scale: f64) ->
     };
     let mut pixmap = Pixmap::new(w as u32, h as u32).expect("sized within the frame limits");
     pixmap.fill(rgba8(CONTACT_BACKGROUND));
+    let keys: BTreeSet<u32> = (0..sheet.cels.len()).flat_map(|c| key_frames(sheet, c)).collect();
+    let (legend_w, legend_h) = text_size("key frame", LABEL_PX);
+    // The legend goes where it fits beside at least a few letters of the title.
+    let any_key = frames.iter().any(|f| keys.contains(f));
+    let legend_fits = legend_w + KEY_MARK + 4.0 + 40.0 <= (w - 2 * MARGIN) as f32;
+    // The title row: the title at the left, the legend of the key mark at the right when it is used.
+    let legend = "key frame";
+    let legend_room = if any_key && legend_fits {
+        legend_w + KEY_MARK + 16.0
+    } else {
+        0.0
+    };
+    let title_room = (w as f32 - 2.0 * MARGIN as f32 - legend_room).max(0.0);
+    let title = fit_text(&film.title, TITLE_PX, title_room);
+    let (_, title_h) = text_size(&title, TITLE_PX);
+    let title_y = MARGIN as f32 + (TITLE_ROW as f32 - MARGIN as f32 - title_h) * 0.5;
+    draw_text(
+        &mut pixmap,
+        &title,
+        MARGIN as f32,
+        title_y,
+        TITLE_PX,
+        rgba8(CONTACT_LABEL),
+    );
+    if any_key && legend_fits {
+        let lx = w as f32 - MARGIN as f32 - legend_w;
+        let ly = MARGIN as f32 + (TITLE_ROW as f32 - MARGIN as f32 - legend_h) * 0.5;
+        key_mark(&mut pixmap, lx - 4.0 - KEY_MARK, ly + legend_h * 0.5);
+        draw_text(&mut pixmap, legend, lx, ly, LABEL_PX, rgba8(CONTACT_LABEL));
+    }
     for (i, &f) in frames.iter().enumerate() {
         let (col, row) = (i as u64 % cols, i as u64 / cols);
         let x = MARGIN + col * (tw + MARGIN);
-        let y = MARGIN + row * (th + LABEL_ROW + MARGIN);
+        let y = TITLE_ROW + MARGIN + row * (th + LABEL_ROW + MARGIN);
         let full = raster(&frame::frame(sheet, f));
         let thumb = resample::resize(&full, tw as u32, th as u32);
         pixmap.draw_pixmap(
@@ -228,17 +311,66 @@ pub fn contact_sheet(sheet: &Sheet, frames: &[u32], columns: u32, scale: f64) ->
             None,
         );
         let text = f.to_string();
+        let is_key = keys.contains(&f);
         let (lw, lh) = text_size(&text, LABEL_PX);
-        let lx = x as f32 + (tw as f32 - lw) * 0.5;
+        let mark = if is_key { KEY_MARK + 4.0 } else { 0.0 };
+        let lx = x as f32 + (tw as f32 - lw - mark) * 0.5 + mark;
         let ly = (y + th) as f32 + (LABEL_ROW as f32 - lh) * 0.5;
-        draw_text(&mut pixmap, &text, lx.max(0.0), ly, LABEL_PX, rgba8(CONTACT_LABEL));
+        let label = if is_key { KEY_LABEL } else { CONTACT_LABEL };
+        if is_key {
+            key_mark(&mut pixmap, lx - 4.0 - KEY_MARK, ly + lh * 0.5);
+        }
+        draw_text(&mut pixmap, &text, lx.max(0.0), ly, LABEL_PX, rgba8(label));
     }
     pixmap
+}
+
+/// The key frame's mark on a contact sheet: an amber diamond `KEY_MARK` px wide, its left corner at
+/// `(x, y)`.
+fn key_mark(pixmap: &mut Pixmap, x: f32, y: f32) {
+    let r = f64::from(KEY_MARK) * 0.5;
+    let (x, y) = (f64::from(x), f64::from(y));
+    let diamond = [
+        DVec2::new(x, y),
+        DVec2::new(x + r, y - r),
+        DVec2::new(x + 2.0 * r, y),
+        DVec2::new(x + r, y + r),
+    ];
+    if let Some(p) = path(&diamond, true) {
+        let paint = Paint {
+            anti_alias: true,
+            shader: tiny_skia::Shader::SolidColor(rgba8(KEY_LABEL)),
+            ..Paint::default()
+        };
+        pixmap.fill_path(&p, &paint, FillRule::Winding, Transform::identity(), None);
+    }
+}
+
+/// `text` as it fits in `room` pixels at `px`: whole, or shortened at a char boundary with `…`.
+fn fit_text(text: &str, px: f32, room: f32) -> String {
+    if text_size(text, px).0 <= room {
+        return text.to_string();
+    }
+    let mut cut: Vec<char> = text.chars().collect();
+    while !cut.is_empty() {
+        cut.pop();
+        let shorter: String = cut.iter().collect::<String>() + "…";
+        if text_size(&shorter, px).0 <= room {
+            return shorter;
+        }
+    }
+    String::new()
 }
 
 /// Contact sheet layout, in pixels: around and between cells, and the label row under each thumbnail.
 const MARGIN: u64 = 8;
 const LABEL_ROW: u64 = 16;
+/// The title row above the thumbnails (below the top margin) and its type size.
+const TITLE_ROW: u64 = 20;
+const TITLE_PX: f32 = 13.0;
+/// A key frame's mark (width, px) and label colour.
+const KEY_MARK: f32 = 7.0;
+const KEY_LABEL: (u8, u8, u8, u8) = (255, 196, 64, 255);
 const CONTACT_BACKGROUND: (u8, u8, u8, u8) = (64, 64, 64, 255);
 const CONTACT_LABEL: (u8, u8, u8, u8) = (224, 224, 224, 255);
 
@@ -324,6 +456,8 @@ fn draw_trails(pixmap: &mut Pixmap, sheet: &Sheet, options: &OnionOptions, base:
                         }
                     }
                 }
+                // With `--skeletons-only` nothing of an unbound cel is drawn, so neither are its trails.
+                None if options.skeletons_only => {}
                 None => add_stroke_ends(&mut tracks, plane, t, shift),
             }
         }
@@ -586,6 +720,67 @@ mod tests {
     }
 
     #[test]
+    fn labels_never_overlap_and_stay_on_the_canvas() {
+        let (w, h) = (14.0, 9.0);
+        let mut placed: Vec<[f64; 4]> = Vec::new();
+        // Forty labels all wanting the same place on a 64 x 48 canvas.
+        while let Some(p) = free_place(&placed, DVec2::new(30.0, 20.0), (w, h), (64, 48)) {
+            assert!(
+                p.x >= 1.0 && p.y >= 1.0 && p.x + w <= 63.0 && p.y + h <= 47.0,
+                "{p} off the canvas"
+            );
+            for r in &placed {
+                assert!(
+                    p.x >= r[2] + 1.0 || p.x + w + 1.0 <= r[0] || p.y >= r[3] + 1.0 || p.y + h + 1.0 <= r[1],
+                    "{p} overlaps {r:?}"
+                );
+            }
+            placed.push([p.x, p.y, p.x + w, p.y + h]);
+            assert!(placed.len() < 40, "more labels than the canvas holds");
+        }
+        // The first is where it was wanted, the next nearby; then the canvas is full.
+        assert_eq!(placed[0][..2], [30.0, 20.0]);
+        assert!(DVec2::new(placed[1][0], placed[1][1]).distance(DVec2::new(30.0, 20.0)) <= h + 3.0);
+        assert!(placed.len() >= 6, "{} labels placed", placed.len());
+    }
+
+    #[test]
+    fn trails_of_unbound_cels_are_left_out_with_skeletons_only() {
+        // An unbound dash moving across below a still bound arm: its stroke-end trails run along y = 70.
+        let text = r#"film "t" { size 120 x 80 frames 11 background #ffffff }
+            skeleton rest { core (20,30) (60,30) (100,30) plus (20,20) (60,20) (100,20) minus (20,40) (60,40) (100,40) }
+            control still { key 0 rest key 10 rest }
+            drawing arm { pen width 3 color #000000 stroke (20,30) (100,30) }
+            drawing a { pen width 2 color #000000 stroke (10,70) (14,70) }
+            drawing b { pen width 2 color #000000 stroke (96,70) (100,70) }
+            cel c skeleton rest control still { key 0 arm }
+            cel dash { key 0 a linear key 10 b }"#;
+        let s = sheet(text);
+        let trails = |skeletons_only| {
+            onion(
+                &s,
+                &OnionOptions {
+                    trails: true,
+                    skeletons_only,
+                    ..options(0..=10)
+                },
+            )
+        };
+        let with_drawings = trails(false);
+        assert!(
+            !is_background(&with_drawings, 55, 70),
+            "the dash's trail is drawn with its drawings"
+        );
+        let p = trails(true);
+        for x in 0..120 {
+            assert!(
+                is_background(&p, x, 70),
+                "({x}, 70): a trail of a cel that is not drawn"
+            );
+        }
+    }
+
+    #[test]
     fn offset_shifts_successive_frames() {
         let s = sheet(MOVING);
         let plain = onion(&s, &options([0, 10]));
@@ -636,26 +831,43 @@ mod tests {
     fn contact_sheet_lays_out_numbered_thumbnails() {
         let s = sheet(MOVING);
         let p = contact_sheet(&s, &[0, 5, 10], 2, 0.5);
-        // 2 columns x 2 rows of 60 x 30 thumbnails, margins around and between, a label row under each.
-        let (m, l) = (MARGIN as u32, LABEL_ROW as u32);
+        // 2 columns x 2 rows of 60 x 30 thumbnails, margins around and between, a label row under each,
+        // under the title row.
+        let (m, l, t) = (MARGIN as u32, LABEL_ROW as u32, TITLE_ROW as u32);
         assert_eq!(p.width(), 2 * 60 + 3 * m);
-        assert_eq!(p.height(), 2 * (30 + l) + 3 * m);
+        assert_eq!(p.height(), t + 2 * (30 + l) + 3 * m);
         let bg = rgba8(CONTACT_BACKGROUND).premultiply().to_color_u8();
         let is_bg = |x: u32, y: u32| {
             let c = p.pixel(x, y).expect("inside");
             (c.red(), c.green(), c.blue()) == (bg.red(), bg.green(), bg.blue())
         };
         // The first thumbnail is the white film with the first key's dash scaled down.
-        let c = p.pixel(m + 20, m + 20).expect("inside");
+        let c = p.pixel(m + 20, t + m + 20).expect("inside");
         assert_eq!((c.red(), c.green(), c.blue()), (255, 255, 255));
-        assert!(p.pixel(m + 7, m + 15).expect("inside").red() < 100, "the dash, halved");
-        // Text under each thumbnail, none in the margins or the empty fourth cell.
-        for (col, row) in [(0, 0), (1, 0), (0, 1)] {
-            let (x0, y0) = (m + col * (60 + m), m + row * (30 + l + m) + 30);
+        assert!(
+            p.pixel(m + 7, t + m + 15).expect("inside").red() < 100,
+            "the dash, halved"
+        );
+        // Text under each thumbnail, none in the margins or the empty fourth cell; the keys' labels
+        // (frames 0 and 10) in amber, the in-between's (5) in grey.
+        let amber = |x: u32, y: u32| {
+            let c = p.pixel(x, y).expect("inside");
+            c.red() > 150 && c.blue() < c.red() / 2
+        };
+        for ((col, row), key) in [((0, 0), true), ((1, 0), false), ((0, 1), true)] {
+            let (x0, y0) = (m + col * (60 + m), t + m + row * (30 + l + m) + 30);
             let text = (x0..x0 + 60).any(|x| (y0..y0 + l).any(|y| !is_bg(x, y)));
             assert!(text, "label under cell ({col}, {row})");
+            let marked = (x0..x0 + 60).any(|x| (y0..y0 + l).any(|y| amber(x, y)));
+            assert_eq!(marked, key, "key mark under cell ({col}, {row})");
         }
-        let (x0, y0) = (m + 60 + m, m + 30 + l + m);
+        // The title ("t") in the title row, and the legend of the key mark.
+        assert!((m..m + 12).any(|x| (m..t).any(|y| !is_bg(x, y))), "the title");
+        assert!(
+            (p.width() / 2..p.width()).any(|x| (m..t).any(|y| amber(x, y))),
+            "the legend's mark"
+        );
+        let (x0, y0) = (m + 60 + m, t + m + 30 + l + m);
         assert!(
             (x0..x0 + 60).all(|x| (y0..y0 + 30 + l).all(|y| is_bg(x, y))),
             "fourth cell empty"

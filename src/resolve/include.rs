@@ -91,7 +91,7 @@ fn motion_from(
     let mut other = None;
     for item in inner.items {
         match item {
-            Item::Motion(block) if block.from.is_none() => found.push(block),
+            Item::Motion(block) if block.from.is_none() && block.blend.is_none() => found.push(block),
             _ => other = other.or(Some(())),
         }
     }

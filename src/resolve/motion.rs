@@ -3,17 +3,22 @@
 //! `geom::motion::apply` so that the rest of the pipeline sees an ordinary control sequence.
 
 use super::Resolver;
-use super::rig::{Pose, describe_shape};
+use super::rig::{Pose, describe_shape, shape_difference};
 use super::timeline::{Event, Expanded};
 use crate::diag::{Diagnostic, Span};
-use crate::geom::motion::{Apply, apply};
-use crate::model::{BoneMotion, Motion, MotionKey, PieceMotion, Skeleton};
-use crate::syntax::{ControlAst, MotionAst, MotionUseAst};
+use crate::geom::motion::{Apply, apply, blend};
+use crate::model::{Attach, BoneMotion, Motion, MotionKey, PieceMotion, Skeleton};
+use crate::syntax::{BlendAst, ControlAst, MotionAst, MotionUseAst, NodeRef, Spanned};
 use std::collections::HashMap;
 use std::sync::Arc;
 
 /// Resolved motions by name (`None`: had errors, already reported).
 pub(super) type Motions = HashMap<String, (Span, Option<Arc<Motion>>)>;
+
+/// "1 control frame", "3 control frames".
+fn frames(n: usize) -> String {
+    format!("{n} control frame{}", if n == 1 { "" } else { "s" })
+}
 
 /// The most a stretch ratio may be.
 const MAX_STRETCH: f64 = 1000.0;
@@ -28,33 +33,131 @@ impl Resolver {
     /// A motion no control sequence applies is a warning.
     pub(super) fn unused_motions(&mut self, motions: &[&MotionAst], controls: &[&ControlAst]) {
         for m in motions {
-            if !controls
+            let name = &m.name.value;
+            let applied = controls
                 .iter()
-                .any(|c| c.motion.as_ref().is_some_and(|u| u.motion.value == m.name.value))
-            {
+                .any(|c| c.motion.as_ref().is_some_and(|u| u.motion.value == *name));
+            let blended = motions.iter().any(|o| {
+                o.blend
+                    .as_ref()
+                    .is_some_and(|b| b.a.value == *name || b.b.value == *name)
+            });
+            if !applied && !blended {
                 self.diags.push(
                     Diagnostic::warning(m.name.span, format!("the motion `{}` is never used", m.name.value))
-                        .with_label("no `control … from motion` applies it"),
+                        .with_label("no `control … from motion` applies it and no `blend` mixes it"),
                 );
             }
         }
     }
 
-    /// Motions by name (a second definition reported), each checked against its `nodes`.
+    /// Motions by name (a second definition reported), each checked against its `nodes`; blends after
+    /// the motions they mix, in any order of writing.
     pub(super) fn motions(&mut self, asts: &[&MotionAst]) -> Motions {
         let mut motions: Motions = HashMap::new();
+        let mut blends: Vec<(&MotionAst, &BlendAst)> = Vec::new();
         for m in asts {
             if let Some((prev, _)) = motions.get(&m.name.value) {
                 let first = *prev;
                 self.defined_twice("motion", &m.name, first);
                 continue;
             }
+            if let Some(b) = &m.blend {
+                blends.push((m, b));
+                motions.insert(m.name.value.clone(), (m.name.span, None));
+                continue;
+            }
             let resolved = self.motion(m).map(Arc::new);
             motions.insert(m.name.value.clone(), (m.name.span, resolved));
+        }
+        // A blend waits for the blends it mixes; what is left when none can go on is a cycle.
+        let mut done: std::collections::HashSet<String> = motions
+            .keys()
+            .filter(|n| !blends.iter().any(|(m, _)| m.name.value == **n))
+            .cloned()
+            .collect();
+        while !blends.is_empty() {
+            let ready = blends.iter().position(|(_, b)| {
+                [&b.a, &b.b]
+                    .iter()
+                    .all(|n| done.contains(&n.value) || !motions.contains_key(&n.value))
+            });
+            let Some(i) = ready else {
+                for (m, _) in &blends {
+                    self.error(m.name.span, format!("the blend `{}` mixes itself", m.name.value))
+                        .label("its motions are blends of it, in a cycle")
+                        .hint("a blend mixes motions that are not made from it");
+                }
+                break;
+            };
+            let (m, b) = blends.remove(i);
+            let resolved = self.blend(b, &motions).map(Arc::new);
+            motions.insert(m.name.value.clone(), (m.name.span, resolved));
+            done.insert(m.name.value.clone());
         }
         motions
     }
 
+    /// `blend A B T`: two motions of one connection of bones and as many control frames, mixed.
+    fn blend(&mut self, b: &BlendAst, motions: &Motions) -> Option<Motion> {
+        let mut ok = true;
+        if !(0.0..=1.0).contains(&b.t.value) {
+            self.error(b.t.span, format!("a blend weight of {} is out of range", b.t.value))
+                .label(format!("from 0 (all `{}`) to 1 (all `{}`)", b.a.value, b.b.value));
+            ok = false;
+        }
+        let mut get = |r: &mut Resolver, n: &Spanned<String>| match motions.get(&n.value) {
+            Some((span, resolved)) => resolved.clone().map(|m| (m, *span)),
+            None => {
+                r.unknown(n, "motion", motions.keys().map(String::as_str));
+                ok = false;
+                None
+            }
+        };
+        let (a, bm) = (get(self, &b.a), get(self, &b.b));
+        let ((a, a_span), (bm, b_span)) = (a?, bm?);
+        let (sa, sb) = (a.shape(), bm.shape());
+        if sa != sb {
+            self.error(
+                b.b.span,
+                format!(
+                    "the motion `{}` has {} but `{}` has {}",
+                    b.b.value,
+                    describe_shape(&sb),
+                    b.a.value,
+                    describe_shape(&sa)
+                ),
+            )
+            .label(format!(
+                "a different connection of bones: {}",
+                shape_difference(&sb, &sa, &format!("`{}`", b.a.value))
+            ))
+            .related_to(a_span, format!("the motion `{}`", b.a.value))
+            .related_to(b_span, format!("the motion `{}`", b.b.value))
+            .hint("only motions of the same pieces, node counts and attachments blend");
+            return None;
+        }
+        if a.keys.len() != bm.keys.len() {
+            self.error(
+                b.b.span,
+                format!(
+                    "the motion `{}` has {} but `{}` has {}",
+                    b.b.value,
+                    frames(bm.keys.len()),
+                    b.a.value,
+                    frames(a.keys.len())
+                ),
+            )
+            .label("a blend mixes control frame with control frame")
+            .related_to(a_span, format!("the motion `{}`", b.a.value))
+            .related_to(b_span, format!("the motion `{}`", b.b.value))
+            .hint("export both from control sequences with the same number of control frames");
+            return None;
+        }
+        ok.then(|| blend(&a, &bm, b.t.value))
+    }
+
+    /// A motion block checked against its `nodes`.
     fn motion(&mut self, m: &MotionAst) -> Option<Motion> {
         let name = &m.name.value;
         if m.from.is_some() {
@@ -67,7 +170,10 @@ impl Resolver {
                 .hint("write `nodes 4` (the core node count of each piece) first in the block");
             return None;
         }
-        for n in &m.nodes {
+        let mut attach = Vec::new();
+        for (i, (n, at)) in m.nodes.iter().enumerate() {
+            attach.push(at.as_ref().and_then(|at| self.motion_attachment(name, i, at, &m.nodes)));
+            ok &= at.is_none() || attach[i].is_some();
             if n.value < 2 {
                 self.error(n.span, format!("a piece of the motion `{name}` has {} nodes", n.value))
                     .label("one bone needs two nodes");
@@ -80,7 +186,7 @@ impl Resolver {
                 .hint("export one from a control sequence: `inbetween motion export SCENE --control NAME -o FILE`");
             return None;
         }
-        let nodes: Vec<u64> = m.nodes.iter().map(|n| n.value).collect();
+        let nodes: Vec<u64> = m.nodes.iter().map(|(n, _)| n.value).collect();
         let mut keys = Vec::new();
         let mut previous: Option<(u64, Span)> = None;
         for k in &m.keys {
@@ -111,7 +217,7 @@ impl Resolver {
                     ),
                 )
                 .label("one `root …` line per piece")
-                .related_to(m.nodes[0].span, "the connection of bones");
+                .related_to(m.nodes[0].0.span, "the connection of bones");
                 ok = false;
                 continue;
             }
@@ -128,7 +234,7 @@ impl Resolver {
                         ),
                     )
                     .label(format!("{n} nodes are {bones} bones"))
-                    .related_to(m.nodes[i].span, "its node count");
+                    .related_to(m.nodes[i].0.span, "its node count");
                     ok = false;
                     continue;
                 }
@@ -159,6 +265,21 @@ impl Resolver {
                         minus: b.minus.value,
                     });
                 }
+                if attach[i].is_some() && p.root.value != glam::DVec2::ZERO {
+                    self.error(
+                        p.root.span,
+                        format!(
+                            "piece {} of `{name}` is attached, so its root follows its parent node",
+                            i + 1
+                        ),
+                    )
+                    .label("write `root (0, 0)`: an attached piece has no root path of its own")
+                    .related_to(
+                        m.nodes[i].1.as_ref().map_or(m.nodes[i].0.span, |a| a.span),
+                        "the attachment",
+                    );
+                    ok = false;
+                }
                 pieces.push(PieceMotion {
                     root: p.root.value,
                     plus: p.plus.value,
@@ -182,7 +303,42 @@ impl Resolver {
                 })
             })
             .collect::<Option<Vec<_>>>()?;
-        Some(Motion { keys })
+        Some(Motion { keys, attach })
+    }
+
+    /// `attach P.N` on piece `i` of a motion's `nodes`: an earlier piece, one of its nodes.
+    fn motion_attachment(
+        &mut self,
+        name: &str,
+        i: usize,
+        at: &Spanned<NodeRef>,
+        nodes: &[(Spanned<u64>, Option<Spanned<NodeRef>>)],
+    ) -> Option<Attach> {
+        let NodeRef { piece, node } = at.value;
+        if piece == 0 || piece as usize > i {
+            self.error(
+                at.span,
+                format!(
+                    "piece {} of the motion `{name}` is attached to piece {piece}, which is not an earlier piece",
+                    i + 1
+                ),
+            )
+            .label("a piece attaches to a node of a piece before it");
+            return None;
+        }
+        let count = nodes[piece as usize - 1].0.value;
+        if node >= count {
+            self.error(
+                at.span,
+                format!("piece {piece} of the motion `{name}` has no node C{node}"),
+            )
+            .label(format!("its nodes are C0 to C{}", count.saturating_sub(1)));
+            return None;
+        }
+        Some(Attach {
+            piece: piece as usize - 1,
+            node: node as usize,
+        })
     }
 
     /// The control frames of `control NAME from motion …`: the motion's poses on the skeleton, placed,
@@ -244,12 +400,7 @@ impl Resolver {
         let (motion, skeleton) = (motion?, skeleton?);
         let (want, have) = (motion.shape(), skeleton.shape());
         if want != have {
-            let differs = if want.len() != have.len() {
-                format!("it has {} pieces, the motion {}", have.len(), want.len())
-            } else {
-                let i = want.iter().zip(&have).position(|(a, b)| a != b).unwrap_or(0);
-                format!("piece {} has {} nodes, the motion's has {}", i + 1, have[i], want[i])
-            };
+            let differs = shape_difference(&have, &want, "the motion");
             let motion_span = motions.get(&m.motion.value).map(|(s, _)| *s);
             let d = self
                 .error(
@@ -264,7 +415,7 @@ impl Resolver {
                 )
                 .label(format!("a different connection of bones: {differs}"))
                 .hint(
-                    "a motion applies to skeletons with the same pieces and node counts as the one it was saved from",
+                    "a motion applies to skeletons with the same pieces, node counts and attachments as the one it was saved from",
                 );
             if let Some(span) = motion_span {
                 d.related_to(span, "the motion");
@@ -280,6 +431,7 @@ impl Resolver {
             Apply {
                 amplitude,
                 mirror: m.mirror.is_some(),
+                root: m.root_off.is_none(),
             },
         );
         let at = at_given.as_ref().map_or(0, |a| a.value);

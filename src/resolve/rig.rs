@@ -9,9 +9,10 @@ use crate::diag::{Diagnostic, Span};
 use crate::geom::rubber::relative;
 use crate::geom::{densify, total_length};
 use crate::model::{
-    Bound, CameraKey, Control, ControlCamera, ControlKey, Drawing, Key, MAX_BOUND_POINTS, Piece, Rel, Skeleton,
+    Attach, Bound, CameraKey, Control, ControlCamera, ControlKey, Drawing, Key, MAX_BOUND_POINTS, Piece, PieceShape,
+    Rel, Skeleton,
 };
-use crate::syntax::{CelAst, ControlAst, ControlKeyAst, PieceAst, PoseAst, SkeletonAst, Spanned};
+use crate::syntax::{CelAst, ControlAst, ControlKeyAst, NodeRef, PieceAst, PoseAst, SkeletonAst, Spanned};
 use glam::DVec2;
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -30,7 +31,7 @@ pub(super) struct ControlKeys<'a> {
     pub name: &'a str,
     pub skeletons: &'a HashMap<String, (Span, Option<Arc<Skeleton>>)>,
     /// The first good pose's shape and where it was written.
-    pub first: Option<(Vec<usize>, Span)>,
+    pub first: Option<(Vec<PieceShape>, Span)>,
 }
 
 impl KeyKind for ControlKeys<'_> {
@@ -196,17 +197,78 @@ impl Resolver {
                 ok = false;
                 continue;
             }
+            let attach = match &p.attach {
+                Some(at) => match self.attachment(at, &out, p, what) {
+                    Some(a) => Some(a),
+                    None => {
+                        ok = false;
+                        continue;
+                    }
+                },
+                None => None,
+            };
             let v = |pts: &[Spanned<DVec2>]| pts.iter().map(|p| p.value).collect::<Vec<_>>();
             out.pieces.push(Piece {
                 core: v(&p.core),
                 plus: v(&p.plus),
                 minus: v(&p.minus),
+                attach,
             });
         }
         if !ok {
             return None;
         }
         Some(out)
+    }
+
+    /// Checks `attach P.N` on a piece: P an earlier piece (so the connection of bones is a tree), N one
+    /// of its nodes, and the piece's first core node on that node (within [`ATTACH_TOLERANCE`]). The
+    /// piece is not moved there: a pose is the animator's drawing, and a root off its node is a typing
+    /// mistake to be shown, not a drawing to be changed silently.
+    fn attachment(&mut self, at: &Spanned<NodeRef>, earlier: &Skeleton, p: &PieceAst, what: &str) -> Option<Attach> {
+        let this = earlier.pieces.len() + 1;
+        let NodeRef { piece, node } = at.value;
+        if piece == 0 || piece as usize >= this {
+            let label = if piece as usize == this {
+                "a piece cannot be attached to itself".to_string()
+            } else if this == 1 {
+                "the first piece has no piece before it to attach to".to_string()
+            } else if this == 2 {
+                "only piece 1 comes before it".to_string()
+            } else {
+                format!("pieces 1 to {} come before it", this - 1)
+            };
+            self.error(
+                at.span,
+                format!("{what}: piece {this} is attached to piece {piece}, which is not an earlier piece"),
+            )
+            .label(label)
+            .hint("a piece attaches to a node of a piece written before it (`attach 1.2`: piece 1, node C2)");
+            return None;
+        }
+        let parent = &earlier.pieces[piece as usize - 1];
+        let Some(&target) = parent.core.get(node as usize) else {
+            self.error(at.span, format!("{what}: piece {piece} has no node C{node}"))
+                .label(format!("its nodes are C0 to C{}", parent.core.len() - 1));
+            return None;
+        };
+        let root = &p.core[0];
+        if root.value.distance(target) > ATTACH_TOLERANCE {
+            self.error(
+                root.span,
+                format!(
+                    "{what}: piece {this} is attached to node C{node} of piece {piece} at ({}, {}) but starts at ({}, {})",
+                    target.x, target.y, root.value.x, root.value.y
+                ),
+            )
+            .label("an attached piece's first core node must be its parent node")
+            .related_to(at.span, "the attachment");
+            return None;
+        }
+        Some(Attach {
+            piece: piece as usize - 1,
+            node: node as usize,
+        })
     }
 
     /// Binds a cel's keys to their reference skeletons: every key drawing (and every resampled pair)
@@ -254,7 +316,7 @@ impl Resolver {
         }
         // What every skeleton of the cel must match: the control sequence's poses, else the cel's
         // skeleton, else the first key's own. Described for messages as (what, where).
-        let mut standard: Option<(Vec<usize>, String, Span)> = match (&control, &control_name, &cel_skeleton) {
+        let mut standard: Option<(Vec<PieceShape>, String, Span)> = match (&control, &control_name, &cel_skeleton) {
             (Some(c), Some(cn), _) => Some((
                 c.keys[0].pose.shape(),
                 format!("the control sequence `{}` poses", cn.value),
@@ -528,6 +590,10 @@ impl Resolver {
     }
 }
 
+/// How far an attached piece's first core node may lie from its parent node (scene pixels): what the
+/// same point typed twice, or exported with 12 decimals, may differ by.
+const ATTACH_TOLERANCE: f64 = 1e-6;
+
 /// The longest segment binding leaves in a drawing bound to `reference`: an eighth of its shortest
 /// bone, at least a pixel, and never more than a million points per drawing (a longer drawing gets
 /// proportionally longer pieces).
@@ -537,14 +603,46 @@ pub(super) fn bind_step(drawing: &Drawing, reference: &Skeleton) -> f64 {
         .max(total_length(drawing) / MAX_BOUND_POINTS as f64)
 }
 
-/// "3 pieces of 4, 2 and 2 nodes", for shape mismatches.
-pub(super) fn describe_shape(shape: &[usize]) -> String {
-    match shape {
-        [n] => format!("{n} nodes"),
+/// "3 pieces of 4, 2 and 2 nodes, piece 2 attached to 1.1", for shape mismatches.
+pub(super) fn describe_shape(shape: &[PieceShape]) -> String {
+    let counts = match shape {
+        [n] => format!("{} nodes", n.nodes),
         _ => format!(
             "{} pieces of {} nodes",
             shape.len(),
-            shape.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")
+            shape.iter().map(|p| p.nodes.to_string()).collect::<Vec<_>>().join(", ")
         ),
+    };
+    let attached: Vec<String> = shape
+        .iter()
+        .enumerate()
+        .filter_map(|(i, p)| p.attach.map(|a| format!("piece {} attached to {a}", i + 1)))
+        .collect();
+    if attached.is_empty() {
+        counts
+    } else {
+        format!("{counts} ({})", attached.join(", "))
     }
+}
+
+/// What differs between two connections of bones, first difference first: "it has 2 pieces, the
+/// motion 3", "piece 2 has 3 nodes, the motion's has 4", "piece 2 is attached to 1.1, the motion's to 1.2".
+pub(super) fn shape_difference(have: &[PieceShape], want: &[PieceShape], other: &str) -> String {
+    if have.len() != want.len() {
+        return format!("it has {} pieces, {other} {}", have.len(), want.len());
+    }
+    let Some(i) = have.iter().zip(want).position(|(a, b)| a != b) else {
+        return "nothing".into();
+    };
+    let (h, w) = (have[i], want[i]);
+    if h.nodes != w.nodes {
+        return format!("piece {} has {} nodes, {other}'s has {}", i + 1, h.nodes, w.nodes);
+    }
+    let says = |a: Option<Attach>| {
+        a.map_or_else(
+            || "free (attached to nothing)".to_string(),
+            |a| format!("attached to {a}"),
+        )
+    };
+    format!("piece {} is {}, {other}'s is {}", i + 1, says(h.attach), says(w.attach))
 }

@@ -197,9 +197,18 @@ pub struct CelAst {
 #[derive(Debug, Clone)]
 pub struct PieceAst {
     pub span: Span,
+    /// `attach P.N`: piece P (from 1), node CN.
+    pub attach: Option<Spanned<NodeRef>>,
     pub core: Vec<Spanned<DVec2>>,
     pub plus: Vec<Spanned<DVec2>>,
     pub minus: Vec<Spanned<DVec2>>,
+}
+
+/// `P.N` as written: piece P (counted from 1), node CN (counted from 0).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct NodeRef {
+    pub piece: u64,
+    pub node: u64,
 }
 
 #[derive(Debug, Clone)]
@@ -250,6 +259,8 @@ pub struct MotionUseAst {
     pub speed: Vec<Spanned<f64>>,
     pub amplitude: Vec<Spanned<f64>>,
     pub mirror: Option<Span>,
+    /// `root off`.
+    pub root_off: Option<Span>,
 }
 
 /// A motion of the library of movements, as written (`from`: to be read from that file).
@@ -258,9 +269,20 @@ pub struct MotionAst {
     pub span: Span,
     pub name: Spanned<String>,
     pub from: Option<Spanned<String>>,
-    /// `nodes …`: core node counts per piece.
-    pub nodes: Vec<Spanned<u64>>,
+    /// `blend A B T`.
+    pub blend: Option<BlendAst>,
+    /// `nodes …`: core node counts per piece, each with its `attach`, if any.
+    pub nodes: Vec<(Spanned<u64>, Option<Spanned<NodeRef>>)>,
     pub keys: Vec<MotionKeyAst>,
+}
+
+/// `blend A B T`: two motions mixed.
+#[derive(Debug, Clone)]
+pub struct BlendAst {
+    pub span: Span,
+    pub a: Spanned<String>,
+    pub b: Spanned<String>,
+    pub t: Spanned<f64>,
 }
 
 #[derive(Debug, Clone)]

@@ -461,9 +461,11 @@ impl Builder<'_> {
         let span = self.span(&pair);
         let (mut core, mut plus, mut minus) = (Vec::new(), Vec::new(), Vec::new());
         let mut side = 0;
+        let mut attach = None;
         for part in pair.into_inner() {
             match part.as_rule() {
                 Rule::kw_core => side = 0,
+                Rule::piece_attach => attach = Some(self.attach(part)),
                 Rule::kw_plus => side = 1,
                 Rule::kw_minus => side = 2,
                 _ => {
@@ -474,10 +476,33 @@ impl Builder<'_> {
         }
         PieceAst {
             span,
+            attach,
             core,
             plus,
             minus,
         }
+    }
+
+    /// `attach P.N` → the node it names.
+    fn attach(&mut self, pair: Pair<'_, Rule>) -> Spanned<NodeRef> {
+        let at = pair.into_inner().nth(1).expect("attach has a node");
+        let span = self.span(&at);
+        let (piece, node) = at.as_str().split_once('.').expect("a node reference has a dot");
+        let mut part = |text: &str| match text.parse::<u64>() {
+            Ok(v) if v <= u64::from(u32::MAX) => v,
+            _ => {
+                self.errors.push(
+                    Diagnostic::error(span, format!("the number `{}` is too large", abbreviate(text)))
+                        .with_label(format!("at most {}", u32::MAX)),
+                );
+                0
+            }
+        };
+        let value = NodeRef {
+            piece: part(piece),
+            node: part(node),
+        };
+        Spanned { span, value }
     }
 
     fn skeleton(&mut self, pair: Pair<'_, Rule>) -> SkeletonAst {
@@ -502,6 +527,7 @@ impl Builder<'_> {
             speed: Vec::new(),
             amplitude: Vec::new(),
             mirror: None,
+            root_off: None,
         };
         for opt in inner {
             let rule = opt.as_rule();
@@ -512,6 +538,7 @@ impl Builder<'_> {
                 Rule::motion_times => m.times.extend(value.map(|v| self.integer(v))),
                 Rule::motion_speed => m.speed.extend(value.map(|v| self.number(v))),
                 Rule::motion_amplitude => m.amplitude.extend(value.map(|v| self.number(v))),
+                Rule::motion_root_off => m.root_off = Some(opt_span),
                 _ => m.mirror = Some(opt_span),
             }
         }
@@ -526,13 +553,29 @@ impl Builder<'_> {
             span,
             name,
             from: None,
+            blend: None,
             nodes: Vec::new(),
             keys: Vec::new(),
         };
         for part in inner {
             match part.as_rule() {
                 Rule::path => m.from = Some(self.path(part)),
-                Rule::motion_nodes => m.nodes = part.into_inner().skip(1).map(|n| self.integer(n)).collect(),
+                Rule::motion_blend => {
+                    let span = self.span(&part);
+                    let mut parts = part.into_inner().skip(1);
+                    let a = self.ident(parts.next().expect("blend has a first motion"));
+                    let b = self.ident(parts.next().expect("blend has a second motion"));
+                    let t = self.number(parts.next().expect("blend has a weight"));
+                    m.blend = Some(BlendAst { span, a, b, t });
+                }
+                Rule::motion_nodes => {
+                    for count in part.into_inner().skip(1) {
+                        let mut parts = count.into_inner();
+                        let n = self.integer(parts.next().expect("a node count"));
+                        let attach = parts.next().map(|a| self.attach(a));
+                        m.nodes.push((n, attach));
+                    }
+                }
                 Rule::motion_key => {
                     let key_span = self.span(&part);
                     let mut parts = block(part).skip(1);

@@ -9,7 +9,7 @@ syn keyword dopeDecl      film drawing drawings include skeleton control motion 
 syn keyword dopeTimeline  key play at times length level speed amplitude mirror on
 syn keyword dopeKeyword   size x rate frames background none transparent verify pen stroke closed fill
 syn keyword dopeKeyword   width color colour use translate rotate about core plus minus pan tilt zoom
-syn keyword dopeKeyword   from tolerance scale nodes root bone turn stretch
+syn keyword dopeKeyword   from tolerance scale nodes root bone turn stretch attach blend off
 syn match   dopeHold      "\<hold\>\ze\s\+\d"
 syn match   dopeLaw       "\<\(ease-in-out\|ease-in\|ease-out\|ease\|linear\|constant\|smooth\)\>-\@!"
 syn match   dopeLaw       "\<hold\>\(\s\+\d\)\@!"
