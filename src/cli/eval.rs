@@ -3,6 +3,7 @@
 use super::args::Scene;
 use super::scene::{load, output_failed, usage};
 use inbetween::{export, frame};
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -53,10 +54,12 @@ pub fn run(args: Args) -> ExitCode {
             only: None,
             occlusion: true,
         };
-        print!(
-            "{}",
-            export::frame_json(sheet, &frame::frame_with(sheet, frame, options))
-        );
+        let geometry = frame::frame_with(sheet, frame, options);
+        let mut stdout = std::io::BufWriter::new(std::io::stdout().lock());
+        let written = export::write_frame_json(sheet, &geometry, &mut stdout).and_then(|()| stdout.flush());
+        if let Err(e) = written {
+            return output_failed(&format!("cannot write the frame's JSON: {e}"));
+        }
     }
     if let Some(path) = &args.svg {
         let options = frame::Options {

@@ -32,7 +32,7 @@ pub struct Args {
     /// PNG encoder effort
     #[arg(long, value_enum, default_value_t = Compression::Fast)]
     png_compression: Compression,
-    /// Print the time spent in each stage (evaluate, raster, encode, write)
+    /// Print the time spent in each stage (evaluate, raster, encode, write) and the peak memory
     #[arg(long)]
     perf: bool,
     /// Draw the skeletons of skeleton-bound cels (core, nodes and boundaries) over the frames
@@ -330,8 +330,18 @@ pub fn run(args: Args) -> ExitCode {
             per(s.encode),
             per(s.write)
         );
+        if let Some(peak) = peak_memory() {
+            eprintln!("peak memory {:.1} MiB", peak as f64 / f64::from(1 << 20));
+        }
     }
     ExitCode::SUCCESS
+}
+
+/// The process's peak resident set (Linux's `VmHWM`), in bytes; `None` where it cannot be read.
+fn peak_memory() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let kib = status.lines().find_map(|l| l.strip_prefix("VmHWM:"))?;
+    kib.trim().trim_end_matches("kB").trim().parse::<u64>().ok().map(|k| k * 1024)
 }
 
 /// SIGINT and SIGTERM set `signal` (to the signal's number) so that no new frame starts; a second one

@@ -22,6 +22,21 @@ struct Document<'a> {
     cels: Vec<CelJson<'a>>,
 }
 
+/// Points as `[[x, y], …]`, serialised straight from the frame (a frame of millions of points is not
+/// copied to be printed).
+struct Points<'a>(&'a [glam::DVec2]);
+
+impl Serialize for Points<'_> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeSeq;
+        let mut seq = serializer.serialize_seq(Some(self.0.len()))?;
+        for p in self.0 {
+            seq.serialize_element(&[p.x, p.y])?;
+        }
+        seq.end()
+    }
+}
+
 #[derive(Serialize)]
 struct FilmJson<'a> {
     title: &'a str,
@@ -35,43 +50,47 @@ struct FilmJson<'a> {
 struct CelJson<'a> {
     name: &'a str,
     level: u32,
-    fills: Vec<FillJson>,
-    strokes: Vec<StrokeJson>,
-    skeleton: Option<SkeletonJson>,
+    fills: Vec<FillJson<'a>>,
+    strokes: Vec<StrokeJson<'a>>,
+    skeleton: Option<SkeletonJson<'a>>,
 }
 
 #[derive(Serialize)]
-struct FillJson {
+struct FillJson<'a> {
     color: String,
-    points: Vec<[f64; 2]>,
+    points: Points<'a>,
 }
 
 #[derive(Serialize)]
-struct StrokeJson {
+struct StrokeJson<'a> {
     closed: bool,
     width: f64,
     color: String,
-    points: Vec<[f64; 2]>,
+    points: Points<'a>,
 }
 
 #[derive(Serialize)]
-struct SkeletonJson {
-    pieces: Vec<PieceJson>,
+struct SkeletonJson<'a> {
+    pieces: Vec<PieceJson<'a>>,
 }
 
 #[derive(Serialize)]
-struct PieceJson {
-    core: Vec<[f64; 2]>,
-    plus: Vec<[f64; 2]>,
-    minus: Vec<[f64; 2]>,
-}
-
-fn points(points: &[glam::DVec2]) -> Vec<[f64; 2]> {
-    points.iter().map(|p| [p.x, p.y]).collect()
+struct PieceJson<'a> {
+    core: Points<'a>,
+    plus: Points<'a>,
+    minus: Points<'a>,
 }
 
 /// The evaluated geometry of a frame as JSON, ending in a newline.
 pub fn frame_json(sheet: &Sheet, frame: &Frame) -> String {
+    let mut out = Vec::new();
+    write_frame_json(sheet, frame, &mut out).expect("writing to memory cannot fail");
+    String::from_utf8(out).expect("serde_json writes UTF-8")
+}
+
+/// [`frame_json`] written to `out` as it is serialised (what `eval` prints: no copy of the frame's
+/// points, no document in memory).
+pub fn write_frame_json(sheet: &Sheet, frame: &Frame, mut out: impl io::Write) -> io::Result<()> {
     let f = &sheet.film;
     let hex = super::svg::hex;
     let document = Document {
@@ -97,7 +116,7 @@ pub fn frame_json(sheet: &Sheet, frame: &Frame) -> String {
                         .iter()
                         .map(|fl| FillJson {
                             color: hex(fl.color),
-                            points: points(&fl.points),
+                            points: Points(&fl.points),
                         })
                         .collect(),
                     strokes: plane
@@ -107,7 +126,7 @@ pub fn frame_json(sheet: &Sheet, frame: &Frame) -> String {
                             closed: s.closed,
                             width: s.width,
                             color: hex(s.color),
-                            points: points(&s.points),
+                            points: Points(&s.points),
                         })
                         .collect(),
                     skeleton: plane.skeleton.as_ref().map(|sk| SkeletonJson {
@@ -115,9 +134,9 @@ pub fn frame_json(sheet: &Sheet, frame: &Frame) -> String {
                             .pieces
                             .iter()
                             .map(|p: &Piece| PieceJson {
-                                core: points(&p.core),
-                                plus: points(&p.plus),
-                                minus: points(&p.minus),
+                                core: Points(&p.core),
+                                plus: Points(&p.plus),
+                                minus: Points(&p.minus),
                             })
                             .collect(),
                     }),
@@ -125,13 +144,9 @@ pub fn frame_json(sheet: &Sheet, frame: &Frame) -> String {
             })
             .collect(),
     };
-    let mut out = Vec::new();
     let mut serializer = serde_json::Serializer::with_formatter(&mut out, Layout::default());
-    document
-        .serialize(&mut serializer)
-        .expect("serialising to memory cannot fail");
-    out.push(b'\n');
-    String::from_utf8(out).expect("serde_json writes UTF-8")
+    document.serialize(&mut serializer).map_err(io::Error::other)?;
+    out.write_all(b"\n")
 }
 
 /// The layout described in the module docs, with numbers in Rust's shortest round-trip form.

@@ -43,8 +43,9 @@ pub struct Interval {
     pub start: u32,
     pub end: u32,
     pub taper: Taper,
-    pub from: Drawing,
-    pub to: Drawing,
+    /// Shared by every cel that in-betweens the same pair of drawings (on the same reference skeletons).
+    pub from: Arc<Drawing>,
+    pub to: Arc<Drawing>,
     pub angle: (f64, f64),
     pub pivot: (DVec2, DVec2),
     /// For `smooth` runs: Akima curves through the run's keys, one per point coordinate (x then y,

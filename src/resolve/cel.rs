@@ -3,7 +3,7 @@
 
 use super::Resolver;
 use super::names::Defs;
-use super::rig::{Rigs, bind_step};
+use super::rig::{Pair, Rigs, bind_step, identity};
 use super::timeline::{Event, Expanded, KeyKind, Wording};
 use crate::diag::Diagnostic;
 use crate::diag::Span;
@@ -218,8 +218,11 @@ impl Resolver {
         for (i, pair) in keys.windows(2).enumerate() {
             let (a, b) = (&pair[0], &pair[1]);
             let (da, db) = (&drawn[i], &drawn[i + 1]);
-            match correspond(da, db) {
-                Ok((from, to)) => {
+            let skeleton = |b: &Option<Bound>| b.as_ref().map_or(0, |b| identity(&b.reference));
+            let key = (identity(da), identity(db), skeleton(&a.bound), skeleton(&b.bound));
+            let corresponded = match self.shared.pairs.get(&key) {
+                Some(pair) => Ok(pair),
+                None => correspond(da, db).map(|(from, to)| {
                     // Bound cels in-between in relative coordinates: the resampled points converted once.
                     let (from, to, bound) = match (&a.bound, &b.bound) {
                         (Some(ba), Some(bb)) => {
@@ -239,18 +242,26 @@ impl Resolver {
                         }
                         _ => (from, to, None),
                     };
-                    intervals.push(Interval {
-                        start: a.frame,
-                        end: b.frame,
-                        taper: a.taper,
-                        from,
-                        to,
-                        angle: (a.pose.angle, b.pose.angle),
-                        pivot: (a.pose.pivot, b.pose.pivot),
-                        smooth: None,
+                    &*self.shared.pairs.entry(key).or_insert(Pair {
+                        _keep: (da.clone(), db.clone()),
+                        from: Arc::new(from),
+                        to: Arc::new(to),
                         bound,
                     })
-                }
+                }),
+            };
+            match corresponded {
+                Ok(pair) => intervals.push(Interval {
+                    start: a.frame,
+                    end: b.frame,
+                    taper: a.taper,
+                    from: pair.from.clone(),
+                    to: pair.to.clone(),
+                    angle: (a.pose.angle, b.pose.angle),
+                    pivot: (a.pose.pivot, b.pose.pivot),
+                    smooth: None,
+                    bound: pair.bound.clone(),
+                }),
                 Err(mismatch) => {
                     // A sequence played many times repeats the same pair, and keys going A, B, A meet
                     // the pair both ways: report each pair of drawings once a cel.

@@ -95,6 +95,10 @@ struct Resolver {
     keys_made: usize,
     /// Whether the key limit was reported (once).
     keys_exceeded: bool,
+    /// Work shared between cels: each key drawing bound to a reference skeleton, and each corresponded
+    /// pair of drawings, computed once however many cels use it (forty cels of one character bound to
+    /// one skeleton hold one copy of its densified drawings and relative coordinates).
+    shared: rig::Shared,
 }
 
 impl Resolver {

@@ -17,6 +17,38 @@ use glam::DVec2;
 use std::collections::HashMap;
 use std::sync::Arc;
 
+/// What resolving computes once and every cel that needs it shares, keyed by the identity of the
+/// drawings and skeletons it was computed from (the `Arc`s kept in the value, so an address is never
+/// reused while the entry lives).
+#[derive(Default)]
+pub(super) struct Shared {
+    /// (drawing, reference skeleton) → the drawing densified for binding and its relative coordinates.
+    bindings: HashMap<(usize, usize), Binding>,
+    /// (drawing from, drawing to, their reference skeletons or 0) → the corresponded, densified pair and
+    /// its relative coordinates.
+    pub(super) pairs: HashMap<(usize, usize, usize, usize), Pair>,
+}
+
+struct Binding {
+    _keep: (Arc<Drawing>, Arc<Skeleton>),
+    drawing: Arc<Drawing>,
+    rel: Arc<Vec<Rel>>,
+    inside: bool,
+}
+
+/// A corresponded pair of key drawings, as [`crate::model::Interval`] holds it.
+pub(super) struct Pair {
+    pub(super) _keep: (Arc<Drawing>, Arc<Drawing>),
+    pub(super) from: Arc<Drawing>,
+    pub(super) to: Arc<Drawing>,
+    pub(super) bound: Option<(Bound, Bound)>,
+}
+
+/// The identity of an `Arc` as a map key.
+pub(super) fn identity<T>(a: &Arc<T>) -> usize {
+    Arc::as_ptr(a) as usize
+}
+
 /// A control frame's pose: `None` when it had errors (reported).
 pub(super) type Pose = Option<Arc<Skeleton>>;
 
@@ -417,7 +449,23 @@ impl Resolver {
             // Rubber-sheet mapping moves points, so long straight segments are split first: then lines
             // bend with the skeleton instead of cutting across its bends. Once per key, here; the
             // intervals split their corresponded pairs alike (`Resolver::cel`).
-            key.pose.drawing = Arc::new(densify(&key.pose.drawing, bind_step(&key.pose.drawing, &own)));
+            let drawn = key.pose.drawing.clone();
+            let binding = self
+                .shared
+                .bindings
+                .entry((identity(&drawn), identity(&own)))
+                .or_insert_with(|| {
+                    let drawing = Arc::new(densify(&drawn, bind_step(&drawn, &own)));
+                    let rel = relative(&drawing, &own);
+                    Binding {
+                        inside: rel.iter().any(|r| matches!(r, Rel::Inside { .. })),
+                        _keep: (drawn.clone(), own.clone()),
+                        drawing,
+                        rel: Arc::new(rel),
+                    }
+                });
+            key.pose.drawing = binding.drawing.clone();
+            let (rel, inside) = (binding.rel.clone(), binding.inside);
             if !references.iter().any(|(r, _, _)| Arc::ptr_eq(r, &own)) {
                 let named = event.payload.skeleton.as_ref().or(cel_skeleton.as_ref());
                 let (what, span) = match (named, &control) {
@@ -430,12 +478,8 @@ impl Resolver {
                 };
                 references.push((own.clone(), what, span));
             }
-            let rel = relative(&key.pose.drawing, &own);
-            any_inside |= rel.iter().any(|r| matches!(r, Rel::Inside { .. }));
-            key.bound = Some(Bound {
-                reference: own,
-                rel: Arc::new(rel),
-            });
+            any_inside |= inside;
+            key.bound = Some(Bound { reference: own, rel });
         }
         if !ok {
             return None;
