@@ -198,3 +198,35 @@ fn the_prng_is_deterministic() {
     assert_eq!(first, (0..4).map(|_| b.next()).collect::<Vec<_>>());
     assert!(first.windows(2).all(|w| w[0] != w[1]));
 }
+
+#[path = "common/fuzz_pipeline.rs"]
+mod fuzz_pipeline;
+
+/// What the coverage-guided fuzzers (`fuzz/`, see docs/fuzzing.md) found, replayed through the very
+/// pipeline their targets run: `parse_*` files through the parser target's, the others through the
+/// render target's (which parses too). None may panic; each once crashed or ran past the campaign's
+/// one-second limit.
+#[test]
+fn what_the_fuzzers_found_stays_fixed() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz");
+    let mut found: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("tests/fuzz")
+        .map(|e| e.expect("readable entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "dope"))
+        .collect();
+    found.sort();
+    assert!(!found.is_empty(), "no regression scenes in tests/fuzz");
+    for path in found {
+        let bytes = std::fs::read(&path).expect("readable scene");
+        let name = path.file_name().unwrap().to_string_lossy().to_string();
+        let started = std::time::Instant::now();
+        let outcome = catch_unwind(AssertUnwindSafe(|| {
+            fuzz_pipeline::parse(&bytes);
+            if !name.starts_with("parse_") {
+                fuzz_pipeline::render(&bytes);
+            }
+        }));
+        assert!(outcome.is_ok(), "{name} panicked");
+        eprintln!("{name}: {:.3} s", started.elapsed().as_secs_f64());
+    }
+}
