@@ -66,6 +66,17 @@ fn film_to_exr_files(bencher: Bencher) {
     render_as(bencher, reference(), "exr", Default::default());
 }
 
+/// The whole film to OpenEXR with `--layers` (the composite, the lines and surfaces passes and one
+/// layer per cel), all cores: what the layers cost over `film_to_exr_files`.
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn film_to_exr_files_with_layers(bencher: Bencher) {
+    let look = batch::Look {
+        layers: true,
+        ..Default::default()
+    };
+    render_as(bencher, reference(), "exr", look);
+}
+
 /// The hidden-line pass of the whole film to SVG (geometric hidden-line removal), all cores.
 #[divan::bench(sample_count = 3, sample_size = 1)]
 fn film_lines_to_svg_files(bencher: Bencher) {

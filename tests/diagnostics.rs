@@ -137,3 +137,20 @@ fn a_scene_that_is_not_utf8_is_an_error_at_its_first_bad_byte() {
     let checked = inbetween::check_file(&loader, &path).expect("read");
     assert!(checked.diagnostics.is_empty() && checked.sheet.is_some());
 }
+
+/// Points written out count against the limit on a drawing's points as much as points spliced in by
+/// `use`: a drawing of 1,000,001 written points is an error at its name (the scene is 18 MB, so it is
+/// made here rather than kept in `tests/bad/`).
+#[test]
+fn a_drawing_written_past_the_points_limit_is_an_error() {
+    let mut text = String::from("film \"t\" { size 64 x 64 frames 2 }\ndrawing huge {\n  stroke");
+    for i in 0..=inbetween::model::MAX_DRAWING_POINTS {
+        text.push_str(&format!(" ({}, {})", i % 64, (i / 64) % 64));
+    }
+    text.push_str("\n}\ncel c { key 0 huge }\n");
+    let checked = inbetween::check("huge.dope", &text);
+    assert!(checked.sheet.is_none(), "a sheet past the limit");
+    let rendered = checked.sources.render(&checked.diagnostics, false);
+    let first = rendered.lines().take(6).collect::<Vec<_>>().join("\n");
+    insta::assert_snapshot!(first);
+}

@@ -40,12 +40,18 @@ fn linear_premultiplied_f16(pixmap: &Pixmap) -> [Vec<exr::prelude::f16>; 4] {
     let n = pixmap.pixels().len();
     let mut planes: [Vec<exr::prelude::f16>; 4] = std::array::from_fn(|_| Vec::with_capacity(n));
     let (lut, _) = srgb_to_linear();
+    let zero = exr::prelude::f16::ZERO;
     for p in pixmap.pixels() {
         if p.alpha() == 255 {
             planes[0].push(half[usize::from(p.red())]);
             planes[1].push(half[usize::from(p.green())]);
             planes[2].push(half[usize::from(p.blue())]);
             planes[3].push(one);
+        } else if p.alpha() == 0 {
+            // Empty pixels, most of a cel's layer: premultiplied, all four samples are zero.
+            for plane in &mut planes {
+                plane.push(zero);
+            }
         } else {
             let c = p.demultiply();
             let a = f32::from(c.alpha()) / 255.0;
@@ -71,6 +77,10 @@ fn planes(pixmap: &Pixmap, opaque: impl Fn(f32) -> f32, premultiply: impl Fn(f32
             planes[1].push(opaque(lut[usize::from(p.green())]));
             planes[2].push(opaque(lut[usize::from(p.blue())]));
             planes[3].push(1.0);
+        } else if p.alpha() == 0 {
+            for plane in &mut planes {
+                plane.push(0.0);
+            }
         } else {
             let c = p.demultiply();
             let a = f32::from(c.alpha()) / 255.0;

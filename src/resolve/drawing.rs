@@ -150,8 +150,19 @@ impl Resolver {
             }
         }
         stack.pop();
+        let written = out.points().count();
+        if ok && written > MAX_DRAWING_POINTS {
+            // Points written out in the file (or imported) count as much as points spliced in by `use`.
+            self.error(
+                ast.name.span,
+                format!("the drawing `{name}` holds {written} points, more than a drawing may ({MAX_DRAWING_POINTS})"),
+            )
+            .label("this drawing passes the limit")
+            .hint("split it into several drawings on several cels, or simplify its strokes");
+            ok = false;
+        }
         if ok {
-            self.drawing_points += out.points().count();
+            self.drawing_points += written;
             if self.drawing_points > MAX_SCENE_POINTS {
                 self.error(
                     ast.name.span,
