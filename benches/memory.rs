@@ -49,6 +49,9 @@ fn main() {
         std::fs::remove_dir_all(&out).expect("frames removed");
     }
     let ratio = peaks[1] / peaks[0];
-    println!("peak memory, 2,400 frames over 240: {ratio:.3} (flat within 10 %: {})", ratio <= 1.10);
+    println!(
+        "peak memory, 2,400 frames over 240: {ratio:.3} (flat within 10 %: {})",
+        ratio <= 1.10
+    );
     assert!(ratio <= 1.10, "the peak grows with the film's length: {ratio:.3}");
 }

@@ -341,7 +341,12 @@ pub fn run(args: Args) -> ExitCode {
 fn peak_memory() -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let kib = status.lines().find_map(|l| l.strip_prefix("VmHWM:"))?;
-    kib.trim().trim_end_matches("kB").trim().parse::<u64>().ok().map(|k| k * 1024)
+    kib.trim()
+        .trim_end_matches("kB")
+        .trim()
+        .parse::<u64>()
+        .ok()
+        .map(|k| k * 1024)
 }
 
 /// SIGINT and SIGTERM set `signal` (to the signal's number) so that no new frame starts; a second one
