@@ -1,8 +1,8 @@
 //! Benchmarks on the reference film (`scenes/reference.dope`, 1920 x 1080, 240 frames), reported as
 //! frames per second: the whole film to PNG files (with and without skeleton control, with each
-//! rasteriser), and each stage alone on one thread: raster per backend on the sparse reference frames
-//! (27 strokes) and on a dense frame (the reference geometry repeated 75 times: 2,025 strokes), EXR
-//! encoding per compression.
+//! rasteriser: vello, the default, and tiny-skia), and each stage alone on one thread: raster per
+//! backend on the sparse reference frames (27 strokes) and on a dense frame (the reference geometry
+//! repeated 75 times: 2,025 strokes), EXR encoding per compression.
 //!
 //! `cargo bench` — throughput lines read "items/s" = frames/s.
 
@@ -87,17 +87,18 @@ fn film_lines_to_svg_files(bencher: Bencher) {
     render_as(bencher, reference(), "svg", look);
 }
 
-/// The whole film, every stage, written to PNG files with all cores (what `inbetween render` does).
+/// The whole film, every stage, written to PNG files with all cores (what `inbetween render` does,
+/// with vello, the default rasteriser).
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn film_to_png_files(bencher: Bencher) {
     render_all(bencher, reference());
 }
 
-/// The whole film to PNG files with all cores, rasterised by vello_cpu (`--raster vello`).
+/// The whole film to PNG files with all cores, rasterised by tiny-skia (`--raster tiny-skia`).
 #[divan::bench(sample_count = 5, sample_size = 1)]
-fn film_to_png_files_vello(bencher: Bencher) {
+fn film_to_png_files_tiny_skia(bencher: Bencher) {
     let look = batch::Look {
-        raster: Raster::Vello,
+        raster: Raster::TinySkia,
         ..Default::default()
     };
     render_as(bencher, reference(), "png", look);

@@ -482,7 +482,7 @@ fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, Error> {
 fn options_of(job: &Job<'_>) -> String {
     let l = &job.look;
     format!(
-        "format {:?}, pass {:?}, cels {:?}, occlusion {}, transparent {}, skeletons {}, layers {}, float {}, png {:?}, exr {:?}{}",
+        "format {:?}, pass {:?}, cels {:?}, occlusion {}, transparent {}, skeletons {}, layers {}, float {}, png {:?}, exr {:?}, raster {:?}",
         job.pattern.format,
         l.pass,
         l.cels,
@@ -493,11 +493,9 @@ fn options_of(job: &Job<'_>) -> String {
         l.float,
         job.compression,
         l.exr_compression,
-        // Said only when not the reference, so manifests written before `--raster` still match.
-        match l.raster {
-            paint::Raster::TinySkia => String::new(),
-            other => format!(", raster {other:?}"),
-        }
+        // Always said: the default changed from tiny-skia to vello, and frames recorded by manifests
+        // written before (which said nothing for tiny-skia) must not be kept as vello's.
+        l.raster
     )
 }
 

@@ -256,10 +256,18 @@ fn raster_vello_renders_close_to_tiny_skia_and_resume_tells_them_apart() {
     let dir = tempfile::tempdir().unwrap();
     let s = scene(dir.path(), "s.dope", GOOD);
     let out = |name: &str| dir.path().join(name).join("f_####.png").display().to_string();
-    let skia = run(&["render", &s, "-o", &out("skia"), "-q"]);
+    let skia = run(&["render", &s, "-o", &out("skia"), "-q", "--raster", "tiny-skia"]);
     assert!(skia.status.success(), "{}", stderr(&skia));
-    let vello = run(&["render", &s, "-o", &out("vello"), "-q", "--raster", "vello"]);
+    // vello is the default.
+    let vello = run(&["render", &s, "-o", &out("vello"), "-q"]);
     assert!(vello.status.success(), "{}", stderr(&vello));
+    let named = run(&["render", &s, "-o", &out("named"), "-q", "--raster", "vello"]);
+    assert!(named.status.success(), "{}", stderr(&named));
+    assert_eq!(
+        std::fs::read(dir.path().join("named/f_0006.png")).unwrap(),
+        std::fs::read(dir.path().join("vello/f_0006.png")).unwrap(),
+        "the default is vello"
+    );
     let read = |p: std::path::PathBuf| image::open(p).expect("a PNG").to_rgba8();
     let (a, b) = (
         read(dir.path().join("skia/f_0006.png")),

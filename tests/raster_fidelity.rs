@@ -3,15 +3,17 @@
 //! occluders and skeleton overlays, a transparent background) on the reference film and two_cels. The
 //! differences are bounded (largest channel difference, pixels beyond 8 and 32 levels, SSIM of luma in
 //! 8×8 windows) and printed: `cargo test --test raster_fidelity -- --nocapture` gives the README's
-//! numbers. Then `verify --raster vello` with the README's tolerance passes on every golden.
+//! numbers. Then `verify --raster tiny-skia` with the README's tolerance passes on every golden (the
+//! goldens are vello's, the default backend's).
 
 use inbetween::batch::{self, Look, VerifyJob};
 use inbetween::paint::{Pass, Raster};
 use inbetween::verify::{self, Allowance, Tolerance};
 use std::path::PathBuf;
 
-/// The tolerance vello's frames meet against the tiny-skia goldens (README, "Rasterisers").
-const VELLO_TOLERANCE: Tolerance = Tolerance {
+/// The tolerance the reference backend's (tiny-skia's) frames meet against the goldens, which the
+/// default backend (vello) makes (README, "Rasterisers").
+const BACKEND_TOLERANCE: Tolerance = Tolerance {
     channel: 8,
     max_diff_pixels: Allowance::Percent(1.5),
     min_ssim: Some(0.99),
@@ -199,7 +201,14 @@ fn vello_draws_every_golden_frame_within_the_bounds_of_tiny_skia() {
         }
         for &frame in &sheet.film.verify {
             for (look_name, look) in &looks {
-                let reference = batch::frame_pixmap_with(&sheet, frame, look);
+                let reference = batch::frame_pixmap_with(
+                    &sheet,
+                    frame,
+                    &Look {
+                        raster: Raster::TinySkia,
+                        ..look.clone()
+                    },
+                );
                 let vello = batch::frame_pixmap_with(
                     &sheet,
                     frame,
@@ -219,7 +228,7 @@ fn vello_draws_every_golden_frame_within_the_bounds_of_tiny_skia() {
 }
 
 #[test]
-fn vello_passes_verify_against_the_tiny_skia_goldens_with_the_stated_tolerance() {
+fn tiny_skia_passes_verify_against_the_vello_goldens_with_the_stated_tolerance() {
     let diff = tempfile::tempdir().unwrap();
     let mut failures = Vec::new();
     for (name, sheet) in scenes() {
@@ -230,11 +239,11 @@ fn vello_passes_verify_against_the_tiny_skia_goldens_with_the_stated_tolerance()
             frames_from_scene: true,
             golden: &root().join("golden"),
             diff_dir: diff.path(),
-            tolerance: VELLO_TOLERANCE,
+            tolerance: BACKEND_TOLERANCE,
             update: false,
             exr: false,
             threads: None,
-            raster: Raster::Vello,
+            raster: Raster::TinySkia,
         };
         for r in batch::verify(&job).expect("verify") {
             if !r.verdict.passed() {

@@ -47,9 +47,9 @@ impl Jobs {
 /// Which rasteriser draws the frames.
 #[derive(Args)]
 pub struct Raster {
-    /// The rasteriser: `tiny-skia` (the reference; goldens are made with it) or `vello` (vello_cpu,
-    /// faster, within the tolerance the README states of tiny-skia)
-    #[arg(long, value_enum, value_name = "BACKEND", default_value_t = RasterArg::TinySkia)]
+    /// The rasteriser: `vello` (vello_cpu, the default; goldens are made with it) or `tiny-skia` (the
+    /// reference backend, within the tolerance the README states of vello)
+    #[arg(long, value_enum, value_name = "BACKEND", default_value_t = RasterArg::Vello)]
     pub raster: RasterArg,
 }
 

@@ -29,7 +29,7 @@ pub struct VerifyJob<'a> {
     /// New references are EXR files (compared as floats) instead of PNG.
     pub exr: bool,
     pub threads: Option<usize>,
-    /// Which rasteriser draws the frames (the goldens are tiny-skia's, the reference).
+    /// Which rasteriser draws the frames (the goldens are vello's, the default).
     pub raster: crate::paint::Raster,
 }
 

@@ -7,8 +7,9 @@
 //!
 //! What is drawn is decided here, once ([`planes`], [`overlays`]), against the [`Canvas`] both backends
 //! implement; a backend only says how a fill, a stroke and a dot are put down and how the background
-//! goes under them. tiny-skia ([`skia`]) is the reference the goldens are made with; vello_cpu
-//! ([`vello`]) is the fast one, within a stated tolerance of it (README, `tests/raster_fidelity.rs`).
+//! goes under them. vello_cpu ([`vello`]) is the default, the fast one, which the goldens are made
+//! with; tiny-skia ([`skia`]) is the reference backend it is measured against, within a stated
+//! tolerance (README, `tests/raster_fidelity.rs`).
 
 mod skia;
 mod vello;
@@ -37,11 +38,13 @@ pub enum Pass {
 /// The rasteriser that turns a frame into pixels (`--raster`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Raster {
-    /// tiny-skia: the reference, which the goldens are made with.
-    #[default]
+    /// tiny-skia: the reference backend, which `tests/raster_fidelity.rs` measures vello against, and
+    /// what onion and contact sheets draw with.
     TinySkia,
-    /// vello_cpu (its u8 pipeline, one thread per frame, SIMD level pinned): faster, within the
-    /// tolerance `tests/raster_fidelity.rs` states of tiny-skia.
+    /// vello_cpu (its u8 pipeline, one thread per frame, SIMD level pinned): the default, which the
+    /// goldens are made with — faster, and within the tolerance `tests/raster_fidelity.rs` states of
+    /// tiny-skia.
+    #[default]
     Vello,
 }
 
