@@ -61,6 +61,10 @@ fn the_svg_lines_pass_matches_the_raster_lines_pass() {
         // Clipping a line geometrically and erasing it with anti-aliased paint differ only along the
         // edges of the hiding surfaces; everywhere else the two are the same picture.
         let share = differing(&vector, &raster, 24);
+        println!(
+            "frame {frame}: {:.3}% of pixels differ by more than 24 levels",
+            share * 100.0
+        );
         assert!(share < 0.004, "frame {frame}: {:.3}% of pixels differ", share * 100.0);
         let svg = std::fs::read_to_string(dir.path().join("lines.svg")).unwrap();
         assert!(!svg.contains("fill-rule"), "the lines pass has no surfaces");
