@@ -64,18 +64,36 @@ pub fn encode_png_rgb(
     compression: PngCompression,
     out: &mut Vec<u8>,
 ) -> Result<(), png::EncodingError> {
-    let mut rgb = vec![0u8; pixmap.data().len() / 4 * 3];
-    for (to, from) in rgb.chunks_exact_mut(3).zip(pixmap.data().chunks_exact(4)) {
-        to.copy_from_slice(&from[..3]);
+    thread_local! {
+        /// Each worker's RGB rows, kept from frame to frame: a film's frames share one size, so the
+        /// buffer is allocated and zeroed once, not per frame.
+        static RGB: std::cell::RefCell<Vec<u8>> = const { std::cell::RefCell::new(Vec::new()) };
     }
-    encode_rows(
-        pixmap.width(),
-        pixmap.height(),
-        png::ColorType::Rgb,
-        &rgb,
-        compression,
-        out,
-    )
+    RGB.with_borrow_mut(|rgb| {
+        let rgba = pixmap.data();
+        let pixels = rgba.len() / 4;
+        rgb.resize(pixels * 3, 0);
+        // Four pixels at a time through fixed-size arrays, so the copy compiles to shuffles rather
+        // than a call per pixel; then the pixels left over.
+        let (from, from_rest) = rgba.as_chunks::<16>();
+        let (to, to_rest) = rgb.as_chunks_mut::<12>();
+        for (t, f) in to.iter_mut().zip(from) {
+            *t = [
+                f[0], f[1], f[2], f[4], f[5], f[6], f[8], f[9], f[10], f[12], f[13], f[14],
+            ];
+        }
+        for (t, f) in to_rest.chunks_exact_mut(3).zip(from_rest.chunks_exact(4)) {
+            t.copy_from_slice(&f[..3]);
+        }
+        encode_rows(
+            pixmap.width(),
+            pixmap.height(),
+            png::ColorType::Rgb,
+            rgb,
+            compression,
+            out,
+        )
+    })
 }
 
 /// Encodes straight 8-bit RGBA rows (`width * height * 4` bytes) as a PNG.
