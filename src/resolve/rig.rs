@@ -229,7 +229,10 @@ impl Resolver {
                 ok = false;
                 continue;
             }
+            // After an earlier piece failed, piece numbers no longer line up with `out`: the skeleton is
+            // reported already, and an attachment checked now would only add a misleading error.
             let attach = match &p.attach {
+                Some(_) if !ok => None,
                 Some(at) => match self.attachment(at, &out, p, what) {
                     Some(a) => Some(a),
                     None => {
