@@ -112,6 +112,18 @@ fn bones(pieces: &[PieceAst]) -> String {
     if pieces.len() > 1 {
         text.push_str(&format!(" in {}", plural(pieces.len(), "piece")));
     }
+    let attached: Vec<String> = pieces
+        .iter()
+        .enumerate()
+        .filter_map(|(i, p)| {
+            p.attach
+                .as_ref()
+                .map(|a| format!("piece {} on node C{} of piece {}", i + 1, a.value.node, a.value.piece))
+        })
+        .collect();
+    if !attached.is_empty() {
+        text.push_str(&format!("; attached: {}", attached.join(", ")));
+    }
     text
 }
 

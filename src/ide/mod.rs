@@ -534,6 +534,8 @@ mod tests {
               key 6 { root (0, 0) plus (1, 0) minus (1, 0) bone 1 turn 20 stretch 1 plus (1, 0) minus (1, 0) } }\n\
             motion half blend lean lean 0.5\n\
             skeleton arm { core (10, 40) (10, 10) plus (5, 40) (5, 10) minus (15, 40) (15, 10) }\n\
+            skeleton figure { core (10, 40) (10, 10) plus (5, 40) (5, 10) minus (15, 40) (15, 10)\n\
+              core attach 1.1 (10, 10) (30, 10) plus (10, 5) (30, 5) minus (10, 15) (30, 15) }\n\
             control swing from motion half on arm\n";
         let a = analysis(text);
         let used = text.find("blend lean").unwrap() + 7;
@@ -556,7 +558,9 @@ mod tests {
             a.completions(text, offset).into_iter().map(|c| c.label).collect()
         };
         assert_eq!(names("from motion "), vec!["lean", "half"]);
-        assert_eq!(names("half on "), vec!["arm"]);
+        assert_eq!(names("half on "), vec!["arm", "figure"]);
+        let (_, hover) = a.hover(text.find("skeleton figure").unwrap() + 9).unwrap();
+        assert!(hover.contains("attached: piece 2 on node C1 of piece 1"), "{hover}");
     }
 
     #[test]
