@@ -321,26 +321,36 @@ pub fn run(args: Args) -> ExitCode {
         );
     }
     if args.perf && stats.frames > 0 {
-        let per = |d: std::time::Duration| d.as_secs_f64() * 1000.0 / f64::from(stats.frames);
-        let s = stats.stages;
-        eprintln!(
-            "per frame, one thread: evaluate {:.2} ms, raster {:.2} ms, encode {:.2} ms, write {:.2} ms",
-            per(s.evaluate),
-            per(s.raster),
-            per(s.encode),
-            per(s.write)
-        );
-        if let Some(peak) = peak_memory() {
-            eprintln!("peak memory {:.1} MiB", peak as f64 / f64::from(1 << 20));
-        }
+        print_perf(&stats);
     }
     ExitCode::SUCCESS
 }
 
+/// `--perf`: each stage's time per frame on one thread, and the process's peak memory.
+fn print_perf(stats: &batch::Stats) {
+    let per = |d: std::time::Duration| d.as_secs_f64() * 1000.0 / f64::from(stats.frames);
+    let s = stats.stages;
+    eprintln!(
+        "per frame, one thread: evaluate {:.2} ms, raster {:.2} ms, encode {:.2} ms, write {:.2} ms",
+        per(s.evaluate),
+        per(s.raster),
+        per(s.encode),
+        per(s.write)
+    );
+    if let Some(peak) = peak_memory() {
+        eprintln!("peak memory {:.1} MiB", peak as f64 / f64::from(1 << 20));
+    }
+}
+
 /// The process's peak resident set (Linux's `VmHWM`), in bytes; `None` where it cannot be read.
 fn peak_memory() -> Option<u64> {
-    let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let kib = status.lines().find_map(|l| l.strip_prefix("VmHWM:"))?;
+    proc_bytes("/proc/self/status", "VmHWM:")
+}
+
+/// The `KEY   N kB` line of a /proc file, in bytes; `None` where it cannot be read.
+fn proc_bytes(path: &str, key: &str) -> Option<u64> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let kib = text.lines().find_map(|l| l.strip_prefix(key))?;
     kib.trim()
         .trim_end_matches("kB")
         .trim()
@@ -435,12 +445,7 @@ fn memory_available() -> Option<u64> {
     let cgroup = std::fs::read_to_string("/sys/fs/cgroup/memory.max")
         .ok()
         .and_then(|t| t.trim().parse::<u64>().ok());
-    let meminfo = std::fs::read_to_string("/proc/meminfo").ok().and_then(|t| {
-        t.lines()
-            .find_map(|l| l.strip_prefix("MemAvailable:"))
-            .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
-            .map(|kb| kb * 1024)
-    });
+    let meminfo = proc_bytes("/proc/meminfo", "MemAvailable:");
     match (cgroup, meminfo) {
         (Some(a), Some(b)) => Some(a.min(b)),
         (a, b) => a.or(b),

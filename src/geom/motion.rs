@@ -62,6 +62,11 @@ fn cdiv(a: DVec2, b: DVec2) -> DVec2 {
     DVec2::new(a.x * b.x + a.y * b.y, a.y * b.x - a.x * b.y) / d
 }
 
+/// The bone lengths of a piece's core.
+fn lengths(core: &[DVec2]) -> Vec<f64> {
+    core.windows(2).map(|w| w[0].distance(w[1])).collect()
+}
+
 /// The bone directions (unit) of a piece's core; a bone of zero length takes the previous one's (or x).
 fn directions(core: &[DVec2]) -> Vec<DVec2> {
     let mut prev = DVec2::X;
@@ -134,7 +139,6 @@ pub fn normalize(poses: &[(u32, Taper, &Skeleton)], rest: &Skeleton) -> Motion {
 /// One piece of a pose in normalized form; `parent` is the angle of the bone its first bone turns
 /// relative to, in the pose and at rest; `up`, `ur` its bone directions in the pose and at rest.
 fn normalize_piece(p: &Piece, r: &Piece, size: f64, parent: [f64; 2], up: &[DVec2], ur: &[DVec2]) -> PieceMotion {
-    let lengths = |c: &[DVec2]| c.windows(2).map(|w| w[0].distance(w[1])).collect::<Vec<_>>();
     let (lp, lr) = (lengths(&p.core), lengths(&r.core));
     let ratio = |j: usize, bp: DVec2, br: DVec2| {
         let b = bone_of(j);
@@ -201,6 +205,7 @@ pub fn apply(motion: &Motion, rest: &Skeleton, how: Apply) -> Vec<Skeleton> {
     let root = if how.root { size * a } else { 0.0 };
     let toward = |v: DVec2| DVec2::X + (v - DVec2::X) * a;
     let rest_dirs: Vec<Vec<DVec2>> = rest.pieces.iter().map(|r| directions(&r.core)).collect();
+    let rest_lengths: Vec<Vec<f64>> = rest.pieces.iter().map(|r| lengths(&r.core)).collect();
     motion
         .keys
         .iter()
@@ -208,8 +213,7 @@ pub fn apply(motion: &Motion, rest: &Skeleton, how: Apply) -> Vec<Skeleton> {
             let mut pieces: Vec<Piece> = Vec::with_capacity(rest.pieces.len());
             let mut posed_dirs: Vec<Vec<DVec2>> = Vec::with_capacity(rest.pieces.len());
             for (i, (m, r)) in key.pieces.iter().zip(&rest.pieces).enumerate() {
-                let ur = &rest_dirs[i];
-                let lr: Vec<f64> = r.core.windows(2).map(|w| w[0].distance(w[1])).collect();
+                let (ur, lr) = (&rest_dirs[i], &rest_lengths[i]);
                 // Where the root is and the angle its first bone turns from: the parent's posed node
                 // and bone for an attached piece, the rest root moved along the root path otherwise.
                 let (start, mut theta, parent_rest) = match r.attach {

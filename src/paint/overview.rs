@@ -271,7 +271,8 @@ fn onion_canvas(sheet: &Sheet, options: &OnionOptions) -> ((u32, u32), DVec2) {
     ((w, h), base)
 }
 
-/// Thumbnails of `frames` (each rendered as `inbetween render` would, then area-filtered down by
+/// Thumbnails of `frames` (each rendered as `inbetween render --raster tiny-skia` would — the
+/// reference backend — then area-filtered down by
 /// `scale`), `columns` per row (fewer when there are fewer frames), each with its frame number centred
 /// under it, on a neutral dark grey, under a title row: the film's title (shortened with `…` to fit)
 /// and, when a key frame is shown, the key's mark and the words `key frame`. A key frame (a key of any
@@ -302,12 +303,12 @@ pub fn contact_sheet(sheet: &Sheet, frames: &[u32], columns: u32, scale: f64) ->
     let mut pixmap = Pixmap::new(w as u32, h as u32).expect("sized within the frame limits");
     pixmap.fill(rgba8(CONTACT_BACKGROUND));
     let keys: BTreeSet<u32> = (0..sheet.cels.len()).flat_map(|c| key_frames(sheet, c)).collect();
-    let (legend_w, legend_h) = text_size("key frame", LABEL_PX);
+    let legend = "key frame";
+    let (legend_w, legend_h) = text_size(legend, LABEL_PX);
     // The legend goes where it fits beside at least a few letters of the title.
     let any_key = frames.iter().any(|f| keys.contains(f));
     let legend_fits = legend_w + KEY_MARK + 4.0 + 40.0 <= (w - 2 * MARGIN) as f32;
     // The title row: the title at the left, the legend of the key mark at the right when it is used.
-    let legend = "key frame";
     let legend_room = if any_key && legend_fits {
         legend_w + KEY_MARK + 16.0
     } else {

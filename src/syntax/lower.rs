@@ -89,21 +89,22 @@ impl Builder<'_> {
     }
 
     fn integer(&mut self, pair: Pair<'_, Rule>) -> Spanned<u64> {
-        let text = pair.as_str();
-        let value = match text.parse::<u64>() {
-            Ok(v) if v <= u32::MAX as u64 => v,
+        let value = self.whole(pair.as_str(), self.span(&pair));
+        self.spanned(&pair, value)
+    }
+
+    /// Digits as a whole number of at most `u32::MAX`; beyond it an error at `span`, and 0.
+    fn whole(&mut self, text: &str, span: Span) -> u64 {
+        match text.parse::<u64>() {
+            Ok(v) if v <= u64::from(u32::MAX) => v,
             _ => {
                 self.errors.push(
-                    Diagnostic::error(
-                        self.span(&pair),
-                        format!("the number `{}` is too large", abbreviate(text)),
-                    )
-                    .with_label(format!("at most {}", u32::MAX)),
+                    Diagnostic::error(span, format!("the number `{}` is too large", abbreviate(text)))
+                        .with_label(format!("at most {}", u32::MAX)),
                 );
                 0
             }
-        };
-        self.spanned(&pair, value)
+        }
     }
 
     fn point(&mut self, pair: Pair<'_, Rule>) -> Spanned<DVec2> {
@@ -488,19 +489,9 @@ impl Builder<'_> {
         let at = pair.into_inner().nth(1).expect("attach has a node");
         let span = self.span(&at);
         let (piece, node) = at.as_str().split_once('.').expect("a node reference has a dot");
-        let mut part = |text: &str| match text.parse::<u64>() {
-            Ok(v) if v <= u64::from(u32::MAX) => v,
-            _ => {
-                self.errors.push(
-                    Diagnostic::error(span, format!("the number `{}` is too large", abbreviate(text)))
-                        .with_label(format!("at most {}", u32::MAX)),
-                );
-                0
-            }
-        };
         let value = NodeRef {
-            piece: part(piece),
-            node: part(node),
+            piece: self.whole(piece, span),
+            node: self.whole(node, span),
         };
         Spanned { span, value }
     }
