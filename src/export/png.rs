@@ -64,36 +64,90 @@ pub fn encode_png_rgb(
     compression: PngCompression,
     out: &mut Vec<u8>,
 ) -> Result<(), png::EncodingError> {
-    thread_local! {
-        /// Each worker's RGB rows, kept from frame to frame: a film's frames share one size, so the
-        /// buffer is allocated and zeroed once, not per frame.
-        static RGB: std::cell::RefCell<Vec<u8>> = const { std::cell::RefCell::new(Vec::new()) };
+    if compression == PngCompression::Fast {
+        return encode_rgb_fast(pixmap, out);
     }
-    RGB.with_borrow_mut(|rgb| {
-        let rgba = pixmap.data();
-        let pixels = rgba.len() / 4;
-        rgb.resize(pixels * 3, 0);
-        // Four pixels at a time through fixed-size arrays, so the copy compiles to shuffles rather
-        // than a call per pixel; then the pixels left over.
-        let (from, from_rest) = rgba.as_chunks::<16>();
-        let (to, to_rest) = rgb.as_chunks_mut::<12>();
-        for (t, f) in to.iter_mut().zip(from) {
-            *t = [
-                f[0], f[1], f[2], f[4], f[5], f[6], f[8], f[9], f[10], f[12], f[13], f[14],
+    let rgba = pixmap.data();
+    let mut rgb = Vec::with_capacity(rgba.len() / 4 * 3);
+    rgb.extend(rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]));
+    encode_rows(
+        pixmap.width(),
+        pixmap.height(),
+        png::ColorType::Rgb,
+        &rgb,
+        compression,
+        out,
+    )
+}
+
+/// [`encode_png_rgb`] at `Fast`, the film's default: the `Up` filter applied straight from the RGBA
+/// rows while dropping alpha, one pass instead of a copy to RGB and the png crate's filter pass, then
+/// fdeflate row by row and the png crate's chunks — the same bytes as `encode_rows` would write with
+/// `Fast` (a unit test holds them equal). Four pixels equal to the four above them, most of a drawn
+/// frame, filter to zeros without arithmetic.
+fn encode_rgb_fast(pixmap: &Pixmap, out: &mut Vec<u8>) -> Result<(), png::EncodingError> {
+    let (width, height) = (pixmap.width() as usize, pixmap.height() as usize);
+    let mut encoder = png::Encoder::new(&mut *out, pixmap.width(), pixmap.height());
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header()?;
+    let rgba = pixmap.data();
+    let stride = width * 4;
+    let mut compressor = fdeflate::Compressor::new(std::io::Cursor::new(Vec::new()))?;
+    let mut line = vec![0u8; 1 + width * 3];
+    line[0] = 2; // the Up filter
+    let zeros = vec![0u8; stride];
+    for y in 0..height {
+        let row = &rgba[y * stride..(y + 1) * stride];
+        let above = if y == 0 {
+            &zeros[..]
+        } else {
+            &rgba[(y - 1) * stride..y * stride]
+        };
+        up_rgb(row, above, &mut line[1..]);
+        compressor.write_data(&line)?;
+    }
+    let mut zlib = compressor.finish()?.into_inner();
+    if zlib.len() > fdeflate::StoredOnlyCompressor::<()>::compressed_size((1 + width * 3) * height) {
+        // As the png crate does: stored blocks when fast deflate would be larger.
+        let mut stored = fdeflate::StoredOnlyCompressor::new(std::io::Cursor::new(Vec::new()))?;
+        for row in rgba.chunks_exact(stride) {
+            stored.write_data(&[0])?;
+            let rgb: Vec<u8> = row.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
+            stored.write_data(&rgb)?;
+        }
+        zlib = stored.finish()?.into_inner();
+    }
+    for chunk in zlib.chunks(u32::MAX as usize >> 1) {
+        writer.write_chunk(png::chunk::IDAT, chunk)?;
+    }
+    writer.finish()
+}
+
+/// One row filtered with PNG's `Up` (each byte minus the byte above it) as RGB, from RGBA rows.
+fn up_rgb(row: &[u8], above: &[u8], out: &mut [u8]) {
+    let (rows, row_rest) = row.as_chunks::<16>();
+    let (aboves, above_rest) = above.as_chunks::<16>();
+    let (outs, out_rest) = out.as_chunks_mut::<12>();
+    for ((o, r), a) in outs.iter_mut().zip(rows).zip(aboves) {
+        if r == a {
+            *o = [0; 12];
+        } else {
+            let d: [u8; 16] = std::array::from_fn(|i| r[i].wrapping_sub(a[i]));
+            *o = [
+                d[0], d[1], d[2], d[4], d[5], d[6], d[8], d[9], d[10], d[12], d[13], d[14],
             ];
         }
-        for (t, f) in to_rest.chunks_exact_mut(3).zip(from_rest.chunks_exact(4)) {
-            t.copy_from_slice(&f[..3]);
+    }
+    for ((o, r), a) in out_rest
+        .chunks_exact_mut(3)
+        .zip(row_rest.chunks_exact(4))
+        .zip(above_rest.chunks_exact(4))
+    {
+        for i in 0..3 {
+            o[i] = r[i].wrapping_sub(a[i]);
         }
-        encode_rows(
-            pixmap.width(),
-            pixmap.height(),
-            png::ColorType::Rgb,
-            rgb,
-            compression,
-            out,
-        )
-    })
+    }
 }
 
 /// Encodes straight 8-bit RGBA rows (`width * height * 4` bytes) as a PNG.
@@ -140,6 +194,39 @@ fn encode_rows(
             }
             out.extend_from_slice(&smallest.expect("at least one candidate"));
             Ok(())
+        }
+    }
+}
+
+#[cfg(test)]
+mod fast_rgb_tests {
+    use super::*;
+    use tiny_skia::PremultipliedColorU8;
+
+    /// The fused filter writes the bytes the png crate writes from RGB rows with `Fast`, for widths
+    /// with and without pixels left over after the four-pixel chunks, with rows equal to the row above
+    /// and rows that differ.
+    #[test]
+    fn fast_rgb_is_the_png_crate_s_bytes() {
+        for (w, h) in [(1, 1), (4, 3), (37, 29), (64, 16)] {
+            let mut p = Pixmap::new(w, h).unwrap();
+            let mut state = w * 31 + h;
+            for (i, px) in p.pixels_mut().iter_mut().enumerate() {
+                state = state.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+                let y = i as u32 / w;
+                *px = if y % 3 == 1 || (state >> 16) % 4 == 0 {
+                    PremultipliedColorU8::from_rgba(10, 200, 30, 255).unwrap()
+                } else {
+                    PremultipliedColorU8::from_rgba((state >> 3) as u8, (state >> 11) as u8, (state >> 19) as u8, 255)
+                        .unwrap()
+                };
+            }
+            let mut fast = Vec::new();
+            encode_png_rgb(&p, PngCompression::Fast, &mut fast).unwrap();
+            let rgb: Vec<u8> = p.data().chunks_exact(4).flat_map(|c| [c[0], c[1], c[2]]).collect();
+            let mut reference = Vec::new();
+            encode_rows(w, h, png::ColorType::Rgb, &rgb, PngCompression::Fast, &mut reference).unwrap();
+            assert_eq!(fast, reference, "{w}x{h}");
         }
     }
 }
