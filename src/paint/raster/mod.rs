@@ -78,6 +78,36 @@ pub fn raster_with(frame: &Frame, pass: Pass, backend: Raster) -> Pixmap {
     }
 }
 
+thread_local! {
+    /// Pixmaps handed back by [`recycle`] on this worker, for the next frame of the same size: a new
+    /// 1080p pixmap is 8 MB of memory zeroed (or faulted in) only for vello's clear to paint over it.
+    static SPARE: std::cell::RefCell<Vec<Pixmap>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// The most pixmaps a worker keeps for reuse: one frame's images with `--layers` and a few cels.
+const SPARE_PIXMAPS: usize = 8;
+
+/// Hands a frame's pixmap back once it is encoded, so the next frame rasterised on this thread can
+/// reuse its memory. Its pixels are not kept: a reused pixmap is cleared by the raster.
+pub fn recycle(pixmap: Pixmap) {
+    SPARE.with_borrow_mut(|spare| {
+        if spare.len() < SPARE_PIXMAPS {
+            spare.push(pixmap);
+        }
+    });
+}
+
+/// A pixmap of the size, recycled where one is spare (holding old pixels: the caller clears every
+/// pixel), new otherwise.
+fn spare_pixmap(width: u32, height: u32) -> Pixmap {
+    SPARE
+        .with_borrow_mut(|spare| {
+            let i = spare.iter().position(|p| (p.width(), p.height()) == (width, height))?;
+            Some(spare.swap_remove(i))
+        })
+        .unwrap_or_else(|| Pixmap::new(width, height).expect("sheet guarantees a valid frame size"))
+}
+
 /// Whether the pass erases (the lines pass, or occluders): hiding without painting removes what lies
 /// below, and the background must not be removed with it, so it goes under the planes afterwards.
 fn erases(frame: &Frame, pass: Pass) -> bool {
@@ -95,18 +125,26 @@ fn roles(plane: &Plane, pass: Pass) -> (bool, bool, bool) {
 }
 
 /// The planes, bottom to top: per plane its fills (painting or erasing), then its strokes.
+///
+/// Erasing fills before anything is painted are left out: the canvas is still empty (the background
+/// goes under afterwards in erasing passes), and erasing nothing leaves exactly nothing. In the lines
+/// pass that is every fill of the planes below the first ink — the full-frame backdrop among them,
+/// whose erase costs vello a blend over every pixel.
 fn planes(canvas: &mut impl Canvas, frame: &Frame, pass: Pass) {
+    let mut painted = false;
     for plane in &frame.planes {
         let (paint_fills, erase_fills, ink) = roles(plane, pass);
-        if paint_fills || erase_fills {
+        if paint_fills || (erase_fills && painted) {
             for fill in &plane.fills {
                 canvas.fill(&fill.points, fill.color, erase_fills);
             }
+            painted |= paint_fills && !plane.fills.is_empty();
         }
         if ink {
             for stroke in &plane.strokes {
                 canvas.stroke(&stroke.points, stroke.closed, stroke.width as f32, stroke.color);
             }
+            painted |= !plane.strokes.is_empty();
         }
     }
 }

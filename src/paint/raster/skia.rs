@@ -55,10 +55,12 @@ impl Canvas for Skia<'_> {
 }
 
 pub(super) fn raster(frame: &Frame, pass: Pass) -> Pixmap {
-    let mut pixmap = Pixmap::new(frame.width, frame.height).expect("sheet guarantees a valid frame size");
+    // A recycled pixmap holds an earlier frame: every pixel is painted over here first.
+    let mut pixmap = super::spare_pixmap(frame.width, frame.height);
     let erases = erases(frame, pass);
-    if !erases && let Some(bg) = frame.background {
-        pixmap.fill(color(bg, 1.0));
+    match frame.background {
+        Some(bg) if !erases => pixmap.fill(color(bg, 1.0)),
+        _ => pixmap.fill(tiny_skia::Color::TRANSPARENT),
     }
     planes(&mut Skia::new(&mut pixmap), frame, pass);
     if erases && let Some(bg) = frame.background {

@@ -100,7 +100,8 @@ thread_local! {
 fn raster_at(frame: &Frame, pass: Pass, level: Level) -> Pixmap {
     // The sheet keeps frames within 16384 pixels a side.
     let (w, h) = (frame.width as u16, frame.height as u16);
-    let mut pixmap = Pixmap::new(frame.width, frame.height).expect("sheet guarantees a valid frame size");
+    // vello's `TargetInit::Clear` paints every pixel, so a recycled pixmap's old pixels never show.
+    let mut pixmap = super::spare_pixmap(frame.width, frame.height);
     CONTEXT.with_borrow_mut(|slot| {
         let fits = slot.as_ref().is_some_and(|c| {
             (c.ctx.width(), c.ctx.height()) == (w, h)
