@@ -177,3 +177,37 @@ fn every_exr_compression_round_trips_and_opaque_pngs_are_rgb() {
         "an opaque film's frames are RGB"
     );
 }
+
+/// EXR files are byte-identical for any thread count and on any CPU: zlib-rs picks SIMD code at run
+/// time for match lengths and checksums, which must not change a byte. The recorded hashes catch a
+/// machine (or a zlib-rs release) whose deflate writes other bytes; the thread counts are compared
+/// with each other.
+#[test]
+fn exr_bytes_do_not_depend_on_threads_or_the_cpu() {
+    use sha2::Digest;
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/two_cels.dope");
+    let dir = tempfile::tempdir().unwrap();
+    let render = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(format!("{name}_##.exr"));
+        let o = Command::new(env!("CARGO_BIN_EXE_inbetween"))
+            .args(["render", scene, "-q", "--frames", "0..12", "-o"])
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        (0..12)
+            .map(|f| std::fs::read(dir.path().join(format!("{name}_{f:02}.exr"))).unwrap())
+            .collect::<Vec<_>>()
+    };
+    let hex = |bytes: &[u8]| format!("{:x}", sha2::Sha256::digest(bytes));
+    for (options, recorded) in [
+        (&["--layers"][..], "c2555fda5664394dc23f4efa2c7362fc32a8ccfd70d90a33f1a4749d5e0b4ca9"),
+        (&["--float"][..], "abccba2edd946835662d96b8c1cc07610202f9c5d936463a305870ec1cbde4df"),
+    ] {
+        let one = render("one", &[&["-j", "1"], options].concat());
+        let four = render("four", &[&["-j", "4"], options].concat());
+        assert!(one == four, "{options:?}: 1 and 4 threads differ");
+        assert_eq!(hex(&one[9]), recorded, "{options:?}: frame 9's bytes changed");
+    }
+}
