@@ -44,6 +44,9 @@ pub fn straight_rgba(pixmap: &Pixmap, out: &mut Vec<u8>) {
 
 /// Encodes a premultiplied pixmap as an 8-bit RGBA PNG with straight alpha.
 pub fn encode_png(pixmap: &Pixmap, compression: PngCompression, out: &mut Vec<u8>) -> Result<(), png::EncodingError> {
+    if compression == PngCompression::Fast {
+        return encode_rgba_fast(pixmap, out);
+    }
     let opaque = pixmap.pixels().iter().all(|p| p.alpha() == 255);
     let mut straight = Vec::new();
     // Opaque premultiplied pixels are already straight; others are divided by their alpha.
@@ -115,6 +118,57 @@ fn encode_rgb_fast(pixmap: &Pixmap, out: &mut Vec<u8>) -> Result<(), png::Encodi
             stored.write_data(&[0])?;
             let rgb: Vec<u8> = row.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
             stored.write_data(&rgb)?;
+        }
+        zlib = stored.finish()?.into_inner();
+    }
+    for chunk in zlib.chunks(u32::MAX as usize >> 1) {
+        writer.write_chunk(png::chunk::IDAT, chunk)?;
+    }
+    writer.finish()
+}
+
+/// [`encode_png`] at `Fast` (transparent films, `--transparent`, cels alone): each row made straight
+/// (divided by alpha; opaque and empty pixels need no division) into a buffer kept between rows, the
+/// `Up` filter against the straight row above, fdeflate row by row — the bytes `encode_rows` writes
+/// from [`straight_rgba`]'s rows (a unit test holds them equal), without a whole straight copy of the
+/// frame.
+fn encode_rgba_fast(pixmap: &Pixmap, out: &mut Vec<u8>) -> Result<(), png::EncodingError> {
+    let (width, height) = (pixmap.width() as usize, pixmap.height() as usize);
+    let mut encoder = png::Encoder::new(&mut *out, pixmap.width(), pixmap.height());
+    encoder.set_color(png::ColorType::Rgba);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header()?;
+    let stride = width * 4;
+    let mut compressor = fdeflate::Compressor::new(std::io::Cursor::new(Vec::new()))?;
+    let mut line = vec![0u8; 1 + stride];
+    line[0] = 2; // the Up filter
+    let (mut row, mut above) = (vec![0u8; stride], vec![0u8; stride]);
+    for pixels in pixmap.pixels().chunks_exact(width) {
+        for (to, p) in row.chunks_exact_mut(4).zip(pixels) {
+            let c = match p.alpha() {
+                255 => [p.red(), p.green(), p.blue(), 255],
+                0 => [0; 4],
+                _ => {
+                    let c = p.demultiply();
+                    [c.red(), c.green(), c.blue(), c.alpha()]
+                }
+            };
+            to.copy_from_slice(&c);
+        }
+        for ((f, r), a) in line[1..].iter_mut().zip(&row).zip(&above) {
+            *f = r.wrapping_sub(*a);
+        }
+        compressor.write_data(&line)?;
+        std::mem::swap(&mut row, &mut above);
+    }
+    let mut zlib = compressor.finish()?.into_inner();
+    if zlib.len() > fdeflate::StoredOnlyCompressor::<()>::compressed_size((1 + stride) * height) {
+        let mut straight = Vec::new();
+        straight_rgba(pixmap, &mut straight);
+        let mut stored = fdeflate::StoredOnlyCompressor::new(std::io::Cursor::new(Vec::new()))?;
+        for row in straight.chunks_exact(stride) {
+            stored.write_data(&[0])?;
+            stored.write_data(row)?;
         }
         zlib = stored.finish()?.into_inner();
     }
@@ -226,6 +280,44 @@ mod fast_rgb_tests {
             let rgb: Vec<u8> = p.data().chunks_exact(4).flat_map(|c| [c[0], c[1], c[2]]).collect();
             let mut reference = Vec::new();
             encode_rows(w, h, png::ColorType::Rgb, &rgb, PngCompression::Fast, &mut reference).unwrap();
+            assert_eq!(fast, reference, "{w}x{h}");
+        }
+    }
+
+    /// The same for transparent frames: straight RGBA rows, empty, opaque and partly covered pixels.
+    #[test]
+    fn fast_rgba_is_the_png_crate_s_bytes() {
+        for (w, h) in [(1, 1), (5, 3), (37, 29)] {
+            let mut p = Pixmap::new(w, h).unwrap();
+            let mut state = w * 17 + h;
+            for (i, px) in p.pixels_mut().iter_mut().enumerate() {
+                state = state.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+                let a = match (state >> 16) % 4 {
+                    0 => 0,
+                    1 => 255,
+                    _ => (state >> 8) as u8,
+                };
+                let v = |s: u32| (s as u8).min(a);
+                *px = if (i as u32 / w) % 4 == 2 {
+                    PremultipliedColorU8::from_rgba(0, 60, 90, 128).unwrap()
+                } else {
+                    PremultipliedColorU8::from_rgba(v(state >> 3), v(state >> 11), v(state >> 19), a).unwrap()
+                };
+            }
+            let mut fast = Vec::new();
+            encode_png(&p, PngCompression::Fast, &mut fast).unwrap();
+            let mut straight = Vec::new();
+            straight_rgba(&p, &mut straight);
+            let mut reference = Vec::new();
+            encode_rows(
+                w,
+                h,
+                png::ColorType::Rgba,
+                &straight,
+                PngCompression::Fast,
+                &mut reference,
+            )
+            .unwrap();
             assert_eq!(fast, reference, "{w}x{h}");
         }
     }
