@@ -202,8 +202,14 @@ fn exr_bytes_do_not_depend_on_threads_or_the_cpu() {
     };
     let hex = |bytes: &[u8]| format!("{:x}", sha2::Sha256::digest(bytes));
     for (options, recorded) in [
-        (&["--layers"][..], "c2555fda5664394dc23f4efa2c7362fc32a8ccfd70d90a33f1a4749d5e0b4ca9"),
-        (&["--float"][..], "abccba2edd946835662d96b8c1cc07610202f9c5d936463a305870ec1cbde4df"),
+        (
+            &["--layers"][..],
+            "c2555fda5664394dc23f4efa2c7362fc32a8ccfd70d90a33f1a4749d5e0b4ca9",
+        ),
+        (
+            &["--float"][..],
+            "abccba2edd946835662d96b8c1cc07610202f9c5d936463a305870ec1cbde4df",
+        ),
     ] {
         let one = render("one", &[&["-j", "1"], options].concat());
         let four = render("four", &[&["-j", "4"], options].concat());

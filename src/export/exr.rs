@@ -202,33 +202,39 @@ pub fn encode_exr_with(
     let line_samples = order.len() * stride;
     let mut samples: Vec<u16> = Vec::new();
     let mut split: Vec<u8> = Vec::new();
+    let mut edges: Vec<(u16, u16)> = Vec::new();
     let mut deflated: Vec<u8> = Vec::new();
     let mut file = std::io::Cursor::new(Vec::with_capacity(w * h));
     let headers: exr::meta::Headers = std::iter::once(header).collect();
     exr::block::write(&mut file, headers, false, |meta, writer| {
         for (index, top) in (0..h).step_by(lines).enumerate() {
             let bottom = (top + lines).min(h);
+            let y_coordinate = top as i32;
+            let zip_block = |bytes| Chunk {
+                layer_index: 0,
+                compressed_block: CompressedBlock::ScanLine(CompressedScanLineBlock {
+                    y_coordinate,
+                    compressed_pixels_le: bytes,
+                }),
+            };
+            let zips = matches!(compression, ExrCompression::Zip | ExrCompression::Zips);
+            if zips && !float && w > 0 {
+                predicted_halves(layers, top..bottom, &slots, order.len(), &mut split, &mut edges);
+                if let Some(bytes) = deflate(&split, false, &mut deflated) {
+                    writer.write_chunk(index, zip_block(bytes))?;
+                    continue;
+                }
+            }
             // Every sample is written below, so a block's buffer is not cleared between blocks.
             samples.resize((bottom - top) * line_samples, 0);
             for (y, line) in (top..bottom).zip(samples.chunks_exact_mut(line_samples)) {
                 convert_line(layers, y, &slots, float, stride, line);
             }
-            let y_coordinate = top as i32;
             let chunk = match compression {
-                ExrCompression::None => Chunk {
-                    layer_index: 0,
-                    compressed_block: CompressedBlock::ScanLine(CompressedScanLineBlock {
-                        y_coordinate,
-                        compressed_pixels_le: little_endian(&samples),
-                    }),
-                },
-                ExrCompression::Zip | ExrCompression::Zips => Chunk {
-                    layer_index: 0,
-                    compressed_block: CompressedBlock::ScanLine(CompressedScanLineBlock {
-                        y_coordinate,
-                        compressed_pixels_le: zip(&samples, float, &mut split, &mut deflated),
-                    }),
-                },
+                ExrCompression::None => zip_block(little_endian(&samples)),
+                ExrCompression::Zip | ExrCompression::Zips => {
+                    zip_block(zip(&samples, float, &mut split, &mut deflated))
+                }
                 _ => UncompressedBlock {
                     index: BlockIndex {
                         layer: 0,
@@ -265,9 +271,12 @@ fn little_endian(samples: &[u16]) -> Vec<u8> {
 /// four bytes split into two bytes a sample per half, a pattern of period two that runs miss (files
 /// 16x larger with runs alone). Each worker keeps its two compressors, reset per block.
 fn zip(samples: &[u16], float: bool, split: &mut Vec<u8>, deflated: &mut Vec<u8>) -> Vec<u8> {
-    thread_local! {
-        static DEFLATE: std::cell::RefCell<[Option<zlib_rs::Deflate>; 2]> = const { std::cell::RefCell::new([None, None]) };
-    }
+    predict(samples, split);
+    deflate(split, float, deflated).unwrap_or_else(|| little_endian(samples))
+}
+
+/// ZIP's byte split and predictor over a block's samples, into `split`.
+fn predict(samples: &[u16], split: &mut Vec<u8>) {
     let n = samples.len();
     // Every byte is written below, so the buffer is not cleared between blocks.
     split.resize(2 * n, 0);
@@ -284,6 +293,14 @@ fn zip(samples: &[u16], float: bool, split: &mut Vec<u8>, deflated: &mut Vec<u8>
             *h = (((now >> 8).wrapping_sub(before >> 8)) as u8).wrapping_add(128);
         }
     }
+}
+
+/// Deflates a predicted block with this worker's compressor; `None` where deflate does not shrink it
+/// (the block is then stored as it is).
+fn deflate(split: &[u8], float: bool, deflated: &mut Vec<u8>) -> Option<Vec<u8>> {
+    thread_local! {
+        static DEFLATE: std::cell::RefCell<[Option<zlib_rs::Deflate>; 2]> = const { std::cell::RefCell::new([None, None]) };
+    }
     deflated.resize(zlib_rs::compress_bound(split.len()), 0);
     let written = DEFLATE.with_borrow_mut(|deflate| {
         let deflate = deflate[usize::from(float)].get_or_insert_with(|| {
@@ -299,9 +316,70 @@ fn zip(samples: &[u16], float: bool, split: &mut Vec<u8>, deflated: &mut Vec<u8>
             _ => None,
         }
     });
-    match written {
-        Some(size) if size < split.len() => deflated[..size].to_vec(),
-        _ => little_endian(samples),
+    written
+        .filter(|size| *size < split.len())
+        .map(|size| deflated[..size].to_vec())
+}
+
+/// A block of half-float lines straight into ZIP's predicted bytes (what [`convert_line`] then
+/// [`predict`] make, in one pass): a run of equal pixels is one difference and then 128s, written as
+/// fills, so flat colour and empty pixels cost a fill per run instead of arithmetic per byte. The
+/// first byte of each channel's row is set once the block is done, from the last sample of the row
+/// before it. `edges` keeps each row's first and last sample.
+fn predicted_halves(
+    layers: &[ExrLayer<'_>],
+    lines: std::ops::Range<usize>,
+    slots: &[[usize; 4]],
+    channels: usize,
+    split: &mut Vec<u8>,
+    edges: &mut Vec<(u16, u16)>,
+) {
+    let width = layers[0].pixmap.width() as usize;
+    let rows = lines.len() * channels;
+    let n = rows * width;
+    split.resize(2 * n, 0);
+    edges.resize(rows, (0, 0));
+    let (low, high) = split.split_at_mut(n);
+    for (line, y) in lines.enumerate() {
+        for (layer, slot) in layers.iter().zip(slots) {
+            let pixels = &layer.pixmap.pixels()[y * width..(y + 1) * width];
+            let mut before = [0u16; 4];
+            let mut x = 0;
+            while x < width {
+                let p = pixels[x];
+                let end = x + pixels[x..].iter().take_while(|q| **q == p).count();
+                let value = linear_sample(p, false).map(|v| v as u16);
+                for ((channel, v), b) in slot.iter().zip(value).zip(before) {
+                    let row = line * channels + channel;
+                    let at = row * width;
+                    low[at + x] = (v.wrapping_sub(b) as u8).wrapping_add(128);
+                    high[at + x] = (((v >> 8).wrapping_sub(b >> 8)) as u8).wrapping_add(128);
+                    low[at + x + 1..at + end].fill(128);
+                    high[at + x + 1..at + end].fill(128);
+                    if x == 0 {
+                        edges[row].0 = v;
+                    }
+                    if end == width {
+                        edges[row].1 = v;
+                    }
+                }
+                before = value;
+                x = end;
+            }
+        }
+    }
+    let last = edges[rows - 1].1;
+    for row in 0..rows {
+        let (first, _) = edges[row];
+        let at = row * width;
+        if row == 0 {
+            low[0] = first as u8;
+            high[0] = ((first >> 8) as u8).wrapping_sub(last as u8).wrapping_add(128);
+        } else {
+            let previous = edges[row - 1].1;
+            low[at] = (first.wrapping_sub(previous) as u8).wrapping_add(128);
+            high[at] = (((first >> 8).wrapping_sub(previous >> 8)) as u8).wrapping_add(128);
+        }
     }
 }
 
@@ -406,6 +484,20 @@ mod tests {
         p
     }
 
+    /// Two layers: the main one and a prefixed one.
+    fn two_layers<'a>(main: &'a Pixmap, other: &'a Pixmap, prefix: &str) -> [ExrLayer<'a>; 2] {
+        [
+            ExrLayer {
+                prefix: String::new(),
+                pixmap: main,
+            },
+            ExrLayer {
+                prefix: prefix.into(),
+                pixmap: other,
+            },
+        ]
+    }
+
     fn decode(bytes: &[u8]) -> FlatImage {
         exr::prelude::read()
             .no_deep_data()
@@ -422,16 +514,7 @@ mod tests {
     #[test]
     fn every_sample_reads_back_exactly() {
         let (a, b) = (pixmap(1), pixmap(2));
-        let layers = [
-            ExrLayer {
-                prefix: String::new(),
-                pixmap: &a,
-            },
-            ExrLayer {
-                prefix: "cel_x".into(),
-                pixmap: &b,
-            },
-        ];
+        let layers = two_layers(&a, &b, "cel_x");
         let lossless = [
             (ExrCompression::None, true),
             (ExrCompression::Rle, true),
@@ -467,6 +550,25 @@ mod tests {
         }
     }
 
+    /// The one-pass predicted halves are exactly what converting and then predicting makes.
+    #[test]
+    fn predicted_halves_are_converted_then_predicted() {
+        let (a, b) = (pixmap(3), pixmap(4));
+        let layers = two_layers(&a, &b, "z");
+        let slots = [[3, 2, 1, 0], [7, 6, 5, 4]];
+        let w = a.width() as usize;
+        for lines in [0..1, 0..16, 30..41] {
+            let mut samples = vec![0u16; lines.len() * 8 * w];
+            for (y, line) in lines.clone().zip(samples.chunks_exact_mut(8 * w)) {
+                convert_line(&layers, y, &slots, false, w, line);
+            }
+            let (mut want, mut got) = (Vec::new(), Vec::new());
+            predict(&samples, &mut want);
+            predicted_halves(&layers, lines.clone(), &slots, 8, &mut got, &mut Vec::new());
+            assert_eq!(got, want, "lines {lines:?}");
+        }
+    }
+
     /// A block that deflate cannot shrink is stored raw, and readers still take it.
     #[test]
     fn incompressible_blocks_are_stored() {
@@ -493,18 +595,7 @@ mod tests {
     #[test]
     fn layers_of_another_size_or_the_same_name_are_refused() {
         let (a, small) = (pixmap(1), Pixmap::new(3, 3).unwrap());
-        let two = |p: &str, q| {
-            [
-                ExrLayer {
-                    prefix: String::new(),
-                    pixmap: &a,
-                },
-                ExrLayer {
-                    prefix: p.into(),
-                    pixmap: q,
-                },
-            ]
-        };
+        let two = |p: &str, q| two_layers(&a, q, p);
         assert!(encode_exr_with(&two("x", &small), 24.0, 0, false, ExrCompression::Zip).is_err());
         assert!(encode_exr_with(&two("", &a), 24.0, 0, false, ExrCompression::Zip).is_err());
     }
