@@ -42,22 +42,29 @@ fn render_all(bencher: Bencher, sheet: Sheet) {
     render_as(bencher, sheet, "png", Default::default());
 }
 
+/// Renders the whole film into an empty folder each sample, as a fresh render does (made before and
+/// removed after the timed part): writing over the frames of an earlier render also pays for the
+/// file system freeing the old files, about a quarter of the PNG film's time on this machine's ext4.
 fn render_as(bencher: Bencher, sheet: Sheet, extension: &str, look: batch::Look) {
-    let dir = tempfile::tempdir().expect("temporary folder");
-    let pattern = FramePattern::parse(&format!("{}/ref_####.{extension}", dir.path().display())).expect("pattern");
     let frames = sheet.film.frames;
-    bencher.counter(ItemsCount::new(frames)).bench_local(|| {
-        let job = batch::Job {
-            sheet: &sheet,
-            frames: (0..frames).into(),
-            pattern: &pattern,
-            compression: PngCompression::Fast,
-            threads: None,
-            look: look.clone(),
-            farm: Default::default(),
-        };
-        batch::render(&job, &|_| {}).expect("render")
-    });
+    bencher
+        .counter(ItemsCount::new(frames))
+        .with_inputs(|| tempfile::tempdir().expect("temporary folder"))
+        .bench_local_values(|dir| {
+            let pattern =
+                FramePattern::parse(&format!("{}/ref_####.{extension}", dir.path().display())).expect("pattern");
+            let job = batch::Job {
+                sheet: &sheet,
+                frames: (0..frames).into(),
+                pattern: &pattern,
+                compression: PngCompression::Fast,
+                threads: None,
+                look: look.clone(),
+                farm: Default::default(),
+            };
+            batch::render(&job, &|_| {}).expect("render");
+            dir
+        });
 }
 
 /// The whole film to OpenEXR (half floats, ZIP), all cores.
