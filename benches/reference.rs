@@ -208,7 +208,8 @@ fn raster_dense_frame_vello(bencher: Bencher) {
     raster_frames(bencher, &[dense_frame()], Raster::Vello);
 }
 
-/// Stage 3 alone: PNG encoding (fast) of rasterised frames, one thread.
+/// Stage 3 alone: PNG encoding (fast) of rasterised frames, one thread, as RGB: what a render of the
+/// opaque reference film writes.
 #[divan::bench(sample_count = 3, sample_size = 1)]
 fn encode_png_one_thread(bencher: Bencher) {
     let sheet = reference();
@@ -220,7 +221,7 @@ fn encode_png_one_thread(bencher: Bencher) {
     bencher.counter(ItemsCount::new(pixmaps.len())).bench_local(|| {
         for p in &pixmaps {
             out.clear();
-            export::encode_png(p, PngCompression::Fast, &mut out).expect("encode");
+            export::encode_png_rgb(p, PngCompression::Fast, &mut out).expect("encode");
             black_box(&out);
         }
     });
