@@ -173,3 +173,45 @@ fn drawable(points: &[DVec2]) -> bool {
     }
     (hi[0] - lo[0]).is_finite() && (hi[1] - lo[1]).is_finite()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A canvas that records what is put down.
+    struct Log(Vec<&'static str>);
+
+    impl Canvas for Log {
+        fn fill(&mut self, _: &[DVec2], _: Rgba, erase: bool) {
+            self.0.push(if erase { "erase" } else { "paint" });
+        }
+        fn stroke(&mut self, _: &[DVec2], _: bool, _: f32, _: Rgba) {
+            self.0.push("ink");
+        }
+        fn dot(&mut self, _: DVec2, _: f32, _: Rgba) {
+            self.0.push("dot");
+        }
+    }
+
+    /// In the lines pass the lowest plane's fills would erase an empty canvas: they are left out, and
+    /// the upper plane's fills still erase the ink below them. The composite paints everything.
+    #[test]
+    fn erasing_before_anything_is_painted_is_left_out() {
+        let text = r#"film "x" { size 48 x 32 rate 24 frames 1 background #fff }
+drawing a { fill (4,4) (30,4) (30,28) (4,28) color #c84  stroke (2,30) (46,2) width 3 color #246 }
+drawing b { fill (18,4) (44,4) (44,28) (18,28) color #48c  stroke (2,2) (46,30) width 5 color #a22 }
+cel low { key 0 a }
+cel high { key 0 b }
+"#;
+        let sheet = crate::check("x.dope", text).sheet.expect("valid scene");
+        let frame = crate::frame::frame(&sheet, 0);
+        let drawn = |pass| {
+            let mut log = Log(Vec::new());
+            planes(&mut log, &frame, pass);
+            log.0
+        };
+        assert_eq!(drawn(Pass::Lines), ["ink", "erase", "ink"]);
+        assert_eq!(drawn(Pass::Composite), ["paint", "ink", "paint", "ink"]);
+        assert_eq!(drawn(Pass::Surfaces), ["paint", "paint"]);
+    }
+}
