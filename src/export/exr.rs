@@ -550,22 +550,45 @@ mod tests {
         }
     }
 
-    /// The one-pass predicted halves are exactly what converting and then predicting makes.
+    /// The one-pass predicted halves are exactly what converting and then predicting makes, on 300
+    /// random pixmap pairs, every block of each; and 40 of them read back exactly.
     #[test]
-    fn predicted_halves_are_converted_then_predicted() {
-        let (a, b) = (pixmap(3), pixmap(4));
-        let layers = two_layers(&a, &b, "z");
-        let slots = [[3, 2, 1, 0], [7, 6, 5, 4]];
-        let w = a.width() as usize;
-        for lines in [0..1, 0..16, 30..41] {
-            let mut samples = vec![0u16; lines.len() * 8 * w];
-            for (y, line) in lines.clone().zip(samples.chunks_exact_mut(8 * w)) {
-                convert_line(&layers, y, &slots, false, w, line);
+    fn random_pixmaps_predict_and_read_back_exactly() {
+        let pixmaps = super::super::test_pixmaps(600, false);
+        for (i, pair) in pixmaps.chunks_exact(2).enumerate() {
+            let a = &pair[0];
+            let b = Pixmap::from_vec(
+                pair[1].data().iter().cycle().take(a.data().len()).copied().collect(),
+                tiny_skia::IntSize::from_wh(a.width(), a.height()).unwrap(),
+            )
+            .unwrap();
+            let layers = two_layers(a, &b, "q");
+            let slots = [[3, 2, 1, 0], [7, 6, 5, 4]];
+            let w = a.width() as usize;
+            let h = a.height() as usize;
+            for top in (0..h).step_by(16) {
+                let lines = top..(top + 16).min(h);
+                let mut samples = vec![0u16; lines.len() * 8 * w];
+                for (y, line) in lines.clone().zip(samples.chunks_exact_mut(8 * w)) {
+                    convert_line(&layers, y, &slots, false, w, line);
+                }
+                let (mut want, mut got) = (Vec::new(), Vec::new());
+                predict(&samples, &mut want);
+                predicted_halves(&layers, lines.clone(), &slots, 8, &mut got, &mut Vec::new());
+                assert_eq!(got, want, "pair {i}, lines {lines:?}");
             }
-            let (mut want, mut got) = (Vec::new(), Vec::new());
-            predict(&samples, &mut want);
-            predicted_halves(&layers, lines.clone(), &slots, 8, &mut got, &mut Vec::new());
-            assert_eq!(got, want, "lines {lines:?}");
+            if i < 40 {
+                let image = decode(&encode_exr_with(&layers, 24.0, 0, false, ExrCompression::Zip).unwrap());
+                let got: Vec<f32> = image.layer_data[0].channel_data.list[7]
+                    .sample_data
+                    .values_as_f32()
+                    .collect();
+                let want: Vec<f32> = linear_premultiplied(&b)[0]
+                    .iter()
+                    .map(|v| f16::from_f32(*v).to_f32())
+                    .collect();
+                assert_eq!(got, want, "pair {i}: q.R");
+            }
         }
     }
 

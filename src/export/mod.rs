@@ -278,3 +278,46 @@ impl fmt::Display for ExportError {
         write!(f, "cannot write `{}`: {}", self.path.display(), self.message)
     }
 }
+
+/// Seeded random pixmaps for the encoders' tests: sizes from 1 x 1 to 40 x 24, runs of equal pixels
+/// (flat colour), rows repeating the row above, empty, opaque and partly covered pixels; `opaque`
+/// makes every pixel opaque.
+#[cfg(test)]
+pub(crate) fn test_pixmaps(count: usize, opaque: bool) -> Vec<Pixmap> {
+    let mut state = 0x9e37_79b9_u32;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 17;
+        state ^= state << 5;
+        state
+    };
+    (0..count)
+        .map(|_| {
+            let (w, h) = (1 + next() % 40, 1 + next() % 24);
+            let mut p = Pixmap::new(w, h).expect("a small pixmap");
+            let w = w as usize;
+            let mut previous = tiny_skia::PremultipliedColorU8::TRANSPARENT;
+            for i in 0..p.pixels().len() {
+                let roll = next() % 10;
+                let px = if roll < 5 && i % w != 0 {
+                    previous
+                } else if roll < 7 && i >= w {
+                    p.pixels()[i - w]
+                } else {
+                    let a = match next() % 4 {
+                        _ if opaque => 255,
+                        0 => 0,
+                        1 => 255,
+                        _ => next() as u8,
+                    };
+                    let c = |v: u32| (v as u8).min(a);
+                    let v = next();
+                    tiny_skia::PremultipliedColorU8::from_rgba(c(v), c(v >> 8), c(v >> 16), a).expect("premultiplied")
+                };
+                p.pixels_mut()[i] = px;
+                previous = px;
+            }
+            p
+        })
+        .collect()
+}

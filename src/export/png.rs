@@ -255,70 +255,39 @@ fn encode_rows(
 #[cfg(test)]
 mod fast_rgb_tests {
     use super::*;
-    use tiny_skia::PremultipliedColorU8;
 
-    /// The fused filter writes the bytes the png crate writes from RGB rows with `Fast`, for widths
-    /// with and without pixels left over after the four-pixel chunks, with rows equal to the row above
-    /// and rows that differ.
+    /// The png crate's own bytes for rows of `color` samples at `Fast`.
+    fn reference(p: &Pixmap, color: png::ColorType, rows: &[u8]) -> Vec<u8> {
+        let mut out = Vec::new();
+        encode_rows(p.width(), p.height(), color, rows, PngCompression::Fast, &mut out).unwrap();
+        out
+    }
+
+    /// Both fused encoders write the bytes the png crate writes from RGB rows (opaque frames) and from
+    /// straight RGBA rows (transparent ones) at `Fast`, on 300 random pixmaps each: widths with and
+    /// without pixels left over after the four-pixel chunks, rows equal to the row above and rows that
+    /// differ, empty, opaque and partly covered pixels.
     #[test]
-    fn fast_rgb_is_the_png_crate_s_bytes() {
-        for (w, h) in [(1, 1), (4, 3), (37, 29), (64, 16)] {
-            let mut p = Pixmap::new(w, h).unwrap();
-            let mut state = w * 31 + h;
-            for (i, px) in p.pixels_mut().iter_mut().enumerate() {
-                state = state.wrapping_mul(1_103_515_245).wrapping_add(12_345);
-                let y = i as u32 / w;
-                *px = if y % 3 == 1 || (state >> 16) % 4 == 0 {
-                    PremultipliedColorU8::from_rgba(10, 200, 30, 255).unwrap()
-                } else {
-                    PremultipliedColorU8::from_rgba((state >> 3) as u8, (state >> 11) as u8, (state >> 19) as u8, 255)
-                        .unwrap()
-                };
-            }
+    fn fast_encoders_write_the_png_crate_s_bytes() {
+        for p in super::super::test_pixmaps(300, true) {
             let mut fast = Vec::new();
             encode_png_rgb(&p, PngCompression::Fast, &mut fast).unwrap();
             let rgb: Vec<u8> = p.data().chunks_exact(4).flat_map(|c| [c[0], c[1], c[2]]).collect();
-            let mut reference = Vec::new();
-            encode_rows(w, h, png::ColorType::Rgb, &rgb, PngCompression::Fast, &mut reference).unwrap();
-            assert_eq!(fast, reference, "{w}x{h}");
+            assert_eq!(
+                fast,
+                reference(&p, png::ColorType::Rgb, &rgb),
+                "RGB {}x{}",
+                p.width(),
+                p.height()
+            );
         }
-    }
-
-    /// The same for transparent frames: straight RGBA rows, empty, opaque and partly covered pixels.
-    #[test]
-    fn fast_rgba_is_the_png_crate_s_bytes() {
-        for (w, h) in [(1, 1), (5, 3), (37, 29)] {
-            let mut p = Pixmap::new(w, h).unwrap();
-            let mut state = w * 17 + h;
-            for (i, px) in p.pixels_mut().iter_mut().enumerate() {
-                state = state.wrapping_mul(1_103_515_245).wrapping_add(12_345);
-                let a = match (state >> 16) % 4 {
-                    0 => 0,
-                    1 => 255,
-                    _ => (state >> 8) as u8,
-                };
-                let v = |s: u32| (s as u8).min(a);
-                *px = if (i as u32 / w) % 4 == 2 {
-                    PremultipliedColorU8::from_rgba(0, 60, 90, 128).unwrap()
-                } else {
-                    PremultipliedColorU8::from_rgba(v(state >> 3), v(state >> 11), v(state >> 19), a).unwrap()
-                };
-            }
+        for p in super::super::test_pixmaps(300, false) {
             let mut fast = Vec::new();
             encode_png(&p, PngCompression::Fast, &mut fast).unwrap();
             let mut straight = Vec::new();
             straight_rgba(&p, &mut straight);
-            let mut reference = Vec::new();
-            encode_rows(
-                w,
-                h,
-                png::ColorType::Rgba,
-                &straight,
-                PngCompression::Fast,
-                &mut reference,
-            )
-            .unwrap();
-            assert_eq!(fast, reference, "{w}x{h}");
+            let want = reference(&p, png::ColorType::Rgba, &straight);
+            assert_eq!(fast, want, "RGBA {}x{}", p.width(), p.height());
         }
     }
 }
