@@ -88,9 +88,11 @@ thread_local! {
 const SPARE_PIXMAPS: usize = 8;
 
 /// Hands a frame's pixmap back once it is encoded, so the next frame rasterised on this thread can
-/// reuse its memory. Its pixels are not kept: a reused pixmap is cleared by the raster.
+/// reuse its memory. Its pixels are not kept: a reused pixmap is cleared by the raster. Spare pixmaps
+/// of another size (an earlier scene's) are let go, so a worker never holds more than one frame size.
 pub fn recycle(pixmap: Pixmap) {
     SPARE.with_borrow_mut(|spare| {
+        spare.retain(|p| (p.width(), p.height()) == (pixmap.width(), pixmap.height()));
         if spare.len() < SPARE_PIXMAPS {
             spare.push(pixmap);
         }
@@ -213,5 +215,56 @@ cel high { key 0 b }
         assert_eq!(drawn(Pass::Lines), ["ink", "erase", "ink"]);
         assert_eq!(drawn(Pass::Composite), ["paint", "ink", "paint", "ink"]);
         assert_eq!(drawn(Pass::Surfaces), ["paint", "paint"]);
+    }
+
+    /// A reused pixmap full of an earlier frame's paint gives the bytes of a new one, with both
+    /// backends, on an opaque background and on transparency, in every pass.
+    #[test]
+    fn a_recycled_pixmap_shows_none_of_its_old_pixels() {
+        std::thread::spawn(|| {
+            for background in ["#fff", "none"] {
+                let text = format!(
+                    r#"film "x" {{ size 40 x 30 rate 24 frames 1 background {background} }}
+drawing a {{ fill (4,4) (30,4) (30,26) (4,26) color #c848  stroke (2,28) (38,2) width 3 color #246 }}
+cel only {{ key 0 a }}
+"#
+                );
+                let sheet = crate::check("x.dope", &text).sheet.expect("valid scene");
+                let frame = crate::frame::frame(&sheet, 0);
+                for backend in [Raster::TinySkia, Raster::Vello] {
+                    for pass in [Pass::Composite, Pass::Lines, Pass::Surfaces] {
+                        let fresh = raster_with(&frame, pass, backend);
+                        let mut old = Pixmap::new(40, 30).unwrap();
+                        old.fill(tiny_skia::Color::from_rgba8(250, 10, 10, 200));
+                        recycle(old);
+                        let reused = raster_with(&frame, pass, backend);
+                        assert_eq!(SPARE.with_borrow(Vec::len), 0, "the spare was taken");
+                        assert!(fresh.data() == reused.data(), "{background} {backend:?} {pass:?}");
+                    }
+                }
+            }
+        })
+        .join()
+        .unwrap();
+    }
+
+    /// A worker keeps at most [`SPARE_PIXMAPS`] pixmaps, all of the last size handed back, and a
+    /// recycled pixmap is reused for its size only.
+    #[test]
+    fn recycled_pixmaps_are_bounded_and_of_one_size() {
+        std::thread::spawn(|| {
+            for _ in 0..SPARE_PIXMAPS + 3 {
+                recycle(Pixmap::new(4, 3).unwrap());
+            }
+            assert_eq!(SPARE.with_borrow(Vec::len), SPARE_PIXMAPS);
+            recycle(Pixmap::new(5, 5).unwrap());
+            assert_eq!(SPARE.with_borrow(Vec::len), 1, "the other size is let go");
+            assert_eq!(spare_pixmap(4, 3).width(), 4);
+            assert_eq!(SPARE.with_borrow(Vec::len), 1, "a new pixmap for a size with no spare");
+            assert_eq!(spare_pixmap(5, 5).width(), 5);
+            assert_eq!(SPARE.with_borrow(Vec::len), 0);
+        })
+        .join()
+        .unwrap();
     }
 }
