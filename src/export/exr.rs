@@ -210,18 +210,20 @@ pub fn encode_exr_with(
         for (index, top) in (0..h).step_by(lines).enumerate() {
             let bottom = (top + lines).min(h);
             let y_coordinate = top as i32;
-            let zip_block = |bytes| Chunk {
+            let scan_line_chunk = |bytes| Chunk {
                 layer_index: 0,
                 compressed_block: CompressedBlock::ScanLine(CompressedScanLineBlock {
                     y_coordinate,
                     compressed_pixels_le: bytes,
                 }),
             };
-            let zips = matches!(compression, ExrCompression::Zip | ExrCompression::Zips);
-            if zips && !float && w > 0 {
+            let deflated_here = matches!(compression, ExrCompression::Zip | ExrCompression::Zips);
+            // Halves go straight to predicted bytes; a block deflate cannot shrink (noise, not films)
+            // takes the general path below, which stores it raw.
+            if deflated_here && !float && w > 0 {
                 predicted_halves(layers, top..bottom, &slots, order.len(), &mut split, &mut edges);
                 if let Some(bytes) = deflate(&split, false, &mut deflated) {
-                    writer.write_chunk(index, zip_block(bytes))?;
+                    writer.write_chunk(index, scan_line_chunk(bytes))?;
                     continue;
                 }
             }
@@ -231,9 +233,9 @@ pub fn encode_exr_with(
                 convert_line(layers, y, &slots, float, stride, line);
             }
             let chunk = match compression {
-                ExrCompression::None => zip_block(little_endian(&samples)),
+                ExrCompression::None => scan_line_chunk(little_endian(&samples)),
                 ExrCompression::Zip | ExrCompression::Zips => {
-                    zip_block(zip(&samples, float, &mut split, &mut deflated))
+                    scan_line_chunk(zip(&samples, float, &mut split, &mut deflated))
                 }
                 _ => UncompressedBlock {
                     index: BlockIndex {
