@@ -220,7 +220,7 @@ pub fn encode_exr_with(
             let deflated_here = matches!(compression, ExrCompression::Zip | ExrCompression::Zips);
             // Halves go straight to predicted bytes; a block deflate cannot shrink (noise, not films)
             // takes the general path below, which stores it raw.
-            if deflated_here && !float && w > 0 {
+            if deflated_here && !float {
                 predicted_halves(layers, top..bottom, &slots, order.len(), &mut split, &mut edges);
                 if let Some(bytes) = deflate(&split, false, &mut deflated) {
                     writer.write_chunk(index, scan_line_chunk(bytes))?;
@@ -244,7 +244,16 @@ pub fn encode_exr_with(
                         pixel_size: Vec2(w, bottom - top),
                         level: Vec2(0, 0),
                     },
-                    data: samples.iter().flat_map(|s| s.to_ne_bytes()).collect(),
+                    // Native-endian samples, as the exr crate's compressors take them; an f32 is
+                    // rebuilt from its two 16-bit halves so its bytes are in the machine's order.
+                    data: if float {
+                        samples
+                            .chunks_exact(2)
+                            .flat_map(|p| (u32::from(p[0]) | u32::from(p[1]) << 16).to_ne_bytes())
+                            .collect()
+                    } else {
+                        samples.iter().flat_map(|s| s.to_ne_bytes()).collect()
+                    },
                 }
                 .compress_to_chunk(&meta.headers)?,
             };

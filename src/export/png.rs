@@ -147,7 +147,8 @@ fn encode_rgba_fast(pixmap: &Pixmap, out: &mut Vec<u8>) -> Result<(), png::Encod
         for (to, p) in row.chunks_exact_mut(4).zip(pixels) {
             let c = match p.alpha() {
                 255 => [p.red(), p.green(), p.blue(), 255],
-                0 => [0; 4],
+                // Empty (a valid premultiplied pixel with alpha 0 has no colour): what `demultiply` gives.
+                0 if u32::from(p.red()) + u32::from(p.green()) + u32::from(p.blue()) == 0 => [0; 4],
                 _ => {
                     let c = p.demultiply();
                     [c.red(), c.green(), c.blue(), c.alpha()]

@@ -57,6 +57,10 @@ pub trait Canvas {
     fn stroke(&mut self, points: &[DVec2], closed: bool, width: f32, color: Rgba);
     /// Fills a disc.
     fn dot(&mut self, center: DVec2, radius: f32, color: Rgba);
+    /// An erasing fill of `points` was left out because nothing is painted yet (see [`planes`]): the
+    /// pixels stay as they are. A backend whose bytes depend on whether a frame erases at all says so
+    /// here.
+    fn erase_left_out(&mut self, _points: &[DVec2]) {}
 }
 
 /// Rasterises a frame's composite with the reference backend. The pixmap is premultiplied RGBA.
@@ -141,6 +145,10 @@ fn planes(canvas: &mut impl Canvas, frame: &Frame, pass: Pass) {
                 canvas.fill(&fill.points, fill.color, erase_fills);
             }
             painted |= paint_fills && !plane.fills.is_empty();
+        } else if erase_fills {
+            for fill in &plane.fills {
+                canvas.erase_left_out(&fill.points);
+            }
         }
         if ink {
             for stroke in &plane.strokes {
@@ -193,6 +201,9 @@ mod tests {
         fn dot(&mut self, _: DVec2, _: f32, _: Rgba) {
             self.0.push("dot");
         }
+        fn erase_left_out(&mut self, _: &[DVec2]) {
+            self.0.push("left out");
+        }
     }
 
     /// In the lines pass the lowest plane's fills would erase an empty canvas: they are left out, and
@@ -212,7 +223,7 @@ cel high { key 0 b }
             planes(&mut log, &frame, pass);
             log.0
         };
-        assert_eq!(drawn(Pass::Lines), ["ink", "erase", "ink"]);
+        assert_eq!(drawn(Pass::Lines), ["left out", "ink", "erase", "ink"]);
         assert_eq!(drawn(Pass::Composite), ["paint", "ink", "paint", "ink"]);
         assert_eq!(drawn(Pass::Surfaces), ["paint", "paint"]);
     }
@@ -224,7 +235,7 @@ cel high { key 0 b }
         std::thread::spawn(|| {
             for background in ["#fff", "none"] {
                 let text = format!(
-                    r#"film "x" {{ size 40 x 30 rate 24 frames 1 background {background} }}
+                    r#"film "x" {{ size 41 x 30 rate 24 frames 1 background {background} }}
 drawing a {{ fill (4,4) (30,4) (30,26) (4,26) color #c848  stroke (2,28) (38,2) width 3 color #246 }}
 cel only {{ key 0 a }}
 "#
@@ -234,7 +245,7 @@ cel only {{ key 0 a }}
                 for backend in [Raster::TinySkia, Raster::Vello] {
                     for pass in [Pass::Composite, Pass::Lines, Pass::Surfaces] {
                         let fresh = raster_with(&frame, pass, backend);
-                        let mut old = Pixmap::new(40, 30).unwrap();
+                        let mut old = Pixmap::new(41, 30).unwrap();
                         old.fill(tiny_skia::Color::from_rgba8(250, 10, 10, 200));
                         recycle(old);
                         let reused = raster_with(&frame, pass, backend);

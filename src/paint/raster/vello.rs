@@ -1,8 +1,11 @@
 //! The fast backend: vello_cpu's u8 pipeline, single-threaded (frames are the unit of parallelism, in
 //! `batch`), at a pinned SIMD level so bytes do not depend on the CPU. The background is vello's
-//! isolated clear colour, under the whole scene, so erasing (destination-out) in the lines pass and by
-//! occluders removes ink and paint but never the background — what tiny-skia gets by drawing on a
-//! clear pixmap and putting it over the background.
+//! clear colour; in a frame with a draw of another blend mode (the erasing passes: destination-out
+//! in the lines pass and by occluders) vello isolates it under the whole scene, so erasing removes
+//! ink and paint but never the background — what tiny-skia gets by drawing on a clear pixmap and
+//! putting it over the background. Frames without such a draw are drawn straight onto the background,
+//! which rounds some anti-aliased pixels a level differently, so an erasing pass keeps one such draw
+//! even when all its erases were of an empty canvas ([`Canvas::erase_left_out`]).
 
 use super::{Canvas, Pass, drawable, overlays, planes};
 use crate::frame::Frame;
@@ -27,6 +30,8 @@ fn level() -> Level {
 struct Vello {
     ctx: RenderContext,
     path: BezPath,
+    /// Whether this frame has put down the stand-in for erases left out ([`Canvas::erase_left_out`]).
+    erases: bool,
 }
 
 fn paint(c: Rgba) -> AlphaColor<Srgb> {
@@ -63,6 +68,19 @@ impl Canvas for Vello {
             }
             self.ctx.fill_path(&self.path);
             self.ctx.set_blend_mode(BlendMode::default());
+        }
+    }
+
+    /// vello keeps the background apart from the drawing (and composites the drawing over it at the
+    /// end) only when the frame has a draw with a blend mode; its u8 blending is not associative, so
+    /// that choice moves anti-aliased pixels by a level. An erase left out of an empty canvas must not
+    /// change it: one destination-out fill of a pixel's corner stands in for it — on the still empty
+    /// canvas it removes nothing, and it costs one small strip instead of a blend over the frame.
+    fn erase_left_out(&mut self, points: &[DVec2]) {
+        if !self.erases && drawable(points) {
+            self.erases = true;
+            let corner = [DVec2::ZERO, DVec2::X, DVec2::Y];
+            self.fill(&corner, Rgba::BLACK, true);
         }
     }
 
@@ -110,11 +128,13 @@ fn raster_at(frame: &Frame, pass: Pass, level: Level) -> Pixmap {
         let canvas = match slot {
             Some(c) if fits => {
                 c.ctx.reset();
+                c.erases = false;
                 c
             }
             _ => slot.insert(Vello {
                 ctx: RenderContext::new_with(w, h, RenderSettings { level, num_threads: 0 }),
                 path: BezPath::new(),
+                erases: false,
             }),
         };
         draw(canvas, frame, pass, &mut pixmap);
@@ -169,6 +189,23 @@ mod tests {
             let subset = crate::frame::frame_with(&sheet, number, options);
             out.push((format!("{number} subset"), subset, Pass::Composite));
         }
+        // Frames whose every erase is of an empty canvas: the lines pass of one cel, and the top cel
+        // with both cels below it as occluders.
+        let top = [2];
+        let alone = crate::frame::Options {
+            cull: true,
+            skeletons: false,
+            only: Some(&top),
+            occlusion: false,
+        };
+        let one = crate::frame::frame_with(&sheet, 118, alone);
+        out.push(("118 one cel's lines".into(), one, Pass::Lines));
+        let over = crate::frame::Options {
+            occlusion: true,
+            ..alone
+        };
+        let occluded = crate::frame::frame_with(&sheet, 118, over);
+        out.push(("118 top cel over occluders".into(), occluded, Pass::Composite));
         out
     }
 
@@ -213,7 +250,7 @@ mod tests {
     }
 
     /// The pinned level's bytes on x86-64 (SSE2), recorded on the machine the README's numbers come from.
-    const RECORDED: [(&str, u64); 9] = [
+    const RECORDED: [(&str, u64); 11] = [
         ("0 composite", 0x1931cc043d9ef3a2),
         ("0 lines", 0x41721a66e3a34798),
         ("0 subset", 0x8fd2db70d03423c1),
@@ -223,5 +260,8 @@ mod tests {
         ("180 composite", 0xc7fcbf9909ba87e2),
         ("180 lines", 0x4721baa100b11c80),
         ("180 subset", 0x345344c612d84cf8),
+        // Recorded before erases of an empty canvas were left out: leaving them out changes nothing.
+        ("118 one cel's lines", 0x9aa2634d5147b7a4),
+        ("118 top cel over occluders", 0x3fbac8d6105d97d1),
     ];
 }
