@@ -36,10 +36,25 @@ const BEST_CANDIDATES: [(u8, png::Filter); 8] = [
 /// A premultiplied pixmap's pixels as straight RGBA bytes, into `out` (cleared first).
 pub fn straight_rgba(pixmap: &Pixmap, out: &mut Vec<u8>) {
     out.clear();
-    out.extend(pixmap.pixels().iter().flat_map(|p| {
-        let c = p.demultiply();
-        [c.red(), c.green(), c.blue(), c.alpha()]
-    }));
+    out.extend(pixmap.pixels().iter().flat_map(|p| straight(*p)));
+}
+
+/// One premultiplied pixel as straight RGBA: what `demultiply` gives, with the division left out for
+/// opaque pixels and empty ones (a valid premultiplied pixel with alpha 0 has no colour).
+fn straight(p: tiny_skia::PremultipliedColorU8) -> [u8; 4] {
+    match p.alpha() {
+        255 => [p.red(), p.green(), p.blue(), 255],
+        0 if u32::from(p.red()) + u32::from(p.green()) + u32::from(p.blue()) == 0 => [0; 4],
+        _ => {
+            let c = p.demultiply();
+            [c.red(), c.green(), c.blue(), c.alpha()]
+        }
+    }
+}
+
+/// An opaque pixmap's pixels as RGB bytes (alpha dropped).
+fn rgb(pixmap: &Pixmap) -> Vec<u8> {
+    pixmap.data().chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect()
 }
 
 /// Encodes a premultiplied pixmap as an 8-bit RGBA PNG with straight alpha.
@@ -70,106 +85,91 @@ pub fn encode_png_rgb(
     if compression == PngCompression::Fast {
         return encode_rgb_fast(pixmap, out);
     }
-    let rgba = pixmap.data();
-    let mut rgb = Vec::with_capacity(rgba.len() / 4 * 3);
-    rgb.extend(rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]));
     encode_rows(
         pixmap.width(),
         pixmap.height(),
         png::ColorType::Rgb,
-        &rgb,
+        &rgb(pixmap),
         compression,
         out,
     )
 }
 
 /// [`encode_png_rgb`] at `Fast`, the film's default: the `Up` filter applied straight from the RGBA
-/// rows while dropping alpha, one pass instead of a copy to RGB and the png crate's filter pass, then
-/// fdeflate row by row and the png crate's chunks — the same bytes as `encode_rows` would write with
-/// `Fast` (a unit test holds them equal). Four pixels equal to the four above them, most of a drawn
-/// frame, filter to zeros without arithmetic.
+/// rows while dropping alpha, one pass instead of a copy to RGB and the png crate's filter pass.
+/// Four pixels equal to the four above them, most of a drawn frame, filter to zeros without
+/// arithmetic.
 fn encode_rgb_fast(pixmap: &Pixmap, out: &mut Vec<u8>) -> Result<(), png::EncodingError> {
-    let (width, height) = (pixmap.width() as usize, pixmap.height() as usize);
-    let mut encoder = png::Encoder::new(&mut *out, pixmap.width(), pixmap.height());
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
-    let mut writer = encoder.write_header()?;
     let rgba = pixmap.data();
-    let stride = width * 4;
-    let mut compressor = fdeflate::Compressor::new(std::io::Cursor::new(Vec::new()))?;
-    let mut line = vec![0u8; 1 + width * 3];
-    line[0] = 2; // the Up filter
+    let stride = pixmap.width() as usize * 4;
     let zeros = vec![0u8; stride];
-    for y in 0..height {
-        let row = &rgba[y * stride..(y + 1) * stride];
+    let filter = |y: usize, line: &mut [u8]| {
         let above = if y == 0 {
             &zeros[..]
         } else {
             &rgba[(y - 1) * stride..y * stride]
         };
-        up_rgb(row, above, &mut line[1..]);
-        compressor.write_data(&line)?;
-    }
-    let mut zlib = compressor.finish()?.into_inner();
-    if zlib.len() > fdeflate::StoredOnlyCompressor::<()>::compressed_size((1 + width * 3) * height) {
-        // As the png crate does: stored blocks when fast deflate would be larger.
-        let mut stored = fdeflate::StoredOnlyCompressor::new(std::io::Cursor::new(Vec::new()))?;
-        for row in rgba.chunks_exact(stride) {
-            stored.write_data(&[0])?;
-            let rgb: Vec<u8> = row.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
-            stored.write_data(&rgb)?;
-        }
-        zlib = stored.finish()?.into_inner();
-    }
-    for chunk in zlib.chunks(u32::MAX as usize >> 1) {
-        writer.write_chunk(png::chunk::IDAT, chunk)?;
-    }
-    writer.finish()
+        up_rgb(&rgba[y * stride..(y + 1) * stride], above, line);
+    };
+    encode_up_fast(pixmap, png::ColorType::Rgb, 3, out, filter, || rgb(pixmap))
 }
 
 /// [`encode_png`] at `Fast` (transparent films, `--transparent`, cels alone): each row made straight
-/// (divided by alpha; opaque and empty pixels need no division) into a buffer kept between rows, the
-/// `Up` filter against the straight row above, fdeflate row by row — the bytes `encode_rows` writes
-/// from [`straight_rgba`]'s rows (a unit test holds them equal), without a whole straight copy of the
-/// frame.
+/// into a buffer kept between rows and `Up`-filtered against the straight row above, without a whole
+/// straight copy of the frame.
 fn encode_rgba_fast(pixmap: &Pixmap, out: &mut Vec<u8>) -> Result<(), png::EncodingError> {
-    let (width, height) = (pixmap.width() as usize, pixmap.height() as usize);
-    let mut encoder = png::Encoder::new(&mut *out, pixmap.width(), pixmap.height());
-    encoder.set_color(png::ColorType::Rgba);
-    encoder.set_depth(png::BitDepth::Eight);
-    let mut writer = encoder.write_header()?;
-    let stride = width * 4;
-    let mut compressor = fdeflate::Compressor::new(std::io::Cursor::new(Vec::new()))?;
-    let mut line = vec![0u8; 1 + stride];
-    line[0] = 2; // the Up filter
-    let (mut row, mut above) = (vec![0u8; stride], vec![0u8; stride]);
-    for pixels in pixmap.pixels().chunks_exact(width) {
+    let width = pixmap.width() as usize;
+    let (mut row, mut above) = (vec![0u8; width * 4], vec![0u8; width * 4]);
+    let filter = |y: usize, line: &mut [u8]| {
+        let pixels = &pixmap.pixels()[y * width..(y + 1) * width];
         for (to, p) in row.chunks_exact_mut(4).zip(pixels) {
-            let c = match p.alpha() {
-                255 => [p.red(), p.green(), p.blue(), 255],
-                // Empty (a valid premultiplied pixel with alpha 0 has no colour): what `demultiply` gives.
-                0 if u32::from(p.red()) + u32::from(p.green()) + u32::from(p.blue()) == 0 => [0; 4],
-                _ => {
-                    let c = p.demultiply();
-                    [c.red(), c.green(), c.blue(), c.alpha()]
-                }
-            };
-            to.copy_from_slice(&c);
+            to.copy_from_slice(&straight(*p));
         }
-        for ((f, r), a) in line[1..].iter_mut().zip(&row).zip(&above) {
+        for ((f, r), a) in line.iter_mut().zip(&row).zip(&above) {
             *f = r.wrapping_sub(*a);
         }
-        compressor.write_data(&line)?;
         std::mem::swap(&mut row, &mut above);
+    };
+    let raw = || {
+        let mut rows = Vec::new();
+        straight_rgba(pixmap, &mut rows);
+        rows
+    };
+    encode_up_fast(pixmap, png::ColorType::Rgba, 4, out, filter, raw)
+}
+
+/// What the png crate writes at `Fast` (`encode_rows`), with the filtering done by the caller:
+/// `filter(y, line)` writes row `y` (rows in order) filtered with `Up` into `line`, the header and
+/// the chunks are the png crate's, the rows are deflated by fdeflate one at a time, and where that
+/// would be larger than storing, the rows from `raw` are stored as the png crate does. Unit tests
+/// hold the bytes equal to `encode_rows`'s.
+fn encode_up_fast(
+    pixmap: &Pixmap,
+    color: png::ColorType,
+    channels: usize,
+    out: &mut Vec<u8>,
+    mut filter: impl FnMut(usize, &mut [u8]),
+    raw: impl FnOnce() -> Vec<u8>,
+) -> Result<(), png::EncodingError> {
+    let (width, height) = (pixmap.width() as usize, pixmap.height() as usize);
+    let mut encoder = png::Encoder::new(&mut *out, pixmap.width(), pixmap.height());
+    encoder.set_color(color);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header()?;
+    let row = width * channels;
+    let mut compressor = fdeflate::Compressor::new(std::io::Cursor::new(Vec::new()))?;
+    let mut line = vec![0u8; 1 + row];
+    line[0] = 2; // the Up filter
+    for y in 0..height {
+        filter(y, &mut line[1..]);
+        compressor.write_data(&line)?;
     }
     let mut zlib = compressor.finish()?.into_inner();
-    if zlib.len() > fdeflate::StoredOnlyCompressor::<()>::compressed_size((1 + stride) * height) {
-        let mut straight = Vec::new();
-        straight_rgba(pixmap, &mut straight);
+    if zlib.len() > fdeflate::StoredOnlyCompressor::<()>::compressed_size((1 + row) * height) {
         let mut stored = fdeflate::StoredOnlyCompressor::new(std::io::Cursor::new(Vec::new()))?;
-        for row in straight.chunks_exact(stride) {
+        for raw_row in raw().chunks_exact(row) {
             stored.write_data(&[0])?;
-            stored.write_data(row)?;
+            stored.write_data(raw_row)?;
         }
         zlib = stored.finish()?.into_inner();
     }
