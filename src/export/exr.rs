@@ -29,35 +29,39 @@ fn srgb_to_linear() -> &'static ([f32; 256], [exr::prelude::f16; 256]) {
 
 /// A pixmap's pixels in linear light with premultiplied alpha, as four planes R, G, B, A.
 pub fn linear_premultiplied(pixmap: &Pixmap) -> [Vec<f32>; 4] {
-    planes(pixmap, |v| v, |c, a| c * a)
-}
-
-/// The four planes of a pixmap, each sample `premultiply(table value, alpha)`, opaque pixels through
-/// `opaque` alone.
-fn planes(pixmap: &Pixmap, opaque: impl Fn(f32) -> f32, premultiply: impl Fn(f32, f32) -> f32) -> [Vec<f32>; 4] {
-    let (lut, _) = srgb_to_linear();
     let n = pixmap.pixels().len();
     let mut planes: [Vec<f32>; 4] = std::array::from_fn(|_| Vec::with_capacity(n));
     for p in pixmap.pixels() {
-        if p.alpha() == 255 {
-            planes[0].push(opaque(lut[usize::from(p.red())]));
-            planes[1].push(opaque(lut[usize::from(p.green())]));
-            planes[2].push(opaque(lut[usize::from(p.blue())]));
-            planes[3].push(1.0);
-        } else if p.alpha() == 0 {
-            for plane in &mut planes {
-                plane.push(0.0);
-            }
-        } else {
-            let c = p.demultiply();
-            let a = f32::from(c.alpha()) / 255.0;
-            planes[0].push(premultiply(lut[usize::from(c.red())], a));
-            planes[1].push(premultiply(lut[usize::from(c.green())], a));
-            planes[2].push(premultiply(lut[usize::from(c.blue())], a));
-            planes[3].push(a);
+        for (plane, v) in planes.iter_mut().zip(linear(*p)) {
+            plane.push(v);
         }
     }
     planes
+}
+
+/// One premultiplied 8-bit sRGB pixel in linear light, premultiplied: R, G, B, A. Opaque and empty
+/// pixels need no division by alpha.
+fn linear(p: tiny_skia::PremultipliedColorU8) -> [f32; 4] {
+    let (lut, _) = srgb_to_linear();
+    match p.alpha() {
+        255 => [
+            lut[usize::from(p.red())],
+            lut[usize::from(p.green())],
+            lut[usize::from(p.blue())],
+            1.0,
+        ],
+        0 => [0.0; 4],
+        _ => {
+            let c = p.demultiply();
+            let alpha = f32::from(c.alpha()) / 255.0;
+            [
+                lut[usize::from(c.red())] * alpha,
+                lut[usize::from(c.green())] * alpha,
+                lut[usize::from(c.blue())] * alpha,
+                alpha,
+            ]
+        }
+    }
 }
 
 /// Encodes images as one OpenEXR file: linear-light values (the sRGB colours decoded), premultiplied
@@ -295,13 +299,12 @@ fn predict(samples: &[u16], split: &mut Vec<u8>) {
     if let (Some(first), Some(last)) = (samples.first(), samples.last()) {
         // Every byte but the first is its difference from the byte before it in the split order: the
         // low bytes in sample order, then the high bytes, the first of which follows the last low byte.
-        // The low byte of a wrapping 16-bit difference is the difference of the low bytes.
         low[0] = *first as u8;
-        high[0] = ((first >> 8) as u8).wrapping_sub(*last as u8).wrapping_add(128);
+        high[0] = delta((first >> 8) as u8, *last as u8);
         let pairs = samples[..n - 1].iter().zip(&samples[1..]);
         for ((l, h), (before, now)) in low[1..].iter_mut().zip(&mut high[1..]).zip(pairs) {
-            *l = (now.wrapping_sub(*before) as u8).wrapping_add(128);
-            *h = (((now >> 8).wrapping_sub(before >> 8)) as u8).wrapping_add(128);
+            *l = delta(*now as u8, *before as u8);
+            *h = delta((now >> 8) as u8, (before >> 8) as u8);
         }
     }
 }
@@ -353,18 +356,14 @@ fn predicted_halves(
     let (low, high) = split.split_at_mut(n);
     for (line, y) in lines.enumerate() {
         for (layer, slot) in layers.iter().zip(slots) {
-            let pixels = &layer.pixmap.pixels()[y * width..(y + 1) * width];
             let mut before = [0u16; 4];
-            let mut x = 0;
-            while x < width {
-                let p = pixels[x];
-                let end = x + pixels[x..].iter().take_while(|q| **q == p).count();
-                let value = linear_sample(p, false).map(|v| v as u16);
+            runs(layer, y, false, |x, end, value| {
+                let value = value.map(|v| v as u16);
                 for ((channel, v), b) in slot.iter().zip(value).zip(before) {
                     let row = line * channels + channel;
                     let at = row * width;
-                    low[at + x] = (v.wrapping_sub(b) as u8).wrapping_add(128);
-                    high[at + x] = (((v >> 8).wrapping_sub(b >> 8)) as u8).wrapping_add(128);
+                    low[at + x] = delta(v as u8, b as u8);
+                    high[at + x] = delta((v >> 8) as u8, (b >> 8) as u8);
                     low[at + x + 1..at + end].fill(128);
                     high[at + x + 1..at + end].fill(128);
                     if x == 0 {
@@ -375,8 +374,7 @@ fn predicted_halves(
                     }
                 }
                 before = value;
-                x = end;
-            }
+            });
         }
     }
     let last = edges[rows - 1].1;
@@ -385,11 +383,11 @@ fn predicted_halves(
         let at = row * width;
         if row == 0 {
             low[0] = first as u8;
-            high[0] = ((first >> 8) as u8).wrapping_sub(last as u8).wrapping_add(128);
+            high[0] = delta((first >> 8) as u8, last as u8);
         } else {
             let previous = edges[row - 1].1;
-            low[at] = (first.wrapping_sub(previous) as u8).wrapping_add(128);
-            high[at] = (((first >> 8).wrapping_sub(previous >> 8)) as u8).wrapping_add(128);
+            low[at] = delta(first as u8, previous as u8);
+            high[at] = delta((first >> 8) as u8, (previous >> 8) as u8);
         }
     }
 }
@@ -401,13 +399,7 @@ fn predicted_halves(
 /// layer) are zeros, and a run of equal pixels (flat colour) is converted once and written as a fill.
 fn convert_line(layers: &[ExrLayer<'_>], y: usize, slots: &[[usize; 4]], float: bool, stride: usize, line: &mut [u16]) {
     for (layer, slot) in layers.iter().zip(slots) {
-        let width = layer.pixmap.width() as usize;
-        let row = &layer.pixmap.pixels()[y * width..(y + 1) * width];
-        let mut x = 0;
-        while x < row.len() {
-            let p = row[x];
-            let end = x + row[x..].iter().take_while(|q| **q == p).count();
-            let value = linear_sample(p, float);
+        runs(layer, y, float, |x, end, value| {
             for (channel, v) in slot.iter().zip(value) {
                 let plane = &mut line[channel * stride..(channel + 1) * stride];
                 if float {
@@ -419,49 +411,47 @@ fn convert_line(layers: &[ExrLayer<'_>], y: usize, slots: &[[usize; 4]], float: 
                     plane[x..end].fill(v as u16);
                 }
             }
-            x = end;
-        }
+        });
     }
+}
+
+/// Line `y` of a layer as runs of equal pixels (flat colour, empty pixels), left to right:
+/// `each(start, end, samples)` with the run's samples converted once ([`linear_sample`]).
+fn runs(layer: &ExrLayer<'_>, y: usize, float: bool, mut each: impl FnMut(usize, usize, [u32; 4])) {
+    let width = layer.pixmap.width() as usize;
+    let pixels = &layer.pixmap.pixels()[y * width..(y + 1) * width];
+    let mut x = 0;
+    while x < width {
+        let p = pixels[x];
+        let end = x + pixels[x..].iter().take_while(|q| **q == p).count();
+        each(x, end, linear_sample(p, float));
+        x = end;
+    }
+}
+
+/// ZIP's predictor on one byte: its difference from the byte before it, plus 128.
+fn delta(now: u8, before: u8) -> u8 {
+    now.wrapping_sub(before).wrapping_add(128)
 }
 
 /// One premultiplied pixel in linear light as the bits of its R, G, B, A samples: halves, or f32s
 /// with `float`. Opaque halves come straight from the table.
 fn linear_sample(p: tiny_skia::PremultipliedColorU8, float: bool) -> [u32; 4] {
-    let (lut, half) = srgb_to_linear();
-    if !float && p.alpha() == 255 {
-        let one = exr::prelude::f16::from_f32(1.0).to_bits();
+    if float {
+        return linear(p).map(f32::to_bits);
+    }
+    if p.alpha() == 255 {
+        let (_, half) = srgb_to_linear();
+        let one = exr::prelude::f16::from_f32(1.0);
         return [
-            half[usize::from(p.red())].to_bits(),
-            half[usize::from(p.green())].to_bits(),
-            half[usize::from(p.blue())].to_bits(),
+            half[usize::from(p.red())],
+            half[usize::from(p.green())],
+            half[usize::from(p.blue())],
             one,
         ]
-        .map(u32::from);
+        .map(|h| u32::from(h.to_bits()));
     }
-    let linear = if p.alpha() == 255 {
-        [
-            lut[usize::from(p.red())],
-            lut[usize::from(p.green())],
-            lut[usize::from(p.blue())],
-            1.0,
-        ]
-    } else if p.alpha() == 0 {
-        [0.0; 4]
-    } else {
-        let c = p.demultiply();
-        let alpha = f32::from(c.alpha()) / 255.0;
-        [
-            lut[usize::from(c.red())] * alpha,
-            lut[usize::from(c.green())] * alpha,
-            lut[usize::from(c.blue())] * alpha,
-            alpha,
-        ]
-    };
-    if float {
-        linear.map(f32::to_bits)
-    } else {
-        linear.map(|c| u32::from(exr::prelude::f16::from_f32(c).to_bits()))
-    }
+    linear(p).map(|c| u32::from(exr::prelude::f16::from_f32(c).to_bits()))
 }
 
 #[cfg(test)]
