@@ -178,10 +178,10 @@ fn every_exr_compression_round_trips_and_opaque_pngs_are_rgb() {
     );
 }
 
-/// EXR files are byte-identical for any thread count and on any CPU: zlib-rs picks SIMD code at run
-/// time for match lengths and checksums, which must not change a byte. The recorded hashes catch a
-/// machine (or a zlib-rs release) whose deflate writes other bytes; the thread counts are compared
-/// with each other.
+/// EXR files are byte-identical for any thread count and on any CPU: zlib-rs (f32 blocks) picks SIMD
+/// code at run time for match lengths and checksums, which must not change a byte, and the half-float
+/// blocks' own deflate from runs must not either. The recorded hashes catch a machine (or a zlib-rs
+/// release) whose deflate writes other bytes; the thread counts are compared with each other.
 #[test]
 fn exr_bytes_do_not_depend_on_threads_or_the_cpu() {
     use sha2::Digest;
@@ -204,7 +204,7 @@ fn exr_bytes_do_not_depend_on_threads_or_the_cpu() {
     for (options, recorded) in [
         (
             &["--layers"][..],
-            "c2555fda5664394dc23f4efa2c7362fc32a8ccfd70d90a33f1a4749d5e0b4ca9",
+            "8f78376837b205f50d0a8321591d1b88a416d39d0b567fdccf84a9f22d77b793",
         ),
         (
             &["--float"][..],

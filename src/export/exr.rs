@@ -1,6 +1,7 @@
 //! OpenEXR frames: linear light, premultiplied alpha, half (or f32) floats, ZIP, layers.
 
 use super::rational_rate;
+use super::zlib_runs::RunDeflater;
 use tiny_skia::Pixmap;
 
 /// One image of an EXR file: its channel-name prefix (empty for the main RGBA) and its pixels.
@@ -114,10 +115,11 @@ impl ExrCompression {
 /// [`encode_exr`] with a chosen compression.
 ///
 /// The pixels go to the file one block of scan lines at a time, converted straight from the pixmaps
-/// (no whole-frame planes). ZIP, ZIPS and uncompressed blocks are made here — the byte split and
-/// predictor of OpenEXR's ZIP in one pass over the samples, then deflate by zlib-rs ([`zip`]) — and
-/// the other compressions by the exr crate, which also writes the header and offset table. Every
-/// sample reads back exactly (unit test with the exr crate's reader).
+/// (no whole-frame planes). ZIP, ZIPS and uncompressed blocks are made here — halves deflated
+/// straight from the lines' runs of equal pixels ([`zip_halves`]), f32s by zlib-rs after the byte
+/// split and predictor ([`zip`]) — and the other compressions by the exr crate, which also writes
+/// the header and offset table. Every sample reads back exactly (unit test with the exr crate's
+/// reader).
 pub fn encode_exr_with(
     layers: &[ExrLayer<'_>],
     rate: f64,
@@ -204,9 +206,11 @@ pub fn encode_exr_with(
         slots[*layer][*component] = channel;
     }
     let line_samples = order.len() * stride;
+    // Channel by channel in file order: which layer and component (R=0 G=1 B=2 A=3) it holds.
+    let sources: Vec<(usize, usize)> = order.iter().map(|(_, layer, component)| (*layer, *component)).collect();
     let mut samples: Vec<u16> = Vec::new();
     let mut split: Vec<u8> = Vec::new();
-    let mut edges: Vec<(u16, u16)> = Vec::new();
+    let (mut runs_of_lines, mut rows) = (Vec::new(), Vec::new());
     let mut deflated: Vec<u8> = Vec::new();
     let mut file = std::io::Cursor::new(Vec::with_capacity(w * h));
     let headers: exr::meta::Headers = std::iter::once(header).collect();
@@ -222,11 +226,11 @@ pub fn encode_exr_with(
                 }),
             };
             let deflated_here = matches!(compression, ExrCompression::Zip | ExrCompression::Zips);
-            // Halves go straight to predicted bytes; a block deflate cannot shrink (noise, not films)
+            // Halves go from runs to deflated bytes; a block that does not shrink (noise, not films)
             // takes the general path below, which stores it raw.
             if deflated_here && !float {
-                predicted_halves(layers, top..bottom, &slots, order.len(), &mut split, &mut edges);
-                if let Some(bytes) = deflate(&split, false, &mut deflated) {
+                let out = Vec::with_capacity(4096);
+                if let Some(bytes) = zip_halves(layers, top..bottom, &sources, &mut runs_of_lines, &mut rows, out) {
                     writer.write_chunk(index, scan_line_chunk(bytes))?;
                     continue;
                 }
@@ -238,9 +242,10 @@ pub fn encode_exr_with(
             }
             let chunk = match compression {
                 ExrCompression::None => scan_line_chunk(little_endian(&samples)),
-                ExrCompression::Zip | ExrCompression::Zips => {
-                    scan_line_chunk(zip(&samples, float, &mut split, &mut deflated))
+                ExrCompression::Zip | ExrCompression::Zips if float => {
+                    scan_line_chunk(zip(&samples, &mut split, &mut deflated))
                 }
+                ExrCompression::Zip | ExrCompression::Zips => scan_line_chunk(little_endian(&samples)),
                 _ => UncompressedBlock {
                     index: BlockIndex {
                         layer: 0,
@@ -274,20 +279,17 @@ fn little_endian(samples: &[u16]) -> Vec<u8> {
     samples.iter().flat_map(|s| s.to_le_bytes()).collect()
 }
 
-/// One block of samples compressed as OpenEXR's ZIP does it: the bytes split into the low and the high
-/// byte of every sample (the file's even and odd bytes), each byte replaced by its difference from the
-/// one before plus 128, then zlib. A block deflate cannot shrink is stored as it is, which readers
-/// recognise by its size.
+/// One block of f32 samples compressed as OpenEXR's ZIP does it: the bytes split into the low and the
+/// high byte of every 16-bit half of a sample (the file's even and odd bytes), each byte replaced by
+/// its difference from the one before plus 128, then zlib. A block deflate cannot shrink is stored as
+/// it is, which readers recognise by its size.
 ///
-/// Deflate is zlib-rs. For halves, level 1 with the run-length strategy: after the predictor, flat
-/// colour and empty pixels are long runs of one byte, which distance-1 matches take whole, without
-/// the hash chains a general match search walks (on the reference film 7.6x faster than the exr
-/// crate's miniz at level 4, files 10 % larger). For f32s, level 2 with match search: a flat colour's
-/// four bytes split into two bytes a sample per half, a pattern of period two that runs miss (files
-/// 16x larger with runs alone). Each worker keeps its two compressors, reset per block.
-fn zip(samples: &[u16], float: bool, split: &mut Vec<u8>, deflated: &mut Vec<u8>) -> Vec<u8> {
+/// Deflate is zlib-rs at level 2, with match search: a flat colour's four bytes split into two bytes a
+/// sample per half, a pattern of period two that runs miss (files 16x larger with runs alone). Each
+/// worker keeps its compressor, reset per block.
+fn zip(samples: &[u16], split: &mut Vec<u8>, deflated: &mut Vec<u8>) -> Vec<u8> {
     predict(samples, split);
-    deflate(split, float, deflated).unwrap_or_else(|| little_endian(samples))
+    deflate(split, deflated).unwrap_or_else(|| little_endian(samples))
 }
 
 /// ZIP's byte split and predictor over a block's samples, into `split`.
@@ -311,19 +313,13 @@ fn predict(samples: &[u16], split: &mut Vec<u8>) {
 
 /// Deflates a predicted block with this worker's compressor; `None` where deflate does not shrink it
 /// (the block is then stored as it is).
-fn deflate(split: &[u8], float: bool, deflated: &mut Vec<u8>) -> Option<Vec<u8>> {
+fn deflate(split: &[u8], deflated: &mut Vec<u8>) -> Option<Vec<u8>> {
     thread_local! {
-        static DEFLATE: std::cell::RefCell<[Option<zlib_rs::Deflate>; 2]> = const { std::cell::RefCell::new([None, None]) };
+        static DEFLATE: std::cell::RefCell<Option<zlib_rs::Deflate>> = const { std::cell::RefCell::new(None) };
     }
     deflated.resize(zlib_rs::compress_bound(split.len()), 0);
     let written = DEFLATE.with_borrow_mut(|deflate| {
-        let deflate = deflate[usize::from(float)].get_or_insert_with(|| {
-            let mut config = zlib_rs::DeflateConfig::new(if float { 2 } else { 1 });
-            if !float {
-                config.strategy = zlib_rs::Strategy::Rle;
-            }
-            zlib_rs::Deflate::new_with_config(config)
-        });
+        let deflate = deflate.get_or_insert_with(|| zlib_rs::Deflate::new_with_config(zlib_rs::DeflateConfig::new(2)));
         deflate.reset();
         match deflate.compress(split, deflated, zlib_rs::DeflateFlush::Finish) {
             Ok(zlib_rs::Status::StreamEnd) => Some(deflate.total_out() as usize),
@@ -335,61 +331,54 @@ fn deflate(split: &[u8], float: bool, deflated: &mut Vec<u8>) -> Option<Vec<u8>>
         .map(|size| deflated[..size].to_vec())
 }
 
-/// A block of half-float lines straight into ZIP's predicted bytes (what [`convert_line`] then
-/// [`predict`] make, in one pass): a run of equal pixels is one difference and then 128s, written as
-/// fills, so flat colour and empty pixels cost a fill per run instead of arithmetic per byte. The
-/// first byte of each channel's row is set once the block is done, from the last sample of the row
-/// before it. `edges` keeps each row's first and last sample.
-fn predicted_halves(
+/// A block of half-float lines as ZIP's deflated bytes, made from the lines' runs of equal pixels
+/// without the predicted bytes ever being laid out: a run of equal samples is, after ZIP's byte split
+/// and predictor, one difference and then 128s, which [`RunDeflater`] codes as a literal and
+/// distance-1 matches, so flat colour and empty pixels cost a few bits per run. `None` where that is
+/// not smaller than the raw samples (the block is then stored as it is). `runs` and `rows` are this
+/// worker's buffers: each line's runs for each layer, and where each line's list starts.
+fn zip_halves(
     layers: &[ExrLayer<'_>],
     lines: std::ops::Range<usize>,
-    slots: &[[usize; 4]],
-    channels: usize,
-    split: &mut Vec<u8>,
-    edges: &mut Vec<(u16, u16)>,
-) {
+    sources: &[(usize, usize)],
+    runs_of_lines: &mut Vec<(u32, [u16; 4])>,
+    rows: &mut Vec<usize>,
+    out: Vec<u8>,
+) -> Option<Vec<u8>> {
     let width = layers[0].pixmap.width() as usize;
-    let rows = lines.len() * channels;
-    let n = rows * width;
-    split.resize(2 * n, 0);
-    edges.resize(rows, (0, 0));
-    let (low, high) = split.split_at_mut(n);
-    for (line, y) in lines.enumerate() {
-        for (layer, slot) in layers.iter().zip(slots) {
-            let mut before = [0u16; 4];
-            runs(layer, y, false, |x, end, value| {
-                let value = value.map(|v| v as u16);
-                for ((channel, v), b) in slot.iter().zip(value).zip(before) {
-                    let row = line * channels + channel;
-                    let at = row * width;
-                    low[at + x] = delta(v as u8, b as u8);
-                    high[at + x] = delta((v >> 8) as u8, (b >> 8) as u8);
-                    low[at + x + 1..at + end].fill(128);
-                    high[at + x + 1..at + end].fill(128);
-                    if x == 0 {
-                        edges[row].0 = v;
-                    }
-                    if end == width {
-                        edges[row].1 = v;
-                    }
-                }
-                before = value;
+    runs_of_lines.clear();
+    rows.clear();
+    for y in lines.clone() {
+        for layer in layers {
+            rows.push(runs_of_lines.len());
+            runs(layer, y, false, |_, end, value| {
+                runs_of_lines.push((end as u32, value.map(|v| v as u16)));
             });
         }
     }
-    let last = edges[rows - 1].1;
-    for row in 0..rows {
-        let (first, _) = edges[row];
-        let at = row * width;
-        if row == 0 {
-            low[0] = first as u8;
-            high[0] = delta((first >> 8) as u8, last as u8);
-        } else {
-            let previous = edges[row - 1].1;
-            low[at] = delta(first as u8, previous as u8);
-            high[at] = delta((first >> 8) as u8, (previous >> 8) as u8);
+    rows.push(runs_of_lines.len());
+    let raw = 2 * lines.len() * sources.len() * width;
+    let mut deflater = RunDeflater::new(out);
+    // The predicted bytes: the low byte of every sample in file order (line by line, each line's
+    // channels by name), then the high bytes; each byte less the one before it, plus 128, except the
+    // very first.
+    let mut before = None;
+    for shift in [0, 8] {
+        for line in 0..lines.len() {
+            for &(layer, component) in sources {
+                let row = line * layers.len() + layer;
+                let mut x = 0;
+                for &(end, samples) in &runs_of_lines[rows[row]..rows[row + 1]] {
+                    let byte = (samples[component] >> shift) as u8;
+                    deflater.push(before.map_or(byte, |b| delta(byte, b)), 1);
+                    deflater.push(128, end as usize - x - 1);
+                    before = Some(byte);
+                    x = end as usize;
+                }
+            }
         }
     }
+    Some(deflater.finish()).filter(|bytes| bytes.len() < raw)
 }
 
 /// Converts line `y` of every layer into `line`, the line's samples in the file's channel order:
@@ -423,10 +412,25 @@ fn runs(layer: &ExrLayer<'_>, y: usize, float: bool, mut each: impl FnMut(usize,
     let mut x = 0;
     while x < width {
         let p = pixels[x];
-        let end = x + pixels[x..].iter().take_while(|q| **q == p).count();
+        let end = run_end(pixels, x);
         each(x, end, linear_sample(p, float));
         x = end;
     }
+}
+
+/// Where the run of pixels equal to `pixels[x]` ends. Eight pixels are compared at a time (without
+/// stopping early, so the comparison is vector instructions) until a group differs; most of a film's
+/// pixels are in runs much longer than eight.
+fn run_end(pixels: &[tiny_skia::PremultipliedColorU8], x: usize) -> usize {
+    let p = pixels[x];
+    let mut end = x + 1;
+    while let Some(group) = pixels.get(end..end + 8) {
+        if !group.iter().fold(true, |same, q| same & (*q == p)) {
+            break;
+        }
+        end += 8;
+    }
+    end + pixels[end..].iter().take_while(|q| **q == p).count()
 }
 
 /// ZIP's predictor on one byte: its difference from the byte before it, plus 128.
@@ -510,6 +514,20 @@ mod tests {
             .expect("the exr crate reads what we write")
     }
 
+    /// The red channel of the second of two layers (prefixed, so last in the file's order) reads back
+    /// as its halves, exactly.
+    fn assert_second_red_reads_back(layers: &[ExrLayer<'_>; 2], compression: ExrCompression, what: &str) {
+        let image = decode(&encode_exr_with(layers, 24.0, 0, false, compression).unwrap());
+        let channels = &image.layer_data[0].channel_data.list;
+        assert_eq!(channels.len(), 8, "{what}");
+        let got: Vec<f32> = channels[7].sample_data.values_as_f32().collect();
+        let want: Vec<f32> = linear_premultiplied(layers[1].pixmap)[0]
+            .iter()
+            .map(|v| f16::from_f32(*v).to_f32())
+            .collect();
+        assert_eq!(got, want, "{what}: R of the second layer");
+    }
+
     /// Every sample the exr crate reads back from our blocks is exactly the premultiplied linear value
     /// rounded once (to half, or kept as f32), for every compression, in every channel of two layers.
     #[test]
@@ -551,10 +569,10 @@ mod tests {
         }
     }
 
-    /// The one-pass predicted halves are exactly what converting and then predicting makes, on 300
-    /// random pixmap pairs, every block of each; and 40 of them read back exactly.
+    /// The blocks deflated from runs inflate to exactly what converting and then predicting makes, on
+    /// 300 random pixmap pairs, every block of each; and 40 of them read back exactly.
     #[test]
-    fn random_pixmaps_predict_and_read_back_exactly() {
+    fn random_pixmaps_deflate_from_runs_exactly() {
         let pixmaps = super::super::test_pixmaps(600, false);
         for (i, pair) in pixmaps.chunks_exact(2).enumerate() {
             let a = &pair[0];
@@ -565,6 +583,7 @@ mod tests {
             .unwrap();
             let layers = two_layers(a, &b, "q");
             let slots = [[3, 2, 1, 0], [7, 6, 5, 4]];
+            let sources = [(0, 3), (0, 2), (0, 1), (0, 0), (1, 3), (1, 2), (1, 1), (1, 0)];
             let w = a.width() as usize;
             let h = a.height() as usize;
             for top in (0..h).step_by(16) {
@@ -573,22 +592,28 @@ mod tests {
                 for (y, line) in lines.clone().zip(samples.chunks_exact_mut(8 * w)) {
                     convert_line(&layers, y, &slots, false, w, line);
                 }
-                let (mut want, mut got) = (Vec::new(), Vec::new());
+                let mut want = Vec::new();
                 predict(&samples, &mut want);
-                predicted_halves(&layers, lines.clone(), &slots, 8, &mut got, &mut Vec::new());
-                assert_eq!(got, want, "pair {i}, lines {lines:?}");
+                let deflated = zip_halves(
+                    &layers,
+                    lines.clone(),
+                    &sources,
+                    &mut Vec::new(),
+                    &mut Vec::new(),
+                    Vec::new(),
+                );
+                // A block the runs do not shrink is left to the general path, which stores it raw.
+                let Some(deflated) = deflated else {
+                    assert!(super::super::zlib_runs::deflate_runs(&want).len() >= want.len());
+                    continue;
+                };
+                let mut got = vec![0; want.len()];
+                let (got, rc) = zlib_rs::decompress_slice(&mut got, &deflated, zlib_rs::InflateConfig::default());
+                assert_eq!(rc, zlib_rs::ReturnCode::Ok, "pair {i}, lines {lines:?}");
+                assert_eq!(got, &want[..], "pair {i}, lines {lines:?}");
             }
             if i < 40 {
-                let image = decode(&encode_exr_with(&layers, 24.0, 0, false, ExrCompression::Zip).unwrap());
-                let got: Vec<f32> = image.layer_data[0].channel_data.list[7]
-                    .sample_data
-                    .values_as_f32()
-                    .collect();
-                let want: Vec<f32> = linear_premultiplied(&b)[0]
-                    .iter()
-                    .map(|v| f16::from_f32(*v).to_f32())
-                    .collect();
-                assert_eq!(got, want, "pair {i}: q.R");
+                assert_second_red_reads_back(&layers, ExrCompression::Zip, &format!("pair {i}"));
             }
         }
     }
@@ -597,17 +622,27 @@ mod tests {
     #[test]
     fn incompressible_blocks_are_stored() {
         let noise = pixmap(9);
-        let samples: Vec<u16> = noise
-            .data()
-            .chunks_exact(2)
-            .map(|p| u16::from_le_bytes([p[0], p[1]]))
+        let mut state = 5u32;
+        let samples: Vec<u16> = (0..64)
+            .map(|_| {
+                state = state.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+                (state >> 8) as u16
+            })
             .collect();
-        let stored = zip(&samples[..64], false, &mut Vec::new(), &mut Vec::new());
-        assert_eq!(
-            stored,
-            little_endian(&samples[..64]),
-            "64 samples of noise do not deflate"
+        let stored = zip(&samples, &mut Vec::new(), &mut Vec::new());
+        assert_eq!(stored, little_endian(&samples), "64 samples of noise do not deflate");
+        // A line of two pixels is 16 bytes of halves a layer, fewer than any stream of them.
+        let mut tiny = Pixmap::new(2, 2).unwrap();
+        for (i, px) in tiny.pixels_mut().iter_mut().enumerate() {
+            *px = PremultipliedColorU8::from_rgba(40 * i as u8, 90, 7 * i as u8 + 30, 200).unwrap();
+        }
+        let noisy = two_layers(&tiny, &tiny, "n");
+        let sources = [(0, 3), (0, 2), (0, 1), (0, 0), (1, 3), (1, 2), (1, 1), (1, 0)];
+        assert!(
+            zip_halves(&noisy, 0..1, &sources, &mut Vec::new(), &mut Vec::new(), Vec::new()).is_none(),
+            "two pixels do not shrink as runs"
         );
+        assert_second_red_reads_back(&noisy, ExrCompression::Zips, "stored halves");
         let layers = [ExrLayer {
             prefix: String::new(),
             pixmap: &noise,

@@ -14,6 +14,7 @@ pub mod manifest;
 mod pattern;
 mod png;
 mod svg;
+mod zlib_runs;
 
 pub use animation::{FFMPEG_ENV, GIF_SPEED, Preview};
 pub use exr::{ExrCompression, ExrLayer, encode_exr, encode_exr_with, linear_premultiplied};

@@ -1,0 +1,532 @@
+//! A zlib stream written from runs of bytes instead of from the bytes themselves.
+//!
+//! What OpenEXR's ZIP compression deflates, after its byte split and predictor, is a frame's runs of
+//! equal pixels turned into one difference byte and then a run of 128s. A general deflater (zlib-rs,
+//! which `exr.rs` still uses for f32s) must read every one of those bytes back, look for matches and
+//! slide its window every 32 KiB; here a run of any length is one literal and then distance-1 matches
+//! of up to 258 bytes, Huffman-coded (RFC 1951) with codes made for the block's symbols, and the
+//! Adler-32 of a run is summed in closed form, so a block costs in proportion to its runs, not its
+//! bytes. The stream is ordinary zlib (RFC 1950): every inflater reads it (tests inflate it with
+//! zlib-rs, and the exr crate reads the files with its own inflater).
+
+/// zlib's two header bytes: deflate with a 32 KiB window, no preset dictionary, the check bits that
+/// make the pair a multiple of 31 (only distance 1 is ever used, so any window would do).
+const HEADER: [u8; 2] = [0x78, 0x01];
+
+/// Adler-32's modulus.
+const ADLER: u64 = 65_521;
+
+/// The longest match deflate codes.
+const LONGEST: usize = 258;
+
+/// A Huffman code, its bits reversed into the order they are written, and its length.
+#[derive(Clone, Copy, Default)]
+struct Code {
+    bits: u32,
+    len: u32,
+}
+
+/// Writes a zlib stream of one final block; bytes come in as runs ([`RunDeflater::push`]) and leave as
+/// literals and distance-1 matches, coded with Huffman codes made for them (or deflate's fixed codes
+/// where those come out shorter, as for a block of a few bytes).
+pub struct RunDeflater {
+    out: Vec<u8>,
+    /// The block's symbols: a literal byte, or [`MATCH`] plus a match's length.
+    symbols: Vec<u16>,
+    /// How often each literal/length symbol (0..=285) is used.
+    counts: [u32; 286],
+    /// The run being gathered: adjacent pushes of one byte are one run.
+    byte: u8,
+    count: usize,
+    /// Adler-32's two sums, and how many bytes they have taken since they were last reduced.
+    a: u64,
+    b: u64,
+    unreduced: u64,
+}
+
+/// Symbols from here up are matches: `MATCH + length`.
+const MATCH: u16 = 256;
+
+/// Deflate's length codes 257..=284: (first length, extra bits); 285 is 258 alone.
+const LENGTHS: [(usize, u32); 28] = [
+    (3, 0),
+    (4, 0),
+    (5, 0),
+    (6, 0),
+    (7, 0),
+    (8, 0),
+    (9, 0),
+    (10, 0),
+    (11, 1),
+    (13, 1),
+    (15, 1),
+    (17, 1),
+    (19, 2),
+    (23, 2),
+    (27, 2),
+    (31, 2),
+    (35, 3),
+    (43, 3),
+    (51, 3),
+    (59, 3),
+    (67, 4),
+    (83, 4),
+    (99, 4),
+    (115, 4),
+    (131, 5),
+    (163, 5),
+    (195, 5),
+    (227, 5),
+];
+
+/// Each match length's symbol (257..=285), the value of its extra bits and their count, made at
+/// compile time.
+const LENGTH_SYMBOLS: [(u16, u8, u8); LONGEST + 1] = {
+    let mut table = [(0, 0, 0); LONGEST + 1];
+    let mut i = 0;
+    while i < LENGTHS.len() {
+        let (base, extra) = LENGTHS[i];
+        let mut length = base;
+        while length < base + (1 << extra) && length < LONGEST {
+            table[length] = (257 + i as u16, (length - base) as u8, extra as u8);
+            length += 1;
+        }
+        i += 1;
+    }
+    table[LONGEST] = (285, 0, 0);
+    table
+};
+
+/// Deflate's fixed Huffman code length of a literal/length symbol (RFC 1951 §3.2.6).
+fn fixed_length(symbol: usize) -> u8 {
+    match symbol {
+        0..=143 => 8,
+        144..=255 => 9,
+        256..=279 => 7,
+        _ => 8,
+    }
+}
+
+/// The order in which a dynamic block gives the code lengths of the code-length alphabet.
+const CODE_LENGTH_ORDER: [usize; 19] = [16, 17, 18, 0, 8, 7, 9, 6, 10, 5, 11, 4, 12, 3, 13, 2, 14, 1, 15];
+
+/// Huffman code lengths, at most `limit` bits, for symbols used `counts` times (0: unused). The code
+/// is always complete (at least two symbols have a code: some inflaters refuse a lone one), and ties
+/// are broken by symbol, so the lengths depend only on the counts.
+fn code_lengths(counts: &[u32], limit: u8) -> Vec<u8> {
+    let mut counts = counts.to_vec();
+    let used = counts.iter().filter(|c| **c > 0).count();
+    for c in counts.iter_mut().filter(|c| **c == 0).take(2usize.saturating_sub(used)) {
+        *c = 1;
+    }
+    loop {
+        let lengths = huffman(&counts);
+        if lengths.iter().all(|l| *l <= limit) {
+            return lengths;
+        }
+        // Flatter counts give a shallower tree; deflate's alphabets are small, so a few halvings do.
+        for c in counts.iter_mut().filter(|c| **c > 0) {
+            *c = (*c >> 1).max(1);
+        }
+    }
+}
+
+/// Unbounded Huffman code lengths by the two-queue method over leaves sorted by count then symbol.
+fn huffman(counts: &[u32]) -> Vec<u8> {
+    let mut leaves: Vec<(u64, usize)> = counts
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| **c > 0)
+        .map(|(s, c)| (u64::from(*c), s))
+        .collect();
+    leaves.sort_unstable();
+    // Nodes: the leaves, then each merge in order; `parent` of every node but the root.
+    let n = leaves.len();
+    let mut weight: Vec<u64> = leaves.iter().map(|l| l.0).collect();
+    let mut parent = vec![usize::MAX; 2 * n - 1];
+    let (mut next_leaf, mut next_merged) = (0, n);
+    let lightest = |weight: &[u64], next_leaf: &mut usize, next_merged: &mut usize| {
+        if *next_leaf < n && (*next_merged >= weight.len() || weight[*next_leaf] <= weight[*next_merged]) {
+            *next_leaf += 1;
+            *next_leaf - 1
+        } else {
+            *next_merged += 1;
+            *next_merged - 1
+        }
+    };
+    for node in n..2 * n - 1 {
+        let a = lightest(&weight, &mut next_leaf, &mut next_merged);
+        let b = lightest(&weight, &mut next_leaf, &mut next_merged);
+        weight.push(weight[a] + weight[b]);
+        parent[a] = node;
+        parent[b] = node;
+    }
+    let mut depth = vec![0u8; 2 * n - 1];
+    for node in (0..2 * n - 2).rev() {
+        depth[node] = depth[parent[node]] + 1;
+    }
+    let mut lengths = vec![0; counts.len()];
+    for (leaf, (_, symbol)) in leaves.iter().enumerate() {
+        lengths[*symbol] = depth[leaf];
+    }
+    lengths
+}
+
+/// Canonical Huffman codes for code lengths (RFC 1951 §3.2.2), reversed into the order their bits are
+/// written.
+fn canonical(lengths: &[u8]) -> Vec<Code> {
+    let mut per_length = [0u32; 16];
+    for l in lengths.iter().filter(|l| **l > 0) {
+        per_length[usize::from(*l)] += 1;
+    }
+    let mut next = [0u32; 16];
+    let mut code = 0;
+    for bits in 1..16 {
+        code = (code + per_length[bits - 1]) << 1;
+        next[bits] = code;
+    }
+    lengths
+        .iter()
+        .map(|l| {
+            let len = u32::from(*l);
+            if len == 0 {
+                return Code::default();
+            }
+            let code = next[len as usize];
+            next[len as usize] += 1;
+            Code {
+                bits: code.reverse_bits() >> (32 - len),
+                len,
+            }
+        })
+        .collect()
+}
+
+/// The code lengths of a dynamic block's two alphabets, run-length coded with the code-length
+/// alphabet's symbols 0..=15 (a length), 16 (the previous length 3–6 more times), 17 (3–10 zeros) and
+/// 18 (11–138 zeros): `(symbol, extra bits, their count)`.
+fn run_length_coded(lengths: &[u8]) -> Vec<(usize, u32, u32)> {
+    let mut coded = Vec::new();
+    for run in lengths.chunk_by(|a, b| a == b) {
+        let (length, mut left) = (run[0], run.len());
+        if length == 0 {
+            while left >= 11 {
+                let n = left.min(138);
+                coded.push((18, (n - 11) as u32, 7));
+                left -= n;
+            }
+            if left >= 3 {
+                coded.push((17, (left - 3) as u32, 3));
+                left = 0;
+            }
+        } else {
+            coded.push((usize::from(length), 0, 0));
+            left -= 1;
+            while left >= 3 {
+                let n = left.min(6);
+                coded.push((16, (n - 3) as u32, 2));
+                left -= n;
+            }
+        }
+        coded.extend(std::iter::repeat_n((usize::from(length), 0, 0), left));
+    }
+    coded
+}
+
+/// The bits of one block on their way to `out`.
+struct Bits<'a> {
+    out: &'a mut Vec<u8>,
+    /// Bits not yet in `out`, the first written in the lowest bit (deflate packs bits that way).
+    bits: u64,
+    count: u32,
+}
+
+impl Bits<'_> {
+    fn put(&mut self, bits: u32, len: u32) {
+        self.bits |= u64::from(bits) << self.count;
+        self.count += len;
+        if self.count >= 32 {
+            self.out.extend_from_slice(&(self.bits as u32).to_le_bytes());
+            self.bits >>= 32;
+            self.count -= 32;
+        }
+    }
+
+    fn code(&mut self, code: Code) {
+        self.put(code.bits, code.len);
+    }
+
+    /// The last bits, to a whole byte.
+    fn align(&mut self) {
+        while self.count > 0 {
+            self.out.push(self.bits as u8);
+            self.bits >>= 8;
+            self.count = self.count.saturating_sub(8);
+        }
+    }
+}
+
+impl RunDeflater {
+    /// A stream written into `out` (cleared first; its allocation is kept).
+    pub fn new(mut out: Vec<u8>) -> RunDeflater {
+        out.clear();
+        out.extend_from_slice(&HEADER);
+        RunDeflater {
+            out,
+            symbols: Vec::new(),
+            counts: [0; 286],
+            byte: 0,
+            count: 0,
+            a: 1,
+            b: 0,
+            unreduced: 0,
+        }
+    }
+
+    /// Appends `count` copies of `byte`.
+    pub fn push(&mut self, byte: u8, count: usize) {
+        if count == 0 {
+            return;
+        }
+        if byte != self.byte {
+            self.flush_run();
+            self.byte = byte;
+        }
+        self.count += count;
+    }
+
+    /// Ends the block and the stream: the codes, every symbol, the end of block, Adler-32.
+    pub fn finish(mut self) -> Vec<u8> {
+        self.flush_run();
+        self.counts[256] = 1;
+        let literal_lengths = code_lengths(&self.counts, 15);
+        // Matches are all of distance 1 (code 0); code 1 is never used but makes the code complete.
+        let distance_lengths = [1u8, 1];
+        let used = 257 + literal_lengths[257..].iter().rposition(|l| *l > 0).map_or(0, |i| i + 1);
+        let all: Vec<u8> = literal_lengths[..used]
+            .iter()
+            .chain(&distance_lengths)
+            .copied()
+            .collect();
+        let coded = run_length_coded(&all);
+        let mut code_length_counts = [0u32; 19];
+        for (symbol, ..) in &coded {
+            code_length_counts[*symbol] += 1;
+        }
+        let code_length_lengths = code_lengths(&code_length_counts, 7);
+        let given = 4.max(
+            CODE_LENGTH_ORDER
+                .iter()
+                .rposition(|s| code_length_lengths[*s] > 0)
+                .map_or(0, |i| i + 1),
+        );
+
+        // Both blocks' sizes in bits, less what they share (three header bits, the lengths' extra
+        // bits): the fixed block wins for a few bytes, where a dynamic block's header weighs most.
+        let symbol_bits = |length: &dyn Fn(usize) -> u8| -> u64 {
+            (0..286).map(|s| u64::from(self.counts[s]) * u64::from(length(s))).sum()
+        };
+        let matches: u64 = self.counts[257..].iter().map(|c| u64::from(*c)).sum();
+        let fixed_bits = symbol_bits(&fixed_length) + 5 * matches;
+        let header_bits = 14
+            + 3 * given as u64
+            + coded
+                .iter()
+                .map(|(s, _, extra)| u64::from(code_length_lengths[*s]) + u64::from(*extra))
+                .sum::<u64>();
+        let dynamic_bits = header_bits + symbol_bits(&|s| literal_lengths[s]) + matches;
+
+        let mut bits = Bits {
+            out: &mut self.out,
+            bits: 0,
+            count: 0,
+        };
+        let (literal_codes, distance) = if dynamic_bits < fixed_bits {
+            // BFINAL = 1, BTYPE = 10 (dynamic codes).
+            bits.put(0b101, 3);
+            bits.put((used - 257) as u32, 5);
+            bits.put((distance_lengths.len() - 1) as u32, 5);
+            bits.put((given - 4) as u32, 4);
+            for symbol in &CODE_LENGTH_ORDER[..given] {
+                bits.put(u32::from(code_length_lengths[*symbol]), 3);
+            }
+            let code_length_codes = canonical(&code_length_lengths);
+            for (symbol, value, extra) in &coded {
+                bits.code(code_length_codes[*symbol]);
+                bits.put(*value, *extra);
+            }
+            (canonical(&literal_lengths), canonical(&distance_lengths)[0])
+        } else {
+            // BFINAL = 1, BTYPE = 01 (fixed codes; distance code 0 is five zero bits).
+            bits.put(0b011, 3);
+            // All 288 symbols: the two never used (286, 287) hold codes before the 9-bit ones.
+            let fixed: Vec<u8> = (0..288).map(fixed_length).collect();
+            (canonical(&fixed), Code { bits: 0, len: 5 })
+        };
+        // Every symbol's whole code: a literal's, or a match's length code, extra bits and distance.
+        let mut codes = [Code::default(); MATCH as usize + LONGEST + 1];
+        codes[..256].copy_from_slice(&literal_codes[..256]);
+        for length in 3..=LONGEST {
+            let (symbol, value, extra) = LENGTH_SYMBOLS[length];
+            let code = literal_codes[usize::from(symbol)];
+            codes[MATCH as usize + length] = Code {
+                bits: code.bits | u32::from(value) << code.len | distance.bits << (code.len + u32::from(extra)),
+                len: code.len + u32::from(extra) + distance.len,
+            };
+        }
+        for symbol in &self.symbols {
+            bits.code(codes[usize::from(*symbol)]);
+        }
+        bits.code(literal_codes[256]);
+        bits.align();
+        let adler = (((self.b % ADLER) << 16) | (self.a % ADLER)) as u32;
+        self.out.extend_from_slice(&adler.to_be_bytes());
+        self.out
+    }
+
+    /// The gathered run as symbols: a literal, then distance-1 matches (copies of the byte before) of
+    /// at most 258 bytes, never leaving one or two bytes that a match cannot take when it can be helped.
+    fn flush_run(&mut self) {
+        let (byte, count) = (self.byte, std::mem::take(&mut self.count));
+        if count == 0 {
+            return;
+        }
+        self.sum(byte, count);
+        self.literal(byte);
+        if count == 1 {
+            return;
+        }
+        let mut left = count - 1;
+        while left >= 3 {
+            let mut take = left.min(LONGEST);
+            if (1..3).contains(&(left - take)) {
+                take = left - 3;
+            }
+            self.symbols.push(MATCH + take as u16);
+            self.counts[usize::from(LENGTH_SYMBOLS[take].0)] += 1;
+            left -= take;
+        }
+        for _ in 0..left {
+            self.literal(byte);
+        }
+    }
+
+    fn literal(&mut self, byte: u8) {
+        self.symbols.push(u16::from(byte));
+        self.counts[usize::from(byte)] += 1;
+    }
+
+    /// Adler-32 over `count` copies of `byte`, in closed form: `a` grows by `count·byte` and `b` by the
+    /// `count` successive values of `a`, `count·a + byte·count·(count+1)/2`. The sums are reduced
+    /// modulo 65521 only once 2^24 bytes have gone by (before any product could overflow 64 bits):
+    /// most runs are a byte or two, and a reduction per run was a fifth of an EXR frame's time.
+    fn sum(&mut self, byte: u8, count: usize) {
+        const UNREDUCED: u64 = 1 << 24;
+        let mut n = count as u64;
+        while n > 0 {
+            let step = n.min(UNREDUCED);
+            if self.unreduced + step > UNREDUCED {
+                self.a %= ADLER;
+                self.b %= ADLER;
+                self.unreduced = 0;
+            }
+            self.b += step * self.a + u64::from(byte) * (step * (step + 1) / 2);
+            self.a += step * u64::from(byte);
+            self.unreduced += step;
+            n -= step;
+        }
+    }
+}
+
+/// Deflates `bytes` as runs: what a [`RunDeflater`] makes of them.
+#[cfg(test)]
+pub fn deflate_runs(bytes: &[u8]) -> Vec<u8> {
+    let mut deflater = RunDeflater::new(Vec::new());
+    for run in bytes.chunk_by(|a, b| a == b) {
+        deflater.push(run[0], run.len());
+    }
+    deflater.finish()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn inflate(stream: &[u8], len: usize) -> Vec<u8> {
+        let mut out = vec![0; len + 16];
+        let (got, rc) = zlib_rs::decompress_slice(&mut out, stream, zlib_rs::InflateConfig::default());
+        assert_eq!(
+            rc,
+            zlib_rs::ReturnCode::Ok,
+            "zlib-rs inflates the stream and accepts its Adler-32"
+        );
+        got.to_vec()
+    }
+
+    /// Runs of every length around the match limits, every byte value, an empty stream, and a long run
+    /// whose Adler-32 sums wrap many times: each inflates to exactly its bytes.
+    #[test]
+    fn streams_inflate_to_their_bytes() {
+        let mut cases: Vec<Vec<u8>> = vec![Vec::new(), vec![7], (0..=255).collect(), vec![255; 5_000_000]];
+        for n in [1, 2, 3, 4, 5, 257, 258, 259, 260, 261, 262, 516, 517, 518, 519] {
+            cases.push([vec![128; n], vec![3], vec![128; n + 1], vec![200; n]].concat());
+        }
+        let mut state = 1u32;
+        let mut noisy = Vec::new();
+        for _ in 0..20_000 {
+            state = state.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+            let run = 1 + (state >> 20) as usize % 600;
+            noisy.extend(std::iter::repeat_n((state >> 8) as u8 % 5 + 126, run));
+        }
+        cases.push(noisy);
+        for bytes in cases {
+            let stream = deflate_runs(&bytes);
+            assert_eq!(inflate(&stream, bytes.len()), bytes, "{} bytes", bytes.len());
+            let adler = u32::from_be_bytes(stream[stream.len() - 4..].try_into().unwrap());
+            assert_eq!(adler, zlib_rs::adler32::adler32(1, &bytes), "{} bytes", bytes.len());
+        }
+    }
+
+    /// A long run costs at most a literal and 13 bits per 258 bytes after it (what deflate's fixed
+    /// codes give); with codes made for it, about 3.
+    #[test]
+    fn long_runs_cost_a_few_bits() {
+        let stream = deflate_runs(&[128; 258 * 1000 + 1]);
+        assert!(stream.len() < 2 + 1000 * 3 / 8 + 40 + 4, "{} bytes", stream.len());
+        // Seven bytes: fixed codes (46 bits) beat a dynamic block's header.
+        assert_eq!(deflate_runs(&[1, 2, 3, 3, 3, 3, 3]).len(), 2 + 6 + 4);
+    }
+
+    /// Code lengths stay within deflate's limits even where an unbounded Huffman code would be 29
+    /// bits deep (Fibonacci counts), every code is complete (Kraft sum exactly 1, which strict
+    /// inflaters require of the code-length code), and a lone symbol still gets a two-symbol code.
+    #[test]
+    fn code_lengths_are_bounded_and_complete() {
+        let mut fibonacci = vec![1u32, 1];
+        while fibonacci.len() < 30 {
+            fibonacci.push(fibonacci[fibonacci.len() - 1] + fibonacci[fibonacci.len() - 2]);
+        }
+        assert!(huffman(&fibonacci).iter().any(|l| *l > 15));
+        let lone = [0, 0, 9, 0];
+        for (counts, limit) in [(&fibonacci[..], 15), (&fibonacci[..19], 7), (&lone[..], 7)] {
+            let lengths = code_lengths(counts, limit);
+            assert!(lengths.iter().all(|l| *l <= limit), "{lengths:?}");
+            let kraft: f64 = lengths
+                .iter()
+                .filter(|l| **l > 0)
+                .map(|l| 0.5f64.powi(i32::from(*l)))
+                .sum();
+            assert_eq!(kraft, 1.0, "{lengths:?}");
+            for (count, length) in counts.iter().zip(&lengths) {
+                assert!(*count == 0 || *length > 0, "every used symbol has a code: {lengths:?}");
+            }
+        }
+        // A stream whose literal counts are that skewed still inflates.
+        let skewed: Vec<u8> = fibonacci
+            .iter()
+            .enumerate()
+            .flat_map(|(i, n)| (0..*n.min(&100_000)).map(move |k| if k % 2 == 0 { i as u8 } else { 200 }))
+            .collect();
+        assert_eq!(inflate(&deflate_runs(&skewed), skewed.len()), skewed);
+    }
+}
