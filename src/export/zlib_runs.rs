@@ -97,14 +97,26 @@ const LENGTH_SYMBOLS: [(u16, u8, u8); LONGEST + 1] = {
     table
 };
 
-/// Deflate's fixed Huffman code length of a literal/length symbol (RFC 1951 §3.2.6).
-fn fixed_length(symbol: usize) -> u8 {
-    match symbol {
-        0..=143 => 8,
-        144..=255 => 9,
-        256..=279 => 7,
-        _ => 8,
+/// Deflate's fixed Huffman code lengths of the 288 literal/length symbols (RFC 1951 §3.2.6); the two
+/// never used (286, 287) still hold codes, before the 9-bit ones.
+const FIXED_LENGTHS: [u8; 288] = {
+    let mut lengths = [8; 288];
+    let mut symbol = 144;
+    while symbol < 256 {
+        lengths[symbol] = 9;
+        symbol += 1;
     }
+    while symbol < 280 {
+        lengths[symbol] = 7;
+        symbol += 1;
+    }
+    lengths
+};
+
+/// The fixed codes, made once.
+fn fixed_codes() -> &'static [Code] {
+    static CODES: std::sync::OnceLock<Vec<Code>> = std::sync::OnceLock::new();
+    CODES.get_or_init(|| canonical(&FIXED_LENGTHS))
 }
 
 /// The order in which a dynamic block gives the code lengths of the code-length alphabet.
@@ -323,18 +335,22 @@ impl RunDeflater {
 
         // Both blocks' sizes in bits, less what they share (three header bits, the lengths' extra
         // bits): the fixed block wins for a few bytes, where a dynamic block's header weighs most.
-        let symbol_bits = |length: &dyn Fn(usize) -> u8| -> u64 {
-            (0..286).map(|s| u64::from(self.counts[s]) * u64::from(length(s))).sum()
+        let symbol_bits = |lengths: &[u8]| -> u64 {
+            self.counts
+                .iter()
+                .zip(lengths)
+                .map(|(c, l)| u64::from(*c) * u64::from(*l))
+                .sum()
         };
         let matches: u64 = self.counts[257..].iter().map(|c| u64::from(*c)).sum();
-        let fixed_bits = symbol_bits(&fixed_length) + 5 * matches;
+        let fixed_bits = symbol_bits(&FIXED_LENGTHS) + 5 * matches;
         let header_bits = 14
             + 3 * given as u64
             + coded
                 .iter()
                 .map(|(s, _, extra)| u64::from(code_length_lengths[*s]) + u64::from(*extra))
                 .sum::<u64>();
-        let dynamic_bits = header_bits + symbol_bits(&|s| literal_lengths[s]) + matches;
+        let dynamic_bits = header_bits + symbol_bits(&literal_lengths) + matches;
 
         let mut bits = Bits {
             out: &mut self.out,
@@ -355,13 +371,11 @@ impl RunDeflater {
                 bits.code(code_length_codes[*symbol]);
                 bits.put(*value, *extra);
             }
-            (canonical(&literal_lengths), canonical(&distance_lengths)[0])
+            (&canonical(&literal_lengths)[..], canonical(&distance_lengths)[0])
         } else {
             // BFINAL = 1, BTYPE = 01 (fixed codes; distance code 0 is five zero bits).
             bits.put(0b011, 3);
-            // All 288 symbols: the two never used (286, 287) hold codes before the 9-bit ones.
-            let fixed: Vec<u8> = (0..288).map(fixed_length).collect();
-            (canonical(&fixed), Code { bits: 0, len: 5 })
+            (fixed_codes(), Code { bits: 0, len: 5 })
         };
         // Every symbol's whole code: a literal's, or a match's length code, extra bits and distance.
         let mut codes = [Code::default(); MATCH as usize + LONGEST + 1];
