@@ -335,8 +335,9 @@ fn deflate(split: &[u8], deflated: &mut Vec<u8>) -> Option<Vec<u8>> {
 /// without the predicted bytes ever being laid out: a run of equal samples is, after ZIP's byte split
 /// and predictor, one difference and then 128s, which [`RunDeflater`] codes as a literal and
 /// distance-1 matches, so flat colour and empty pixels cost a few bits per run. `None` where that is
-/// not smaller than the raw samples (the block is then stored as it is). `runs` and `rows` are this
-/// worker's buffers: each line's runs for each layer, and where each line's list starts.
+/// not smaller than the raw samples (the block is then stored as it is). `runs_of_lines` and `rows` are
+/// buffers kept across a file's blocks: each line's runs for each layer (where each run ends, and its
+/// four samples), and where each of those lists starts.
 fn zip_halves(
     layers: &[ExrLayer<'_>],
     lines: std::ops::Range<usize>,
