@@ -210,7 +210,7 @@ pub fn encode_exr_with(
     let sources: Vec<(usize, usize)> = order.iter().map(|(_, layer, component)| (*layer, *component)).collect();
     let mut samples: Vec<u16> = Vec::new();
     let mut split: Vec<u8> = Vec::new();
-    let (mut runs_of_lines, mut rows) = (Vec::new(), Vec::new());
+    let (mut runs_of_lines, mut rows, mut deflater) = (Vec::new(), Vec::new(), RunDeflater::new());
     let mut deflated: Vec<u8> = Vec::new();
     let mut file = std::io::Cursor::new(Vec::with_capacity(w * h));
     let headers: exr::meta::Headers = std::iter::once(header).collect();
@@ -228,12 +228,13 @@ pub fn encode_exr_with(
             let deflated_here = matches!(compression, ExrCompression::Zip | ExrCompression::Zips);
             // Halves go from runs to deflated bytes; a block that does not shrink (noise, not films)
             // takes the general path below, which stores it raw.
-            if deflated_here && !float {
-                let out = Vec::with_capacity(4096);
-                if let Some(bytes) = zip_halves(layers, top..bottom, &sources, &mut runs_of_lines, &mut rows, out) {
-                    writer.write_chunk(index, scan_line_chunk(bytes))?;
-                    continue;
-                }
+            let lines = top..bottom;
+            if deflated_here
+                && !float
+                && let Some(bytes) = zip_halves(layers, lines, &sources, &mut runs_of_lines, &mut rows, &mut deflater)
+            {
+                writer.write_chunk(index, scan_line_chunk(bytes))?;
+                continue;
             }
             // Every sample is written below, so a block's buffer is not cleared between blocks.
             samples.resize((bottom - top) * line_samples, 0);
@@ -335,16 +336,16 @@ fn deflate(split: &[u8], deflated: &mut Vec<u8>) -> Option<Vec<u8>> {
 /// without the predicted bytes ever being laid out: a run of equal samples is, after ZIP's byte split
 /// and predictor, one difference and then 128s, which [`RunDeflater`] codes as a literal and
 /// distance-1 matches, so flat colour and empty pixels cost a few bits per run. `None` where that is
-/// not smaller than the raw samples (the block is then stored as it is). `runs_of_lines` and `rows` are
-/// buffers kept across a file's blocks: each line's runs for each layer (where each run ends, and its
-/// four samples), and where each of those lists starts.
+/// not smaller than the raw samples (the block is then stored as it is). `runs_of_lines`, `rows` and
+/// `deflater` are kept across a file's blocks: each line's runs for each layer (where each run ends,
+/// and its four samples), where each of those lists starts, and the deflater's buffers.
 fn zip_halves(
     layers: &[ExrLayer<'_>],
     lines: std::ops::Range<usize>,
     sources: &[(usize, usize)],
     runs_of_lines: &mut Vec<(u32, [u16; 4])>,
     rows: &mut Vec<usize>,
-    out: Vec<u8>,
+    deflater: &mut RunDeflater,
 ) -> Option<Vec<u8>> {
     let width = layers[0].pixmap.width() as usize;
     runs_of_lines.clear();
@@ -359,7 +360,6 @@ fn zip_halves(
     }
     rows.push(runs_of_lines.len());
     let raw = 2 * lines.len() * sources.len() * width;
-    let mut deflater = RunDeflater::new(out);
     // The predicted bytes: the low byte of every sample in file order (line by line, each line's
     // channels by name), then the high bytes; each byte less the one before it, plus 128, except the
     // very first.
@@ -379,7 +379,8 @@ fn zip_halves(
             }
         }
     }
-    Some(deflater.finish()).filter(|bytes| bytes.len() < raw)
+    let stream = deflater.finish();
+    (stream.len() < raw).then(|| stream.to_vec())
 }
 
 /// Converts line `y` of every layer into `line`, the line's samples in the file's channel order:
@@ -575,6 +576,8 @@ mod tests {
     #[test]
     fn random_pixmaps_deflate_from_runs_exactly() {
         let pixmaps = super::super::test_pixmaps(600, false);
+        // One deflater for every block of every pair, as a file's blocks share one.
+        let mut deflater = RunDeflater::new();
         for (i, pair) in pixmaps.chunks_exact(2).enumerate() {
             let a = &pair[0];
             let b = Pixmap::from_vec(
@@ -601,7 +604,7 @@ mod tests {
                     &sources,
                     &mut Vec::new(),
                     &mut Vec::new(),
-                    Vec::new(),
+                    &mut deflater,
                 );
                 // A block the runs do not shrink is left to the general path, which stores it raw.
                 let Some(deflated) = deflated else {
@@ -640,7 +643,15 @@ mod tests {
         let noisy = two_layers(&tiny, &tiny, "n");
         let sources = [(0, 3), (0, 2), (0, 1), (0, 0), (1, 3), (1, 2), (1, 1), (1, 0)];
         assert!(
-            zip_halves(&noisy, 0..1, &sources, &mut Vec::new(), &mut Vec::new(), Vec::new()).is_none(),
+            zip_halves(
+                &noisy,
+                0..1,
+                &sources,
+                &mut Vec::new(),
+                &mut Vec::new(),
+                &mut RunDeflater::new()
+            )
+            .is_none(),
             "two pixels do not shrink as runs"
         );
         assert_second_red_reads_back(&noisy, ExrCompression::Zips, "stored halves");

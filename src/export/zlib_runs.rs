@@ -30,7 +30,10 @@ struct Code {
 /// literals and distance-1 matches, coded with Huffman codes made for them (or deflate's fixed codes
 /// where those come out shorter, as for a block of a few bytes).
 pub struct RunDeflater {
+    /// The stream being written; kept, with `symbols` and `coded`, from one stream to the next.
     out: Vec<u8>,
+    /// A dynamic block's code lengths, run-length coded.
+    coded: Vec<(usize, u32, u32)>,
     /// The block's symbols: a literal byte, or [`MATCH`] plus a match's length.
     symbols: Vec<u16>,
     /// How often each literal/length symbol (0..=285) is used.
@@ -114,19 +117,23 @@ const FIXED_LENGTHS: [u8; 288] = {
 };
 
 /// The fixed codes, made once.
-fn fixed_codes() -> &'static [Code] {
-    static CODES: std::sync::OnceLock<Vec<Code>> = std::sync::OnceLock::new();
+fn fixed_codes() -> &'static [Code; 288] {
+    static CODES: std::sync::OnceLock<[Code; 288]> = std::sync::OnceLock::new();
     CODES.get_or_init(|| canonical(&FIXED_LENGTHS))
 }
 
 /// The order in which a dynamic block gives the code lengths of the code-length alphabet.
 const CODE_LENGTH_ORDER: [usize; 19] = [16, 17, 18, 0, 8, 7, 9, 6, 10, 5, 11, 4, 12, 3, 13, 2, 14, 1, 15];
 
+/// The most symbols an alphabet has here (the literal/length alphabet with its two unused codes).
+const MOST_SYMBOLS: usize = 288;
+
 /// Huffman code lengths, at most `limit` bits, for symbols used `counts` times (0: unused). The code
 /// is always complete (at least two symbols have a code: some inflaters refuse a lone one), and ties
-/// are broken by symbol, so the lengths depend only on the counts.
-fn code_lengths(counts: &[u32], limit: u8) -> Vec<u8> {
-    let mut counts = counts.to_vec();
+/// are broken by symbol, so the lengths depend only on the counts. No allocation: a ZIPS frame makes
+/// 1,080 of these.
+fn code_lengths<const N: usize>(counts: &[u32; N], limit: u8) -> [u8; N] {
+    let mut counts = *counts;
     let used = counts.iter().filter(|c| **c > 0).count();
     for c in counts.iter_mut().filter(|c| **c == 0).take(2usize.saturating_sub(used)) {
         *c = 1;
@@ -143,50 +150,54 @@ fn code_lengths(counts: &[u32], limit: u8) -> Vec<u8> {
     }
 }
 
-/// Unbounded Huffman code lengths by the two-queue method over leaves sorted by count then symbol.
-fn huffman(counts: &[u32]) -> Vec<u8> {
-    let mut leaves: Vec<(u64, usize)> = counts
-        .iter()
-        .enumerate()
-        .filter(|(_, c)| **c > 0)
-        .map(|(s, c)| (u64::from(*c), s))
-        .collect();
+/// Unbounded Huffman code lengths by the two-queue method over leaves sorted by count then symbol
+/// (at least two used symbols).
+fn huffman<const N: usize>(counts: &[u32; N]) -> [u8; N] {
+    const { assert!(N <= MOST_SYMBOLS) };
+    let mut leaves = [(0u32, 0u16); MOST_SYMBOLS];
+    let mut n = 0;
+    for (symbol, count) in counts.iter().enumerate().filter(|(_, c)| **c > 0) {
+        leaves[n] = (*count, symbol as u16);
+        n += 1;
+    }
+    let leaves = &mut leaves[..n];
     leaves.sort_unstable();
     // Nodes: the leaves, then each merge in order; `parent` of every node but the root.
-    let n = leaves.len();
-    let mut weight: Vec<u64> = leaves.iter().map(|l| l.0).collect();
-    let mut parent = vec![usize::MAX; 2 * n - 1];
+    let mut weight = [0u64; 2 * MOST_SYMBOLS];
+    for (w, (count, _)) in weight.iter_mut().zip(leaves.iter()) {
+        *w = u64::from(*count);
+    }
+    let mut parent = [0u16; 2 * MOST_SYMBOLS];
     let (mut next_leaf, mut next_merged) = (0, n);
-    let lightest = |weight: &[u64], next_leaf: &mut usize, next_merged: &mut usize| {
-        if *next_leaf < n && (*next_merged >= weight.len() || weight[*next_leaf] <= weight[*next_merged]) {
-            *next_leaf += 1;
-            *next_leaf - 1
-        } else {
-            *next_merged += 1;
-            *next_merged - 1
-        }
-    };
     for node in n..2 * n - 1 {
-        let a = lightest(&weight, &mut next_leaf, &mut next_merged);
-        let b = lightest(&weight, &mut next_leaf, &mut next_merged);
-        weight.push(weight[a] + weight[b]);
-        parent[a] = node;
-        parent[b] = node;
+        let mut lightest = || {
+            if next_leaf < n && (next_merged >= node || weight[next_leaf] <= weight[next_merged]) {
+                next_leaf += 1;
+                next_leaf - 1
+            } else {
+                next_merged += 1;
+                next_merged - 1
+            }
+        };
+        let (a, b) = (lightest(), lightest());
+        weight[node] = weight[a] + weight[b];
+        parent[a] = node as u16;
+        parent[b] = node as u16;
     }
-    let mut depth = vec![0u8; 2 * n - 1];
+    let mut depth = [0u8; 2 * MOST_SYMBOLS];
     for node in (0..2 * n - 2).rev() {
-        depth[node] = depth[parent[node]] + 1;
+        depth[node] = depth[usize::from(parent[node])] + 1;
     }
-    let mut lengths = vec![0; counts.len()];
+    let mut lengths = [0; N];
     for (leaf, (_, symbol)) in leaves.iter().enumerate() {
-        lengths[*symbol] = depth[leaf];
+        lengths[usize::from(*symbol)] = depth[leaf];
     }
     lengths
 }
 
 /// Canonical Huffman codes for code lengths (RFC 1951 §3.2.2), reversed into the order their bits are
 /// written.
-fn canonical(lengths: &[u8]) -> Vec<Code> {
+fn canonical<const N: usize>(lengths: &[u8; N]) -> [Code; N] {
     let mut per_length = [0u32; 16];
     for l in lengths.iter().filter(|l| **l > 0) {
         per_length[usize::from(*l)] += 1;
@@ -197,28 +208,25 @@ fn canonical(lengths: &[u8]) -> Vec<Code> {
         code = (code + per_length[bits - 1]) << 1;
         next[bits] = code;
     }
-    lengths
-        .iter()
-        .map(|l| {
-            let len = u32::from(*l);
-            if len == 0 {
-                return Code::default();
-            }
-            let code = next[len as usize];
-            next[len as usize] += 1;
-            Code {
-                bits: code.reverse_bits() >> (32 - len),
-                len,
-            }
-        })
-        .collect()
+    lengths.map(|l| {
+        let len = u32::from(l);
+        if len == 0 {
+            return Code::default();
+        }
+        let code = next[len as usize];
+        next[len as usize] += 1;
+        Code {
+            bits: code.reverse_bits() >> (32 - len),
+            len,
+        }
+    })
 }
 
 /// The code lengths of a dynamic block's two alphabets, run-length coded with the code-length
 /// alphabet's symbols 0..=15 (a length), 16 (the previous length 3–6 more times), 17 (3–10 zeros) and
 /// 18 (11–138 zeros): `(symbol, extra bits, their count)`.
-fn run_length_coded(lengths: &[u8]) -> Vec<(usize, u32, u32)> {
-    let mut coded = Vec::new();
+fn run_length_coded(lengths: &[u8], coded: &mut Vec<(usize, u32, u32)>) {
+    coded.clear();
     for run in lengths.chunk_by(|a, b| a == b) {
         let (length, mut left) = (run[0], run.len());
         if length == 0 {
@@ -242,7 +250,6 @@ fn run_length_coded(lengths: &[u8]) -> Vec<(usize, u32, u32)> {
         }
         coded.extend(std::iter::repeat_n((usize::from(length), 0, 0), left));
     }
-    coded
 }
 
 /// The bits of one block on their way to `out`.
@@ -279,12 +286,12 @@ impl Bits<'_> {
 }
 
 impl RunDeflater {
-    /// A stream written into `out` (cleared first; its allocation is kept).
-    pub fn new(mut out: Vec<u8>) -> RunDeflater {
-        out.clear();
-        out.extend_from_slice(&HEADER);
+    /// A deflater for one stream after another, each begun by the first [`RunDeflater::push`] after
+    /// `new` or [`RunDeflater::finish`].
+    pub fn new() -> RunDeflater {
         RunDeflater {
-            out,
+            out: Vec::new(),
+            coded: Vec::new(),
             symbols: Vec::new(),
             counts: [0; 286],
             byte: 0,
@@ -307,20 +314,20 @@ impl RunDeflater {
         self.count += count;
     }
 
-    /// Ends the block and the stream: the codes, every symbol, the end of block, Adler-32.
-    pub fn finish(mut self) -> Vec<u8> {
+    /// Ends the block and the stream (the codes, every symbol, the end of block, Adler-32) and gets
+    /// ready for the next stream.
+    pub fn finish(&mut self) -> &[u8] {
         self.flush_run();
         self.counts[256] = 1;
         let literal_lengths = code_lengths(&self.counts, 15);
         // Matches are all of distance 1 (code 0); code 1 is never used but makes the code complete.
         let distance_lengths = [1u8, 1];
         let used = 257 + literal_lengths[257..].iter().rposition(|l| *l > 0).map_or(0, |i| i + 1);
-        let all: Vec<u8> = literal_lengths[..used]
-            .iter()
-            .chain(&distance_lengths)
-            .copied()
-            .collect();
-        let coded = run_length_coded(&all);
+        let mut all = [0u8; 288];
+        all[..used].copy_from_slice(&literal_lengths[..used]);
+        all[used..used + 2].copy_from_slice(&distance_lengths);
+        let mut coded = std::mem::take(&mut self.coded);
+        run_length_coded(&all[..used + 2], &mut coded);
         let mut code_length_counts = [0u32; 19];
         for (symbol, ..) in &coded {
             code_length_counts[*symbol] += 1;
@@ -352,12 +359,15 @@ impl RunDeflater {
                 .sum::<u64>();
         let dynamic_bits = header_bits + symbol_bits(&literal_lengths) + matches;
 
+        self.out.clear();
+        self.out.extend_from_slice(&HEADER);
         let mut bits = Bits {
             out: &mut self.out,
             bits: 0,
             count: 0,
         };
-        let (literal_codes, distance) = if dynamic_bits < fixed_bits {
+        let dynamic_codes: [Code; 286];
+        let (literal_codes, distance): (&[Code], Code) = if dynamic_bits < fixed_bits {
             // BFINAL = 1, BTYPE = 10 (dynamic codes).
             bits.put(0b101, 3);
             bits.put((used - 257) as u32, 5);
@@ -371,7 +381,8 @@ impl RunDeflater {
                 bits.code(code_length_codes[*symbol]);
                 bits.put(*value, *extra);
             }
-            (&canonical(&literal_lengths)[..], canonical(&distance_lengths)[0])
+            dynamic_codes = canonical(&literal_lengths);
+            (&dynamic_codes, canonical(&distance_lengths)[0])
         } else {
             // BFINAL = 1, BTYPE = 01 (fixed codes; distance code 0 is five zero bits).
             bits.put(0b011, 3);
@@ -395,7 +406,11 @@ impl RunDeflater {
         bits.align();
         let adler = (((self.b % ADLER) << 16) | (self.a % ADLER)) as u32;
         self.out.extend_from_slice(&adler.to_be_bytes());
-        self.out
+        self.coded = coded;
+        self.symbols.clear();
+        self.counts = [0; 286];
+        (self.byte, self.a, self.b, self.unreduced) = (0, 1, 0, 0);
+        &self.out
     }
 
     /// The gathered run as symbols: a literal, then distance-1 matches (copies of the byte before) of
@@ -455,11 +470,11 @@ impl RunDeflater {
 /// Deflates `bytes` as runs: what a [`RunDeflater`] makes of them.
 #[cfg(test)]
 pub fn deflate_runs(bytes: &[u8]) -> Vec<u8> {
-    let mut deflater = RunDeflater::new(Vec::new());
+    let mut deflater = RunDeflater::new();
     for run in bytes.chunk_by(|a, b| a == b) {
         deflater.push(run[0], run.len());
     }
-    deflater.finish()
+    deflater.finish().to_vec()
 }
 
 #[cfg(test)]
@@ -516,14 +531,19 @@ mod tests {
     /// inflaters require of the code-length code), and a lone symbol still gets a two-symbol code.
     #[test]
     fn code_lengths_are_bounded_and_complete() {
-        let mut fibonacci = vec![1u32, 1];
-        while fibonacci.len() < 30 {
-            fibonacci.push(fibonacci[fibonacci.len() - 1] + fibonacci[fibonacci.len() - 2]);
+        let mut fibonacci = [1u32; 30];
+        for i in 2..30 {
+            fibonacci[i] = fibonacci[i - 1] + fibonacci[i - 2];
         }
         assert!(huffman(&fibonacci).iter().any(|l| *l > 15));
+        let short: [u32; 19] = fibonacci[..19].try_into().unwrap();
         let lone = [0, 0, 9, 0];
-        for (counts, limit) in [(&fibonacci[..], 15), (&fibonacci[..19], 7), (&lone[..], 7)] {
-            let lengths = code_lengths(counts, limit);
+        let cases: [(&[u32], Vec<u8>, u8); 3] = [
+            (&fibonacci, code_lengths(&fibonacci, 15).to_vec(), 15),
+            (&short, code_lengths(&short, 7).to_vec(), 7),
+            (&lone, code_lengths(&lone, 7).to_vec(), 7),
+        ];
+        for (counts, lengths, limit) in cases {
             assert!(lengths.iter().all(|l| *l <= limit), "{lengths:?}");
             let kraft: f64 = lengths
                 .iter()
