@@ -247,9 +247,9 @@ cel c { key 0 d }
         }
         std::thread::sleep(Duration::from_millis(50));
     };
-    assert!(status.success());
     let mut log = String::new();
     std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut log).unwrap();
+    assert!(status.success(), "the third build, of the good edit, succeeds: {log}");
     assert!(log.contains("is not a colour"), "the broken edit's diagnostic: {log}");
     assert_ne!(std::fs::read(&frame).unwrap(), first, "the frame was rendered again");
 }

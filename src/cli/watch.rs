@@ -43,6 +43,22 @@ fn snapshot(files: &[PathBuf]) -> Vec<Option<Vec<u8>>> {
     files.iter().map(|f| std::fs::read(f).ok()).collect()
 }
 
+/// The files once they have stopped changing: an editor that saves in place truncates the file and
+/// then writes it, and a build of the empty file between the two would report errors that are not
+/// there. Waits until two snapshots 50 ms apart agree, for at most a second (a file that never stops
+/// changing is built as it is).
+fn settled(files: &[PathBuf], mut now: Vec<Option<Vec<u8>>>) -> Vec<Option<Vec<u8>>> {
+    for _ in 0..20 {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        let again = snapshot(files);
+        if again == now {
+            break;
+        }
+        now = again;
+    }
+    now
+}
+
 pub fn run(args: Args) -> ExitCode {
     let scene = &args.scene.scene;
     let output = args.output.as_str();
@@ -67,8 +83,9 @@ pub fn run(args: Args) -> ExitCode {
     let mut status: ExitCode;
     eprintln!("watching {} (Ctrl-C to stop)", scene.display());
     loop {
-        let now = snapshot(&files);
+        let mut now = snapshot(&files);
         if now[0].is_some() && Some(&now) != last.as_ref() {
+            now = settled(&files, now);
             last = Some(now);
             renders += 1;
             let stamp = std::time::Instant::now();
