@@ -132,7 +132,7 @@ enum PassArg {
 
 #[derive(Clone, Copy, ValueEnum)]
 enum Compression {
-    /// fdeflate, fastest (default)
+    /// deflated from runs of equal pixels, fastest (default)
     Fast,
     /// zlib level 6, adaptive filters
     Default,

@@ -414,25 +414,10 @@ fn runs(layer: &ExrLayer<'_>, y: usize, float: bool, mut each: impl FnMut(usize,
     let mut x = 0;
     while x < width {
         let p = pixels[x];
-        let end = run_end(pixels, x);
+        let end = super::run_end(pixels, x);
         each(x, end, linear_sample(p, float));
         x = end;
     }
-}
-
-/// Where the run of pixels equal to `pixels[x]` ends. Eight pixels are compared at a time (without
-/// stopping early, so the comparison is vector instructions) until a group differs; most of a film's
-/// pixels are in runs much longer than eight.
-fn run_end(pixels: &[tiny_skia::PremultipliedColorU8], x: usize) -> usize {
-    let p = pixels[x];
-    let mut end = x + 1;
-    while let Some(group) = pixels.get(end..end + 8) {
-        if !group.iter().fold(true, |same, q| same & (*q == p)) {
-            break;
-        }
-        end += 8;
-    }
-    end + pixels[end..].iter().take_while(|q| **q == p).count()
 }
 
 /// ZIP's predictor on one byte: its difference from the byte before it, plus 128.

@@ -1,12 +1,14 @@
-//! PNG files: 8-bit RGBA with straight alpha. The one PNG encoder (frames, sheets, goldens, diff
-//! images) and the one un-premultiply every 8-bit output shares.
+//! PNG files: 8-bit RGB for opaque frames, RGBA with straight alpha otherwise. The one PNG encoder
+//! (frames, sheets, goldens, diff images) and the one un-premultiply every 8-bit output shares.
 
 use tiny_skia::Pixmap;
 
 /// How hard the PNG encoder works.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum PngCompression {
-    /// fdeflate's fast mode with the `Up` filter: about 10x faster than `default`, files ~1.5-2x larger.
+    /// Frames: rows filtered with `Sub` and deflated straight from runs of equal pixels
+    /// ([`super::zlib_runs`]), about 10x faster than `default` for files ~5 % larger (127 against 121
+    /// KiB on reference frame 72). Other images (rows given as bytes): fdeflate with the `Up` filter.
     #[default]
     Fast,
     /// zlib level 6 with adaptive (minimum-sum) filtering.
@@ -60,7 +62,11 @@ fn rgb(pixmap: &Pixmap) -> Vec<u8> {
 /// Encodes a premultiplied pixmap as an 8-bit RGBA PNG with straight alpha.
 pub fn encode_png(pixmap: &Pixmap, compression: PngCompression, out: &mut Vec<u8>) -> Result<(), png::EncodingError> {
     if compression == PngCompression::Fast {
-        return encode_rgba_fast(pixmap, out);
+        return encode_runs_fast(pixmap, 4, out, || {
+            let mut rows = Vec::new();
+            straight_rgba(pixmap, &mut rows);
+            rows
+        });
     }
     let opaque = pixmap.pixels().iter().all(|p| p.alpha() == 255);
     let mut straight = Vec::new();
@@ -83,7 +89,7 @@ pub fn encode_png_rgb(
     out: &mut Vec<u8>,
 ) -> Result<(), png::EncodingError> {
     if compression == PngCompression::Fast {
-        return encode_rgb_fast(pixmap, out);
+        return encode_runs_fast(pixmap, 3, out, || rgb(pixmap));
     }
     encode_rows(
         pixmap.width(),
@@ -95,76 +101,52 @@ pub fn encode_png_rgb(
     )
 }
 
-/// [`encode_png_rgb`] at `Fast`, the film's default: the `Up` filter applied straight from the RGBA
-/// rows while dropping alpha, one pass instead of a copy to RGB and the png crate's filter pass.
-/// Four pixels equal to the four above them, most of a drawn frame, filter to zeros without
-/// arithmetic.
-fn encode_rgb_fast(pixmap: &Pixmap, out: &mut Vec<u8>) -> Result<(), png::EncodingError> {
-    let rgba = pixmap.data();
-    let stride = pixmap.width() as usize * 4;
-    let zeros = vec![0u8; stride];
-    let filter = |y: usize, line: &mut [u8]| {
-        let above = if y == 0 {
-            &zeros[..]
-        } else {
-            &rgba[(y - 1) * stride..y * stride]
-        };
-        up_rgb(&rgba[y * stride..(y + 1) * stride], above, line);
-    };
-    encode_up_fast(pixmap, png::ColorType::Rgb, 3, out, filter, || rgb(pixmap))
-}
-
-/// [`encode_png`] at `Fast` (transparent films, `--transparent`, cels alone): each row made straight
-/// into a buffer kept between rows and `Up`-filtered against the straight row above, without a whole
-/// straight copy of the frame.
-fn encode_rgba_fast(pixmap: &Pixmap, out: &mut Vec<u8>) -> Result<(), png::EncodingError> {
-    let width = pixmap.width() as usize;
-    let (mut row, mut above) = (vec![0u8; width * 4], vec![0u8; width * 4]);
-    let filter = |y: usize, line: &mut [u8]| {
-        let pixels = &pixmap.pixels()[y * width..(y + 1) * width];
-        for (to, p) in row.chunks_exact_mut(4).zip(pixels) {
-            to.copy_from_slice(&straight(*p));
-        }
-        for ((f, r), a) in line.iter_mut().zip(&row).zip(&above) {
-            *f = r.wrapping_sub(*a);
-        }
-        std::mem::swap(&mut row, &mut above);
-    };
-    let raw = || {
-        let mut rows = Vec::new();
-        straight_rgba(pixmap, &mut rows);
-        rows
-    };
-    encode_up_fast(pixmap, png::ColorType::Rgba, 4, out, filter, raw)
-}
-
-/// What the png crate writes at `Fast` (`encode_rows`), with the filtering done by the caller:
-/// `filter(y, line)` writes row `y` (rows in order) filtered with `Up` into `line`, the header and
-/// the chunks are the png crate's, the rows are deflated by fdeflate one at a time, and where that
-/// would be larger than storing, the rows from `raw` are stored as the png crate does. Unit tests
-/// hold the bytes equal to `encode_rows`'s.
-fn encode_up_fast(
+/// [`encode_png_rgb`] (`channels` 3, alpha dropped) or [`encode_png`] (4, straight alpha) at `Fast`,
+/// the film's default, from runs of equal pixels: every row is filtered with `Sub` (each byte minus
+/// the same byte of the pixel before it), so a run is its first pixel's differences and then zeros,
+/// which [`super::zlib_runs::RunDeflater`] codes as literals and matches with Huffman codes made for
+/// the frame, without the filtered rows ever being laid out. Where that would be larger than storing
+/// (noise), the rows from `raw` are stored. The png crate writes the header and chunks; the tests
+/// decode every case with it.
+fn encode_runs_fast(
     pixmap: &Pixmap,
-    color: png::ColorType,
     channels: usize,
     out: &mut Vec<u8>,
-    mut filter: impl FnMut(usize, &mut [u8]),
     raw: impl FnOnce() -> Vec<u8>,
 ) -> Result<(), png::EncodingError> {
     let (width, height) = (pixmap.width() as usize, pixmap.height() as usize);
     let mut encoder = png::Encoder::new(&mut *out, pixmap.width(), pixmap.height());
-    encoder.set_color(color);
+    encoder.set_color(if channels == 3 {
+        png::ColorType::Rgb
+    } else {
+        png::ColorType::Rgba
+    });
     encoder.set_depth(png::BitDepth::Eight);
     let mut writer = encoder.write_header()?;
-    let row = width * channels;
-    let mut compressor = fdeflate::Compressor::new(std::io::Cursor::new(Vec::new()))?;
-    let mut line = vec![0u8; 1 + row];
-    line[0] = 2; // the Up filter
+    let mut deflater = super::zlib_runs::RunDeflater::new();
     for y in 0..height {
-        filter(y, &mut line[1..]);
-        compressor.write_data(&line)?;
+        deflater.push(1, 1); // the Sub filter
+        let pixels = &pixmap.pixels()[y * width..(y + 1) * width];
+        let mut before = [0u8; 4];
+        let mut x = 0;
+        while x < width {
+            let end = super::run_end(pixels, x);
+            let p = pixels[x];
+            let now = if channels == 3 {
+                [p.red(), p.green(), p.blue(), 0]
+            } else {
+                straight(p)
+            };
+            for c in 0..channels {
+                deflater.push(now[c].wrapping_sub(before[c]), 1);
+            }
+            deflater.push(0, channels * (end - x - 1));
+            before = now;
+            x = end;
+        }
     }
-    let mut zlib = compressor.finish()?.into_inner();
+    let row = width * channels;
+    let mut zlib = deflater.finish().to_vec();
     if zlib.len() > fdeflate::StoredOnlyCompressor::<()>::compressed_size((1 + row) * height) {
         let mut stored = fdeflate::StoredOnlyCompressor::new(std::io::Cursor::new(Vec::new()))?;
         for raw_row in raw().chunks_exact(row) {
@@ -177,32 +159,6 @@ fn encode_up_fast(
         writer.write_chunk(png::chunk::IDAT, chunk)?;
     }
     writer.finish()
-}
-
-/// One row filtered with PNG's `Up` (each byte minus the byte above it) as RGB, from RGBA rows.
-fn up_rgb(row: &[u8], above: &[u8], out: &mut [u8]) {
-    let (rows, row_rest) = row.as_chunks::<16>();
-    let (aboves, above_rest) = above.as_chunks::<16>();
-    let (outs, out_rest) = out.as_chunks_mut::<12>();
-    for ((o, r), a) in outs.iter_mut().zip(rows).zip(aboves) {
-        if r == a {
-            *o = [0; 12];
-        } else {
-            let d: [u8; 16] = std::array::from_fn(|i| r[i].wrapping_sub(a[i]));
-            *o = [
-                d[0], d[1], d[2], d[4], d[5], d[6], d[8], d[9], d[10], d[12], d[13], d[14],
-            ];
-        }
-    }
-    for ((o, r), a) in out_rest
-        .chunks_exact_mut(3)
-        .zip(row_rest.chunks_exact(4))
-        .zip(above_rest.chunks_exact(4))
-    {
-        for i in 0..3 {
-            o[i] = r[i].wrapping_sub(a[i]);
-        }
-    }
 }
 
 /// Encodes straight 8-bit RGBA rows (`width * height * 4` bytes) as a PNG.
@@ -254,29 +210,29 @@ fn encode_rows(
 }
 
 #[cfg(test)]
-mod fast_rgb_tests {
+mod fast_tests {
     use super::*;
 
-    /// The png crate's own bytes for rows of `color` samples at `Fast`.
-    fn reference(p: &Pixmap, color: png::ColorType, rows: &[u8]) -> Vec<u8> {
-        let mut out = Vec::new();
-        encode_rows(p.width(), p.height(), color, rows, PngCompression::Fast, &mut out).unwrap();
-        out
+    /// What the png crate decodes from a file: its colour type and its rows.
+    fn decode(bytes: &[u8]) -> (png::ColorType, Vec<u8>) {
+        let mut reader = png::Decoder::new(std::io::Cursor::new(bytes)).read_info().unwrap();
+        let mut rows = vec![0; reader.output_buffer_size().unwrap()];
+        let info = reader.next_frame(&mut rows).unwrap();
+        rows.truncate(info.buffer_size());
+        (info.color_type, rows)
     }
 
-    /// Both fused encoders write the bytes the png crate writes from RGB rows (opaque frames) and from
-    /// straight RGBA rows (transparent ones) at `Fast`, on 300 random pixmaps each: widths with and
-    /// without pixels left over after the four-pixel chunks, rows equal to the row above and rows that
-    /// differ, empty, opaque and partly covered pixels.
+    /// The files written from runs decode (with the png crate) to exactly the RGB rows of opaque
+    /// pixmaps and the straight RGBA rows of transparent ones, on 300 random pixmaps each: widths of
+    /// every kind, runs of equal pixels and single pixels, empty, opaque and partly covered pixels.
     #[test]
-    fn fast_encoders_write_the_png_crate_s_bytes() {
+    fn fast_files_decode_to_their_pixels() {
         for p in super::super::test_pixmaps(300, true) {
             let mut fast = Vec::new();
             encode_png_rgb(&p, PngCompression::Fast, &mut fast).unwrap();
-            let rgb: Vec<u8> = p.data().chunks_exact(4).flat_map(|c| [c[0], c[1], c[2]]).collect();
             assert_eq!(
-                fast,
-                reference(&p, png::ColorType::Rgb, &rgb),
+                decode(&fast),
+                (png::ColorType::Rgb, rgb(&p)),
                 "RGB {}x{}",
                 p.width(),
                 p.height()
@@ -287,8 +243,38 @@ mod fast_rgb_tests {
             encode_png(&p, PngCompression::Fast, &mut fast).unwrap();
             let mut straight = Vec::new();
             straight_rgba(&p, &mut straight);
-            let want = reference(&p, png::ColorType::Rgba, &straight);
-            assert_eq!(fast, want, "RGBA {}x{}", p.width(), p.height());
+            assert_eq!(
+                decode(&fast),
+                (png::ColorType::Rgba, straight),
+                "RGBA {}x{}",
+                p.width(),
+                p.height()
+            );
         }
+    }
+
+    /// Rows of noise decode (stored where runs cannot shrink them); a flat 1080p frame costs about
+    /// three bits per 258 bytes.
+    #[test]
+    fn noise_is_stored_and_flat_colour_is_small() {
+        let mut noise = Pixmap::new(7, 5).unwrap();
+        let mut state = 3u32;
+        for px in noise.pixels_mut() {
+            state = state.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+            let [r, g, b, _] = state.to_le_bytes();
+            *px = tiny_skia::PremultipliedColorU8::from_rgba(r, g, b, 255).unwrap();
+        }
+        let mut out = Vec::new();
+        encode_png_rgb(&noise, PngCompression::Fast, &mut out).unwrap();
+        assert_eq!(decode(&out), (png::ColorType::Rgb, rgb(&noise)));
+        let mut flat = Pixmap::new(1920, 1080).unwrap();
+        flat.fill(tiny_skia::Color::from_rgba8(200, 120, 40, 255));
+        out.clear();
+        encode_png_rgb(&flat, PngCompression::Fast, &mut out).unwrap();
+        assert!(out.len() < 12_000, "{} bytes", out.len());
+        assert!(
+            decode(&out) == (png::ColorType::Rgb, rgb(&flat)),
+            "the flat frame decodes"
+        );
     }
 }

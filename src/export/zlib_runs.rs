@@ -1,7 +1,8 @@
 //! A zlib stream written from runs of bytes instead of from the bytes themselves.
 //!
 //! What OpenEXR's ZIP compression deflates, after its byte split and predictor, is a frame's runs of
-//! equal pixels turned into one difference byte and then a run of 128s. A general deflater (zlib-rs,
+//! equal pixels turned into one difference byte and then a run of 128s; a PNG frame filtered with
+//! `Sub` is the same, a run's first pixel's differences and then zeros. A general deflater (zlib-rs,
 //! which `exr.rs` still uses for f32s) must read every one of those bytes back, look for matches and
 //! slide its window every 32 KiB; here a run of any length is one literal and then distance-1 matches
 //! of up to 258 bytes, Huffman-coded (RFC 1951) with codes made for the block's symbols, and the
