@@ -411,13 +411,7 @@ fn convert_line(layers: &[ExrLayer<'_>], y: usize, slots: &[[usize; 4]], float: 
 fn runs(layer: &ExrLayer<'_>, y: usize, float: bool, mut each: impl FnMut(usize, usize, [u32; 4])) {
     let width = layer.pixmap.width() as usize;
     let pixels = &layer.pixmap.pixels()[y * width..(y + 1) * width];
-    let mut x = 0;
-    while x < width {
-        let p = pixels[x];
-        let end = super::run_end(pixels, x);
-        each(x, end, linear_sample(p, float));
-        x = end;
-    }
+    super::pixel_runs(pixels, |x, end, p| each(x, end, linear_sample(p, float)));
 }
 
 /// ZIP's predictor on one byte: its difference from the byte before it, plus 128.

@@ -323,17 +323,26 @@ pub(crate) fn test_pixmaps(count: usize, opaque: bool) -> Vec<Pixmap> {
         .collect()
 }
 
-/// Where the run of pixels equal to `pixels[x]` ends. Eight pixels are compared at a time (without
+/// A row of pixels as runs of equal pixels, left to right: `each(start, end, pixel)`. The one walk
+/// the run coders (EXR's ZIP, PNG's `fast`) share. Eight pixels are compared at a time (without
 /// stopping early, so the comparison is vector instructions) until a group differs; most of a film's
 /// pixels are in runs much longer than eight.
-fn run_end(pixels: &[tiny_skia::PremultipliedColorU8], x: usize) -> usize {
-    let p = pixels[x];
-    let mut end = x + 1;
-    while let Some(group) = pixels.get(end..end + 8) {
-        if !group.iter().fold(true, |same, q| same & (*q == p)) {
-            break;
+fn pixel_runs(
+    pixels: &[tiny_skia::PremultipliedColorU8],
+    mut each: impl FnMut(usize, usize, tiny_skia::PremultipliedColorU8),
+) {
+    let mut x = 0;
+    while x < pixels.len() {
+        let p = pixels[x];
+        let mut end = x + 1;
+        while let Some(group) = pixels.get(end..end + 8) {
+            if !group.iter().fold(true, |same, q| same & (*q == p)) {
+                break;
+            }
+            end += 8;
         }
-        end += 8;
+        end += pixels[end..].iter().take_while(|q| **q == p).count();
+        each(x, end, p);
+        x = end;
     }
-    end + pixels[end..].iter().take_while(|q| **q == p).count()
 }

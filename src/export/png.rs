@@ -128,10 +128,7 @@ fn encode_runs_fast(
         deflater.push(1, 1); // the Sub filter
         let pixels = &pixmap.pixels()[y * width..(y + 1) * width];
         let mut before = [0u8; 4];
-        let mut x = 0;
-        while x < width {
-            let end = super::run_end(pixels, x);
-            let p = pixels[x];
+        super::pixel_runs(pixels, |x, end, p| {
             let now = if channels == 3 {
                 [p.red(), p.green(), p.blue(), 0]
             } else {
@@ -142,8 +139,7 @@ fn encode_runs_fast(
             }
             deflater.push(0, channels * (end - x - 1));
             before = now;
-            x = end;
-        }
+        });
     }
     let row = width * channels;
     let mut zlib = deflater.finish().to_vec();
