@@ -262,6 +262,7 @@ struct Bits<'a> {
 }
 
 impl Bits<'_> {
+    #[inline]
     fn put(&mut self, bits: u32, len: u32) {
         self.bits |= u64::from(bits) << self.count;
         self.count += len;
@@ -272,8 +273,45 @@ impl Bits<'_> {
         }
     }
 
+    #[inline]
     fn code(&mut self, code: Code) {
         self.put(code.bits, code.len);
+    }
+
+    /// Every symbol's code. A code is at most 21 bits (a 15-bit length code, 5 extra bits and the
+    /// distance's bit), so two of them fit in the 64-bit buffer over the at most 7 bits left of a
+    /// byte: two codes at a time go in, and the buffer's 8 bytes are written unconditionally and the
+    /// position moved by the whole bytes among them — no branch per code on whether to write.
+    fn symbols(&mut self, codes: &[Code; MATCH as usize + LONGEST + 1], symbols: &[u16]) {
+        while self.count >= 8 {
+            self.out.push(self.bits as u8);
+            self.bits >>= 8;
+            self.count -= 8;
+        }
+        let mut at = self.out.len();
+        // Two codes (42 bits) and the 7 left make 49 bits: at most 6 whole bytes a step.
+        self.out.resize(at + 3 * symbols.len() + 8, 0);
+        let (mut bits, mut count) = (self.bits, self.count);
+        let mut step = |pair: &[u16], out: &mut [u8]| {
+            for symbol in pair {
+                let code = codes[usize::from(*symbol)];
+                bits |= u64::from(code.bits) << count;
+                count += code.len;
+            }
+            out[at..at + 8].copy_from_slice(&bits.to_le_bytes());
+            let whole = count / 8;
+            at += whole as usize;
+            bits >>= 8 * whole;
+            count -= 8 * whole;
+        };
+        let pairs = symbols.chunks_exact(2);
+        let last = pairs.remainder();
+        for pair in pairs {
+            step(pair, &mut self.out[..]);
+        }
+        step(last, &mut self.out[..]);
+        self.out.truncate(at);
+        (self.bits, self.count) = (bits, count);
     }
 
     /// The last bits, to a whole byte.
@@ -287,6 +325,9 @@ impl Bits<'_> {
 }
 
 impl RunDeflater {
+    /// How many bytes Adler-32's sums may take between reductions ([`RunDeflater::sum`]).
+    const UNREDUCED: u64 = 1 << 24;
+
     /// A deflater for one stream after another, each begun by the first [`RunDeflater::push`] after
     /// `new` or [`RunDeflater::finish`].
     pub fn new() -> RunDeflater {
@@ -304,6 +345,7 @@ impl RunDeflater {
     }
 
     /// Appends `count` copies of `byte`.
+    #[inline]
     pub fn push(&mut self, byte: u8, count: usize) {
         if count == 0 {
             return;
@@ -361,6 +403,7 @@ impl RunDeflater {
         let dynamic_bits = header_bits + symbol_bits(&literal_lengths) + matches;
 
         self.out.clear();
+        self.out.reserve(dynamic_bits.min(fixed_bits) as usize / 8 + 16);
         self.out.extend_from_slice(&HEADER);
         let mut bits = Bits {
             out: &mut self.out,
@@ -400,9 +443,7 @@ impl RunDeflater {
                 len: code.len + u32::from(extra) + distance.len,
             };
         }
-        for symbol in &self.symbols {
-            bits.code(codes[usize::from(*symbol)]);
-        }
+        bits.symbols(&codes, &self.symbols);
         bits.code(literal_codes[256]);
         bits.align();
         let adler = (((self.b % ADLER) << 16) | (self.a % ADLER)) as u32;
@@ -416,16 +457,29 @@ impl RunDeflater {
 
     /// The gathered run as symbols: a literal, then distance-1 matches (copies of the byte before) of
     /// at most 258 bytes, never leaving one or two bytes that a match cannot take when it can be helped.
+    /// A run of one byte, the commonest (an anti-aliased pixel's sample), takes the short way.
+    #[inline]
     fn flush_run(&mut self) {
-        let (byte, count) = (self.byte, std::mem::take(&mut self.count));
-        if count == 0 {
-            return;
+        match std::mem::take(&mut self.count) {
+            0 => {}
+            1 => {
+                let byte = self.byte;
+                self.a += u64::from(byte);
+                self.b += self.a;
+                self.unreduced += 1;
+                if self.unreduced >= Self::UNREDUCED {
+                    self.reduce();
+                }
+                self.literal(byte);
+            }
+            count => self.flush_long_run(count),
         }
+    }
+
+    fn flush_long_run(&mut self, count: usize) {
+        let byte = self.byte;
         self.sum(byte, count);
         self.literal(byte);
-        if count == 1 {
-            return;
-        }
         let mut left = count - 1;
         while left >= 3 {
             let mut take = left.min(LONGEST);
@@ -441,6 +495,14 @@ impl RunDeflater {
         }
     }
 
+    /// Reduces Adler-32's sums modulo 65521.
+    fn reduce(&mut self) {
+        self.a %= ADLER;
+        self.b %= ADLER;
+        self.unreduced = 0;
+    }
+
+    #[inline]
     fn literal(&mut self, byte: u8) {
         self.symbols.push(u16::from(byte));
         self.counts[usize::from(byte)] += 1;
@@ -451,14 +513,11 @@ impl RunDeflater {
     /// modulo 65521 only once 2^24 bytes have gone by (before any product could overflow 64 bits):
     /// most runs are a byte or two, and a reduction per run was a fifth of an EXR frame's time.
     fn sum(&mut self, byte: u8, count: usize) {
-        const UNREDUCED: u64 = 1 << 24;
         let mut n = count as u64;
         while n > 0 {
-            let step = n.min(UNREDUCED);
-            if self.unreduced + step > UNREDUCED {
-                self.a %= ADLER;
-                self.b %= ADLER;
-                self.unreduced = 0;
+            let step = n.min(Self::UNREDUCED);
+            if self.unreduced + step > Self::UNREDUCED {
+                self.reduce();
             }
             self.b += step * self.a + u64::from(byte) * (step * (step + 1) / 2);
             self.a += step * u64::from(byte);
