@@ -255,6 +255,7 @@ fn encode_exr_one_thread(bencher: Bencher, compression: &str) {
             let layers = [export::ExrLayer {
                 prefix: String::new(),
                 pixmap: p,
+                at: (0, 0),
             }];
             black_box(export::encode_exr_with(&layers, 24.0, n as u32, false, compression).expect("encode"));
         }

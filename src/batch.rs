@@ -588,8 +588,8 @@ pub fn render(job: &Job<'_>, on_frame: &(dyn Fn(&Written<'_>) + Sync)) -> Result
                     path: path.clone(),
                     message,
                 })?;
-            for (_, pixmap) in images {
-                paint::recycle(pixmap);
+            for (_, placed) in images {
+                paint::recycle(placed.pixmap);
             }
             let t = timers.add(2, t);
             // A placeholder may be in a folder name (`shot_##/frame.png`): each frame makes its own.

@@ -4,10 +4,13 @@ use super::rational_rate;
 use super::zlib_runs::RunDeflater;
 use tiny_skia::Pixmap;
 
-/// One image of an EXR file: its channel-name prefix (empty for the main RGBA) and its pixels.
+/// One image of an EXR file: its channel-name prefix (empty for the main RGBA), its pixels, and where
+/// their top-left corner lies in the frame. The first image is the whole frame (at (0, 0)); another
+/// may be smaller, every pixel of the frame outside it transparent (a cel alone: [`crate::paint::Placed`]).
 pub struct ExrLayer<'a> {
     pub prefix: String,
     pub pixmap: &'a Pixmap,
+    pub at: (u32, u32),
 }
 
 /// The sRGB transfer function inverted: 8-bit sRGB value → linear light, as f32 and as the half float
@@ -136,11 +139,12 @@ pub fn encode_exr_with(
 
     let first = layers.first().ok_or("no image to write")?;
     let (w, h) = (first.pixmap.width() as usize, first.pixmap.height() as usize);
-    if layers
-        .iter()
-        .any(|l| l.pixmap.width() as usize != w || l.pixmap.height() as usize != h)
-    {
-        return Err("the layers of an EXR frame differ in size".into());
+    let outside = |l: &ExrLayer<'_>| {
+        let (x, y) = (l.at.0 as usize, l.at.1 as usize);
+        x + l.pixmap.width() as usize > w || y + l.pixmap.height() as usize > h
+    };
+    if first.at != (0, 0) || layers.iter().any(outside) {
+        return Err("a layer of an EXR frame lies outside its first".into());
     }
     // Channels in the order the file stores them, by name: (name, layer, component R=0 G=1 B=2 A=3).
     let mut order: Vec<(String, usize, usize)> = Vec::with_capacity(layers.len() * 4);
@@ -353,7 +357,7 @@ fn zip_halves(
     for y in lines.clone() {
         for layer in layers {
             rows.push(runs_of_lines.len());
-            runs(layer, y, false, |_, end, value| {
+            runs(layer, width, y, false, |_, end, value| {
                 runs_of_lines.push((end as u32, value.map(|v| v as u16)));
             });
         }
@@ -389,8 +393,9 @@ fn zip_halves(
 /// goes. Opaque pixels (most of a film) come straight from a table, empty ones (most of a cel's
 /// layer) are zeros, and a run of equal pixels (flat colour) is converted once and written as a fill.
 fn convert_line(layers: &[ExrLayer<'_>], y: usize, slots: &[[usize; 4]], float: bool, stride: usize, line: &mut [u16]) {
+    let width = layers[0].pixmap.width() as usize;
     for (layer, slot) in layers.iter().zip(slots) {
-        runs(layer, y, float, |x, end, value| {
+        runs(layer, width, y, float, |x, end, value| {
             for (channel, v) in slot.iter().zip(value) {
                 let plane = &mut line[channel * stride..(channel + 1) * stride];
                 if float {
@@ -406,12 +411,42 @@ fn convert_line(layers: &[ExrLayer<'_>], y: usize, slots: &[[usize; 4]], float: 
     }
 }
 
-/// Line `y` of a layer as runs of equal pixels (flat colour, empty pixels), left to right:
-/// `each(start, end, samples)` with the run's samples converted once ([`linear_sample`]).
-fn runs(layer: &ExrLayer<'_>, y: usize, float: bool, mut each: impl FnMut(usize, usize, [u32; 4])) {
-    let width = layer.pixmap.width() as usize;
-    let pixels = &layer.pixmap.pixels()[y * width..(y + 1) * width];
-    super::pixel_runs(pixels, |x, end, p| each(x, end, linear_sample(p, float)));
+/// Line `y` of the frame in a layer as runs of equal pixels (flat colour, empty pixels), left to
+/// right across the frame's `width`: `each(start, end, samples)` with the run's samples converted
+/// once ([`linear_sample`]). The frame outside a placed layer is transparent: a line above or below
+/// it is one empty run, and the empty pixels either side of it join the layer's own empty runs at
+/// its edges, so the runs are those of the whole frame's line.
+fn runs(layer: &ExrLayer<'_>, width: usize, y: usize, float: bool, mut each: impl FnMut(usize, usize, [u32; 4])) {
+    let empty = tiny_skia::PremultipliedColorU8::TRANSPARENT;
+    let (left, top) = (layer.at.0 as usize, layer.at.1 as usize);
+    let inner = layer.pixmap.width() as usize;
+    let Some(row) = y.checked_sub(top).filter(|r| *r < layer.pixmap.height() as usize) else {
+        return each(0, width, linear_sample(empty, float));
+    };
+    let pixels = &layer.pixmap.pixels()[row * inner..(row + 1) * inner];
+    // The run not yet given: it may go on into the next one.
+    let (mut start, mut end, mut value) = (0, left, empty);
+    super::pixel_runs(pixels, |x, stop, p| {
+        // Runs within the layer's line are whole, so only its first can go on from the empty run
+        // before it.
+        if p == value {
+            end = left + stop;
+        } else {
+            if end > start {
+                each(start, end, linear_sample(value, float));
+            }
+            (start, end, value) = (left + x, left + stop, p);
+        }
+    });
+    if value == empty {
+        end = width;
+    } else {
+        each(start, end, linear_sample(value, float));
+        (start, end) = (end, width);
+    }
+    if end > start {
+        each(start, end, linear_sample(empty, float));
+    }
 }
 
 /// ZIP's predictor on one byte: its difference from the byte before it, plus 128.
@@ -470,16 +505,30 @@ mod tests {
         p
     }
 
+    /// Every compression.
+    const ALL: [ExrCompression; 8] = [
+        ExrCompression::None,
+        ExrCompression::Rle,
+        ExrCompression::Zips,
+        ExrCompression::Zip,
+        ExrCompression::Piz,
+        ExrCompression::Pxr24,
+        ExrCompression::B44,
+        ExrCompression::B44a,
+    ];
+
     /// Two layers: the main one and a prefixed one.
     fn two_layers<'a>(main: &'a Pixmap, other: &'a Pixmap, prefix: &str) -> [ExrLayer<'a>; 2] {
         [
             ExrLayer {
                 prefix: String::new(),
                 pixmap: main,
+                at: (0, 0),
             },
             ExrLayer {
                 prefix: prefix.into(),
                 pixmap: other,
+                at: (0, 0),
             },
         ]
     }
@@ -637,16 +686,79 @@ mod tests {
         let layers = [ExrLayer {
             prefix: String::new(),
             pixmap: &noise,
+            at: (0, 0),
         }];
         let image = decode(&encode_exr_with(&layers, 24.0, 0, true, ExrCompression::Zips).unwrap());
         assert_eq!(image.layer_data[0].channel_data.list.len(), 4);
     }
 
     #[test]
-    fn layers_of_another_size_or_the_same_name_are_refused() {
+    fn layers_outside_the_frame_or_of_the_same_name_are_refused() {
         let (a, small) = (pixmap(1), Pixmap::new(3, 3).unwrap());
-        let two = |p: &str, q| two_layers(&a, q, p);
-        assert!(encode_exr_with(&two("x", &small), 24.0, 0, false, ExrCompression::Zip).is_err());
-        assert!(encode_exr_with(&two("", &a), 24.0, 0, false, ExrCompression::Zip).is_err());
+        let placed = |first: (u32, u32), second: (u32, u32), prefix: &str| {
+            let mut layers = two_layers(&a, &small, prefix);
+            (layers[0].at, layers[1].at) = (first, second);
+            layers[0].pixmap = if first == (0, 0) { &a } else { &small };
+            encode_exr_with(&layers, 24.0, 0, false, ExrCompression::Zip)
+        };
+        assert!(placed((0, 0), (34, 38), "x").is_ok(), "in the corner");
+        assert!(placed((0, 0), (35, 0), "x").is_err(), "past the right edge");
+        assert!(placed((0, 0), (0, 39), "x").is_err(), "past the bottom");
+        assert!(
+            placed((1, 0), (0, 0), "x").is_err(),
+            "the first image is not the whole frame"
+        );
+        assert!(encode_exr_with(&two_layers(&a, &a, ""), 24.0, 0, false, ExrCompression::Zip).is_err());
+    }
+
+    /// A layer placed in the frame (transparent outside it) is written exactly as the whole frame's
+    /// image with those pixels would be, in every compression and both sample types: boxes inside,
+    /// against each edge, a line wide, and boxes whose edges are empty or coloured.
+    #[test]
+    fn a_placed_layer_is_written_as_the_whole_frame() {
+        let main = pixmap(3);
+        let (w, h) = (main.width(), main.height());
+        let source = pixmap(9);
+        let boxes = [
+            (5, 7, 15, 23),
+            (0, 0, 37, 41),
+            (0, 10, 8, 31),
+            (30, 2, 7, 39),
+            (12, 40, 9, 1),
+            (2, 0, 1, 1),
+        ];
+        for (i, &(left, top, bw, bh)) in boxes.iter().enumerate() {
+            let mut cut = Pixmap::new(bw, bh).unwrap();
+            let mut whole = Pixmap::new(w, h).unwrap();
+            for y in 0..bh {
+                for x in 0..bw {
+                    // Empty edges on some boxes, so empty runs join the frame's around them.
+                    let p = if i % 2 == 0 && (x == 0 || y == bh - 1) {
+                        PremultipliedColorU8::TRANSPARENT
+                    } else {
+                        source.pixels()[(y * w + x) as usize]
+                    };
+                    cut.pixels_mut()[(y * bw + x) as usize] = p;
+                    whole.pixels_mut()[((top + y) * w + left + x) as usize] = p;
+                }
+            }
+            let mut layers = two_layers(&main, &whole, "cel_c");
+            let as_whole = |compression, float| encode_exr_with(&layers, 24.0, 0, float, compression).unwrap();
+            let expected: Vec<_> = ALL
+                .iter()
+                .flat_map(|c| [as_whole(*c, false), as_whole(*c, true)])
+                .collect();
+            layers[1] = ExrLayer {
+                prefix: "cel_c".into(),
+                pixmap: &cut,
+                at: (left, top),
+            };
+            let as_placed = |compression, float| encode_exr_with(&layers, 24.0, 0, float, compression).unwrap();
+            let got: Vec<_> = ALL
+                .iter()
+                .flat_map(|c| [as_placed(*c, false), as_placed(*c, true)])
+                .collect();
+            assert!(expected == got, "box {i}");
+        }
     }
 }

@@ -26,10 +26,9 @@ pub use svg::{frame_svg, frame_svg_pass};
 
 use crate::frame::{self, Frame, Options};
 use crate::model::Sheet;
-use crate::paint::{self, Pass};
+use crate::paint::{self, Pass, Placed};
 use std::fmt;
 use std::path::{Path, PathBuf};
-use tiny_skia::Pixmap;
 
 /// A still-frame format: one file per frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -135,14 +134,20 @@ impl Format {
 
     /// What a frame is made of before it is encoded in this format: its pixels (the pass, and for EXR
     /// with `layers` the lines and surfaces passes and each cel alone, unoccluded on transparency, so a
-    /// compositor can re-stack them), or nothing for a vector format.
-    pub fn render(self, sheet: &Sheet, frame: &Frame, pass: Pass, settings: &Settings) -> Vec<(String, Pixmap)> {
+    /// compositor can re-stack them), or nothing for a vector format. The first image is the whole
+    /// frame; a layer on transparency is only the box its drawing can touch ([`paint::raster_placed`]).
+    pub fn render(self, sheet: &Sheet, frame: &Frame, pass: Pass, settings: &Settings) -> Vec<(String, Placed)> {
+        let whole = |pixmap| Placed {
+            pixmap,
+            left: 0,
+            top: 0,
+        };
         match self {
             Format::Svg => Vec::new(),
-            Format::Png => vec![(String::new(), paint::raster_with(frame, pass, settings.raster))],
+            Format::Png => vec![(String::new(), whole(paint::raster_with(frame, pass, settings.raster)))],
             Format::Exr => {
-                let raster = |frame: &Frame, pass| paint::raster_with(frame, pass, settings.raster);
-                let mut images = vec![(String::new(), raster(frame, pass))];
+                let raster = |frame: &Frame, pass| paint::raster_placed(frame, pass, settings.raster);
+                let mut images = vec![(String::new(), whole(paint::raster_with(frame, pass, settings.raster)))];
                 if settings.layers {
                     images.push(("lines".into(), raster(frame, Pass::Lines)));
                     images.push(("surfaces".into(), raster(frame, Pass::Surfaces)));
@@ -168,14 +173,14 @@ impl Format {
     pub fn encode(
         self,
         (sheet, frame, pass): (&Sheet, &Frame, Pass),
-        images: &[(String, Pixmap)],
+        images: &[(String, Placed)],
         settings: &Settings,
         out: &mut Vec<u8>,
     ) -> Result<(), String> {
         out.clear();
         match self {
             Format::Png => {
-                let (_, pixmap) = images.first().ok_or("no image to write")?;
+                let (_, Placed { pixmap, .. }) = images.first().ok_or("no image to write")?;
                 // An opaque background under everything makes every frame of the film opaque: RGB, the
                 // same for every frame of the sequence.
                 if frame.background.is_some_and(|c| c.a >= 1.0) {
@@ -188,9 +193,10 @@ impl Format {
             Format::Exr => {
                 let layers: Vec<ExrLayer<'_>> = images
                     .iter()
-                    .map(|(prefix, pixmap)| ExrLayer {
+                    .map(|(prefix, placed)| ExrLayer {
                         prefix: prefix.clone(),
-                        pixmap,
+                        pixmap: &placed.pixmap,
+                        at: (placed.left, placed.top),
                     })
                     .collect();
                 *out = encode_exr_with(&layers, sheet.film.rate, frame.number, settings.float, settings.exr)?;
@@ -284,7 +290,7 @@ impl fmt::Display for ExportError {
 /// (flat colour), rows repeating the row above, empty, opaque and partly covered pixels; `opaque`
 /// makes every pixel opaque.
 #[cfg(test)]
-pub(crate) fn test_pixmaps(count: usize, opaque: bool) -> Vec<Pixmap> {
+pub(crate) fn test_pixmaps(count: usize, opaque: bool) -> Vec<tiny_skia::Pixmap> {
     let mut state = 0x9e37_79b9_u32;
     let mut next = move || {
         state ^= state << 13;
@@ -295,7 +301,7 @@ pub(crate) fn test_pixmaps(count: usize, opaque: bool) -> Vec<Pixmap> {
     (0..count)
         .map(|_| {
             let (w, h) = (1 + next() % 40, 1 + next() % 24);
-            let mut p = Pixmap::new(w, h).expect("a small pixmap");
+            let mut p = tiny_skia::Pixmap::new(w, h).expect("a small pixmap");
             let w = w as usize;
             let mut previous = tiny_skia::PremultipliedColorU8::TRANSPARENT;
             for i in 0..p.pixels().len() {

@@ -8,7 +8,7 @@ mod raster;
 pub mod resample;
 pub mod vector;
 
-pub use raster::{Canvas, Pass, Raster, Skia, raster, raster_pass, raster_with, recycle};
+pub use raster::{Canvas, Pass, Placed, Raster, Skia, raster, raster_pass, raster_placed, raster_with, recycle};
 
 use crate::model::Rgba;
 use glam::DVec2;

@@ -74,6 +74,7 @@ pub fn check_frame(job: &VerifyJob<'_>, frame: u32, pixmap: &Pixmap) -> Result<F
                 let layers = [ExrLayer {
                     prefix: String::new(),
                     pixmap,
+                    at: (0, 0),
                 }];
                 export::encode_exr(&layers, job.sheet.film.rate, frame, false).map_err(|message| ExportError {
                     path: golden.clone(),

@@ -82,36 +82,164 @@ pub fn raster_with(frame: &Frame, pass: Pass, backend: Raster) -> Pixmap {
     }
 }
 
-thread_local! {
-    /// Pixmaps handed back by [`recycle`] on this worker, for the next frame of the same size: a new
-    /// 1080p pixmap is 8 MB of memory zeroed (or faulted in) only for vello's clear to paint over it.
-    static SPARE: std::cell::RefCell<Vec<Pixmap>> = const { std::cell::RefCell::new(Vec::new()) };
+/// A frame's pixels as a pixmap placed in the frame with its top-left corner at (`left`, `top`): every
+/// pixel of the frame outside it is transparent. A cel's layer alone on transparency is drawn so,
+/// only over the box its paint and ink can touch ([`raster_placed`]).
+pub struct Placed {
+    pub pixmap: Pixmap,
+    pub left: u32,
+    pub top: u32,
 }
 
-/// The most pixmaps a worker keeps for reuse: one frame's images with `--layers` and a few cels.
+/// Rasterises one pass of a frame, with vello, only over the box that what is drawn can touch when
+/// the frame has no background (a cel alone, for an EXR layer): the pixels are the same as those of
+/// [`raster_with`] in the box, and transparent outside it, but neither the raster nor the encoder
+/// spends anything on the empty rest. Otherwise the whole frame, as [`raster_with`] draws it.
+pub fn raster_placed(frame: &Frame, pass: Pass, backend: Raster) -> Placed {
+    let whole = Area {
+        left: 0,
+        top: 0,
+        width: frame.width,
+        height: frame.height,
+    };
+    match backend {
+        Raster::Vello if frame.background.is_none() => {
+            let area = painted_area(frame, pass).unwrap_or(Area {
+                width: 1,
+                height: 1,
+                ..whole
+            });
+            Placed {
+                pixmap: vello::raster_area(frame, pass, area),
+                left: area.left,
+                top: area.top,
+            }
+        }
+        _ => Placed {
+            pixmap: raster_with(frame, pass, backend),
+            left: 0,
+            top: 0,
+        },
+    }
+}
+
+/// A rectangle of a frame's pixels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Area {
+    left: u32,
+    top: u32,
+    width: u32,
+    height: u32,
+}
+
+/// How far outside the geometry anti-aliasing (and flattening round caps and joins into segments)
+/// may colour a pixel: one pixel is enough, two leave room.
+const AREA_MARGIN: f64 = 2.0;
+
+/// The pixels a pass of a frame can colour, from the very draws [`planes`] and [`overlays`] make:
+/// the bounding box of every painting fill, every stroke widened by half its width (round joins and
+/// caps stay within that of the polyline) and every dot, plus [`AREA_MARGIN`], within the frame.
+/// Erasing fills only take away, so they do not count. `None` when nothing would be coloured.
+fn painted_area(frame: &Frame, pass: Pass) -> Option<Area> {
+    let mut bounds = Bounds {
+        lo: DVec2::INFINITY,
+        hi: DVec2::NEG_INFINITY,
+    };
+    planes(&mut bounds, frame, pass);
+    overlays(&mut bounds, frame);
+    let size = DVec2::new(f64::from(frame.width), f64::from(frame.height));
+    let lo = (bounds.lo - AREA_MARGIN).floor().max(DVec2::ZERO);
+    let hi = (bounds.hi + AREA_MARGIN).ceil().min(size);
+    (lo.x < hi.x && lo.y < hi.y).then_some(Area {
+        left: lo.x as u32,
+        top: lo.y as u32,
+        width: (hi.x - lo.x) as u32,
+        height: (hi.y - lo.y) as u32,
+    })
+}
+
+/// A canvas that only gathers the bounding box of what would be coloured.
+struct Bounds {
+    lo: DVec2,
+    hi: DVec2,
+}
+
+impl Bounds {
+    fn take(&mut self, points: &[DVec2], reach: f64) {
+        if drawable(points) {
+            for p in points {
+                self.lo = self.lo.min(*p - reach);
+                self.hi = self.hi.max(*p + reach);
+            }
+        }
+    }
+}
+
+impl Canvas for Bounds {
+    fn fill(&mut self, points: &[DVec2], _: Rgba, erase: bool) {
+        if !erase {
+            self.take(points, 0.0);
+        }
+    }
+    fn stroke(&mut self, points: &[DVec2], _: bool, width: f32, _: Rgba) {
+        self.take(points, f64::from(width) / 2.0);
+    }
+    fn dot(&mut self, center: DVec2, radius: f32, _: Rgba) {
+        let r = f64::from(radius);
+        self.lo = self.lo.min(center - r);
+        self.hi = self.hi.max(center + r);
+    }
+}
+
+thread_local! {
+    /// Pixel buffers handed back by [`recycle`] on this worker, for the next frame's images: a new
+    /// 1080p pixmap is 8 MB of memory zeroed (or faulted in) only for vello's clear to paint over it.
+    /// With the size of the frames they serve: a worker holds buffers of one frame size at most.
+    static SPARE: std::cell::RefCell<(usize, Vec<Vec<u8>>)> = const { std::cell::RefCell::new((0, Vec::new())) };
+}
+
+/// The most buffers a worker keeps for reuse: one frame's images with `--layers` and a few cels.
 const SPARE_PIXMAPS: usize = 8;
 
 /// Hands a frame's pixmap back once it is encoded, so the next frame rasterised on this thread can
-/// reuse its memory. Its pixels are not kept: a reused pixmap is cleared by the raster. Spare pixmaps
-/// of another size (an earlier scene's) are let go, so a worker never holds more than one frame size.
+/// reuse its memory. Its pixels are not kept: a reused buffer is cleared by the raster. A buffer
+/// larger than the frames the worker now draws (an earlier scene's) is let go.
 pub fn recycle(pixmap: Pixmap) {
-    SPARE.with_borrow_mut(|spare| {
-        spare.retain(|p| (p.width(), p.height()) == (pixmap.width(), pixmap.height()));
-        if spare.len() < SPARE_PIXMAPS {
-            spare.push(pixmap);
+    let buffer = pixmap.take();
+    SPARE.with_borrow_mut(|(frame, spare)| {
+        if buffer.capacity() <= *frame && spare.len() < SPARE_PIXMAPS {
+            spare.push(buffer);
         }
     });
 }
 
-/// A pixmap of the size, recycled where one is spare (holding old pixels: the caller clears every
-/// pixel), new otherwise.
-fn spare_pixmap(width: u32, height: u32) -> Pixmap {
-    SPARE
-        .with_borrow_mut(|spare| {
-            let i = spare.iter().position(|p| (p.width(), p.height()) == (width, height))?;
-            Some(spare.swap_remove(i))
-        })
-        .unwrap_or_else(|| Pixmap::new(width, height).expect("sheet guarantees a valid frame size"))
+/// A pixmap of `width` × `height` for a frame of `frame` bytes, in a recycled buffer where one is
+/// spare (holding old pixels: the caller clears every pixel), new otherwise. The smallest spare that
+/// holds it is taken, and of those the longest (growing a buffer writes zeros): a buffer once cut to
+/// a cel's box is the last a whole frame gets. A frame of another size lets every spare go.
+fn spare_pixmap(width: u32, height: u32, frame: usize) -> Pixmap {
+    let size = tiny_skia::IntSize::from_wh(width, height).expect("sheet guarantees a valid frame size");
+    let len = 4 * width as usize * height as usize;
+    let buffer = SPARE.with_borrow_mut(|(serves, spare)| {
+        if *serves != frame {
+            *serves = frame;
+            spare.clear();
+        }
+        let fits = spare.iter().enumerate().filter(|(_, b)| b.capacity() >= len);
+        let i = fits
+            .min_by_key(|(_, b)| (b.capacity(), std::cmp::Reverse(b.len())))
+            .map(|(i, _)| i)?;
+        Some(spare.swap_remove(i))
+    });
+    let mut buffer = buffer.unwrap_or_default();
+    // Growing within the capacity writes zeros only past the old length; shrinking writes nothing.
+    buffer.resize(len, 0);
+    Pixmap::from_vec(buffer, size).expect("a buffer of the pixmap's length")
+}
+
+/// [`spare_pixmap`] for a whole frame.
+fn spare_frame(width: u32, height: u32) -> Pixmap {
+    spare_pixmap(width, height, 4 * width as usize * height as usize)
 }
 
 /// Whether the pass erases (the lines pass, or occluders): hiding without painting removes what lies
@@ -245,12 +373,22 @@ cel only {{ key 0 a }}
                 for backend in [Raster::TinySkia, Raster::Vello] {
                     for pass in [Pass::Composite, Pass::Lines, Pass::Surfaces] {
                         let fresh = raster_with(&frame, pass, backend);
-                        let mut old = Pixmap::new(41, 30).unwrap();
-                        old.fill(tiny_skia::Color::from_rgba8(250, 10, 10, 200));
-                        recycle(old);
+                        let placed = raster_placed(&frame, pass, backend);
+                        for _ in 0..2 {
+                            let mut old = Pixmap::new(41, 30).unwrap();
+                            old.fill(tiny_skia::Color::from_rgba8(250, 10, 10, 200));
+                            recycle(old);
+                        }
                         let reused = raster_with(&frame, pass, backend);
-                        assert_eq!(SPARE.with_borrow(Vec::len), 0, "the spare was taken");
+                        let reused_placed = raster_placed(&frame, pass, backend);
+                        assert_eq!(SPARE.with_borrow(|s| s.1.len()), 0, "the spares were taken");
                         assert!(fresh.data() == reused.data(), "{background} {backend:?} {pass:?}");
+                        assert!(
+                            placed.pixmap.data() == reused_placed.pixmap.data(),
+                            "{background} {backend:?} {pass:?}"
+                        );
+                        recycle(reused);
+                        recycle(reused_placed.pixmap);
                     }
                 }
             }
@@ -259,23 +397,78 @@ cel only {{ key 0 a }}
         .unwrap();
     }
 
-    /// A worker keeps at most [`SPARE_PIXMAPS`] pixmaps, all of the last size handed back, and a
-    /// recycled pixmap is reused for its size only.
+    /// A worker keeps at most [`SPARE_PIXMAPS`] buffers, none larger than the frames it draws; the
+    /// smallest spare that holds a pixmap is taken for it, and a frame of another size lets every spare
+    /// go.
     #[test]
-    fn recycled_pixmaps_are_bounded_and_of_one_size() {
+    fn recycled_buffers_are_bounded_and_of_one_frame_size() {
         std::thread::spawn(|| {
+            let count = || SPARE.with_borrow(|s| s.1.len());
+            assert_eq!(spare_frame(4, 3).width(), 4, "a new pixmap: no spares yet");
             for _ in 0..SPARE_PIXMAPS + 3 {
                 recycle(Pixmap::new(4, 3).unwrap());
             }
-            assert_eq!(SPARE.with_borrow(Vec::len), SPARE_PIXMAPS);
+            assert_eq!(count(), SPARE_PIXMAPS);
             recycle(Pixmap::new(5, 5).unwrap());
-            assert_eq!(SPARE.with_borrow(Vec::len), 1, "the other size is let go");
-            assert_eq!(spare_pixmap(4, 3).width(), 4);
-            assert_eq!(SPARE.with_borrow(Vec::len), 1, "a new pixmap for a size with no spare");
-            assert_eq!(spare_pixmap(5, 5).width(), 5);
-            assert_eq!(SPARE.with_borrow(Vec::len), 0);
+            assert_eq!(count(), SPARE_PIXMAPS, "a buffer larger than the frame is let go");
+            let small = spare_pixmap(2, 1, 48);
+            assert_eq!((small.width(), small.height()), (2, 1));
+            assert_eq!(count(), SPARE_PIXMAPS - 1);
+            recycle(small);
+            // Every spare holds 4 x 3, but the 2 x 1's buffer would have to be grown: it goes last.
+            for _ in 0..SPARE_PIXMAPS - 1 {
+                assert_eq!(spare_frame(4, 3).data().len(), 48);
+            }
+            assert_eq!(SPARE.with_borrow(|s| s.1[0].len()), 8, "the 2 x 1's buffer is left");
+            assert_eq!(spare_frame(5, 5).width(), 5);
+            assert_eq!(count(), 0, "another frame size lets the spares go");
         })
         .join()
         .unwrap();
+    }
+
+    /// The box a pass can colour holds every coloured pixel of the whole frame's raster: fills, wide
+    /// strokes with round caps, and skeleton overlays' dots, near and over the frame's edges; nothing
+    /// drawn is no box.
+    #[test]
+    fn the_painted_area_holds_every_coloured_pixel() {
+        let text = r#"film "x" { size 90 x 60 rate 24 frames 1 background none }
+drawing a { fill (30,20) (50,22) (44,40) color #c848  stroke (10,50) (40,48) width 9 color #246 }
+drawing b { stroke (70,-3) (95,30) width 4 color #a22  fill (60,5) (66,5) (66,11) color #0f0 }
+drawing bar { stroke (0, 30) (0, 50) width 2 color #000 }
+skeleton rest { core (45,50) (45,30)  plus (40,50) (40,30)  minus (50,50) (50,30) }
+control moves {
+  key 0 { core (45,50) (60,38)  plus (41,47) (56,35)  minus (49,53) (64,41) }
+}
+cel low { key 0 a }
+cel high { key 0 b }
+cel bound skeleton rest control moves { key 0 bar }
+"#;
+        let checked = crate::check("x.dope", text);
+        let sheet = checked.sheet.unwrap_or_else(|| panic!("{:?}", checked.diagnostics));
+        let options = crate::frame::Options {
+            skeletons: true,
+            ..crate::frame::Options::RENDER
+        };
+        let frame = crate::frame::frame_with(&sheet, 0, options);
+        assert!(frame.planes.iter().any(|p| p.skeleton.is_some()));
+        for pass in [Pass::Composite, Pass::Lines, Pass::Surfaces] {
+            let whole = raster_with(&frame, pass, Raster::Vello);
+            let area = painted_area(&frame, pass).expect("something is drawn");
+            for (i, p) in whole.pixels().iter().enumerate() {
+                let (x, y) = ((i % 90) as u32, (i / 90) as u32);
+                let inside =
+                    (area.left..area.left + area.width).contains(&x) && (area.top..area.top + area.height).contains(&y);
+                assert!(inside || p.alpha() == 0, "{pass:?}: ({x}, {y}) outside {area:?}");
+            }
+        }
+        let nothing = crate::frame::Frame {
+            planes: Vec::new(),
+            ..frame
+        };
+        assert_eq!(painted_area(&nothing, Pass::Composite), None);
+        let placed = raster_placed(&nothing, Pass::Composite, Raster::Vello);
+        assert_eq!((placed.pixmap.width(), placed.pixmap.height()), (1, 1));
+        assert_eq!(placed.pixmap.pixels()[0].alpha(), 0);
     }
 }

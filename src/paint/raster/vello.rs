@@ -7,7 +7,7 @@
 //! which rounds some anti-aliased pixels a level differently, so an erasing pass keeps one such draw
 //! even when all its erases were of an empty canvas ([`Canvas::erase_left_out`]).
 
-use super::{Canvas, Pass, drawable, overlays, planes};
+use super::{Area, Canvas, Pass, drawable, overlays, planes};
 use crate::frame::Frame;
 use crate::model::Rgba;
 use glam::DVec2;
@@ -107,7 +107,14 @@ impl Canvas for Vello {
 }
 
 pub(super) fn raster(frame: &Frame, pass: Pass) -> Pixmap {
-    raster_at(frame, pass, level())
+    raster_at(frame, pass, level(), None)
+}
+
+/// The pixels of `area` of the frame, drawn as the whole frame would be: vello's scene is the whole
+/// frame, and rasterising it at an offset into a pixmap of the area's size fills only the area's
+/// wide tiles, with the same bytes (a unit test below compares them).
+pub(super) fn raster_area(frame: &Frame, pass: Pass, area: Area) -> Pixmap {
+    raster_at(frame, pass, level(), Some(area))
 }
 
 thread_local! {
@@ -115,11 +122,16 @@ thread_local! {
     static CONTEXT: std::cell::RefCell<Option<Vello>> = const { std::cell::RefCell::new(None) };
 }
 
-fn raster_at(frame: &Frame, pass: Pass, level: Level) -> Pixmap {
+fn raster_at(frame: &Frame, pass: Pass, level: Level, area: Option<Area>) -> Pixmap {
     // The sheet keeps frames within 16384 pixels a side.
     let (w, h) = (frame.width as u16, frame.height as u16);
     // vello's `TargetInit::Clear` paints every pixel, so a recycled pixmap's old pixels never show.
-    let mut pixmap = super::spare_pixmap(frame.width, frame.height);
+    let frame_bytes = 4 * frame.width as usize * frame.height as usize;
+    let mut pixmap = match area {
+        Some(a) => super::spare_pixmap(a.width, a.height, frame_bytes),
+        None => super::spare_frame(frame.width, frame.height),
+    };
+    let offset = area.map_or((0, 0), |a| (-(a.left as i32), -(a.top as i32)));
     CONTEXT.with_borrow_mut(|slot| {
         let fits = slot.as_ref().is_some_and(|c| {
             (c.ctx.width(), c.ctx.height()) == (w, h)
@@ -137,18 +149,18 @@ fn raster_at(frame: &Frame, pass: Pass, level: Level) -> Pixmap {
                 erases: false,
             }),
         };
-        draw(canvas, frame, pass, &mut pixmap);
+        draw(canvas, frame, pass, &mut pixmap, offset);
     });
     pixmap
 }
 
-fn draw(canvas: &mut Vello, frame: &Frame, pass: Pass, pixmap: &mut Pixmap) {
-    let (w, h) = (frame.width as u16, frame.height as u16);
+fn draw(canvas: &mut Vello, frame: &Frame, pass: Pass, pixmap: &mut Pixmap, offset: (i32, i32)) {
+    let (w, h) = (pixmap.width() as u16, pixmap.height() as u16);
     canvas.ctx.set_fill_rule(Fill::NonZero);
     planes(canvas, frame, pass);
     overlays(canvas, frame);
     canvas.ctx.flush();
-    let target = PixmapMut::new(w, h, pixmap.data_mut()).expect("a pixmap of the frame's size");
+    let target = PixmapMut::new(w, h, pixmap.data_mut()).expect("a pixmap of its own size");
     let background = frame.background.map_or(AlphaColor::TRANSPARENT, paint);
     canvas.ctx.render_with(
         target,
@@ -156,6 +168,7 @@ fn draw(canvas: &mut Vello, frame: &Frame, pass: Pass, pixmap: &mut Pixmap) {
         RasterizerSettings {
             render_mode: RenderMode::OptimizeSpeed,
             target_init: TargetInit::Clear(background),
+            offset,
             ..RasterizerSettings::default()
         },
     );
@@ -228,11 +241,11 @@ mod tests {
         for (name, frame, pass) in frames() {
             let pinned = raster(&frame, pass);
             assert!(
-                pinned.data() == raster_at(&frame, pass, Level::baseline()).data(),
+                pinned.data() == raster_at(&frame, pass, Level::baseline(), None).data(),
                 "{name}: raster is not the baseline level's"
             );
             for (level, l) in &levels {
-                let other = raster_at(&frame, pass, *l);
+                let other = raster_at(&frame, pass, *l, None);
                 let max = pinned
                     .data()
                     .iter()
@@ -247,6 +260,46 @@ mod tests {
         eprintln!("{hashes:#x?}");
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
         assert_eq!(hashes, RECORDED.map(|(n, h)| (n.to_string(), h)).to_vec());
+    }
+
+    /// A cel alone on transparency rasterised over its painted box only has, in the box, the very
+    /// bytes of the whole frame's raster, and the whole frame is empty outside it: the reference
+    /// film's cels at five frames, in every pass (the lines pass erases through vello's blend layer).
+    #[test]
+    fn a_placed_raster_has_the_whole_frames_bytes() {
+        let text = include_str!("../../../scenes/reference.dope");
+        let sheet = crate::check("scenes/reference.dope", text).sheet.expect("valid scene");
+        let mut cropped = 0;
+        for number in [0, 60, 118, 180, 239] {
+            for index in 0..sheet.cels.len() {
+                let only = [index];
+                let options = crate::frame::Options {
+                    only: Some(&only),
+                    ..crate::frame::Options::RENDER
+                };
+                let mut alone = crate::frame::frame_with(&sheet, number, options);
+                alone.background = None;
+                for pass in [Pass::Composite, Pass::Lines, Pass::Surfaces] {
+                    let whole = raster(&alone, pass);
+                    let placed = super::super::raster_placed(&alone, pass, super::super::Raster::Vello);
+                    let (w, left, top) = (alone.width as usize, placed.left as usize, placed.top as usize);
+                    let inner = placed.pixmap.width() as usize;
+                    cropped += usize::from(inner * (placed.pixmap.height() as usize) < whole.pixels().len());
+                    for (y, row) in whole.pixels().chunks_exact(w).enumerate() {
+                        let got = placed.pixmap.pixels().chunks_exact(inner).nth(y.wrapping_sub(top));
+                        for (x, p) in row.iter().enumerate() {
+                            let inside = got.and_then(|g| g.get(x.wrapping_sub(left)));
+                            let want = inside.copied().unwrap_or(tiny_skia::PremultipliedColorU8::TRANSPARENT);
+                            assert!(*p == want, "frame {number} cel {index} {pass:?} at ({x}, {y})");
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            cropped >= 20,
+            "the character and the tube are drawn over boxes: {cropped}"
+        );
     }
 
     /// The pinned level's bytes on x86-64 (SSE2), recorded on the machine the README's numbers come from.
