@@ -252,11 +252,7 @@ fn encode_exr_one_thread(bencher: Bencher, compression: &str) {
         .collect();
     bencher.counter(ItemsCount::new(pixmaps.len())).bench_local(|| {
         for (n, p) in pixmaps.iter().enumerate() {
-            let layers = [export::ExrLayer {
-                prefix: String::new(),
-                pixmap: p,
-                at: (0, 0),
-            }];
+            let layers = [export::ExrLayer::of("", p)];
             black_box(export::encode_exr_with(&layers, 24.0, n as u32, false, compression).expect("encode"));
         }
     });

@@ -385,10 +385,13 @@ pub struct Look {
 impl Look {
     /// About how many bytes one worker holds while it renders and encodes a frame of `sheet` to
     /// `format` with this look: the raster (4 bytes a pixel) and its encode buffer (2 more) for PNG and
-    /// SVG; for EXR, per layer (the composite, and with `--layers` the two passes and each cel) the
-    /// raster and its RGBA channels (2 or 4 bytes each). The peaks measured at 8192 x 8192 lie just
-    /// under it: PNG ~265 MB (estimate 403 MB), EXR `--layers --float` with 4 cels ~8.7 GB (estimate
-    /// 9.4 GB). Geometry is small beside it.
+    /// SVG; for EXR, per layer (the composite, and with `--layers` the two passes and each cel) 4 bytes
+    /// a pixel and its RGBA channels (2 or 4 bytes each). The peak measured at 8192 x 8192 for PNG lies
+    /// just under it (~265 MB, estimate 403 MB). EXR holds less than it says since layers are kept as
+    /// runs and only one raster at a time: the reference film with `--layers` peaks at 20 MiB (31 with
+    /// `--float`) for one worker against an estimate of 142 MiB (237), where whole rasters per layer
+    /// peaked at 59 (72). A layer's runs could exceed 4 bytes a pixel only for noise (8 bytes a run).
+    /// Geometry is small beside it.
     pub fn frame_bytes(&self, sheet: &Sheet, format: export::Format) -> u64 {
         let pixels = u64::from(sheet.film.width) * u64::from(sheet.film.height);
         match format {
@@ -588,8 +591,8 @@ pub fn render(job: &Job<'_>, on_frame: &(dyn Fn(&Written<'_>) + Sync)) -> Result
                     path: path.clone(),
                     message,
                 })?;
-            for (_, placed) in images {
-                paint::recycle(placed.pixmap);
+            if let export::Rendered::Pixels(pixmap) = images {
+                paint::recycle(pixmap);
             }
             let t = timers.add(2, t);
             // A placeholder may be in a folder name (`shot_##/frame.png`): each frame makes its own.

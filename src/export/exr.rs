@@ -1,16 +1,25 @@
 //! OpenEXR frames: linear light, premultiplied alpha, half (or f32) floats, ZIP, layers.
 
+use super::Runs;
 use super::rational_rate;
 use super::zlib_runs::RunDeflater;
 use tiny_skia::Pixmap;
 
-/// One image of an EXR file: its channel-name prefix (empty for the main RGBA), its pixels, and where
-/// their top-left corner lies in the frame. The first image is the whole frame (at (0, 0)); another
-/// may be smaller, every pixel of the frame outside it transparent (a cel alone: [`crate::paint::Placed`]).
-pub struct ExrLayer<'a> {
+/// One image of an EXR file: its channel-name prefix (empty for the main RGBA) and its pixels, as
+/// runs ([`Runs`]: taken from each image as soon as it is rasterised).
+pub struct ExrLayer {
     pub prefix: String,
-    pub pixmap: &'a Pixmap,
-    pub at: (u32, u32),
+    pub runs: Runs,
+}
+
+impl ExrLayer {
+    /// A layer of a whole frame's pixmap.
+    pub fn of(prefix: impl Into<String>, pixmap: &Pixmap) -> ExrLayer {
+        ExrLayer {
+            prefix: prefix.into(),
+            runs: Runs::whole(pixmap),
+        }
+    }
 }
 
 /// The sRGB transfer function inverted: 8-bit sRGB value → linear light, as f32 and as the half float
@@ -73,7 +82,7 @@ fn linear(p: tiny_skia::PremultipliedColorU8) -> [f32; 4] {
 /// `R G B A` for the first image and `PREFIX.R …` for the others (the layer naming Nuke, Blender and
 /// DaVinci Resolve read). The header holds the frame rate (`framesPerSecond`), the frame number
 /// (`frameNumber`) and, for integer rates up to 30, a SMPTE time code.
-pub fn encode_exr(layers: &[ExrLayer<'_>], rate: f64, frame: u32, float: bool) -> Result<Vec<u8>, String> {
+pub fn encode_exr(layers: &[ExrLayer], rate: f64, frame: u32, float: bool) -> Result<Vec<u8>, String> {
     encode_exr_with(layers, rate, frame, float, ExrCompression::Zip)
 }
 
@@ -124,7 +133,7 @@ impl ExrCompression {
 /// the header and offset table. Every sample reads back exactly (unit test with the exr crate's
 /// reader).
 pub fn encode_exr_with(
-    layers: &[ExrLayer<'_>],
+    layers: &[ExrLayer],
     rate: f64,
     frame: u32,
     float: bool,
@@ -138,13 +147,12 @@ pub fn encode_exr_with(
     use exr::prelude::*;
 
     let first = layers.first().ok_or("no image to write")?;
-    let (w, h) = (first.pixmap.width() as usize, first.pixmap.height() as usize);
-    let outside = |l: &ExrLayer<'_>| {
-        let (x, y) = (l.at.0 as usize, l.at.1 as usize);
-        x + l.pixmap.width() as usize > w || y + l.pixmap.height() as usize > h
-    };
-    if first.at != (0, 0) || layers.iter().any(outside) {
-        return Err("a layer of an EXR frame lies outside its first".into());
+    let (w, h) = (first.runs.width() as usize, first.runs.height() as usize);
+    if layers
+        .iter()
+        .any(|l| l.runs.width() as usize != w || l.runs.height() as usize != h)
+    {
+        return Err("the layers of an EXR frame differ in size".into());
     }
     // Channels in the order the file stores them, by name: (name, layer, component R=0 G=1 B=2 A=3).
     let mut order: Vec<(String, usize, usize)> = Vec::with_capacity(layers.len() * 4);
@@ -344,20 +352,20 @@ fn deflate(split: &[u8], deflated: &mut Vec<u8>) -> Option<Vec<u8>> {
 /// `deflater` are kept across a file's blocks: each line's runs for each layer (where each run ends,
 /// and its four samples), where each of those lists starts, and the deflater's buffers.
 fn zip_halves(
-    layers: &[ExrLayer<'_>],
+    layers: &[ExrLayer],
     lines: std::ops::Range<usize>,
     sources: &[(usize, usize)],
     runs_of_lines: &mut Vec<(u32, [u16; 4])>,
     rows: &mut Vec<usize>,
     deflater: &mut RunDeflater,
 ) -> Option<Vec<u8>> {
-    let width = layers[0].pixmap.width() as usize;
+    let width = layers[0].runs.width() as usize;
     runs_of_lines.clear();
     rows.clear();
     for y in lines.clone() {
         for layer in layers {
             rows.push(runs_of_lines.len());
-            runs(layer, width, y, false, |_, end, value| {
+            runs(layer, y, false, |_, end, value| {
                 runs_of_lines.push((end as u32, value.map(|v| v as u16)));
             });
         }
@@ -392,10 +400,9 @@ fn zip_halves(
 /// low and high 16 bits are stored as two samples). `slots[layer][component]` is where each channel
 /// goes. Opaque pixels (most of a film) come straight from a table, empty ones (most of a cel's
 /// layer) are zeros, and a run of equal pixels (flat colour) is converted once and written as a fill.
-fn convert_line(layers: &[ExrLayer<'_>], y: usize, slots: &[[usize; 4]], float: bool, stride: usize, line: &mut [u16]) {
-    let width = layers[0].pixmap.width() as usize;
+fn convert_line(layers: &[ExrLayer], y: usize, slots: &[[usize; 4]], float: bool, stride: usize, line: &mut [u16]) {
     for (layer, slot) in layers.iter().zip(slots) {
-        runs(layer, width, y, float, |x, end, value| {
+        runs(layer, y, float, |x, end, value| {
             for (channel, v) in slot.iter().zip(value) {
                 let plane = &mut line[channel * stride..(channel + 1) * stride];
                 if float {
@@ -411,41 +418,13 @@ fn convert_line(layers: &[ExrLayer<'_>], y: usize, slots: &[[usize; 4]], float: 
     }
 }
 
-/// Line `y` of the frame in a layer as runs of equal pixels (flat colour, empty pixels), left to
-/// right across the frame's `width`: `each(start, end, samples)` with the run's samples converted
-/// once ([`linear_sample`]). The frame outside a placed layer is transparent: a line above or below
-/// it is one empty run, and the empty pixels either side of it join the layer's own empty runs at
-/// its edges, so the runs are those of the whole frame's line.
-fn runs(layer: &ExrLayer<'_>, width: usize, y: usize, float: bool, mut each: impl FnMut(usize, usize, [u32; 4])) {
-    let empty = tiny_skia::PremultipliedColorU8::TRANSPARENT;
-    let (left, top) = (layer.at.0 as usize, layer.at.1 as usize);
-    let inner = layer.pixmap.width() as usize;
-    let Some(row) = y.checked_sub(top).filter(|r| *r < layer.pixmap.height() as usize) else {
-        return each(0, width, linear_sample(empty, float));
-    };
-    let pixels = &layer.pixmap.pixels()[row * inner..(row + 1) * inner];
-    // The run not yet given: it may go on into the next one.
-    let (mut start, mut end, mut value) = (0, left, empty);
-    super::pixel_runs(pixels, |x, stop, p| {
-        // Runs within the layer's line are whole, so only its first can go on from the empty run
-        // before it.
-        if p == value {
-            end = left + stop;
-        } else {
-            if end > start {
-                each(start, end, linear_sample(value, float));
-            }
-            (start, end, value) = (left + x, left + stop, p);
-        }
-    });
-    if value == empty {
-        end = width;
-    } else {
-        each(start, end, linear_sample(value, float));
-        (start, end) = (end, width);
-    }
-    if end > start {
-        each(start, end, linear_sample(empty, float));
+/// Line `y` of a layer as runs of equal pixels (flat colour, empty pixels), left to right:
+/// `each(start, end, samples)` with the run's samples converted once ([`linear_sample`]).
+fn runs(layer: &ExrLayer, y: usize, float: bool, mut each: impl FnMut(usize, usize, [u32; 4])) {
+    let mut x = 0;
+    for &(end, p) in layer.runs.row(y) {
+        each(x, end as usize, linear_sample(p, float));
+        x = end as usize;
     }
 }
 
@@ -518,19 +497,8 @@ mod tests {
     ];
 
     /// Two layers: the main one and a prefixed one.
-    fn two_layers<'a>(main: &'a Pixmap, other: &'a Pixmap, prefix: &str) -> [ExrLayer<'a>; 2] {
-        [
-            ExrLayer {
-                prefix: String::new(),
-                pixmap: main,
-                at: (0, 0),
-            },
-            ExrLayer {
-                prefix: prefix.into(),
-                pixmap: other,
-                at: (0, 0),
-            },
-        ]
+    fn two_layers(main: &Pixmap, other: &Pixmap, prefix: &str) -> [ExrLayer; 2] {
+        [ExrLayer::of("", main), ExrLayer::of(prefix, other)]
     }
 
     fn decode(bytes: &[u8]) -> FlatImage {
@@ -546,12 +514,12 @@ mod tests {
 
     /// The red channel of the second of two layers (prefixed, so last in the file's order) reads back
     /// as its halves, exactly.
-    fn assert_second_red_reads_back(layers: &[ExrLayer<'_>; 2], compression: ExrCompression, what: &str) {
+    fn assert_second_red_reads_back(layers: &[ExrLayer; 2], second: &Pixmap, compression: ExrCompression, what: &str) {
         let image = decode(&encode_exr_with(layers, 24.0, 0, false, compression).unwrap());
         let channels = &image.layer_data[0].channel_data.list;
         assert_eq!(channels.len(), 8, "{what}");
         let got: Vec<f32> = channels[7].sample_data.values_as_f32().collect();
-        let want: Vec<f32> = linear_premultiplied(layers[1].pixmap)[0]
+        let want: Vec<f32> = linear_premultiplied(second)[0]
             .iter()
             .map(|v| f16::from_f32(*v).to_f32())
             .collect();
@@ -645,7 +613,7 @@ mod tests {
                 assert_eq!(got, &want[..], "pair {i}, lines {lines:?}");
             }
             if i < 40 {
-                assert_second_red_reads_back(&layers, ExrCompression::Zip, &format!("pair {i}"));
+                assert_second_red_reads_back(&layers, &b, ExrCompression::Zip, &format!("pair {i}"));
             }
         }
     }
@@ -682,83 +650,50 @@ mod tests {
             .is_none(),
             "two pixels do not shrink as runs"
         );
-        assert_second_red_reads_back(&noisy, ExrCompression::Zips, "stored halves");
-        let layers = [ExrLayer {
-            prefix: String::new(),
-            pixmap: &noise,
-            at: (0, 0),
-        }];
+        assert_second_red_reads_back(&noisy, &tiny, ExrCompression::Zips, "stored halves");
+        let layers = [ExrLayer::of("", &noise)];
         let image = decode(&encode_exr_with(&layers, 24.0, 0, true, ExrCompression::Zips).unwrap());
         assert_eq!(image.layer_data[0].channel_data.list.len(), 4);
     }
 
     #[test]
-    fn layers_outside_the_frame_or_of_the_same_name_are_refused() {
+    fn layers_of_another_size_or_the_same_name_are_refused() {
         let (a, small) = (pixmap(1), Pixmap::new(3, 3).unwrap());
-        let placed = |first: (u32, u32), second: (u32, u32), prefix: &str| {
-            let mut layers = two_layers(&a, &small, prefix);
-            (layers[0].at, layers[1].at) = (first, second);
-            layers[0].pixmap = if first == (0, 0) { &a } else { &small };
-            encode_exr_with(&layers, 24.0, 0, false, ExrCompression::Zip)
-        };
-        assert!(placed((0, 0), (34, 38), "x").is_ok(), "in the corner");
-        assert!(placed((0, 0), (35, 0), "x").is_err(), "past the right edge");
-        assert!(placed((0, 0), (0, 39), "x").is_err(), "past the bottom");
-        assert!(
-            placed((1, 0), (0, 0), "x").is_err(),
-            "the first image is not the whole frame"
-        );
-        assert!(encode_exr_with(&two_layers(&a, &a, ""), 24.0, 0, false, ExrCompression::Zip).is_err());
+        let two = |p: &str, q| two_layers(&a, q, p);
+        assert!(encode_exr_with(&two("x", &small), 24.0, 0, false, ExrCompression::Zip).is_err());
+        assert!(encode_exr_with(&two("", &a), 24.0, 0, false, ExrCompression::Zip).is_err());
     }
 
-    /// A layer placed in the frame (transparent outside it) is written exactly as the whole frame's
-    /// image with those pixels would be, in every compression and both sample types: boxes inside,
-    /// against each edge, a line wide, and boxes whose edges are empty or coloured.
+    /// A cel placed in the frame (transparent outside it) is written exactly as the whole frame's
+    /// image with its pixels, in every compression and both sample types.
     #[test]
     fn a_placed_layer_is_written_as_the_whole_frame() {
         let main = pixmap(3);
         let (w, h) = (main.width(), main.height());
+        let (left, top, bw, bh) = (5, 7, 15, 23);
         let source = pixmap(9);
-        let boxes = [
-            (5, 7, 15, 23),
-            (0, 0, 37, 41),
-            (0, 10, 8, 31),
-            (30, 2, 7, 39),
-            (12, 40, 9, 1),
-            (2, 0, 1, 1),
-        ];
-        for (i, &(left, top, bw, bh)) in boxes.iter().enumerate() {
-            let mut cut = Pixmap::new(bw, bh).unwrap();
-            let mut whole = Pixmap::new(w, h).unwrap();
-            for y in 0..bh {
-                for x in 0..bw {
-                    // Empty edges on some boxes, so empty runs join the frame's around them.
-                    let p = if i % 2 == 0 && (x == 0 || y == bh - 1) {
-                        PremultipliedColorU8::TRANSPARENT
-                    } else {
-                        source.pixels()[(y * w + x) as usize]
-                    };
-                    cut.pixels_mut()[(y * bw + x) as usize] = p;
-                    whole.pixels_mut()[((top + y) * w + left + x) as usize] = p;
-                }
+        let mut cut = Pixmap::new(bw, bh).unwrap();
+        let mut whole = Pixmap::new(w, h).unwrap();
+        for y in 0..bh {
+            for x in 0..bw {
+                let p = source.pixels()[(y * w + x) as usize];
+                cut.pixels_mut()[(y * bw + x) as usize] = p;
+                whole.pixels_mut()[((top + y) * w + left + x) as usize] = p;
             }
-            let mut layers = two_layers(&main, &whole, "cel_c");
-            let as_whole = |compression, float| encode_exr_with(&layers, 24.0, 0, float, compression).unwrap();
-            let expected: Vec<_> = ALL
-                .iter()
-                .flat_map(|c| [as_whole(*c, false), as_whole(*c, true)])
-                .collect();
-            layers[1] = ExrLayer {
+        }
+        let as_whole = two_layers(&main, &whole, "cel_c");
+        let placed = [
+            ExrLayer::of("", &main),
+            ExrLayer {
                 prefix: "cel_c".into(),
-                pixmap: &cut,
-                at: (left, top),
-            };
-            let as_placed = |compression, float| encode_exr_with(&layers, 24.0, 0, float, compression).unwrap();
-            let got: Vec<_> = ALL
-                .iter()
-                .flat_map(|c| [as_placed(*c, false), as_placed(*c, true)])
-                .collect();
-            assert!(expected == got, "box {i}");
+                runs: Runs::placed(&cut, (left, top), (w, h)),
+            },
+        ];
+        for compression in ALL {
+            for float in [false, true] {
+                let encode = |layers| encode_exr_with(layers, 24.0, 0, float, compression).unwrap();
+                assert!(encode(&as_whole) == encode(&placed), "{compression:?} float {float}");
+            }
         }
     }
 }

@@ -13,6 +13,7 @@ mod json;
 pub mod manifest;
 mod pattern;
 mod png;
+mod runs;
 mod svg;
 mod zlib_runs;
 
@@ -22,6 +23,7 @@ pub use file::{PartFile, Staged, create_folder, prepare, remove_file, write_file
 pub use json::{FileStatus, diagnostic_json, file_json, frame_json, summary_json, write_frame_json};
 pub use pattern::{FramePattern, PatternError};
 pub use png::{PngCompression, encode_png, encode_png_rgb, encode_rgba, straight_rgba};
+pub use runs::Runs;
 pub use svg::{frame_svg, frame_svg_pass};
 
 use crate::frame::{self, Frame, Options};
@@ -134,23 +136,25 @@ impl Format {
 
     /// What a frame is made of before it is encoded in this format: its pixels (the pass, and for EXR
     /// with `layers` the lines and surfaces passes and each cel alone, unoccluded on transparency, so a
-    /// compositor can re-stack them), or nothing for a vector format. The first image is the whole
-    /// frame; a layer on transparency is only the box its drawing can touch ([`paint::raster_placed`]).
-    pub fn render(self, sheet: &Sheet, frame: &Frame, pass: Pass, settings: &Settings) -> Vec<(String, Placed)> {
-        let whole = |pixmap| Placed {
-            pixmap,
-            left: 0,
-            top: 0,
-        };
+    /// compositor can re-stack them), or nothing for a vector format. An EXR image is taken as runs
+    /// as soon as it is rasterised and its pixmap goes back for the next ([`Runs`]); a layer on
+    /// transparency is rasterised only over the box its drawing can touch ([`paint::raster_placed`]).
+    pub fn render(self, sheet: &Sheet, frame: &Frame, pass: Pass, settings: &Settings) -> Rendered {
         match self {
-            Format::Svg => Vec::new(),
-            Format::Png => vec![(String::new(), whole(paint::raster_with(frame, pass, settings.raster)))],
+            Format::Svg => Rendered::Vector,
+            Format::Png => Rendered::Pixels(paint::raster_with(frame, pass, settings.raster)),
             Format::Exr => {
-                let raster = |frame: &Frame, pass| paint::raster_placed(frame, pass, settings.raster);
-                let mut images = vec![(String::new(), whole(paint::raster_with(frame, pass, settings.raster)))];
+                let size = (frame.width, frame.height);
+                let layer = |prefix: String, frame: &Frame, pass| {
+                    let Placed { pixmap, left, top } = paint::raster_placed(frame, pass, settings.raster);
+                    let runs = Runs::placed(&pixmap, (left, top), size);
+                    paint::recycle(pixmap);
+                    ExrLayer { prefix, runs }
+                };
+                let mut layers = vec![layer(String::new(), frame, pass)];
                 if settings.layers {
-                    images.push(("lines".into(), raster(frame, Pass::Lines)));
-                    images.push(("surfaces".into(), raster(frame, Pass::Surfaces)));
+                    layers.push(layer("lines".into(), frame, Pass::Lines));
+                    layers.push(layer("surfaces".into(), frame, Pass::Surfaces));
                     for (index, cel) in sheet.cels.iter().enumerate() {
                         let only = [index];
                         let options = Options {
@@ -161,10 +165,10 @@ impl Format {
                         };
                         let mut alone = frame::frame_with(sheet, frame.number, options);
                         alone.background = None;
-                        images.push((format!("cel_{}", cel.name), raster(&alone, Pass::Composite)));
+                        layers.push(layer(format!("cel_{}", cel.name), &alone, Pass::Composite));
                     }
                 }
-                images
+                Rendered::Layers(layers)
             }
         }
     }
@@ -173,14 +177,16 @@ impl Format {
     pub fn encode(
         self,
         (sheet, frame, pass): (&Sheet, &Frame, Pass),
-        images: &[(String, Placed)],
+        rendered: &Rendered,
         settings: &Settings,
         out: &mut Vec<u8>,
     ) -> Result<(), String> {
         out.clear();
         match self {
             Format::Png => {
-                let (_, Placed { pixmap, .. }) = images.first().ok_or("no image to write")?;
+                let Rendered::Pixels(pixmap) = rendered else {
+                    return Err("no image to write".into());
+                };
                 // An opaque background under everything makes every frame of the film opaque: RGB, the
                 // same for every frame of the sequence.
                 if frame.background.is_some_and(|c| c.a >= 1.0) {
@@ -191,15 +197,10 @@ impl Format {
                 .map_err(|e| e.to_string())
             }
             Format::Exr => {
-                let layers: Vec<ExrLayer<'_>> = images
-                    .iter()
-                    .map(|(prefix, placed)| ExrLayer {
-                        prefix: prefix.clone(),
-                        pixmap: &placed.pixmap,
-                        at: (placed.left, placed.top),
-                    })
-                    .collect();
-                *out = encode_exr_with(&layers, sheet.film.rate, frame.number, settings.float, settings.exr)?;
+                let Rendered::Layers(layers) = rendered else {
+                    return Err("no image to write".into());
+                };
+                *out = encode_exr_with(layers, sheet.film.rate, frame.number, settings.float, settings.exr)?;
                 Ok(())
             }
             Format::Svg => {
@@ -208,6 +209,16 @@ impl Format {
             }
         }
     }
+}
+
+/// What [`Format::render`] makes of a frame for [`Format::encode`].
+pub enum Rendered {
+    /// A PNG frame's pixels: the caller hands the pixmap back ([`paint::recycle`]) once it is encoded.
+    Pixels(tiny_skia::Pixmap),
+    /// An EXR frame's images, as runs.
+    Layers(Vec<ExrLayer>),
+    /// Nothing: an SVG frame is written from the frame itself.
+    Vector,
 }
 
 /// Encoder settings from the command line.
@@ -327,28 +338,4 @@ pub(crate) fn test_pixmaps(count: usize, opaque: bool) -> Vec<tiny_skia::Pixmap>
             p
         })
         .collect()
-}
-
-/// A row of pixels as runs of equal pixels, left to right: `each(start, end, pixel)`. The one walk
-/// the run coders (EXR's ZIP, PNG's `fast`) share. Eight pixels are compared at a time (without
-/// stopping early, so the comparison is vector instructions) until a group differs; most of a film's
-/// pixels are in runs much longer than eight.
-fn pixel_runs(
-    pixels: &[tiny_skia::PremultipliedColorU8],
-    mut each: impl FnMut(usize, usize, tiny_skia::PremultipliedColorU8),
-) {
-    let mut x = 0;
-    while x < pixels.len() {
-        let p = pixels[x];
-        let mut end = x + 1;
-        while let Some(group) = pixels.get(end..end + 8) {
-            if !group.iter().fold(true, |same, q| same & (*q == p)) {
-                break;
-            }
-            end += 8;
-        }
-        end += pixels[end..].iter().take_while(|q| **q == p).count();
-        each(x, end, p);
-        x = end;
-    }
 }

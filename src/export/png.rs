@@ -128,7 +128,7 @@ fn encode_runs_fast(
         deflater.push(1, 1); // the Sub filter
         let pixels = &pixmap.pixels()[y * width..(y + 1) * width];
         let mut before = [0u8; 4];
-        super::pixel_runs(pixels, |x, end, p| {
+        super::runs::pixel_runs(pixels, |x, end, p| {
             let now = if channels == 3 {
                 [p.red(), p.green(), p.blue(), 0]
             } else {

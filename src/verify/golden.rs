@@ -71,11 +71,7 @@ pub fn check_frame(job: &VerifyJob<'_>, frame: u32, pixmap: &Pixmap) -> Result<F
         let bytes = match &actual {
             Picture::Straight(img) => png_bytes(img),
             Picture::Linear(_) => {
-                let layers = [ExrLayer {
-                    prefix: String::new(),
-                    pixmap,
-                    at: (0, 0),
-                }];
+                let layers = [ExrLayer::of("", pixmap)];
                 export::encode_exr(&layers, job.sheet.film.rate, frame, false).map_err(|message| ExportError {
                     path: golden.clone(),
                     message,
