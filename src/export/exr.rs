@@ -686,7 +686,7 @@ mod tests {
             ExrLayer::of("", &main),
             ExrLayer {
                 prefix: "cel_c".into(),
-                runs: Runs::placed(&cut, (left, top), (w, h)),
+                runs: Runs::boxed(cut.pixels(), (left, top, bw, bh), (w, h)),
             },
         ];
         for compression in ALL {

@@ -28,7 +28,7 @@ pub use svg::{frame_svg, frame_svg_pass};
 
 use crate::frame::{self, Frame, Options};
 use crate::model::Sheet;
-use crate::paint::{self, Pass, Placed};
+use crate::paint::{self, Pass};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -146,9 +146,9 @@ impl Format {
             Format::Exr => {
                 let size = (frame.width, frame.height);
                 let layer = |prefix: String, frame: &Frame, pass| {
-                    let Placed { pixmap, left, top } = paint::raster_placed(frame, pass, settings.raster);
-                    let runs = Runs::placed(&pixmap, (left, top), size);
-                    paint::recycle(pixmap);
+                    let placed = paint::raster_placed(frame, pass, settings.raster);
+                    let runs = Runs::placed(&placed, size);
+                    paint::recycle(placed.pixmap);
                     ExrLayer { prefix, runs }
                 };
                 let mut layers = vec![layer(String::new(), frame, pass)];

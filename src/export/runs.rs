@@ -6,6 +6,7 @@
 //! with `--layers` holds one pixmap and the six images' runs (a few hundred KB each), not six 8 MB
 //! pixmaps read back from memory.
 
+use crate::paint::Placed;
 use tiny_skia::{Pixmap, PremultipliedColorU8};
 
 /// An image the size of a frame as runs of equal premultiplied pixels: each row's runs, left to
@@ -21,31 +22,39 @@ pub struct Runs {
 impl Runs {
     /// The runs of a whole frame's pixmap.
     pub fn whole(pixmap: &Pixmap) -> Runs {
-        Runs::placed(pixmap, (0, 0), (pixmap.width(), pixmap.height()))
+        let (w, h) = (pixmap.width(), pixmap.height());
+        Runs::boxed(pixmap.pixels(), (0, 0, w, h), (w, h))
     }
 
-    /// The runs of a frame of `size` in which `pixmap` lies with its top-left corner `at`, every pixel
-    /// outside it transparent (a cel alone: [`crate::paint::Placed`]). The empty pixels either side
-    /// of the pixmap join its own empty runs at its edges, so the runs are those of the whole
-    /// frame's image. The pixmap must lie within the frame.
-    pub fn placed(pixmap: &Pixmap, at: (u32, u32), size: (u32, u32)) -> Runs {
+    /// The runs of a frame of `size` of which a raster gives a box ([`Placed`]), every pixel outside
+    /// it transparent (a cel alone).
+    pub fn placed(placed: &Placed, size: (u32, u32)) -> Runs {
+        let area = (placed.left, placed.top, placed.width, placed.height);
+        Runs::boxed(placed.pixels(), area, size)
+    }
+
+    /// The runs of a frame of `size` whose box (`left`, `top`, `width`, `height`) holds `pixels`, row
+    /// after row, every pixel outside it transparent. The empty pixels either side of the box join its
+    /// own empty runs at its edges, so the runs are those of the whole frame's image. The box must lie
+    /// within the frame.
+    pub fn boxed(pixels: &[PremultipliedColorU8], area: (u32, u32, u32, u32), size: (u32, u32)) -> Runs {
         let (width, height) = size;
-        let (left, top) = at;
-        let inner = pixmap.width() as usize;
+        let (left, top, inner, rows_in) = area;
         assert!(
-            left + pixmap.width() <= width && top + pixmap.height() <= height,
-            "the pixmap lies within the frame"
+            left + inner <= width && top + rows_in <= height && pixels.len() == (inner * rows_in) as usize,
+            "the box lies within the frame"
         );
+        let inner = inner as usize;
         let empty = PremultipliedColorU8::TRANSPARENT;
         let mut rows = Vec::with_capacity(height as usize + 1);
         let mut runs = Vec::new();
         for y in 0..height {
             rows.push(runs.len() as u32);
-            let Some(row) = y.checked_sub(top).filter(|r| *r < pixmap.height()) else {
+            let Some(row) = y.checked_sub(top).filter(|r| *r < rows_in) else {
                 runs.push((width, empty));
                 continue;
             };
-            let pixels = &pixmap.pixels()[row as usize * inner..(row as usize + 1) * inner];
+            let pixels = &pixels[row as usize * inner..(row as usize + 1) * inner];
             // The run not yet given, which may go on into the next: first the empty run before the
             // pixmap. Runs within the pixmap's row are whole, so only its first can join it.
             let (mut start, mut end, mut value) = (0, left, empty);
@@ -143,7 +152,7 @@ mod tests {
                     let start = (at.1 as usize + y) * w as usize + at.0 as usize;
                     whole.pixels_mut()[start..start + row.len()].copy_from_slice(row);
                 }
-                let placed = Runs::placed(cut, at, (w, h));
+                let placed = Runs::boxed(cut.pixels(), (at.0, at.1, cut.width(), cut.height()), (w, h));
                 check(&placed, &whole);
                 let same = (0..h as usize).all(|y| placed.row(y) == Runs::whole(&whole).row(y));
                 assert!(same, "pixmap {i} at {at:?}");

@@ -82,13 +82,24 @@ pub fn raster_with(frame: &Frame, pass: Pass, backend: Raster) -> Pixmap {
     }
 }
 
-/// A frame's pixels as a pixmap placed in the frame with its top-left corner at (`left`, `top`): every
-/// pixel of the frame outside it is transparent. A cel's layer alone on transparency is drawn so,
-/// only over the box its paint and ink can touch ([`raster_placed`]).
+/// A frame's pixels within a box of it, `width` × `height` with its top-left corner at (`left`,
+/// `top`): every pixel of the frame outside it is transparent. A cel's layer alone on transparency is
+/// drawn so, only over the box its paint and ink can touch ([`raster_placed`]). The box's pixels are
+/// the first of a frame-sized pixmap's, row after row ([`Placed::pixels`]), so pixmaps of one size
+/// serve every image and go back to be reused ([`recycle`]).
 pub struct Placed {
     pub pixmap: Pixmap,
     pub left: u32,
     pub top: u32,
+    pub width: u32,
+    pub height: u32,
+}
+
+impl Placed {
+    /// The box's pixels, row after row, `width` to a row.
+    pub fn pixels(&self) -> &[tiny_skia::PremultipliedColorU8] {
+        &self.pixmap.pixels()[..self.width as usize * self.height as usize]
+    }
 }
 
 /// Rasterises one pass of a frame, with vello, only over the box that what is drawn can touch when
@@ -102,24 +113,25 @@ pub fn raster_placed(frame: &Frame, pass: Pass, backend: Raster) -> Placed {
         width: frame.width,
         height: frame.height,
     };
-    match backend {
-        Raster::Vello if frame.background.is_none() => {
-            let area = painted_area(frame, pass).unwrap_or(Area {
-                width: 1,
-                height: 1,
-                ..whole
-            });
-            Placed {
-                pixmap: vello::raster_area(frame, pass, area),
-                left: area.left,
-                top: area.top,
-            }
-        }
-        _ => Placed {
-            pixmap: raster_with(frame, pass, backend),
-            left: 0,
-            top: 0,
-        },
+    let area = match backend {
+        Raster::Vello if frame.background.is_none() => painted_area(frame, pass).unwrap_or(Area {
+            width: 1,
+            height: 1,
+            ..whole
+        }),
+        _ => whole,
+    };
+    let pixmap = if area == whole {
+        raster_with(frame, pass, backend)
+    } else {
+        vello::raster_area(frame, pass, area)
+    };
+    Placed {
+        pixmap,
+        left: area.left,
+        top: area.top,
+        width: area.width,
+        height: area.height,
     }
 }
 
@@ -192,54 +204,35 @@ impl Canvas for Bounds {
 }
 
 thread_local! {
-    /// Pixel buffers handed back by [`recycle`] on this worker, for the next frame's images: a new
+    /// Pixmaps handed back by [`recycle`] on this worker, for the next frame of the same size: a new
     /// 1080p pixmap is 8 MB of memory zeroed (or faulted in) only for vello's clear to paint over it.
-    /// With the size of the frames they serve: a worker holds buffers of one frame size at most.
-    static SPARE: std::cell::RefCell<(usize, Vec<Vec<u8>>)> = const { std::cell::RefCell::new((0, Vec::new())) };
+    static SPARE: std::cell::RefCell<Vec<Pixmap>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
-/// The most buffers a worker keeps for reuse: one frame's images with `--layers` and a few cels.
+/// The most pixmaps a worker keeps for reuse: one frame's images with `--layers` and a few cels.
 const SPARE_PIXMAPS: usize = 8;
 
 /// Hands a frame's pixmap back once it is encoded, so the next frame rasterised on this thread can
-/// reuse its memory. Its pixels are not kept: a reused buffer is cleared by the raster. A buffer
-/// larger than the frames the worker now draws (an earlier scene's) is let go.
+/// reuse its memory. Its pixels are not kept: a reused pixmap is cleared by the raster. Spare pixmaps
+/// of another size (an earlier scene's) are let go, so a worker never holds more than one frame size.
 pub fn recycle(pixmap: Pixmap) {
-    let buffer = pixmap.take();
-    SPARE.with_borrow_mut(|(frame, spare)| {
-        if buffer.capacity() <= *frame && spare.len() < SPARE_PIXMAPS {
-            spare.push(buffer);
+    SPARE.with_borrow_mut(|spare| {
+        spare.retain(|p| (p.width(), p.height()) == (pixmap.width(), pixmap.height()));
+        if spare.len() < SPARE_PIXMAPS {
+            spare.push(pixmap);
         }
     });
 }
 
-/// A pixmap of `width` × `height` for a frame of `frame` bytes, in a recycled buffer where one is
-/// spare (holding old pixels: the caller clears every pixel), new otherwise. The smallest spare that
-/// holds it is taken, and of those the longest (growing a buffer writes zeros): a buffer once cut to
-/// a cel's box is the last a whole frame gets. A frame of another size lets every spare go.
-fn spare_pixmap(width: u32, height: u32, frame: usize) -> Pixmap {
-    let size = tiny_skia::IntSize::from_wh(width, height).expect("sheet guarantees a valid frame size");
-    let len = 4 * width as usize * height as usize;
-    let buffer = SPARE.with_borrow_mut(|(serves, spare)| {
-        if *serves != frame {
-            *serves = frame;
-            spare.clear();
-        }
-        let fits = spare.iter().enumerate().filter(|(_, b)| b.capacity() >= len);
-        let i = fits
-            .min_by_key(|(_, b)| (b.capacity(), std::cmp::Reverse(b.len())))
-            .map(|(i, _)| i)?;
-        Some(spare.swap_remove(i))
-    });
-    let mut buffer = buffer.unwrap_or_default();
-    // Growing within the capacity writes zeros only past the old length; shrinking writes nothing.
-    buffer.resize(len, 0);
-    Pixmap::from_vec(buffer, size).expect("a buffer of the pixmap's length")
-}
-
-/// [`spare_pixmap`] for a whole frame.
-fn spare_frame(width: u32, height: u32) -> Pixmap {
-    spare_pixmap(width, height, 4 * width as usize * height as usize)
+/// A pixmap of the size, recycled where one is spare (holding old pixels: the caller clears every
+/// pixel), new otherwise.
+fn spare_pixmap(width: u32, height: u32) -> Pixmap {
+    SPARE
+        .with_borrow_mut(|spare| {
+            let i = spare.iter().position(|p| (p.width(), p.height()) == (width, height))?;
+            Some(spare.swap_remove(i))
+        })
+        .unwrap_or_else(|| Pixmap::new(width, height).expect("sheet guarantees a valid frame size"))
 }
 
 /// Whether the pass erases (the lines pass, or occluders): hiding without painting removes what lies
@@ -381,14 +374,12 @@ cel only {{ key 0 a }}
                         }
                         let reused = raster_with(&frame, pass, backend);
                         let reused_placed = raster_placed(&frame, pass, backend);
-                        assert_eq!(SPARE.with_borrow(|s| s.1.len()), 0, "the spares were taken");
+                        assert_eq!(SPARE.with_borrow(Vec::len), 0, "the spares were taken");
                         assert!(fresh.data() == reused.data(), "{background} {backend:?} {pass:?}");
                         assert!(
-                            placed.pixmap.data() == reused_placed.pixmap.data(),
+                            placed.pixels() == reused_placed.pixels(),
                             "{background} {backend:?} {pass:?}"
                         );
-                        recycle(reused);
-                        recycle(reused_placed.pixmap);
                     }
                 }
             }
@@ -397,31 +388,21 @@ cel only {{ key 0 a }}
         .unwrap();
     }
 
-    /// A worker keeps at most [`SPARE_PIXMAPS`] buffers, none larger than the frames it draws; the
-    /// smallest spare that holds a pixmap is taken for it, and a frame of another size lets every spare
-    /// go.
+    /// A worker keeps at most [`SPARE_PIXMAPS`] pixmaps, all of the last size handed back, and a
+    /// recycled pixmap is reused for its size only.
     #[test]
-    fn recycled_buffers_are_bounded_and_of_one_frame_size() {
+    fn recycled_pixmaps_are_bounded_and_of_one_size() {
         std::thread::spawn(|| {
-            let count = || SPARE.with_borrow(|s| s.1.len());
-            assert_eq!(spare_frame(4, 3).width(), 4, "a new pixmap: no spares yet");
             for _ in 0..SPARE_PIXMAPS + 3 {
                 recycle(Pixmap::new(4, 3).unwrap());
             }
-            assert_eq!(count(), SPARE_PIXMAPS);
+            assert_eq!(SPARE.with_borrow(Vec::len), SPARE_PIXMAPS);
             recycle(Pixmap::new(5, 5).unwrap());
-            assert_eq!(count(), SPARE_PIXMAPS, "a buffer larger than the frame is let go");
-            let small = spare_pixmap(2, 1, 48);
-            assert_eq!((small.width(), small.height()), (2, 1));
-            assert_eq!(count(), SPARE_PIXMAPS - 1);
-            recycle(small);
-            // Every spare holds 4 x 3, but the 2 x 1's buffer would have to be grown: it goes last.
-            for _ in 0..SPARE_PIXMAPS - 1 {
-                assert_eq!(spare_frame(4, 3).data().len(), 48);
-            }
-            assert_eq!(SPARE.with_borrow(|s| s.1[0].len()), 8, "the 2 x 1's buffer is left");
-            assert_eq!(spare_frame(5, 5).width(), 5);
-            assert_eq!(count(), 0, "another frame size lets the spares go");
+            assert_eq!(SPARE.with_borrow(Vec::len), 1, "the other size is let go");
+            assert_eq!(spare_pixmap(4, 3).width(), 4);
+            assert_eq!(SPARE.with_borrow(Vec::len), 1, "a new pixmap for a size with no spare");
+            assert_eq!(spare_pixmap(5, 5).width(), 5);
+            assert_eq!(SPARE.with_borrow(Vec::len), 0);
         })
         .join()
         .unwrap();
@@ -468,7 +449,7 @@ cel bound skeleton rest control moves { key 0 bar }
         };
         assert_eq!(painted_area(&nothing, Pass::Composite), None);
         let placed = raster_placed(&nothing, Pass::Composite, Raster::Vello);
-        assert_eq!((placed.pixmap.width(), placed.pixmap.height()), (1, 1));
-        assert_eq!(placed.pixmap.pixels()[0].alpha(), 0);
+        assert_eq!((placed.width, placed.height), (1, 1));
+        assert_eq!(placed.pixels()[0].alpha(), 0);
     }
 }

@@ -56,7 +56,7 @@ impl Canvas for Skia<'_> {
 
 pub(super) fn raster(frame: &Frame, pass: Pass) -> Pixmap {
     // A recycled pixmap holds an earlier frame: every pixel is painted over here first.
-    let mut pixmap = super::spare_frame(frame.width, frame.height);
+    let mut pixmap = super::spare_pixmap(frame.width, frame.height);
     let erases = erases(frame, pass);
     match frame.background {
         Some(bg) if !erases => pixmap.fill(color(bg, 1.0)),

@@ -110,9 +110,10 @@ pub(super) fn raster(frame: &Frame, pass: Pass) -> Pixmap {
     raster_at(frame, pass, level(), None)
 }
 
-/// The pixels of `area` of the frame, drawn as the whole frame would be: vello's scene is the whole
-/// frame, and rasterising it at an offset into a pixmap of the area's size fills only the area's
-/// wide tiles, with the same bytes (a unit test below compares them).
+/// The pixels of `area` of the frame, drawn as the whole frame would be, as the first pixels of a
+/// frame-sized pixmap (`area.width` to a row): vello's scene is the whole frame, and rasterising it
+/// at an offset into a target of the area's size fills only the area's wide tiles, with the same
+/// bytes (a unit test below compares them).
 pub(super) fn raster_area(frame: &Frame, pass: Pass, area: Area) -> Pixmap {
     raster_at(frame, pass, level(), Some(area))
 }
@@ -126,12 +127,13 @@ fn raster_at(frame: &Frame, pass: Pass, level: Level, area: Option<Area>) -> Pix
     // The sheet keeps frames within 16384 pixels a side.
     let (w, h) = (frame.width as u16, frame.height as u16);
     // vello's `TargetInit::Clear` paints every pixel, so a recycled pixmap's old pixels never show.
-    let frame_bytes = 4 * frame.width as usize * frame.height as usize;
-    let mut pixmap = match area {
-        Some(a) => super::spare_pixmap(a.width, a.height, frame_bytes),
-        None => super::spare_frame(frame.width, frame.height),
-    };
-    let offset = area.map_or((0, 0), |a| (-(a.left as i32), -(a.top as i32)));
+    let mut pixmap = super::spare_pixmap(frame.width, frame.height);
+    let area = area.unwrap_or(Area {
+        left: 0,
+        top: 0,
+        width: frame.width,
+        height: frame.height,
+    });
     CONTEXT.with_borrow_mut(|slot| {
         let fits = slot.as_ref().is_some_and(|c| {
             (c.ctx.width(), c.ctx.height()) == (w, h)
@@ -149,18 +151,21 @@ fn raster_at(frame: &Frame, pass: Pass, level: Level, area: Option<Area>) -> Pix
                 erases: false,
             }),
         };
-        draw(canvas, frame, pass, &mut pixmap, offset);
+        draw(canvas, frame, pass, &mut pixmap, area);
     });
     pixmap
 }
 
-fn draw(canvas: &mut Vello, frame: &Frame, pass: Pass, pixmap: &mut Pixmap, offset: (i32, i32)) {
-    let (w, h) = (pixmap.width() as u16, pixmap.height() as u16);
+/// Draws the frame and rasterises `area` of it into the first pixels of `pixmap`, `area.width` to a row.
+fn draw(canvas: &mut Vello, frame: &Frame, pass: Pass, pixmap: &mut Pixmap, area: Area) {
+    let (w, h) = (area.width as u16, area.height as u16);
+    let offset = (-(area.left as i32), -(area.top as i32));
     canvas.ctx.set_fill_rule(Fill::NonZero);
     planes(canvas, frame, pass);
     overlays(canvas, frame);
     canvas.ctx.flush();
-    let target = PixmapMut::new(w, h, pixmap.data_mut()).expect("a pixmap of its own size");
+    let bytes = 4 * area.width as usize * area.height as usize;
+    let target = PixmapMut::new(w, h, &mut pixmap.data_mut()[..bytes]).expect("the area's bytes");
     let background = frame.background.map_or(AlphaColor::TRANSPARENT, paint);
     canvas.ctx.render_with(
         target,
@@ -283,10 +288,10 @@ mod tests {
                     let whole = raster(&alone, pass);
                     let placed = super::super::raster_placed(&alone, pass, super::super::Raster::Vello);
                     let (w, left, top) = (alone.width as usize, placed.left as usize, placed.top as usize);
-                    let inner = placed.pixmap.width() as usize;
-                    cropped += usize::from(inner * (placed.pixmap.height() as usize) < whole.pixels().len());
+                    let inner = placed.width as usize;
+                    cropped += usize::from(placed.pixels().len() < whole.pixels().len());
                     for (y, row) in whole.pixels().chunks_exact(w).enumerate() {
-                        let got = placed.pixmap.pixels().chunks_exact(inner).nth(y.wrapping_sub(top));
+                        let got = placed.pixels().chunks_exact(inner).nth(y.wrapping_sub(top));
                         for (x, p) in row.iter().enumerate() {
                             let inside = got.and_then(|g| g.get(x.wrapping_sub(left)));
                             let want = inside.copied().unwrap_or(tiny_skia::PremultipliedColorU8::TRANSPARENT);
