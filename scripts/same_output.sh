@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Compares two builds of inbetween on every scene in scenes/: `eval --json` of every frame, and the
-# bytes of rendered PNG/SVG/EXR frames, onion and contact sheets and previews. Used to show that a
+# bytes of rendered PNG/SVG/EXR frames (EXR also with --layers, --float, --transparent and zips), onion
+# and contact sheets and previews. Used to show that a
 # refactoring changed no output: scripts/same_output.sh OLD_BINARY NEW_BINARY
 set -euo pipefail
 old=$1 new=$2
@@ -21,6 +22,9 @@ run() { # bin out-dir
     "$bin" render "$scene" -o "$out/$name/f_####.png" -q --frames 0..$((frames < 12 ? frames : 12)) -j 2
     "$bin" render "$scene" -o "$out/$name/l_####.svg" -q --pass lines --frames 0..3
     "$bin" render "$scene" -o "$out/$name/e_####.exr" -q --frames 0..2
+    "$bin" render "$scene" -o "$out/$name/layers_####.exr" -q --frames 0..2 --layers
+    "$bin" render "$scene" -o "$out/$name/float_####.exr" -q --frames 0..1 --layers --float --transparent
+    "$bin" render "$scene" -o "$out/$name/zips_####.exr" -q --frames 0..1 --layers --exr-compression zips
     "$bin" onion "$scene" -o "$out/$name/onion.png" --trails >/dev/null 2>&1
     "$bin" sheet "$scene" -o "$out/$name/contact.png" --frames 0..$((frames < 24 ? frames : 24)) >/dev/null 2>&1
     "$bin" preview "$scene" -o "$out/$name/p.gif" -q --scale 0.25 --frames 0..$((frames < 8 ? frames : 8))
