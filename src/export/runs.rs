@@ -100,9 +100,9 @@ impl Runs {
 }
 
 /// A row of pixels as runs of equal pixels, left to right: `each(start, end, pixel)`. The one walk
-/// the run coders (EXR's ZIP, PNG's `fast`) share. Eight pixels are compared at a time (without
+/// the run coders (EXR's ZIP, PNG's `fast`) share. Sixteen pixels are compared at a time (without
 /// stopping early, so the comparison is vector instructions) until a group differs; most of a film's
-/// pixels are in runs much longer than eight.
+/// pixels are in runs much longer than sixteen.
 pub(super) fn pixel_runs(
     pixels: &[tiny_skia::PremultipliedColorU8],
     mut each: impl FnMut(usize, usize, tiny_skia::PremultipliedColorU8),
@@ -111,11 +111,11 @@ pub(super) fn pixel_runs(
     while x < pixels.len() {
         let p = pixels[x];
         let mut end = x + 1;
-        while let Some(group) = pixels.get(end..end + 8) {
+        while let Some(group) = pixels.get(end..end + 16) {
             if !group.iter().fold(true, |same, q| same & (*q == p)) {
                 break;
             }
-            end += 8;
+            end += 16;
         }
         end += pixels[end..].iter().take_while(|q| **q == p).count();
         each(x, end, p);
