@@ -46,6 +46,10 @@ pub struct RunDeflater {
     a: u64,
     b: u64,
     unreduced: u64,
+    /// Every symbol's whole code for the block being written: a literal's, or a match's length code,
+    /// extra bits and distance.
+    codes: [Code; MATCH as usize + LONGEST + 1],
+    huffman: Huffman,
 }
 
 /// Symbols from here up are matches: `MATCH + length`.
@@ -129,71 +133,90 @@ const CODE_LENGTH_ORDER: [usize; 19] = [16, 17, 18, 0, 8, 7, 9, 6, 10, 5, 11, 4,
 /// The most symbols an alphabet has here (the literal/length alphabet with its two unused codes).
 const MOST_SYMBOLS: usize = 288;
 
-/// Huffman code lengths, at most `limit` bits, for symbols used `counts` times (0: unused). The code
-/// is always complete (at least two symbols have a code: some inflaters refuse a lone one), and ties
-/// are broken by symbol, so the lengths depend only on the counts. No allocation: a ZIPS frame makes
-/// 1,080 of these.
-fn code_lengths<const N: usize>(counts: &[u32; N], limit: u8) -> [u8; N] {
-    let mut counts = *counts;
-    let used = counts.iter().filter(|c| **c > 0).count();
-    for c in counts.iter_mut().filter(|c| **c == 0).take(2usize.saturating_sub(used)) {
-        *c = 1;
-    }
-    loop {
-        let lengths = huffman(&counts);
-        if lengths.iter().all(|l| *l <= limit) {
-            return lengths;
-        }
-        // Flatter counts give a shallower tree; deflate's alphabets are small, so a few halvings do.
-        for c in counts.iter_mut().filter(|c| **c > 0) {
-            *c = (*c >> 1).max(1);
-        }
-    }
+/// Buffers for building Huffman codes, kept from one block to the next: a ZIPS frame builds 2,160
+/// codes, and zeroing fresh buffers for each was more work than building them. Every entry is written
+/// before it is read, so nothing is cleared between codes.
+struct Huffman {
+    leaves: [(u32, u16); MOST_SYMBOLS],
+    /// Nodes: the leaves, then each merge in order.
+    weight: [u64; 2 * MOST_SYMBOLS],
+    /// The parent of every node but the root.
+    parent: [u16; 2 * MOST_SYMBOLS],
+    depth: [u8; 2 * MOST_SYMBOLS],
 }
 
-/// Unbounded Huffman code lengths by the two-queue method over leaves sorted by count then symbol
-/// (at least two used symbols).
-fn huffman<const N: usize>(counts: &[u32; N]) -> [u8; N] {
-    const { assert!(N <= MOST_SYMBOLS) };
-    let mut leaves = [(0u32, 0u16); MOST_SYMBOLS];
-    let mut n = 0;
-    for (symbol, count) in counts.iter().enumerate().filter(|(_, c)| **c > 0) {
-        leaves[n] = (*count, symbol as u16);
-        n += 1;
+impl Huffman {
+    fn new() -> Huffman {
+        Huffman {
+            leaves: [(0, 0); MOST_SYMBOLS],
+            weight: [0; 2 * MOST_SYMBOLS],
+            parent: [0; 2 * MOST_SYMBOLS],
+            depth: [0; 2 * MOST_SYMBOLS],
+        }
     }
-    let leaves = &mut leaves[..n];
-    leaves.sort_unstable();
-    // Nodes: the leaves, then each merge in order; `parent` of every node but the root.
-    let mut weight = [0u64; 2 * MOST_SYMBOLS];
-    for (w, (count, _)) in weight.iter_mut().zip(leaves.iter()) {
-        *w = u64::from(*count);
-    }
-    let mut parent = [0u16; 2 * MOST_SYMBOLS];
-    let (mut next_leaf, mut next_merged) = (0, n);
-    for node in n..2 * n - 1 {
-        let mut lightest = || {
-            if next_leaf < n && (next_merged >= node || weight[next_leaf] <= weight[next_merged]) {
-                next_leaf += 1;
-                next_leaf - 1
-            } else {
-                next_merged += 1;
-                next_merged - 1
+
+    /// Huffman code lengths, at most `limit` bits, for symbols used `counts` times (0: unused). The
+    /// code is always complete (at least two symbols have a code: some inflaters refuse a lone one),
+    /// and ties are broken by symbol, so the lengths depend only on the counts.
+    fn code_lengths<const N: usize>(&mut self, counts: &[u32; N], limit: u8) -> [u8; N] {
+        let mut counts = *counts;
+        let used = counts.iter().filter(|c| **c > 0).count();
+        for c in counts.iter_mut().filter(|c| **c == 0).take(2usize.saturating_sub(used)) {
+            *c = 1;
+        }
+        loop {
+            let lengths = self.lengths(&counts);
+            if lengths.iter().all(|l| *l <= limit) {
+                return lengths;
             }
-        };
-        let (a, b) = (lightest(), lightest());
-        weight[node] = weight[a] + weight[b];
-        parent[a] = node as u16;
-        parent[b] = node as u16;
+            // Flatter counts give a shallower tree; deflate's alphabets are small, so a few halvings do.
+            for c in counts.iter_mut().filter(|c| **c > 0) {
+                *c = (*c >> 1).max(1);
+            }
+        }
     }
-    let mut depth = [0u8; 2 * MOST_SYMBOLS];
-    for node in (0..2 * n - 2).rev() {
-        depth[node] = depth[usize::from(parent[node])] + 1;
+
+    /// Unbounded Huffman code lengths by the two-queue method over leaves sorted by count then symbol
+    /// (at least two used symbols).
+    fn lengths<const N: usize>(&mut self, counts: &[u32; N]) -> [u8; N] {
+        const { assert!(N <= MOST_SYMBOLS) };
+        let mut n = 0;
+        for (symbol, count) in counts.iter().enumerate().filter(|(_, c)| **c > 0) {
+            self.leaves[n] = (*count, symbol as u16);
+            n += 1;
+        }
+        let leaves = &mut self.leaves[..n];
+        leaves.sort_unstable();
+        let (weight, parent, depth) = (&mut self.weight, &mut self.parent, &mut self.depth);
+        for (w, (count, _)) in weight.iter_mut().zip(leaves.iter()) {
+            *w = u64::from(*count);
+        }
+        let (mut next_leaf, mut next_merged) = (0, n);
+        for node in n..2 * n - 1 {
+            let mut lightest = || {
+                if next_leaf < n && (next_merged >= node || weight[next_leaf] <= weight[next_merged]) {
+                    next_leaf += 1;
+                    next_leaf - 1
+                } else {
+                    next_merged += 1;
+                    next_merged - 1
+                }
+            };
+            let (a, b) = (lightest(), lightest());
+            weight[node] = weight[a] + weight[b];
+            parent[a] = node as u16;
+            parent[b] = node as u16;
+        }
+        depth[2 * n - 2] = 0;
+        for node in (0..2 * n - 2).rev() {
+            depth[node] = depth[usize::from(parent[node])] + 1;
+        }
+        let mut lengths = [0; N];
+        for (leaf, (_, symbol)) in leaves.iter().enumerate() {
+            lengths[usize::from(*symbol)] = depth[leaf];
+        }
+        lengths
     }
-    let mut lengths = [0; N];
-    for (leaf, (_, symbol)) in leaves.iter().enumerate() {
-        lengths[usize::from(*symbol)] = depth[leaf];
-    }
-    lengths
 }
 
 /// Canonical Huffman codes for code lengths (RFC 1951 §3.2.2), reversed into the order their bits are
@@ -341,6 +364,8 @@ impl RunDeflater {
             a: 1,
             b: 0,
             unreduced: 0,
+            codes: [Code::default(); MATCH as usize + LONGEST + 1],
+            huffman: Huffman::new(),
         }
     }
 
@@ -362,7 +387,7 @@ impl RunDeflater {
     pub fn finish(&mut self) -> &[u8] {
         self.flush_run();
         self.counts[256] = 1;
-        let literal_lengths = code_lengths(&self.counts, 15);
+        let literal_lengths = self.huffman.code_lengths(&self.counts, 15);
         // Matches are all of distance 1 (code 0); code 1 is never used but makes the code complete.
         let distance_lengths = [1u8, 1];
         let used = 257 + literal_lengths[257..].iter().rposition(|l| *l > 0).map_or(0, |i| i + 1);
@@ -375,7 +400,7 @@ impl RunDeflater {
         for (symbol, ..) in &coded {
             code_length_counts[*symbol] += 1;
         }
-        let code_length_lengths = code_lengths(&code_length_counts, 7);
+        let code_length_lengths = self.huffman.code_lengths(&code_length_counts, 7);
         let given = 4.max(
             CODE_LENGTH_ORDER
                 .iter()
@@ -433,9 +458,14 @@ impl RunDeflater {
             (fixed_codes(), Code { bits: 0, len: 5 })
         };
         // Every symbol's whole code: a literal's, or a match's length code, extra bits and distance.
-        let mut codes = [Code::default(); MATCH as usize + LONGEST + 1];
+        // Only for the match lengths whose length codes this block uses: no other length is among its
+        // symbols, and the entries of other blocks are never read.
+        let codes = &mut self.codes;
         codes[..256].copy_from_slice(&literal_codes[..256]);
-        for length in 3..=LONGEST {
+        let used_lengths = LENGTHS.iter().enumerate().filter(|(i, _)| self.counts[257 + i] > 0);
+        let lengths = used_lengths.flat_map(|(_, &(base, extra))| base..(base + (1 << extra)).min(LONGEST));
+        let longest = (self.counts[285] > 0).then_some(LONGEST);
+        for length in lengths.chain(longest) {
             let (symbol, value, extra) = LENGTH_SYMBOLS[length];
             let code = literal_codes[usize::from(symbol)];
             codes[MATCH as usize + length] = Code {
@@ -443,7 +473,7 @@ impl RunDeflater {
                 len: code.len + u32::from(extra) + distance.len,
             };
         }
-        bits.symbols(&codes, &self.symbols);
+        bits.symbols(codes, &self.symbols);
         bits.code(literal_codes[256]);
         bits.align();
         let adler = (((self.b % ADLER) << 16) | (self.a % ADLER)) as u32;
@@ -595,13 +625,14 @@ mod tests {
         for i in 2..30 {
             fibonacci[i] = fibonacci[i - 1] + fibonacci[i - 2];
         }
-        assert!(huffman(&fibonacci).iter().any(|l| *l > 15));
+        let mut huffman = Huffman::new();
+        assert!(huffman.lengths(&fibonacci).iter().any(|l| *l > 15));
         let short: [u32; 19] = fibonacci[..19].try_into().unwrap();
         let lone = [0, 0, 9, 0];
         let cases: [(&[u32], Vec<u8>, u8); 3] = [
-            (&fibonacci, code_lengths(&fibonacci, 15).to_vec(), 15),
-            (&short, code_lengths(&short, 7).to_vec(), 7),
-            (&lone, code_lengths(&lone, 7).to_vec(), 7),
+            (&fibonacci, huffman.code_lengths(&fibonacci, 15).to_vec(), 15),
+            (&short, huffman.code_lengths(&short, 7).to_vec(), 7),
+            (&lone, huffman.code_lengths(&lone, 7).to_vec(), 7),
         ];
         for (counts, lengths, limit) in cases {
             assert!(lengths.iter().all(|l| *l <= limit), "{lengths:?}");
