@@ -385,20 +385,19 @@ pub struct Look {
 impl Look {
     /// About how many bytes one worker holds while it renders and encodes a frame of `sheet` to
     /// `format` with this look: the raster (4 bytes a pixel) and its encode buffer (2 more) for PNG and
-    /// SVG; for EXR, per layer (the composite, and with `--layers` the two passes and each cel) 4 bytes
-    /// a pixel and its RGBA channels (2 or 4 bytes each). The peak measured at 8192 x 8192 for PNG lies
-    /// just under it (~265 MB, estimate 403 MB). EXR holds less than it says since layers are kept as
-    /// runs and only one raster at a time: the reference film with `--layers` peaks at 20 MiB (31 with
-    /// `--float`) for one worker against an estimate of 142 MiB (237), where whole rasters per layer
-    /// peaked at 59 (72). A layer's runs could exceed 4 bytes a pixel only for noise (8 bytes a run).
-    /// Geometry is small beside it.
+    /// SVG; for EXR one raster at a time (4 bytes a pixel) and, per layer (the composite, and with
+    /// `--layers` the two passes and each cel), its runs (8 bytes a run, at most one a pixel) and its
+    /// RGBA channels in the file (2 or 4 bytes each, uncompressed at worst). The peak measured at 8192 x
+    /// 8192 for PNG lies just under it (~265 MB, estimate 403 MB). A film's EXR frames hold far less,
+    /// their runs spanning tens of pixels: the reference film with `--layers` peaks at 20 MiB (31 with
+    /// `--float`) for one worker against an estimate of 198 MiB (293). Geometry is small beside it.
     pub fn frame_bytes(&self, sheet: &Sheet, format: export::Format) -> u64 {
         let pixels = u64::from(sheet.film.width) * u64::from(sheet.film.height);
         match format {
             export::Format::Exr => {
                 let layers = if self.layers { 3 + sheet.cels.len() as u64 } else { 1 };
                 let channel = if self.float { 4 } else { 2 };
-                pixels * layers * (4 + 4 * channel)
+                pixels * (4 + layers * (8 + 4 * channel))
             }
             _ => pixels * 6,
         }
