@@ -126,8 +126,8 @@ impl ExrCompression {
 
 /// [`encode_exr`] with a chosen compression.
 ///
-/// The pixels go to the file one block of scan lines at a time, converted straight from the pixmaps
-/// (no whole-frame planes). ZIP, ZIPS and uncompressed blocks are made here — halves deflated
+/// The pixels go to the file one block of scan lines at a time, converted straight from the layers'
+/// runs (no whole-frame planes). ZIP, ZIPS and uncompressed blocks are made here — halves deflated
 /// straight from the lines' runs of equal pixels ([`zip_halves`]), f32s by zlib-rs after the byte
 /// split and predictor ([`zip`]) — and the other compressions by the exr crate, which also writes
 /// the header and offset table. Every sample reads back exactly (unit test with the exr crate's
