@@ -107,12 +107,7 @@ impl Placed {
 /// [`raster_with`] in the box, and transparent outside it, but neither the raster nor the encoder
 /// spends anything on the empty rest. Otherwise the whole frame, as [`raster_with`] draws it.
 pub fn raster_placed(frame: &Frame, pass: Pass, backend: Raster) -> Placed {
-    let whole = Area {
-        left: 0,
-        top: 0,
-        width: frame.width,
-        height: frame.height,
-    };
+    let whole = Area::whole(frame);
     let area = match backend {
         Raster::Vello if frame.background.is_none() => painted_area(frame, pass).unwrap_or(Area {
             width: 1,
@@ -142,6 +137,18 @@ struct Area {
     top: u32,
     width: u32,
     height: u32,
+}
+
+impl Area {
+    /// All of the frame.
+    fn whole(frame: &Frame) -> Area {
+        Area {
+            left: 0,
+            top: 0,
+            width: frame.width,
+            height: frame.height,
+        }
+    }
 }
 
 /// How far outside the geometry anti-aliasing (and flattening round caps and joins into segments)

@@ -107,7 +107,7 @@ impl Canvas for Vello {
 }
 
 pub(super) fn raster(frame: &Frame, pass: Pass) -> Pixmap {
-    raster_at(frame, pass, level(), None)
+    raster_at(frame, pass, level(), Area::whole(frame))
 }
 
 /// The pixels of `area` of the frame, drawn as the whole frame would be, as the first pixels of a
@@ -115,7 +115,7 @@ pub(super) fn raster(frame: &Frame, pass: Pass) -> Pixmap {
 /// at an offset into a target of the area's size fills only the area's wide tiles, with the same
 /// bytes (a unit test below compares them).
 pub(super) fn raster_area(frame: &Frame, pass: Pass, area: Area) -> Pixmap {
-    raster_at(frame, pass, level(), Some(area))
+    raster_at(frame, pass, level(), area)
 }
 
 thread_local! {
@@ -123,17 +123,11 @@ thread_local! {
     static CONTEXT: std::cell::RefCell<Option<Vello>> = const { std::cell::RefCell::new(None) };
 }
 
-fn raster_at(frame: &Frame, pass: Pass, level: Level, area: Option<Area>) -> Pixmap {
+fn raster_at(frame: &Frame, pass: Pass, level: Level, area: Area) -> Pixmap {
     // The sheet keeps frames within 16384 pixels a side.
     let (w, h) = (frame.width as u16, frame.height as u16);
     // vello's `TargetInit::Clear` paints every pixel, so a recycled pixmap's old pixels never show.
     let mut pixmap = super::spare_pixmap(frame.width, frame.height);
-    let area = area.unwrap_or(Area {
-        left: 0,
-        top: 0,
-        width: frame.width,
-        height: frame.height,
-    });
     CONTEXT.with_borrow_mut(|slot| {
         let fits = slot.as_ref().is_some_and(|c| {
             (c.ctx.width(), c.ctx.height()) == (w, h)
@@ -246,11 +240,11 @@ mod tests {
         for (name, frame, pass) in frames() {
             let pinned = raster(&frame, pass);
             assert!(
-                pinned.data() == raster_at(&frame, pass, Level::baseline(), None).data(),
+                pinned.data() == raster_at(&frame, pass, Level::baseline(), Area::whole(&frame)).data(),
                 "{name}: raster is not the baseline level's"
             );
             for (level, l) in &levels {
-                let other = raster_at(&frame, pass, *l, None);
+                let other = raster_at(&frame, pass, *l, Area::whole(&frame));
                 let max = pinned
                     .data()
                     .iter()
