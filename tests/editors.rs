@@ -1,7 +1,8 @@
 //! The editor files in `editors/`: the VS Code extension's JSON is valid and names the grammar and
 //! the language configuration it ships, and the TextMate grammar passes its Node test
 //! (`editors/vscode/test/grammar.test.js`: every scene tokenized with nothing unmatched, snapshot
-//! lines scoped) when `node` and that folder's `node_modules` exist (`.ci/run` always runs it).
+//! lines scoped) when `node` and that folder's `node_modules` exist (`.ci/run` always runs it); both
+//! editor grammars are what `inbetween::ide::highlight` makes from the vocabularies.
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -60,4 +61,32 @@ fn the_textmate_grammar_tokenizes_every_scene() {
         String::from_utf8_lossy(&o.stdout),
         String::from_utf8_lossy(&o.stderr)
     );
+}
+
+#[test]
+fn the_editor_grammars_are_made_from_the_vocabularies() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for (path, made) in [
+        (
+            "editors/vscode/syntaxes/dope.tmLanguage.json",
+            inbetween::ide::highlight::textmate(),
+        ),
+        ("editors/vim/syntax/dope.vim", inbetween::ide::highlight::vim()),
+    ] {
+        let file = std::fs::read_to_string(root.join(path)).unwrap_or_else(|e| panic!("{path}: {e}"));
+        assert!(
+            file == made,
+            "{path} is stale: run `cargo run --example editor_grammars` (its keywords and laws come from \
+             src/syntax/vocabulary.rs and src/model/taper.rs)"
+        );
+    }
+    // The JSON parses, and every keyword and law of the tables is coloured by one of its patterns.
+    let grammar = json(&vscode().join("syntaxes/dope.tmLanguage.json"));
+    let text = grammar.to_string();
+    for k in inbetween::syntax::vocabulary::KEYWORDS {
+        assert!(text.contains(k.word), "`{}` is not in the TextMate grammar", k.word);
+    }
+    for l in inbetween::model::taper::LAWS {
+        assert!(text.contains(l.word), "`{}` is not in the TextMate grammar", l.word);
+    }
 }

@@ -1,8 +1,8 @@
 //! Hover text: what a defined name is (a drawing's strokes and fills, a skeleton's bones, a cel's level
-//! and key frames, …) and what a law computes (its formula, from `model::Taper::formula`).
+//! and key frames, …) and what a law computes (its formula, from `model::Taper::hover`).
 
 use super::{Name, NameKind};
-use crate::model::{Sheet, Taper};
+use crate::model::Sheet;
 use crate::syntax::{ControlStmt, DrawingAst, DrawingStmt, Item, LawAst, PieceAst, SceneAst, Time, TimelineStmt};
 
 /// Markdown for a definition.
@@ -19,26 +19,12 @@ pub(super) fn describe(ast: &SceneAst, sheet: Option<&Sheet>, def: &Name) -> Str
     format!("**{title}**\n\n{body}")
 }
 
-/// Markdown for a law.
+/// Markdown for a law: its formula (`model::Taper::hover`).
 pub(super) fn law(law: &LawAst) -> String {
-    let (word, taper) = match law {
-        LawAst::Word(w) => (w.to_string(), Taper::named(w)),
-        LawAst::CubicBezier(v) => (
-            "cubic-bezier".to_string(),
-            Some(Taper::CubicBezier {
-                x1: v[0].value,
-                y1: v[1].value,
-                x2: v[2].value,
-                y2: v[3].value,
-            }),
-        ),
-        LawAst::Steps(n) => ("steps".to_string(), Some(Taper::Steps(n.value as u32))),
-    };
-    let formula = taper.map_or_else(|| "(unknown law)".to_string(), Taper::formula);
-    format!(
-        "**law `{word}`**\n\n`{formula}`\n\nthe weight of the next key at the interval's normalised time u: \
-         an in-between point is a + (b − a)·s"
-    )
+    match law.taper() {
+        Some(taper) => taper.hover(law.word()),
+        None => format!("**law `{}`**\n\n`(unknown law)`", law.word()),
+    }
 }
 
 fn plural(n: usize, word: &str) -> String {

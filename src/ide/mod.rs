@@ -5,10 +5,13 @@
 //!
 //! Ranked above `syntax` and `resolve` (it reads the AST and the resolved [`Sheet`]) and below `cli`.
 
+pub mod highlight;
 mod hover;
 
 use crate::diag::Span;
 use crate::model::Sheet;
+use crate::model::taper::LAWS;
+use crate::syntax::vocabulary;
 use crate::syntax::{
     CameraAst, CelAst, ControlStmt, DrawingStmt, Item, LawAst, PoseAst, SceneAst, Spanned, Time, TimelineStmt,
 };
@@ -84,79 +87,6 @@ pub struct Symbol {
     pub name_span: Span,
     pub children: Vec<Symbol>,
 }
-
-/// Keywords of the language, for completion.
-pub const KEYWORDS: [&str; 55] = [
-    "film",
-    "size",
-    "rate",
-    "frames",
-    "background",
-    "none",
-    "transparent",
-    "verify",
-    "drawing",
-    "drawings",
-    "from",
-    "tolerance",
-    "scale",
-    "include",
-    "pen",
-    "stroke",
-    "closed",
-    "fill",
-    "width",
-    "color",
-    "use",
-    "translate",
-    "skeleton",
-    "core",
-    "plus",
-    "minus",
-    "control",
-    "sequence",
-    "length",
-    "cel",
-    "level",
-    "key",
-    "rotate",
-    "about",
-    "hold",
-    "play",
-    "at",
-    "times",
-    "camera",
-    "pan",
-    "tilt",
-    "zoom",
-    "motion",
-    "on",
-    "speed",
-    "amplitude",
-    "mirror",
-    "nodes",
-    "root",
-    "bone",
-    "turn",
-    "stretch",
-    "attach",
-    "blend",
-    "off",
-];
-
-/// The laws, as a scene writes them (with their parameters for the two that take some).
-pub const LAWS: [&str; 10] = [
-    "linear",
-    "ease",
-    "ease-in",
-    "ease-out",
-    "ease-in-out",
-    "cubic-bezier(0.25, 0.1, 0.25, 1)",
-    "steps(4)",
-    "hold",
-    "constant",
-    "smooth",
-];
 
 /// A scene indexed for an editor.
 #[derive(Debug, Clone, Default)]
@@ -428,13 +358,13 @@ impl Analysis {
             }
         }
         if wanted.is_none() {
-            out.extend(KEYWORDS.iter().map(|k| Completion {
-                label: k.to_string(),
+            out.extend(vocabulary::words().filter(|k| k.completes).map(|k| Completion {
+                label: k.word.to_string(),
                 kind: CompletionKind::Keyword,
                 detail: "keyword".into(),
             }));
             out.extend(LAWS.iter().map(|l| Completion {
-                label: l.to_string(),
+                label: l.example.to_string(),
                 kind: CompletionKind::Law,
                 detail: "law (taper)".into(),
             }));

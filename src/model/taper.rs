@@ -36,32 +36,20 @@ impl Taper {
         y2: 1.0,
     };
 
-    /// The law a scene names with a word, without parameters.
+    /// The law a scene names with a word, without parameters (an alias included: `constant`).
     pub fn named(word: &str) -> Option<Taper> {
-        Some(match word {
-            "linear" => Taper::Linear,
-            "ease" => Taper::EASE,
-            "ease-in" => Taper::EaseIn,
-            "ease-out" => Taper::EaseOut,
-            "ease-in-out" => Taper::EaseInOut,
-            "hold" | "constant" => Taper::Hold,
-            "smooth" => Taper::Smooth,
-            _ => return None,
-        })
+        law(word)?.taper()
     }
 
-    /// The law as a scene writes it (`ease-in`, `steps(4)`, `cubic-bezier(…)`).
+    /// The law as a scene writes it (`ease-in`, `steps(4)`, `cubic-bezier(…)`): the word of its row of
+    /// [`LAWS`], with the parameters written out.
     pub fn text(self) -> String {
+        let word = LAWS.iter().find(|l| l.writes(self)).map_or("", |l| l.word);
         match self {
-            Taper::Linear => "linear".into(),
-            Taper::EaseIn => "ease-in".into(),
-            Taper::EaseOut => "ease-out".into(),
-            Taper::EaseInOut => "ease-in-out".into(),
-            t if t == Taper::EASE => "ease".into(),
-            Taper::CubicBezier { x1, y1, x2, y2 } => format!("cubic-bezier({x1}, {y1}, {x2}, {y2})"),
-            Taper::Steps(n) => format!("steps({n})"),
-            Taper::Hold => "hold".into(),
-            Taper::Smooth => "smooth".into(),
+            t if t == Taper::EASE => word.into(),
+            Taper::CubicBezier { x1, y1, x2, y2 } => format!("{word}({x1}, {y1}, {x2}, {y2})"),
+            Taper::Steps(n) => format!("{word}({n})"),
+            _ => word.into(),
         }
     }
 
@@ -87,6 +75,16 @@ impl Taper {
                     .into()
             }
         }
+    }
+
+    /// What an editor shows on a law (the language server's hover): the word, the formula, and what
+    /// the weight does.
+    pub fn hover(self, word: &str) -> String {
+        format!(
+            "**law `{word}`**\n\n`{}`\n\nthe weight of the next key at the interval's normalised time u: \
+             an in-between point is a + (b − a)·s",
+            self.formula()
+        )
     }
 
     /// The weight of the later key at normalised time `u` (clamped to `[0, 1]`).
@@ -115,6 +113,114 @@ impl Taper {
             }
         }
     }
+}
+
+/// A law as the language spells it: one row per word a scene may write.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Law {
+    /// The word (`ease-in`, `steps`).
+    pub word: &'static str,
+    /// What follows the word and what it means.
+    pub form: LawForm,
+    /// What completion offers (`steps(4)`).
+    pub example: &'static str,
+    /// Another spelling of a listed law (`constant` for `hold`): parsed and completed, left out of the
+    /// hint that lists the laws and never written by [`Taper::text`].
+    pub alias: bool,
+}
+
+/// What follows a law's word.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LawForm {
+    /// Nothing: the word is the law.
+    Word(Taper),
+    /// `(x1, y1, x2, y2)`, checked by `resolve` (x in 0..1, y within the overshoot limit).
+    CubicBezier,
+    /// `(n)`, n ≥ 1, checked by `resolve`.
+    Steps,
+}
+
+impl Law {
+    const fn word(word: &'static str, taper: Taper) -> Law {
+        Law {
+            word,
+            form: LawForm::Word(taper),
+            example: word,
+            alias: false,
+        }
+    }
+
+    const fn alias(word: &'static str, taper: Taper) -> Law {
+        Law {
+            alias: true,
+            ..Law::word(word, taper)
+        }
+    }
+
+    /// The law the word names alone; `None` for one that takes parameters.
+    pub fn taper(&self) -> Option<Taper> {
+        match self.form {
+            LawForm::Word(t) => Some(t),
+            LawForm::CubicBezier | LawForm::Steps => None,
+        }
+    }
+
+    /// The parameters as hints write them (`(n)`); empty for a word alone.
+    pub fn params(&self) -> &'static str {
+        match self.form {
+            LawForm::Word(_) => "",
+            LawForm::CubicBezier => "(x1, y1, x2, y2)",
+            LawForm::Steps => "(n)",
+        }
+    }
+
+    /// Whether parameters in parentheses follow the word (`steps(4)`): the formatter glues them on.
+    pub fn takes_params(&self) -> bool {
+        !matches!(self.form, LawForm::Word(_))
+    }
+
+    /// Whether this row is how [`Taper::text`] writes `taper`.
+    fn writes(&self, taper: Taper) -> bool {
+        !self.alias
+            && match (self.form, taper) {
+                (LawForm::Word(t), _) => t == taper,
+                (LawForm::CubicBezier, Taper::CubicBezier { .. }) | (LawForm::Steps, Taper::Steps(_)) => true,
+                _ => false,
+            }
+    }
+}
+
+/// Every law of the language, in the order hints list them: the one table the parser (the word a
+/// `law_word` token holds), the error hints, the formatter, the language server's completion and hover,
+/// and the generated editor grammars read. A new law is a row here (and its token in
+/// `grammar/dope.pest`). `ease` comes before `cubic-bezier`, so [`Taper::text`] writes CSS `ease` as
+/// its word.
+pub const LAWS: [Law; 10] = [
+    Law::word("linear", Taper::Linear),
+    Law::word("ease-in", Taper::EaseIn),
+    Law::word("ease-out", Taper::EaseOut),
+    Law::word("ease-in-out", Taper::EaseInOut),
+    Law::word("ease", Taper::EASE),
+    Law {
+        word: "cubic-bezier",
+        form: LawForm::CubicBezier,
+        example: "cubic-bezier(0.25, 0.1, 0.25, 1)",
+        alias: false,
+    },
+    Law {
+        word: "steps",
+        form: LawForm::Steps,
+        example: "steps(4)",
+        alias: false,
+    },
+    Law::word("hold", Taper::Hold),
+    Law::alias("constant", Taper::Hold),
+    Law::word("smooth", Taper::Smooth),
+];
+
+/// The row of a word, if it is a law's.
+pub fn law(word: &str) -> Option<&'static Law> {
+    LAWS.iter().find(|l| l.word == word)
 }
 
 /// Solves `x(t) = u` on the Bézier's x polynomial (monotone because `x1, x2 ∈ [0, 1]`), then returns `y(t)`.
@@ -295,6 +401,30 @@ mod tests {
         Taper::Hold,
         Taper::Smooth,
     ];
+
+    #[test]
+    fn every_law_is_written_as_its_row_says() {
+        for row in LAWS.iter().filter(|l| !l.alias) {
+            if let Some(taper) = row.taper() {
+                assert_eq!(taper.text(), row.word);
+                assert_eq!(Taper::named(row.word), Some(taper));
+            }
+        }
+        assert_eq!(Taper::named("constant"), Some(Taper::Hold));
+        assert_eq!(Taper::Hold.text(), "hold", "an alias is never written");
+        assert_eq!(Taper::Steps(3).text(), "steps(3)");
+        let bezier = Taper::CubicBezier {
+            x1: 0.5,
+            y1: 0.0,
+            x2: 1.0,
+            y2: 1.5,
+        };
+        assert_eq!(bezier.text(), "cubic-bezier(0.5, 0, 1, 1.5)");
+        assert!(
+            Taper::named("steps").is_none(),
+            "a law with parameters is no word alone"
+        );
+    }
 
     #[test]
     fn every_taper_is_exact_at_both_ends() {

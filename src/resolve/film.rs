@@ -246,36 +246,3 @@ impl Resolver {
         })
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use crate::model::Taper;
-    use crate::syntax::{Item, LawAst, TimelineStmt};
-
-    #[test]
-    fn every_law_word_of_the_grammar_names_a_taper() {
-        let words = [
-            "linear",
-            "ease",
-            "ease-in",
-            "ease-out",
-            "ease-in-out",
-            "hold",
-            "constant",
-            "smooth",
-        ];
-        for word in words {
-            let scene = format!("cel c {{ key 0 d {word} key 4 d }}");
-            let ast = crate::syntax::parse(crate::diag::FileId(0), &scene).expect("parses");
-            let Item::Cel(cel) = &ast.items[0] else { panic!("a cel") };
-            let TimelineStmt::Key(key) = &cel.stmts[0] else {
-                panic!("a key")
-            };
-            let LawAst::Word(w) = key.laws[0].value else {
-                panic!("a word")
-            };
-            assert_eq!(w, word);
-            assert!(Taper::named(w).is_some(), "`{w}` names no taper");
-        }
-    }
-}

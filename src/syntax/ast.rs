@@ -2,6 +2,8 @@
 //! stroke) are kept as lists; `resolve` decides what is an error.
 
 use crate::diag::Span;
+use crate::model::Taper;
+use crate::model::taper::{LAWS, LawForm};
 use glam::DVec2;
 
 /// A value and where it was written.
@@ -132,11 +134,38 @@ pub enum Time {
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum LawAst {
-    /// A law without parameters, by the word the scene writes (`linear`, `ease-in`, `hold`, …);
-    /// `model::Taper::named` knows them.
+    /// A law without parameters, by the word the scene writes (`linear`, `ease-in`, `hold`, …): the
+    /// word of its row of `model::taper::LAWS`.
     Word(&'static str),
     CubicBezier([Spanned<f64>; 4]),
     Steps(Spanned<u64>),
+}
+
+impl LawAst {
+    /// The word the scene wrote (`steps` for `steps(4)`).
+    pub fn word(&self) -> &'static str {
+        let form = match self {
+            LawAst::Word(w) => return w,
+            LawAst::CubicBezier(_) => LawForm::CubicBezier,
+            LawAst::Steps(_) => LawForm::Steps,
+        };
+        LAWS.iter().find(|l| l.form == form).map_or("", |l| l.word)
+    }
+
+    /// The law as written, before `resolve` checks its parameters (for the language server, which
+    /// shows a law's formula even in a scene that does not check).
+    pub fn taper(&self) -> Option<Taper> {
+        match self {
+            LawAst::Word(w) => Taper::named(w),
+            LawAst::CubicBezier([x1, y1, x2, y2]) => Some(Taper::CubicBezier {
+                x1: x1.value,
+                y1: y1.value,
+                x2: x2.value,
+                y2: y2.value,
+            }),
+            LawAst::Steps(n) => Some(Taper::Steps(n.value as u32)),
+        }
+    }
 }
 
 #[derive(Debug, Clone)]

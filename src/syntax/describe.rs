@@ -1,8 +1,11 @@
 //! pest's errors in people's words: "expected a key frame like `key 12 walk_a`", not "expected key_stmt".
 
-use super::{ITEM_KEYWORDS, Rule};
+use super::Rule;
+use super::vocabulary::{self, item_words, keyword_of};
 use crate::diag::{Diagnostic, FileId, Span, edit_distance};
+use crate::model::taper::LAWS;
 use pest::error::ErrorVariant;
+use std::borrow::Cow;
 
 pub(super) fn syntax_error(file: FileId, src: &str, at: usize, variant: &ErrorVariant<Rule>) -> Diagnostic {
     let found = found_token(src, at);
@@ -10,7 +13,7 @@ pub(super) fn syntax_error(file: FileId, src: &str, at: usize, variant: &ErrorVa
     let span = Span::new(file, at, end.min(src.len()));
     let expected = match variant {
         ErrorVariant::ParsingError { positives, .. } => {
-            let mut words: Vec<&str> = Vec::new();
+            let mut words: Vec<Cow<'static, str>> = Vec::new();
             for rule in positives {
                 let w = describe(*rule);
                 if !words.contains(&w) {
@@ -21,8 +24,9 @@ pub(super) fn syntax_error(file: FileId, src: &str, at: usize, variant: &ErrorVa
             words.sort_by_key(|w| *w == describe(Rule::close));
             words
         }
-        ErrorVariant::CustomError { message } => vec![message.as_str()],
+        ErrorVariant::CustomError { message } => vec![Cow::Owned(message.clone())],
     };
+    let expected: Vec<&str> = expected.iter().map(|w| w.as_ref()).collect();
     let at_end = at >= src.len();
     let shown = if at_end {
         "the end of the file".to_string()
@@ -30,12 +34,12 @@ pub(super) fn syntax_error(file: FileId, src: &str, at: usize, variant: &ErrorVa
         format!("`{found}`")
     };
     // An unterminated title: the string rule fails at its opening quote.
-    if found.starts_with('"') && expected.contains(&describe(Rule::string)) {
+    if found.starts_with('"') && expected.contains(&describe(Rule::string).as_ref()) {
         return Diagnostic::error(span, "the title is missing its closing `\"`")
             .with_label("this title")
             .with_hint("a title is written on one line: `film \"my film\" { ... }`");
     }
-    if found.starts_with('"') && expected.contains(&describe(Rule::path)) {
+    if found.starts_with('"') && expected.contains(&describe(Rule::path).as_ref()) {
         return Diagnostic::error(span, "the path is missing its closing `\"`")
             .with_label("this path")
             .with_hint("a path is written on one line: `include \"shared/character.dope\"`");
@@ -50,30 +54,19 @@ pub(super) fn syntax_error(file: FileId, src: &str, at: usize, variant: &ErrorVa
     } else {
         format!("expected {}", or_list(&expected))
     });
-    let starts_item = ITEM_KEYWORDS.contains(&found);
-    if at_end || (starts_item && expected.contains(&describe(Rule::close))) {
+    let starts_item = item_words().any(|w| w == found);
+    if at_end || (starts_item && expected.contains(&describe(Rule::close).as_ref())) {
         d = d.with_hint("the block before may be missing its closing `}`");
     }
-    const LAWS: [&str; 9] = [
-        "linear",
-        "ease-in",
-        "ease-out",
-        "ease-in-out",
-        "ease",
-        "steps",
-        "hold",
-        "constant",
-        "smooth",
-    ];
-    let laws = if expected.contains(&describe(Rule::law)) {
-        &LAWS[..]
+    let laws: Vec<&str> = if expected.contains(&describe(Rule::law).as_ref()) {
+        LAWS.iter().map(|l| l.word).collect()
     } else {
-        &[]
+        Vec::new()
     };
-    let items = if expected.contains(&describe(Rule::item_alone)) {
-        &ITEM_KEYWORDS[..]
+    let items: Vec<&str> = if expected.contains(&describe(Rule::item_alone).as_ref()) {
+        item_words().collect()
     } else {
-        &[]
+        Vec::new()
     };
     // "Did you mean": only for a misspelt word, never for punctuation or a keyword in the wrong place.
     let word =
@@ -91,7 +84,7 @@ pub(super) fn syntax_error(file: FileId, src: &str, at: usize, variant: &ErrorVa
             "names are ASCII letters, digits and `_` (not starting with a digit); titles in quotes may hold any text",
         );
     }
-    if found.starts_with('#') && !expected.contains(&describe(Rule::color)) {
+    if found.starts_with('#') && !expected.contains(&describe(Rule::color).as_ref()) {
         d = d.with_hint(
             "a comment starts with `# ` (a hash and a space) or `//`; `#` directly followed by hex digits is a colour",
         );
@@ -99,17 +92,15 @@ pub(super) fn syntax_error(file: FileId, src: &str, at: usize, variant: &ErrorVa
     if let Some(k) = keyword {
         d = d.with_hint(format!("did you mean `{k}`?"));
     }
-    if found == "about" && src[..at].trim_end().ends_with("camera") {
+    if found == vocabulary::word(Rule::kw_about) && src[..at].trim_end().ends_with(vocabulary::word(Rule::kw_camera)) {
         d = d.with_hint(
             "only a control sequence's camera takes `about` (`control c { … camera about (x, y) { … } }`); the film's camera zooms and turns about the frame's centre",
         );
     }
     // The list of laws helps when a law was meant, not when the word is a misspelt statement (`kee`).
-    let meant_statement = keyword.is_some_and(|k| !LAWS.contains(&k));
-    if !at_end && expected.contains(&describe(Rule::law)) && !meant_statement {
-        d = d.with_hint(
-            "the laws are `linear`, `ease-in`, `ease-out`, `ease-in-out`, `ease`, `cubic-bezier(x1, y1, x2, y2)`, `steps(n)`, `hold` and `smooth`",
-        );
+    let meant_statement = keyword.is_some_and(|k| !laws.contains(&k));
+    if !at_end && expected.contains(&describe(Rule::law).as_ref()) && !meant_statement {
+        d = d.with_hint(format!("the laws are {}", law_list()));
     }
     d
 }
@@ -142,9 +133,13 @@ fn or_list(words: &[&str]) -> String {
     }
 }
 
-/// Human wording of each rule that can appear in "expected ..." (keep in step with `grammar/dope.pest`).
-fn describe(rule: Rule) -> &'static str {
-    match rule {
+/// Human wording of each rule that can appear in "expected ...": a keyword as its word (from the
+/// vocabulary), any other rule as written here (keep in step with `grammar/dope.pest`).
+fn describe(rule: Rule) -> Cow<'static, str> {
+    if let Some(k) = keyword_of(rule) {
+        return Cow::Owned(format!("`{}`", k.word));
+    }
+    Cow::Borrowed(match rule {
         Rule::film => "a `film \"title\" { ... }` header",
         Rule::drawing => "a `drawing name { ... }`",
         Rule::sequence => "a `sequence name { ... }`",
@@ -162,11 +157,6 @@ fn describe(rule: Rule) -> &'static str {
         Rule::tolerance_opt => "`tolerance PX`",
         Rule::scale_opt => "`scale S`",
         Rule::translate_opt => "`translate (dx, dy)`",
-        Rule::kw_from => "`from`",
-        Rule::kw_tolerance => "`tolerance`",
-        Rule::kw_scale => "`scale`",
-        Rule::kw_include => "`include`",
-        Rule::kw_drawings => "`drawings`",
         Rule::color => "a colour like `#c84` or `#f6f1e7`",
         Rule::point => "a point like `(120, 40)`",
         Rule::size_stmt => "`size W x H`",
@@ -186,55 +176,12 @@ fn describe(rule: Rule) -> &'static str {
         Rule::rotate => "`rotate DEGREES [about (x, y)]`",
         Rule::hold_stmt => "`hold N`",
         Rule::play_stmt => "`play sequence_name`",
-        Rule::law
-        | Rule::law_linear
-        | Rule::law_ease
-        | Rule::law_ease_in
-        | Rule::law_ease_out
-        | Rule::law_ease_in_out
-        | Rule::law_cubic
-        | Rule::law_steps
-        | Rule::law_hold
-        | Rule::law_constant
-        | Rule::law_smooth => "an interpolation law",
+        Rule::law | Rule::law_word | Rule::law_cubic | Rule::law_steps | Rule::law_hold => "an interpolation law",
         Rule::camera_key => "a camera key like `key 24 pan 100 zoom 1.5`",
         Rule::cam_pan => "`pan X`",
         Rule::cam_tilt => "`tilt Y`",
         Rule::cam_zoom => "`zoom Z`",
         Rule::cam_rotate => "`rotate DEGREES`",
-        Rule::kw_film => "`film`",
-        Rule::kw_size => "`size`",
-        Rule::kw_x => "`x`",
-        Rule::kw_rate => "`rate`",
-        Rule::kw_frames => "`frames`",
-        Rule::kw_background => "`background`",
-        Rule::kw_none => "`none`",
-        Rule::kw_transparent => "`transparent`",
-        Rule::kw_verify => "`verify`",
-        Rule::kw_drawing => "`drawing`",
-        Rule::kw_pen => "`pen`",
-        Rule::kw_stroke => "`stroke`",
-        Rule::kw_closed => "`closed`",
-        Rule::kw_fill => "`fill`",
-        Rule::kw_width => "`width`",
-        Rule::kw_color => "`color`",
-        Rule::kw_use => "`use`",
-        Rule::kw_translate => "`translate`",
-        Rule::kw_key => "`key`",
-        Rule::kw_rotate => "`rotate`",
-        Rule::kw_about => "`about`",
-        Rule::kw_hold => "`hold`",
-        Rule::kw_play => "`play`",
-        Rule::kw_at => "`at`",
-        Rule::kw_times => "`times`",
-        Rule::kw_sequence => "`sequence`",
-        Rule::kw_length => "`length`",
-        Rule::kw_cel => "`cel`",
-        Rule::kw_level => "`level`",
-        Rule::kw_camera => "`camera`",
-        Rule::kw_pan => "`pan`",
-        Rule::kw_tilt => "`tilt`",
-        Rule::kw_zoom => "`zoom`",
         Rule::item_alone => "a `film`, `drawing`, `skeleton`, `control`, `motion`, `sequence`, `cel` or `camera` block",
         Rule::skeleton => "a `skeleton name { core ... plus ... minus ... }`",
         Rule::control => "a `control name { key F pose ... }`",
@@ -246,25 +193,30 @@ fn describe(rule: Rule) -> &'static str {
         Rule::cel_skeleton => "`skeleton name`",
         Rule::cel_control => "`control name`",
         Rule::control_camera => "a `camera { key ... }` on the skeleton",
-        Rule::kw_skeleton => "`skeleton`",
-        Rule::kw_control => "`control`",
-        Rule::kw_core => "`core`",
         Rule::piece_attach => "`attach P.N` (node CN of piece P)",
         Rule::node_ref => "a node like `1.2` (piece 1, node C2)",
-        Rule::kw_attach => "`attach`",
         Rule::motion_blend => "`blend MOTION MOTION T`",
-        Rule::kw_blend => "`blend`",
         Rule::motion_root_off => "`root off`",
-        Rule::kw_off => "`off`",
         Rule::motion_count => "a node count like `4` or `3 attach 1.2`",
-        Rule::kw_plus => "`plus`",
-        Rule::kw_minus => "`minus`",
         Rule::open => "`{`",
         Rule::lparen => "`(`",
         Rule::rparen => "`)`",
         Rule::comma => "`,`",
         Rule::close => "`}`",
         _ => "more",
+    })
+}
+
+/// The laws as the hint lists them, each with its parameters (`steps(n)`); aliases left out.
+fn law_list() -> String {
+    let laws: Vec<String> = LAWS
+        .iter()
+        .filter(|l| !l.alias)
+        .map(|l| format!("`{}{}`", l.word, l.params()))
+        .collect();
+    match laws.as_slice() {
+        [init @ .., last] => format!("{} and {last}", init.join(", ")),
+        [] => String::new(),
     }
 }
 

@@ -17,7 +17,9 @@
 //! breaks were there, never on how many spaces were.
 
 use super::tokens::{Token, TokenKind, tokens};
+use super::vocabulary::{KEYWORDS, Layout, keyword};
 use crate::diag::{Diagnostic, FileId, Span};
+use crate::model::taper::{Law, law};
 
 /// Formats scene text. A scene with syntax errors is not formatted: its diagnostics are returned.
 pub fn format(file: FileId, src: &str) -> Result<String, Vec<Diagnostic>> {
@@ -69,7 +71,7 @@ fn glued(prev: Option<(TokenKind, &str)>, kind: TokenKind) -> bool {
     match (prev, kind) {
         (_, TokenKind::RParen | TokenKind::Comma) => true,
         (Some((TokenKind::LParen, _)), _) => true,
-        (Some((TokenKind::Word, w)), TokenKind::LParen) => matches!(w, "cubic-bezier" | "steps"),
+        (Some((TokenKind::Word, w)), TokenKind::LParen) => law(w).is_some_and(Law::takes_params),
         _ => false,
     }
 }
@@ -160,9 +162,9 @@ fn layout(src: &str, tokens: &[Token]) -> String {
                 if token.starts_statement {
                     flush(&mut cur, &mut lines);
                     let mut line = Line::new(depth * 2, blank, block);
-                    line.kind = match text {
-                        "key" => LineKind::Key,
-                        "core" | "plus" | "minus" => LineKind::Piece,
+                    line.kind = match keyword(text).map(|k| k.layout) {
+                        Some(Layout::Key) => LineKind::Key,
+                        Some(Layout::Piece) => LineKind::Piece,
                         _ => LineKind::Other,
                     };
                     cur = Some(line);
@@ -218,6 +220,13 @@ fn render(lines: &mut [Line]) -> String {
             w.1 = w.1.max(line.parts[2].chars().count());
         }
     }
+    // A piece's points start after its longest keyword (`minus`).
+    let piece_width = KEYWORDS
+        .iter()
+        .filter(|k| k.layout == Layout::Piece)
+        .map(|k| k.word.len())
+        .max()
+        .unwrap_or(0);
     for line in lines.iter_mut() {
         match line.kind {
             LineKind::Key => {
@@ -230,7 +239,7 @@ fn render(lines: &mut [Line]) -> String {
                     pad(&mut line.parts[2], name);
                 }
             }
-            LineKind::Piece if line.parts.len() >= 2 => pad(&mut line.parts[0], "minus".len()),
+            LineKind::Piece if line.parts.len() >= 2 => pad(&mut line.parts[0], piece_width),
             _ => {}
         }
     }

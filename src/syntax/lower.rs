@@ -4,6 +4,7 @@ use super::ast::*;
 use super::describe::abbreviate;
 use super::{MAX_NUMBER, Rule};
 use crate::diag::{Diagnostic, FileId, Span};
+use crate::model::taper::law;
 use glam::DVec2;
 use pest::iterators::Pair;
 
@@ -328,14 +329,12 @@ impl Builder<'_> {
         let span = self.span(&pair);
         let inner = pair.into_inner().next().expect("law has a variant");
         let value = match inner.as_rule() {
-            Rule::law_linear => LawAst::Word("linear"),
-            Rule::law_ease => LawAst::Word("ease"),
-            Rule::law_ease_in => LawAst::Word("ease-in"),
-            Rule::law_ease_out => LawAst::Word("ease-out"),
-            Rule::law_ease_in_out => LawAst::Word("ease-in-out"),
-            Rule::law_hold => LawAst::Word("hold"),
-            Rule::law_constant => LawAst::Word("constant"),
-            Rule::law_smooth => LawAst::Word("smooth"),
+            // The word's row of the law table; the grammar's words are the table's (a test checks).
+            Rule::law_word | Rule::law_hold => LawAst::Word(
+                law(inner.as_str())
+                    .expect("a law word of the grammar is a row of LAWS")
+                    .word,
+            ),
             Rule::law_steps => {
                 let n = inner
                     .into_inner()

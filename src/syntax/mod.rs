@@ -1,5 +1,6 @@
 //! Source text → AST with spans ([`parse`]). The only module that knows pest: pest types never leave it.
-//! `ast` holds the types, `lower` turns pest pairs into them, `describe` words pest's errors for people.
+//! `ast` holds the types, `lower` turns pest pairs into them, `describe` words pest's errors for people,
+//! `vocabulary` is the table of keywords every reader of the language takes its words from.
 //!
 //! Parsing recovers at top-level items (`film`, `drawing`, `sequence`, `cel`, `camera`): after an error
 //! it resumes at the next line that starts an item, so one run reports every broken block. The AST keeps
@@ -10,6 +11,7 @@ mod describe;
 mod format;
 mod lower;
 mod tokens;
+pub mod vocabulary;
 
 pub use ast::*;
 pub use format::format;
@@ -99,10 +101,6 @@ fn line_end(src: &str, pos: usize) -> usize {
     src[pos..].find('\n').map_or(src.len(), |i| pos + i)
 }
 
-pub(crate) const ITEM_KEYWORDS: [&str; 9] = [
-    "film", "include", "drawings", "drawing", "skeleton", "control", "sequence", "cel", "camera",
-];
-
 /// The start of the first line at or after the error's line (and after the failed item's start) that
 /// begins with a top-level keyword.
 fn resume_point(src: &str, item_start: usize, error_at: usize) -> Option<usize> {
@@ -112,7 +110,7 @@ fn resume_point(src: &str, item_start: usize, error_at: usize) -> Option<usize> 
         let trimmed = rest.trim_start_matches([' ', '\t']);
         let word_at = line_start + (rest.len() - trimmed.len());
         if word_at > item_start
-            && ITEM_KEYWORDS.iter().any(|kw| {
+            && vocabulary::item_words().any(|kw| {
                 trimmed.starts_with(kw)
                     && !trimmed[kw.len()..].starts_with(|c: char| c.is_ascii_alphanumeric() || c == '_')
             })
@@ -124,7 +122,6 @@ fn resume_point(src: &str, item_start: usize, error_at: usize) -> Option<usize> 
     None
 }
 
-#[cfg(test)]
 #[cfg(test)]
 mod tests {
     use super::lower::trim_trivia_end;
@@ -193,6 +190,49 @@ mod tests {
         let long = format!("cel c {{ key 0 a {}é }}", "é".repeat(30));
         assert!(parse(FileId(0), &long).is_err());
         assert!(parse(FileId(0), "cel c { ключ 0 a }").is_err());
+    }
+
+    #[test]
+    fn every_law_of_the_table_parses_to_its_row() {
+        use crate::model::taper::LAWS;
+        for row in LAWS {
+            let ast = ok(&format!("cel c {{ key 0 d {} key 4 d }}", row.example));
+            let Item::Cel(cel) = &ast.items[0] else { panic!() };
+            let TimelineStmt::Key(key) = &cel.stmts[0] else {
+                panic!()
+            };
+            assert_eq!(key.laws[0].value.word(), row.word, "{}", row.example);
+            assert!(key.laws[0].value.taper().is_some(), "{}", row.example);
+        }
+        // The grammar's law words are exactly the table's words without parameters.
+        let grammar = include_str!("../../grammar/dope.pest");
+        let rule = |name: &str| {
+            let line = grammar.lines().find(|l| l.starts_with(name)).expect("rule in grammar");
+            // The words: the literals before the first `~` (what follows is the lookahead).
+            let words = line.split('~').next().unwrap_or(line);
+            words
+                .split('"')
+                .skip(1)
+                .step_by(2)
+                .map(str::to_string)
+                .collect::<Vec<_>>()
+        };
+        let mut words = rule("law_word ");
+        words.extend(rule("law_hold "));
+        words.sort();
+        let mut rows: Vec<String> = LAWS
+            .iter()
+            .filter(|l| !l.takes_params())
+            .map(|l| l.word.to_string())
+            .collect();
+        rows.sort();
+        assert_eq!(words, rows);
+        for row in LAWS.iter().filter(|l| l.takes_params()) {
+            assert_eq!(
+                rule(&format!("law_{} ", row.word.split('-').next().unwrap()))[0],
+                row.word
+            );
+        }
     }
 
     #[test]

@@ -7,6 +7,7 @@
 //! Text between leaves is whitespace, comments (the grammar's `COMMENT` rule) or the literal words of
 //! non-atomic rules (`cubic-bezier`, `steps`).
 
+use super::vocabulary::{is_statement, keyword_of};
 use super::{DopeParser, Rule};
 use pest::Parser;
 use pest::iterators::Pair;
@@ -45,38 +46,6 @@ pub struct Token {
     /// The last token of a statement or an item.
     pub ends_statement: bool,
 }
-
-/// Rules whose text is one statement (or item): a line of its own in formatted text.
-const STATEMENTS: [Rule; 28] = [
-    Rule::film,
-    Rule::include,
-    Rule::drawings_from,
-    Rule::drawing,
-    Rule::skeleton,
-    Rule::control,
-    Rule::sequence,
-    Rule::cel,
-    Rule::camera,
-    Rule::size_stmt,
-    Rule::rate_stmt,
-    Rule::frames_stmt,
-    Rule::background_stmt,
-    Rule::verify_stmt,
-    Rule::pen_stmt,
-    Rule::stroke,
-    Rule::fill,
-    Rule::use_stmt,
-    Rule::key_stmt,
-    Rule::hold_stmt,
-    Rule::play_stmt,
-    Rule::control_key,
-    Rule::control_camera,
-    Rule::camera_key,
-    Rule::motion,
-    Rule::motion_nodes,
-    Rule::motion_key,
-    Rule::motion_bone,
-];
 
 /// The tokens of a scene, or `None` when it does not parse (its diagnostics come from
 /// [`parse`](super::parse)).
@@ -138,8 +107,8 @@ fn walk(pair: Pair<'_, Rule>, out: &mut Vec<Token>, mark: &mut bool) {
     if rule == Rule::EOI {
         return;
     }
-    let statement =
-        STATEMENTS.contains(&rule) || matches!(rule, Rule::kw_core | Rule::kw_plus | Rule::kw_minus | Rule::kw_root);
+    // A statement's rule, or a keyword that begins a line of its own (a skeleton piece's `plus`).
+    let statement = is_statement(rule) || keyword_of(rule).is_some_and(|k| k.starts_line());
     if statement {
         *mark = true;
     }
@@ -170,7 +139,7 @@ fn walk(pair: Pair<'_, Rule>, out: &mut Vec<Token>, mark: &mut bool) {
             walk(inner, out, mark);
         }
     }
-    if STATEMENTS.contains(&rule)
+    if is_statement(rule)
         && let Some(last) = out.last_mut()
     {
         last.ends_statement = true;

@@ -1,18 +1,20 @@
 " Vim syntax file for inbetween dope sheets (.dope); the same tokens as the TextMate grammar in
-" editors/vscode/syntaxes. Install: copy editors/vim/* into ~/.vim (or ~/.config/nvim).
+" editors/vscode/syntaxes. Generated from src/syntax/vocabulary.rs and src/model/taper.rs by
+" `cargo run --example editor_grammars`: edit those, not this file.
+" Install: copy editors/vim/* into ~/.vim (or ~/.config/nvim).
 if exists("b:current_syntax")
   finish
 endif
 
 syn match   dopeName      "\<[A-Za-z_][A-Za-z0-9_]*\>"
-syn keyword dopeDecl      film drawing drawings include skeleton control motion sequence cel camera
-syn keyword dopeTimeline  key play at times length level speed amplitude mirror on
-syn keyword dopeKeyword   size x rate frames background none transparent verify pen stroke closed fill
-syn keyword dopeKeyword   width color colour use translate rotate about core plus minus pan tilt zoom
-syn keyword dopeKeyword   from tolerance scale nodes root bone turn stretch attach blend off
-syn match   dopeHold      "\<hold\>\ze\s\+\d"
-syn match   dopeLaw       "\<\(ease-in-out\|ease-in\|ease-out\|ease\|linear\|constant\|smooth\)\>-\@!"
-syn match   dopeLaw       "\<hold\>\(\s\+\d\)\@!"
+syn keyword dopeDecl      film include drawings drawing skeleton control motion sequence cel camera
+syn keyword dopeTimeline  length level key play at times on speed amplitude mirror
+syn keyword dopeKeyword   size x rate frames background none transparent verify from tolerance scale
+syn keyword dopeKeyword   pen stroke closed fill width color colour use translate core plus minus
+syn keyword dopeKeyword   attach rotate about pan tilt zoom off blend nodes root bone turn stretch
+syn match   dopeHold      "\<\(hold\)\>\ze\s\+\d"
+syn match   dopeLaw       "\<\(ease-in-out\|ease-out\|constant\|ease-in\|linear\|smooth\|ease\)\>-\@!"
+syn match   dopeLaw       "\<\(hold\)\>\(\s\+\d\)\@!"
 syn match   dopeLaw       "\<\(cubic-bezier\|steps\)\ze\s*("
 syn match   dopeNumber    "[-+]\=\(\d\+\(\.\d*\)\=\|\.\d\+\)"
 syn match   dopeColor     "#\x\+\>"
