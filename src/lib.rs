@@ -7,7 +7,8 @@
 //! (every file format; the only writer of files); `verify` judges frames against goldens; `batch`
 //! runs frames in parallel. `model` holds the resolved types, `geom` the math computed once per scene,
 //! `diag` spans and diagnostics. [`check`] runs syntax and resolve over a scene read through a
-//! [`Loader`]; `ide` answers an editor's questions about a checked scene (the language server).
+//! [`Loader`] (the file seam, `resolve::files`, re-exported here with [`FileLoader`] and
+//! [`MemoryLoader`]); `ide` answers an editor's questions about a checked scene (the language server).
 
 pub mod batch;
 pub mod diag;
@@ -23,7 +24,7 @@ pub mod verify;
 
 use diag::{Diagnostic, Sources};
 use model::Sheet;
-use std::collections::HashMap;
+pub use resolve::files::{FileLoader, Loader, MemoryLoader};
 use std::path::{Path, PathBuf};
 
 /// A scene checked end to end: its sources (to render diagnostics), every diagnostic, the sheet when
@@ -37,56 +38,6 @@ pub struct Checked {
     pub ast: syntax::SceneAst,
     /// The files read, the scene first: what `watch` watches.
     pub files: Vec<PathBuf>,
-}
-
-/// Reads the files a scene is made of: the filesystem in the CLI, memory in tests. The one way scene
-/// files are read, so a scene that reads other files (`include`, SVG artwork) reads them through here.
-pub trait Loader {
-    /// The bytes of a file, or why it cannot be read (said as `cannot read `PATH`: WHY`).
-    fn load(&self, path: &Path) -> Result<Vec<u8>, String>;
-    /// The path with every symbolic link resolved (`..` folded), or why it cannot be found: what tells
-    /// whether a path a scene names stays inside its folder, and two names of one file apart.
-    fn canonical(&self, path: &Path) -> Result<PathBuf, String>;
-}
-
-/// Reads scene files from disk.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct FileLoader;
-
-impl Loader for FileLoader {
-    fn load(&self, path: &Path) -> Result<Vec<u8>, String> {
-        std::fs::read(path).map_err(|e| e.to_string())
-    }
-
-    fn canonical(&self, path: &Path) -> Result<PathBuf, String> {
-        std::fs::canonicalize(path).map_err(|e| e.to_string())
-    }
-}
-
-/// Scene files held in memory, by path.
-#[derive(Debug, Clone, Default)]
-pub struct MemoryLoader {
-    pub files: HashMap<PathBuf, Vec<u8>>,
-}
-
-impl Loader for MemoryLoader {
-    fn load(&self, path: &Path) -> Result<Vec<u8>, String> {
-        self.files.get(path).cloned().ok_or_else(|| "no such file".to_string())
-    }
-
-    /// Memory has no links: the path with `..` folded, if it is a file or a folder of files.
-    fn canonical(&self, path: &Path) -> Result<PathBuf, String> {
-        let path = resolve::files::normalise(path);
-        let found = self.files.keys().any(|f| {
-            let f = resolve::files::normalise(f);
-            f == path || f.starts_with(&path)
-        });
-        if found {
-            Ok(path)
-        } else {
-            Err("no such file or folder".to_string())
-        }
-    }
 }
 
 /// Reads a scene through `loader` and checks it; `Err` names the file that could not be read and why.

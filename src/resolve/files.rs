@@ -1,16 +1,67 @@
-//! The files a scene reads besides itself (`include`, SVG artwork): every path resolved against the
-//! file that writes it, kept inside the scene's folder (or a folder allowed with `--allow-path`) with
-//! symbolic links resolved, and read through the [`Loader`], each file listed once in `files` (what
-//! `watch` watches).
+//! How a scene reads files. The seam is the [`Loader`] (the filesystem, [`FileLoader`], in the CLI;
+//! memory, [`MemoryLoader`], in tests), the one way scene files are read; the crate root re-exports
+//! all three. Above it, the [`Project`]: the files a scene reads besides itself (`include`, SVG
+//! artwork), every path resolved against the file that writes it, kept inside the scene's folder (or a
+//! folder allowed with `--allow-path`) with symbolic links resolved, and read through the loader, each
+//! file listed once in `files` (what `watch` watches).
 //!
 //! Why refuse paths out of the folder: a scene may come from someone else, and rendering it must not read
 //! the renderer's machine (`include "/etc/passwd"`, `from "../../secrets.svg"`).
 
-use crate::Loader;
 use crate::diag::{Diagnostic, FileId, Span};
 use crate::syntax::Spanned;
 use std::collections::HashMap;
 use std::path::{Component, Path, PathBuf};
+
+/// Reads the files a scene is made of: the filesystem in the CLI, memory in tests. The one way scene
+/// files are read, so a scene that reads other files (`include`, SVG artwork) reads them through here.
+pub trait Loader {
+    /// The bytes of a file, or why it cannot be read (said as `cannot read `PATH`: WHY`).
+    fn load(&self, path: &Path) -> Result<Vec<u8>, String>;
+    /// The path with every symbolic link resolved (`..` folded), or why it cannot be found: what tells
+    /// whether a path a scene names stays inside its folder, and two names of one file apart.
+    fn canonical(&self, path: &Path) -> Result<PathBuf, String>;
+}
+
+/// Reads scene files from disk.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct FileLoader;
+
+impl Loader for FileLoader {
+    fn load(&self, path: &Path) -> Result<Vec<u8>, String> {
+        std::fs::read(path).map_err(|e| e.to_string())
+    }
+
+    fn canonical(&self, path: &Path) -> Result<PathBuf, String> {
+        std::fs::canonicalize(path).map_err(|e| e.to_string())
+    }
+}
+
+/// Scene files held in memory, by path.
+#[derive(Debug, Clone, Default)]
+pub struct MemoryLoader {
+    pub files: HashMap<PathBuf, Vec<u8>>,
+}
+
+impl Loader for MemoryLoader {
+    fn load(&self, path: &Path) -> Result<Vec<u8>, String> {
+        self.files.get(path).cloned().ok_or_else(|| "no such file".to_string())
+    }
+
+    /// Memory has no links: the path with `..` folded, if it is a file or a folder of files.
+    fn canonical(&self, path: &Path) -> Result<PathBuf, String> {
+        let path = normalise(path);
+        let found = self.files.keys().any(|f| {
+            let f = normalise(f);
+            f == path || f.starts_with(&path)
+        });
+        if found {
+            Ok(path)
+        } else {
+            Err("no such file or folder".to_string())
+        }
+    }
+}
 
 /// The scene's files: where each source lies, which folders paths may reach, what has been read.
 pub struct Project<'l> {
