@@ -10,6 +10,7 @@
 
 use glam::DVec2;
 use inbetween::frame;
+use inbetween::geom::rubber::RubberSheet;
 use inbetween::model::{Cel, Drawing, Sheet};
 use inbetween::model::{Rel, Skeleton};
 use std::sync::Arc;

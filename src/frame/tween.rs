@@ -5,6 +5,7 @@
 //! interpolate with the same weight and the in-between turns about the pivot, so points travel on arcs.
 //! A skeleton-bound cel interpolates relative coordinates and maps them through the frame's skeleton.
 
+use crate::geom::rubber::RubberSheet;
 use crate::model::{Bound, Cel, Drawing, Fill, Interval, Key, Rel, Skeleton, SmoothRun, Stroke};
 use glam::DVec2;
 

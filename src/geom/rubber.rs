@@ -1,4 +1,5 @@
-//! The paper's rubber-sheet coordinates: absolute points ↔ relative `(L, W)` over a skeleton.
+//! The paper's rubber-sheet coordinates: absolute points ↔ relative `(L, W)` over a skeleton
+//! ([`RubberSheet`], implemented for [`Skeleton`]).
 //!
 //! A skeleton is one or more pieces; a piece is a core polyline `C0..Cn` (the L axis, W = 0) with a
 //! positive boundary `B+0..B+n` (W = +1) and a negative one `B-0..B-n` (W = −1). Each core edge and its
@@ -43,11 +44,31 @@ const EDGE: f64 = 1e-9;
 /// Relative difference of `|w|` under which two overlapping quads tie (the overlap rule).
 const TIE: f64 = 1e-12;
 
-impl Skeleton {
+/// A skeleton as the paper's rubber sheet: absolute points to relative `(L, W)` and back, and the checks
+/// on which skeletons can carry them. Implemented for [`Skeleton`]; `resolve` converts key drawings
+/// with it once, `frame` maps relative coordinates through each frame's skeleton.
+pub trait RubberSheet {
     /// The quads that cannot carry relative coordinates, as (piece, core edge, positive side, twisted):
     /// flat ones (corners nearly collinear) and twisted ones (the boundary edge crosses the bone, or the
     /// two cross edges cross each other: a bow tie).
-    pub fn bad_quads(&self) -> Vec<(usize, usize, bool, bool)> {
+    fn bad_quads(&self) -> Vec<(usize, usize, bool, bool)>;
+
+    /// Absolute → relative coordinates (see the module docs for the overlap rule).
+    fn to_relative(&self, p: DVec2) -> Rel;
+
+    /// Relative → absolute coordinates on this skeleton (same shape as the one they were taken on).
+    fn to_display(&self, piece: u32, l: f64, w: f64) -> DVec2;
+
+    /// The pieces of this pose (same shape as `reference`) whose `plus` or `minus` boundary lies on the
+    /// other side of the core from the reference's, as (piece, plus flipped, minus flipped): a boundary
+    /// is flipped when every quad of it that is not flat in both skeletons has its boundary edge across
+    /// the bone from the reference's. Such a pose mirrors the drawing across the core — `plus` and
+    /// `minus` swapped, most likely.
+    fn flipped_boundaries(&self, reference: &Skeleton) -> Vec<(usize, bool, bool)>;
+}
+
+impl RubberSheet for Skeleton {
+    fn bad_quads(&self) -> Vec<(usize, usize, bool, bool)> {
         let mut out = Vec::new();
         for (pi, p) in self.pieces.iter().enumerate() {
             for i in 0..p.core.len().saturating_sub(1) {
@@ -76,8 +97,7 @@ impl Skeleton {
         out
     }
 
-    /// Absolute → relative coordinates (see the module docs for the overlap rule).
-    pub fn to_relative(&self, p: DVec2) -> Rel {
+    fn to_relative(&self, p: DVec2) -> Rel {
         let mut best: Option<(f64, Rel)> = None;
         for (pi, piece) in self.pieces.iter().enumerate() {
             for i in 0..piece.core.len().saturating_sub(1) {
@@ -102,8 +122,7 @@ impl Skeleton {
         best.map_or(Rel::Outside, |(_, r)| r)
     }
 
-    /// Relative → absolute coordinates on this skeleton (same shape as the one they were taken on).
-    pub fn to_display(&self, piece: u32, l: f64, w: f64) -> DVec2 {
+    fn to_display(&self, piece: u32, l: f64, w: f64) -> DVec2 {
         let Some(p) = self.pieces.get(piece as usize) else {
             return DVec2::ZERO;
         };
@@ -118,15 +137,8 @@ impl Skeleton {
         let p6 = b[i].lerp(b[i + 1], f);
         p5.lerp(p6, w.abs())
     }
-}
 
-impl Skeleton {
-    /// The pieces of this pose (same shape as `reference`) whose `plus` or `minus` boundary lies on the
-    /// other side of the core from the reference's, as (piece, plus flipped, minus flipped): a boundary
-    /// is flipped when every quad of it that is not flat in both skeletons has its boundary edge across
-    /// the bone from the reference's. Such a pose mirrors the drawing across the core — `plus` and
-    /// `minus` swapped, most likely.
-    pub fn flipped_boundaries(&self, reference: &Skeleton) -> Vec<(usize, bool, bool)> {
+    fn flipped_boundaries(&self, reference: &Skeleton) -> Vec<(usize, bool, bool)> {
         // The side of a quad: the boundary edge's midpoint against the bone, in units of the quad's size
         // squared, or `None` where the quad is flat (a pose may squash a boundary onto its bone).
         fn side(c0: DVec2, c1: DVec2, b0: DVec2, b1: DVec2) -> Option<f64> {

@@ -6,7 +6,7 @@ use super::camera::CameraKeys;
 use super::cel::CelKey;
 use super::timeline::{Expanded, KeyKind, Wording};
 use crate::diag::{Diagnostic, Span};
-use crate::geom::rubber::relative;
+use crate::geom::rubber::{RubberSheet, relative};
 use crate::geom::{densify, total_length};
 use crate::model::{
     Attach, Bound, CameraKey, Control, ControlCamera, ControlKey, Drawing, Key, MAX_BOUND_POINTS, Piece, PieceShape,
