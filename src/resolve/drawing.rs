@@ -16,6 +16,17 @@ impl Resolver {
         self.imports.get(&(ast.span, art.layer.clone().unwrap_or_default()))
     }
 
+    /// Every drawing resolved, used or not, so errors show up while it is being drawn; in the order
+    /// they are written.
+    pub(super) fn drawings(&mut self, defs: &mut Defs) {
+        let mut names: Vec<&str> = defs.drawings.keys().copied().collect();
+        names.sort_by_key(|n| defs.drawings[n].0.span.start);
+        for name in &names {
+            let mut stack = Vec::new();
+            self.drawing(defs, name, &mut stack);
+        }
+    }
+
     /// Resolves a drawing (and the drawings it uses), memoised; `None` if it has errors.
     pub(super) fn drawing(&mut self, defs: &mut Defs, name: &str, stack: &mut Vec<String>) -> Option<Arc<Drawing>> {
         let (ast, done) = defs.drawings.get(name)?;

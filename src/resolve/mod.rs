@@ -112,7 +112,8 @@ impl Resolver {
     fn scene(&mut self, ast: &SceneAst) -> Option<Sheet> {
         let items = Items::of(ast);
         let film_ast = self.film_item(&items);
-        let defs = self.definitions(&items.drawings, &items.sequences);
+        let mut defs = self.definitions(&items.drawings, &items.sequences);
+        self.drawings(&mut defs);
         let film = film_ast.and_then(|f| self.film_header(f));
         let skeletons = self.skeletons(&items.skeletons);
         let motions = self.motions(&items.motions);

@@ -19,7 +19,6 @@ pub(super) struct Defs<'a> {
 }
 
 impl Resolver {
-    /// Drawings and sequences by name (a second definition reported), every drawing resolved.
     /// The one "defined twice" error of every kind of name: at the second definition, pointing at the
     /// first (which is the one that counts).
     pub(super) fn defined_twice(&mut self, kind: &str, name: &Spanned<String>, first: Span) {
@@ -28,6 +27,8 @@ impl Resolver {
             .related_to(first, "first definition");
     }
 
+    /// Drawings and sequences by name (a second definition reported); [`Resolver::drawings`] resolves
+    /// the drawings.
     pub(super) fn definitions<'a>(&mut self, drawings: &[&'a DrawingAst], sequences: &[&'a SequenceAst]) -> Defs<'a> {
         let mut defs = Defs {
             drawings: HashMap::new(),
@@ -48,13 +49,6 @@ impl Resolver {
             } else {
                 defs.sequences.insert(&s.name.value, s);
             }
-        }
-        // Every drawing is checked, used or not, so errors show up while it is being drawn.
-        let mut names: Vec<&str> = defs.drawings.keys().copied().collect();
-        names.sort_by_key(|n| defs.drawings[n].0.span.start);
-        for name in &names {
-            let mut stack = Vec::new();
-            self.drawing(&mut defs, name, &mut stack);
         }
         defs
     }
