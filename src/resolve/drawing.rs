@@ -2,6 +2,7 @@
 //! reported.
 
 use super::Resolver;
+use super::artwork::Imported;
 use super::names::Defs;
 use crate::model::{Drawing, Fill, MAX_DRAWING_POINTS, MAX_SCENE_POINTS, Rgba, Stroke};
 use crate::syntax::{DrawingAst, DrawingStmt};
@@ -11,7 +12,7 @@ use std::sync::Arc;
 impl Resolver {
     /// What importing a drawing's artwork gave, keyed as `artwork::import_all` keyed it: `None` when
     /// the drawing has no artwork or none was imported (a scene checked without its files).
-    pub(super) fn import_of(&self, ast: &DrawingAst) -> Option<&Option<super::artwork::Imported>> {
+    pub(super) fn import_of(&self, ast: &DrawingAst) -> Option<&Option<Imported>> {
         let art = ast.artwork.as_ref()?;
         self.imports.get(&(ast.span, art.layer.clone().unwrap_or_default()))
     }

@@ -2,21 +2,28 @@
 //!
 //! `resolve` returns a sheet only when there are no errors (warnings allowed), with every diagnostic in
 //! reading order; the sheet's guarantees are listed in [`crate::model`]. Resolution keeps going after an
-//! error, so one run reports every independent error. Phases, one file each: `names` (definitions,
-//! unknown and unused names), `film` (the header and shared checks), `drawing`, `timeline` (the one
-//! expander of keys, holds and plays), `cel` (cels and sequences), `rig` (skeletons, control sequences,
-//! binding) and `camera`.
+//! error, so one run reports every independent error. This file is the phase order; each phase has a
+//! file of its own, and a file uses only the files before it in this list: `names` (definitions,
+//! unknown and unused names), `film` (the header and shared checks), `timeline` (the one expander of
+//! keys, holds and plays), `files` (the [`files::Loader`] seam and the scene's other files), `include`,
+//! `artwork`, `drawing`, `camera`, `sequence` (cel and sequence timelines), `skeleton`, `motion`,
+//! `control` (control sequences), `shared` (what cels share, computed once), `bind` (cels bound to
+//! skeletons) and `cel`.
 
 mod artwork;
+mod bind;
 mod camera;
 mod cel;
+mod control;
 mod drawing;
 pub mod files;
 mod film;
 mod include;
 mod motion;
 mod names;
-mod rig;
+mod sequence;
+mod shared;
+mod skeleton;
 mod timeline;
 
 use crate::diag::{Diagnostic, Span};
@@ -24,10 +31,10 @@ use crate::model::{Camera, Control, Film, Sheet};
 use crate::syntax::{
     CameraAst, CelAst, ControlAst, DrawingAst, FilmAst, Item, MotionAst, SceneAst, SequenceAst, SkeletonAst,
 };
+use bind::Rigs;
 use camera::CameraKeys;
-use cel::CelKeys;
 use names::Defs;
-use rig::Rigs;
+use sequence::CelKeys;
 use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
 use timeline::Expanded;
@@ -98,7 +105,7 @@ struct Resolver {
     /// Work shared between cels: each key drawing bound to a reference skeleton, and each corresponded
     /// pair of drawings, computed once however many cels use it (forty cels of one character bound to
     /// one skeleton hold one copy of its densified drawings and relative coordinates).
-    shared: rig::Shared,
+    shared: shared::Shared,
 }
 
 impl Resolver {
@@ -238,7 +245,7 @@ impl Resolver {
     fn cels(
         &mut self,
         cels: &[&CelAst],
-        timelines: Vec<Option<Expanded<cel::CelKey>>>,
+        timelines: Vec<Option<Expanded<sequence::CelKey>>>,
         defs: &Defs,
         rigs: &Rigs,
         film_frames: (u32, Option<Span>),

@@ -3,11 +3,11 @@
 //! `geom::motion::apply` so that the rest of the pipeline sees an ordinary control sequence.
 
 use super::Resolver;
-use super::rig::{Pose, describe_shape, shape_difference};
+use super::skeleton::{Pose, Skeletons, describe_shape, shape_difference};
 use super::timeline::{Event, Expanded};
 use crate::diag::{Diagnostic, Span};
 use crate::geom::motion::{Apply, apply, blend};
-use crate::model::{Attach, BoneMotion, Motion, MotionKey, PieceMotion, Skeleton};
+use crate::model::{Attach, BoneMotion, Motion, MotionKey, PieceMotion};
 use crate::syntax::{BlendAst, ControlAst, MotionAst, MotionUseAst, NodeRef, Spanned};
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -348,7 +348,7 @@ impl Resolver {
         control: &str,
         m: &MotionUseAst,
         motions: &Motions,
-        skeletons: &HashMap<String, (Span, Option<Arc<Skeleton>>)>,
+        skeletons: &Skeletons,
     ) -> Option<Expanded<Pose>> {
         let motion = match motions.get(&m.motion.value) {
             Some((_, resolved)) => resolved.clone(),

@@ -1,0 +1,173 @@
+//! Control sequences: control frames (poses named or written in place, or made from a motion) and a
+//! camera of their own, checked against the film.
+
+use super::Resolver;
+use super::camera::CameraKeys;
+use super::motion::Motions;
+use super::skeleton::{Pose, Skeletons, describe_shape};
+use super::timeline::{Expanded, KeyKind, Wording};
+use crate::diag::Span;
+use crate::model::{CameraKey, Control, ControlCamera, ControlKey, PieceShape};
+use crate::syntax::{ControlAst, ControlKeyAst, PoseAst, Spanned};
+use std::collections::HashMap;
+use std::sync::Arc;
+
+/// A control sequence's timeline: poses named or written in place, all of the first pose's shape.
+pub(super) struct ControlKeys<'a> {
+    pub name: &'a str,
+    pub skeletons: &'a Skeletons,
+    /// The first good pose's shape and where it was written.
+    pub first: Option<(Vec<PieceShape>, Span)>,
+}
+
+impl KeyKind for ControlKeys<'_> {
+    type Ast = ControlKeyAst;
+    type Payload = Pose;
+    const WORDING: Wording = Wording {
+        key: "control frame",
+        previous: "the previous one",
+        order_label: "control frames must be in increasing frame order",
+        previous_named: "the previous control frame",
+        law: "the control frame's law",
+        hold_needs: "a control frame",
+        hold_hint: None,
+    };
+
+    fn key(&mut self, r: &mut Resolver, k: &ControlKeyAst) -> (Pose, bool) {
+        let skeleton = match &k.pose {
+            PoseAst::Named(name) => match self.skeletons.get(&name.value) {
+                Some((_, resolved)) => resolved.clone(),
+                None => {
+                    r.unknown(name, "skeleton", self.skeletons.keys().map(String::as_str));
+                    None
+                }
+            },
+            PoseAst::Inline { span, pieces } => r
+                .pieces(pieces, *span, &format!("this pose of `{}`", self.name))
+                .map(Arc::new),
+        };
+        let Some(sk) = skeleton else { return (None, false) };
+        match &self.first {
+            Some((shape, first)) if *shape != sk.shape() => {
+                r.error(
+                    k.span,
+                    format!(
+                        "this pose has {} but the first pose of `{}` has {}",
+                        describe_shape(&sk.shape()),
+                        self.name,
+                        describe_shape(shape)
+                    ),
+                )
+                .label("poses of a control sequence must match node for node")
+                .related_to(*first, "the first pose");
+                (Some(sk), false)
+            }
+            Some(_) => (Some(sk), true),
+            None => {
+                self.first = Some((sk.shape(), k.span));
+                (Some(sk), true)
+            }
+        }
+    }
+
+    /// Unreachable from the grammar, which has no `play` in control sequences.
+    fn play(&mut self, _: &mut Resolver, _: &Spanned<String>) -> Option<Expanded<Pose>> {
+        None
+    }
+}
+
+/// A control sequence's frames and its camera's keys, each `None` when it had errors (reported); the
+/// camera `None` when there is none.
+pub(super) type ControlTimeline = (Option<Expanded<Pose>>, Option<Option<Expanded<CameraKey>>>);
+
+impl Resolver {
+    /// Every control sequence's timeline and camera, expanded (`None` for a second definition).
+    pub(super) fn control_timelines(
+        &mut self,
+        controls: &[&ControlAst],
+        skeletons: &Skeletons,
+        motions: &Motions,
+    ) -> Vec<Option<ControlTimeline>> {
+        let mut control_events = Vec::new();
+        let mut first_of_name: HashMap<&str, Span> = HashMap::new();
+        for c in controls {
+            let first = *first_of_name.entry(c.name.value.as_str()).or_insert(c.name.span);
+            if first != c.name.span {
+                self.defined_twice("control sequence", &c.name, first);
+                control_events.push(None);
+                continue;
+            }
+            let mut kind = ControlKeys {
+                name: &c.name.value,
+                skeletons,
+                first: None,
+            };
+            let events = match &c.motion {
+                Some(m) => self.motion_events(&c.name.value, m, motions, skeletons),
+                None => self.expand(&mut kind, &c.stmts),
+            };
+            let events = events.and_then(|e| {
+                if e.keys.is_empty() {
+                    self.error(
+                        c.name.span,
+                        format!("the control sequence `{}` has no control frames", c.name.value),
+                    )
+                    .label("no skeleton poses")
+                    .hint("give it poses: `key 0 rest_pose  key 24 end_pose`");
+                    return None;
+                }
+                Some(e)
+            });
+            for extra in c.cameras.iter().skip(1) {
+                let first = c.cameras[0].span;
+                self.error(
+                    extra.span,
+                    format!("the control sequence `{}` can have only one `camera`", c.name.value),
+                )
+                .label("a second `camera`")
+                .related_to(first, "the first `camera` is here");
+            }
+            // A control sequence's camera keys count towards the film's length too.
+            let camera = c
+                .cameras
+                .first()
+                .map(|cam| self.expand(&mut CameraKeys::default(), &cam.stmts));
+            control_events.push(Some((events, camera)));
+        }
+        control_events
+    }
+
+    /// A control sequence from its expanded control frames and camera keys, checked against the film.
+    pub(super) fn control(
+        &mut self,
+        c: &ControlAst,
+        events: Expanded<Pose>,
+        camera: Option<Expanded<CameraKey>>,
+        (frames, frames_span): (u32, Option<Span>),
+    ) -> Option<Control> {
+        if let Some(e) = events.keys.iter().find(|e| e.frame >= u64::from(frames)) {
+            let (span, frame) = (e.placed, e.frame);
+            self.past_end(span, "the control frame at frame", frame, frames, frames_span);
+            return None;
+        }
+        let mut keys = Vec::new();
+        for e in events.keys {
+            keys.push(ControlKey {
+                frame: e.frame as u32,
+                pose: e.payload?,
+                taper: e.taper?,
+                span: e.origin,
+            });
+        }
+        let mut control = Control::new(c.name.value.clone(), keys);
+        if let (Some(cam), Some(events)) = (c.cameras.first(), camera) {
+            let camera = self.camera(events, frames, frames_span);
+            let pivot = cam
+                .about
+                .as_ref()
+                .map_or_else(|| control.keys[0].pose.pieces[0].core[0], |p| p.value);
+            control.camera = Some(ControlCamera { camera, pivot });
+        }
+        Some(control)
+    }
+}
