@@ -5,7 +5,7 @@ use super::Resolver;
 use super::sequence::CelKey;
 use super::shared::{BoundDrawing, identity};
 use super::skeleton::{Skeletons, describe_shape};
-use super::timeline::Expanded;
+use super::timeline::{Event, Expanded};
 use crate::diag::{Diagnostic, Span};
 use crate::geom::rubber::{RubberSheet, relative};
 use crate::geom::{densify, total_length};
@@ -20,6 +20,53 @@ pub(super) struct Rigs<'a> {
     pub controls: &'a HashMap<String, Option<Arc<Control>>>,
 }
 
+/// How a cel is tied to skeletons, as binding found it.
+pub(super) enum Binding {
+    /// No skeleton and no control sequence: the keys in-between as drawn.
+    Unbound,
+    /// Bound to reference skeletons and driven by no control sequence: shown on the in-between of its
+    /// keys' reference skeletons.
+    Skeletons,
+    /// Bound and driven by a control sequence: shown on its pose at each frame.
+    Controlled(Arc<Control>),
+}
+
+/// A shape every skeleton of a cel must match, with how messages describe it and where it is written.
+struct Standard {
+    shape: Vec<PieceShape>,
+    /// "the control sequence `walk` poses", "the cel's skeleton `rest` has", …
+    what: String,
+    span: Span,
+}
+
+/// What a cel's own `skeleton` and `control` give its keys.
+struct CelRig<'c> {
+    /// The cel's `skeleton`, as written.
+    skeleton: Option<&'c Spanned<String>>,
+    control: Option<Arc<Control>>,
+    /// The reference skeleton of every key that names none: the cel's `skeleton`, else its control
+    /// sequence's first pose.
+    reference: Option<Arc<Skeleton>>,
+    /// What every skeleton of the cel must match: the control sequence's poses, else the cel's
+    /// skeleton, else the first key's own (set when binding meets it).
+    standard: Option<Standard>,
+}
+
+impl CelRig<'_> {
+    /// How messages name the reference skeleton of a key, and where it is written.
+    fn named(&self, event: &Event<CelKey>) -> (String, Span) {
+        let named = event.payload.skeleton.as_ref().or(self.skeleton);
+        match (named, &self.control) {
+            (Some(n), _) => (format!("the reference skeleton `{}`", n.value), n.span),
+            (None, Some(c)) => (
+                format!("`{}`'s first pose (the cel's reference)", c.name),
+                c.keys[0].span,
+            ),
+            (None, None) => (String::from("the reference skeleton"), event.placed),
+        }
+    }
+}
+
 impl Resolver {
     /// Binds a cel's keys to their reference skeletons: every key drawing (and every resampled pair)
     /// converted to relative coordinates once. `None` when there are errors (reported).
@@ -29,25 +76,71 @@ impl Resolver {
         timeline: &Expanded<CelKey>,
         rigs: &Rigs,
         keys: &mut [Key],
-    ) -> Option<Option<Arc<Control>>> {
+    ) -> Option<Binding> {
         let cel_skeleton = self.single(&cel.skeletons, "the cel's `skeleton`").cloned();
         let control_name = self.single(&cel.controls, "the cel's `control`").cloned();
         let keyed = timeline.keys.iter().any(|k| k.payload.skeleton.is_some());
         if cel_skeleton.is_none() && control_name.is_none() && !keyed {
-            return Some(None);
+            return Some(Binding::Unbound);
         }
-        let mut ok = true;
         // Errors about a key's `skeleton` are reported once per statement, however often it is played.
         let mut reported: Vec<Span> = Vec::new();
-        let reference = match &cel_skeleton {
+        let (mut rig, mut ok) = self.cel_rig(cel, cel_skeleton.as_ref(), control_name.as_ref(), rigs, &mut reported)?;
+        let mut any_inside = false;
+        // The reference skeletons the cel's drawings are converted on: what a control pose's sides must
+        // agree with. Each with how messages name it and where.
+        let mut references: Vec<(Arc<Skeleton>, String, Span)> = Vec::new();
+        for (key, event) in keys.iter_mut().zip(&timeline.keys) {
+            let Some(own) = self.key_reference(&mut rig, event, timeline, rigs, &mut reported) else {
+                ok = false;
+                continue;
+            };
+            if !references.iter().any(|(r, _, _)| Arc::ptr_eq(r, &own)) {
+                let (what, span) = rig.named(event);
+                references.push((own.clone(), what, span));
+            }
+            any_inside |= self.bind_key(key, own);
+        }
+        if !ok {
+            return None;
+        }
+        if let Some(c) = &rig.control {
+            self.mirroring_poses(c, &references);
+        }
+        if !any_inside {
+            self.diags.push(
+                Diagnostic::warning(
+                    cel.name.span,
+                    format!("no point of `{}` lies inside its skeleton", cel.name.value),
+                )
+                .with_label("skeleton control moves nothing here")
+                .with_hint("points outside every quad of the reference skeleton stay where they are"),
+            );
+        }
+        Some(rig.control.map_or(Binding::Skeletons, Binding::Controlled))
+    }
+
+    /// The cel's own `skeleton` and `control` looked up and checked against each other (`None` when
+    /// either has errors, reported), with whether its reference skeleton can carry relative
+    /// coordinates (reported when not).
+    fn cel_rig<'c>(
+        &mut self,
+        cel: &CelAst,
+        skeleton: Option<&'c Spanned<String>>,
+        control_name: Option<&Spanned<String>>,
+        rigs: &Rigs,
+        reported: &mut Vec<Span>,
+    ) -> Option<(CelRig<'c>, bool)> {
+        let mut ok = true;
+        let reference = match skeleton {
             Some(n) => {
-                let r = self.skeleton_named(n, rigs, &mut reported);
+                let r = self.skeleton_named(n, rigs, reported);
                 ok &= r.is_some();
                 r
             }
             None => None,
         };
-        let control = match &control_name {
+        let control = match control_name {
             Some(n) => match rigs.controls.get(&n.value) {
                 Some(c) => {
                     ok &= c.is_some();
@@ -64,158 +157,162 @@ impl Resolver {
         if !ok {
             return None;
         }
-        // What every skeleton of the cel must match: the control sequence's poses, else the cel's
-        // skeleton, else the first key's own. Described for messages as (what, where).
-        let mut standard: Option<(Vec<PieceShape>, String, Span)> = match (&control, &control_name, &cel_skeleton) {
-            (Some(c), Some(cn), _) => Some((
-                c.keys[0].pose.shape(),
-                format!("the control sequence `{}` poses", cn.value),
-                cn.span,
-            )),
-            (_, _, Some(sn)) => reference
-                .as_ref()
-                .map(|r| (r.shape(), format!("the cel's skeleton `{}` has", sn.value), sn.span)),
+        let standard = match (&control, control_name, skeleton) {
+            (Some(c), Some(cn), _) => Some(Standard {
+                shape: c.keys[0].pose.shape(),
+                what: format!("the control sequence `{}` poses", cn.value),
+                span: cn.span,
+            }),
+            (_, _, Some(sn)) => reference.as_ref().map(|r| Standard {
+                shape: r.shape(),
+                what: format!("the cel's skeleton `{}` has", sn.value),
+                span: sn.span,
+            }),
             _ => None,
         };
-        if let (Some(r), Some((shape, what, span)), Some(sn)) = (&reference, &standard, &cel_skeleton)
-            && r.shape() != *shape
+        if let (Some(r), Some(standard), Some(sn)) = (&reference, &standard, skeleton)
+            && r.shape() != standard.shape
         {
-            self.error(
-                sn.span,
-                format!(
-                    "the skeleton `{}` has {} but {what} {}",
-                    sn.value,
-                    describe_shape(&r.shape()),
-                    describe_shape(shape)
-                ),
-            )
-            .label("not compatible with the cel's control sequence")
-            .related_to(*span, "the control sequence");
+            self.unlike(sn, r, standard)
+                .label("not compatible with the cel's control sequence")
+                .related_to(standard.span, "the control sequence");
             return None;
         }
         // Without `skeleton`, the reference is the control sequence's first pose.
         let reference = reference.or_else(|| control.as_ref().map(|c| c.keys[0].pose.clone()));
-        if let Some(r) = &reference {
-            let span = cel_skeleton
-                .as_ref()
-                .or(control_name.as_ref())
-                .map_or(cel.name.span, |n| n.span);
-            ok &= self.convertible(r, span);
-        }
-        let mut any_inside = false;
-        // The reference skeletons the cel's drawings are converted on: what a control pose's sides must
-        // agree with. Each with how messages name it and where.
-        let mut references: Vec<(Arc<Skeleton>, String, Span)> = Vec::new();
-        for (key, event) in keys.iter_mut().zip(&timeline.keys) {
-            let own = match &event.payload.skeleton {
-                Some(n) => {
-                    let Some(s) = self.skeleton_named(n, rigs, &mut reported) else {
-                        ok = false;
-                        continue;
-                    };
-                    match &standard {
-                        Some((shape, what, span)) if s.shape() != *shape => {
-                            if !reported.contains(&n.span) {
-                                reported.push(n.span);
-                                self.error(
-                                    n.span,
-                                    format!(
-                                        "the skeleton `{}` has {} but {what} {}",
-                                        n.value,
-                                        describe_shape(&s.shape()),
-                                        describe_shape(shape)
-                                    ),
-                                )
-                                .label("the skeletons of a cel must match node for node")
-                                .related_to(*span, "the skeleton it must match");
-                            }
-                            ok = false;
-                            continue;
-                        }
-                        Some(_) => {}
-                        None => {
-                            standard = Some((s.shape(), format!("the first key's skeleton `{}` has", n.value), n.span))
-                        }
-                    }
-                    if !reported.contains(&n.span) && !self.convertible(&s, n.span) {
-                        reported.push(n.span);
-                        ok = false;
-                        continue;
-                    }
-                    Some(s)
-                }
-                None => reference.clone(),
-            };
-            let Some(own) = own else {
-                if !reported.contains(&event.placed) {
-                    reported.push(event.placed);
-                    let first = timeline
-                        .keys
-                        .iter()
-                        .find_map(|k| k.payload.skeleton.as_ref().map(|s| s.span));
-                    let d = self
-                        .error(event.placed, "this key has no reference skeleton")
-                        .label("other keys of the cel are bound to skeletons")
-                        .hint("give the cel one: `cel name skeleton rest_pose { ... }`, or the key: `key F drawing skeleton rest_pose`");
-                    if let Some(f) = first {
-                        d.related.push((f, "this key is bound".into()));
-                    }
-                }
-                ok = false;
-                continue;
-            };
-            // Rubber-sheet mapping moves points, so long straight segments are split first: then lines
-            // bend with the skeleton instead of cutting across its bends. Once per key, here; the
-            // intervals split their corresponded pairs alike (`Resolver::cel`).
-            let drawn = key.pose.drawing.clone();
-            let binding = self
-                .shared
-                .bindings
-                .entry((identity(&drawn), identity(&own)))
-                .or_insert_with(|| {
-                    let drawing = Arc::new(densify(&drawn, bind_step(&drawn, &own)));
-                    let rel = relative(&drawing, &own);
-                    BoundDrawing {
-                        inside: rel.iter().any(|r| matches!(r, Rel::Inside { .. })),
-                        _keep: (drawn.clone(), own.clone()),
-                        drawing,
-                        rel: Arc::new(rel),
-                    }
-                });
-            key.pose.drawing = binding.drawing.clone();
-            let (rel, inside) = (binding.rel.clone(), binding.inside);
-            if !references.iter().any(|(r, _, _)| Arc::ptr_eq(r, &own)) {
-                let named = event.payload.skeleton.as_ref().or(cel_skeleton.as_ref());
-                let (what, span) = match (named, &control) {
-                    (Some(n), _) => (format!("the reference skeleton `{}`", n.value), n.span),
-                    (None, Some(c)) => (
-                        format!("`{}`'s first pose (the cel's reference)", c.name),
-                        c.keys[0].span,
-                    ),
-                    (None, None) => (String::from("the reference skeleton"), event.placed),
-                };
-                references.push((own.clone(), what, span));
+        let convertible = match &reference {
+            Some(r) => {
+                let span = skeleton.or(control_name).map_or(cel.name.span, |n| n.span);
+                self.convertible(r, span)
             }
-            any_inside |= inside;
-            key.bound = Some(Bound { reference: own, rel });
+            None => true,
+        };
+        let rig = CelRig {
+            skeleton,
+            control,
+            reference,
+            standard,
+        };
+        Some((rig, convertible))
+    }
+
+    /// The reference skeleton of one key: its own `skeleton`, else the cel's. `None` when it has none
+    /// or its own has errors (reported once per place).
+    fn key_reference(
+        &mut self,
+        rig: &mut CelRig,
+        event: &Event<CelKey>,
+        timeline: &Expanded<CelKey>,
+        rigs: &Rigs,
+        reported: &mut Vec<Span>,
+    ) -> Option<Arc<Skeleton>> {
+        match &event.payload.skeleton {
+            Some(n) => self.own_reference(n, &mut rig.standard, rigs, reported),
+            None if rig.reference.is_some() => rig.reference.clone(),
+            None => {
+                self.no_reference(event, timeline, reported);
+                None
+            }
         }
-        if !ok {
+    }
+
+    /// A key's own `skeleton`: matching the cel's standard shape (or setting it, for the first key
+    /// when the cel has none) and able to carry relative coordinates; `None` when not (reported once
+    /// per statement).
+    fn own_reference(
+        &mut self,
+        name: &Spanned<String>,
+        standard: &mut Option<Standard>,
+        rigs: &Rigs,
+        reported: &mut Vec<Span>,
+    ) -> Option<Arc<Skeleton>> {
+        let s = self.skeleton_named(name, rigs, reported)?;
+        match standard {
+            Some(standard) if s.shape() != standard.shape => {
+                if !reported.contains(&name.span) {
+                    reported.push(name.span);
+                    self.unlike(name, &s, standard)
+                        .label("the skeletons of a cel must match node for node")
+                        .related_to(standard.span, "the skeleton it must match");
+                }
+                return None;
+            }
+            Some(_) => {}
+            None => {
+                *standard = Some(Standard {
+                    shape: s.shape(),
+                    what: format!("the first key's skeleton `{}` has", name.value),
+                    span: name.span,
+                })
+            }
+        }
+        if !reported.contains(&name.span) && !self.convertible(&s, name.span) {
+            reported.push(name.span);
             return None;
         }
-        if let Some(c) = &control {
-            self.mirroring_poses(c, &references);
+        Some(s)
+    }
+
+    /// "The skeleton `NAME` has … but (the standard) …", at the name.
+    fn unlike(&mut self, name: &Spanned<String>, skeleton: &Skeleton, standard: &Standard) -> &mut Diagnostic {
+        self.error(
+            name.span,
+            format!(
+                "the skeleton `{}` has {} but {} {}",
+                name.value,
+                describe_shape(&skeleton.shape()),
+                standard.what,
+                describe_shape(&standard.shape)
+            ),
+        )
+    }
+
+    /// Reports a key without a reference skeleton in a cel whose other keys are bound, once per place.
+    fn no_reference(&mut self, event: &Event<CelKey>, timeline: &Expanded<CelKey>, reported: &mut Vec<Span>) {
+        if reported.contains(&event.placed) {
+            return;
         }
-        if !any_inside {
-            self.diags.push(
-                Diagnostic::warning(
-                    cel.name.span,
-                    format!("no point of `{}` lies inside its skeleton", cel.name.value),
-                )
-                .with_label("skeleton control moves nothing here")
-                .with_hint("points outside every quad of the reference skeleton stay where they are"),
-            );
+        reported.push(event.placed);
+        let first = timeline
+            .keys
+            .iter()
+            .find_map(|k| k.payload.skeleton.as_ref().map(|s| s.span));
+        let d = self
+            .error(event.placed, "this key has no reference skeleton")
+            .label("other keys of the cel are bound to skeletons")
+            .hint("give the cel one: `cel name skeleton rest_pose { ... }`, or the key: `key F drawing skeleton rest_pose`");
+        if let Some(f) = first {
+            d.related.push((f, "this key is bound".into()));
         }
-        Some(control)
+    }
+
+    /// Binds a key to its reference skeleton: its drawing densified and converted to relative
+    /// coordinates, once however many cels show it. Whether any of its points lies inside.
+    fn bind_key(&mut self, key: &mut Key, reference: Arc<Skeleton>) -> bool {
+        // Rubber-sheet mapping moves points, so long straight segments are split first: then lines
+        // bend with the skeleton instead of cutting across its bends. Once per key, here; the
+        // intervals split their corresponded pairs alike (`Resolver::intervals`).
+        let drawn = key.pose.drawing.clone();
+        let bound = self
+            .shared
+            .bindings
+            .entry((identity(&drawn), identity(&reference)))
+            .or_insert_with(|| {
+                let drawing = Arc::new(densify(&drawn, bind_step(&drawn, &reference)));
+                let rel = relative(&drawing, &reference);
+                BoundDrawing {
+                    inside: rel.iter().any(|r| matches!(r, Rel::Inside { .. })),
+                    _keep: (drawn.clone(), reference.clone()),
+                    drawing,
+                    rel: Arc::new(rel),
+                }
+            });
+        key.pose.drawing = bound.drawing.clone();
+        key.bound = Some(Bound {
+            reference,
+            rel: bound.rel.clone(),
+        });
+        bound.inside
     }
 
     /// Warns at each pose of a control sequence that mirrors the drawings converted on one of the

@@ -3,7 +3,7 @@
 
 use super::Resolver;
 use super::artwork::Imported;
-use super::bind::{Rigs, bind_step};
+use super::bind::{Binding, Rigs, bind_step};
 use super::names::Defs;
 use super::sequence::CelKey;
 use super::shared::{Pair, identity};
@@ -15,9 +15,12 @@ use crate::geom::{Mismatch, correspond, densify_pair, smooth_run};
 use crate::model::{Bound, Cel, Drawing, Interval, Key, Pose, Taper};
 use crate::syntax::CelAst;
 use glam::DVec2;
+use std::collections::hash_map::Entry;
 use std::sync::Arc;
 
 impl Resolver {
+    /// A cel from its expanded timeline: its keys, bound to skeletons, and the intervals between them.
+    /// `None` when there are errors (reported).
     pub(super) fn cel(
         &mut self,
         cel: &CelAst,
@@ -25,8 +28,44 @@ impl Resolver {
         timeline: Expanded<CelKey>,
         defs: &Defs,
         rigs: &Rigs,
-        (frames, frames_span): (u32, Option<Span>),
+        film_frames: (u32, Option<Span>),
     ) -> Option<Cel> {
+        let mut keys = self.keys(cel, &timeline, defs, film_frames)?;
+        // Binding densifies the key drawings; intervals correspond the drawings as drawn, so that equal
+        // point counts pair by index, and densify each pair alike.
+        let drawn: Vec<Arc<Drawing>> = keys.iter().map(|k| k.pose.drawing.clone()).collect();
+        let binding = self.bind(cel, &timeline, rigs, &mut keys)?;
+        let mut intervals = self.intervals(&keys, &drawn, defs)?;
+        let rigged = !matches!(binding, Binding::Unbound);
+        if rigged {
+            self.smooth_bound(&keys);
+        } else {
+            self.smooth_runs(&keys, &mut intervals);
+        }
+        let control = match binding {
+            Binding::Controlled(control) => Some(control),
+            Binding::Unbound | Binding::Skeletons => None,
+        };
+        Some(Cel {
+            name: cel.name.value.clone(),
+            level,
+            span: cel.span,
+            keys,
+            intervals,
+            control,
+            rigged,
+        })
+    }
+
+    /// A cel's keys: each inside the film, its drawing resolved, with its pivot. `None` when there are
+    /// errors (reported).
+    fn keys(
+        &mut self,
+        cel: &CelAst,
+        timeline: &Expanded<CelKey>,
+        defs: &Defs,
+        (frames, frames_span): (u32, Option<Span>),
+    ) -> Option<Vec<Key>> {
         if timeline.keys.is_empty() {
             self.error(cel.name.span, format!("the cel `{}` has no key frames", cel.name.value))
                 .label("nothing to show")
@@ -34,22 +73,11 @@ impl Resolver {
                 .push("give it a drawing: `key 0 drawing_name`".into());
             return None;
         }
-        let mut ok = true;
-        let mut keys = Vec::new();
-        let past: Vec<&Event<CelKey>> = timeline.keys.iter().filter(|k| k.frame >= u64::from(frames)).collect();
-        if let Some(first) = past.first() {
-            let (span, frame) = (first.placed, first.frame);
-            self.past_end(span, "the key at frame", frame, frames, frames_span);
-            if past.len() > 1 {
-                self.diags.last_mut().expect("just reported").hints.push(format!(
-                    "{} more key{} of `{}` come after it",
-                    past.len() - 1,
-                    if past.len() == 2 { "" } else { "s" },
-                    cel.name.value
-                ));
-            }
+        if self.keys_past_end(cel, timeline, frames, frames_span) {
             return None;
         }
+        let mut ok = true;
+        let mut keys = Vec::new();
         // Pivot rule: a key without `about` takes the previous key's pivot, else the next key's that names
         // one, else the centre of its drawing's bounding box.
         let named_pivots: Vec<Option<DVec2>> = timeline
@@ -83,53 +111,43 @@ impl Resolver {
                 bound: None,
             });
         }
-        if !ok {
-            return None;
+        ok.then_some(keys)
+    }
+
+    /// Reports the first key of a cel at or after the film's end (with how many more there are);
+    /// whether there was one.
+    fn keys_past_end(
+        &mut self,
+        cel: &CelAst,
+        timeline: &Expanded<CelKey>,
+        frames: u32,
+        frames_span: Option<Span>,
+    ) -> bool {
+        let past: Vec<&Event<CelKey>> = timeline.keys.iter().filter(|k| k.frame >= u64::from(frames)).collect();
+        let Some(first) = past.first() else { return false };
+        let (span, frame) = (first.placed, first.frame);
+        self.past_end(span, "the key at frame", frame, frames, frames_span);
+        if past.len() > 1 {
+            self.diags.last_mut().expect("just reported").hints.push(format!(
+                "{} more key{} of `{}` come after it",
+                past.len() - 1,
+                if past.len() == 2 { "" } else { "s" },
+                cel.name.value
+            ));
         }
-        // Binding densifies the key drawings; intervals correspond the drawings as drawn, so that equal
-        // point counts pair by index, and densify each pair alike.
-        let drawn: Vec<Arc<Drawing>> = keys.iter().map(|k| k.pose.drawing.clone()).collect();
-        let control = self.bind(cel, &timeline, rigs, &mut keys)?;
-        let rigged = keys.iter().all(|k| k.bound.is_some());
+        true
+    }
+
+    /// The intervals between consecutive keys, from their drawings as drawn (`drawn`). `None` when two
+    /// drawings do not correspond (reported once a cel for each pair of drawings).
+    fn intervals(&mut self, keys: &[Key], drawn: &[Arc<Drawing>], defs: &Defs) -> Option<Vec<Interval>> {
+        let mut ok = true;
         let mut intervals = Vec::new();
         let mut reported: Vec<(Span, Span)> = Vec::new();
         let mut reported_pairs: Vec<(String, String)> = Vec::new();
         for (i, pair) in keys.windows(2).enumerate() {
             let (a, b) = (&pair[0], &pair[1]);
-            let (da, db) = (&drawn[i], &drawn[i + 1]);
-            let skeleton = |b: &Option<Bound>| b.as_ref().map_or(0, |b| identity(&b.reference));
-            let key = (identity(da), identity(db), skeleton(&a.bound), skeleton(&b.bound));
-            let corresponded = match self.shared.pairs.get(&key) {
-                Some(pair) => Ok(pair),
-                None => correspond(da, db).map(|(from, to)| {
-                    // Bound cels in-between in relative coordinates: the resampled points converted once.
-                    let (from, to, bound) = match (&a.bound, &b.bound) {
-                        (Some(ba), Some(bb)) => {
-                            let (sa, sb) = (bind_step(da, &ba.reference), bind_step(db, &bb.reference));
-                            let (from, to) = densify_pair(&from, &to, sa, sb);
-                            let bound = (
-                                Bound {
-                                    reference: ba.reference.clone(),
-                                    rel: Arc::new(relative(&from, &ba.reference)),
-                                },
-                                Bound {
-                                    reference: bb.reference.clone(),
-                                    rel: Arc::new(relative(&to, &bb.reference)),
-                                },
-                            );
-                            (from, to, Some(bound))
-                        }
-                        _ => (from, to, None),
-                    };
-                    &*self.shared.pairs.entry(key).or_insert(Pair {
-                        _keep: (da.clone(), db.clone()),
-                        from: Arc::new(from),
-                        to: Arc::new(to),
-                        bound,
-                    })
-                }),
-            };
-            match corresponded {
+            match self.pair(a, b, &drawn[i], &drawn[i + 1]) {
                 Ok(pair) => intervals.push(Interval {
                     start: a.frame,
                     end: b.frame,
@@ -158,33 +176,34 @@ impl Resolver {
                 }
             }
         }
-        if !ok {
-            return None;
+        ok.then_some(intervals)
+    }
+
+    /// The key drawings `da` and `db` of consecutive keys `a` and `b`, corresponded, once however many
+    /// cels show them in a row.
+    fn pair(&mut self, a: &Key, b: &Key, da: &Arc<Drawing>, db: &Arc<Drawing>) -> Result<&Pair, Mismatch> {
+        let skeleton = |b: &Option<Bound>| b.as_ref().map_or(0, |b| identity(&b.reference));
+        let key = (identity(da), identity(db), skeleton(&a.bound), skeleton(&b.bound));
+        match self.shared.pairs.entry(key) {
+            Entry::Occupied(pair) => Ok(pair.into_mut()),
+            Entry::Vacant(slot) => Ok(slot.insert(corresponded(a, b, da, db)?)),
         }
-        if rigged {
-            if let Some(k) = keys
-                .iter()
-                .take(keys.len().saturating_sub(1))
-                .find(|k| k.taper == Taper::Smooth)
-            {
-                self.diags.push(
-                    Diagnostic::warning(k.placed, "`smooth` keys of a skeleton-bound cel in-between linearly")
-                        .with_label("bound to a skeleton")
-                        .with_hint("smooth the motion in the cel's control sequence: `key F pose smooth`"),
-                );
-            }
-        } else {
-            self.smooth_runs(&keys, &mut intervals);
+    }
+
+    /// Warns at the first `smooth` key of a skeleton-bound cel (but its last), which in-betweens
+    /// linearly.
+    fn smooth_bound(&mut self, keys: &[Key]) {
+        if let Some(k) = keys
+            .iter()
+            .take(keys.len().saturating_sub(1))
+            .find(|k| k.taper == Taper::Smooth)
+        {
+            self.diags.push(
+                Diagnostic::warning(k.placed, "`smooth` keys of a skeleton-bound cel in-between linearly")
+                    .with_label("bound to a skeleton")
+                    .with_hint("smooth the motion in the cel's control sequence: `key F pose smooth`"),
+            );
         }
-        Some(Cel {
-            name: cel.name.value.clone(),
-            level,
-            span: cel.span,
-            keys,
-            intervals,
-            control,
-            rigged,
-        })
     }
 
     /// Builds Akima curves for each run of `smooth` keys (see [`crate::model::taper::smooth_runs`]).
@@ -287,4 +306,35 @@ impl Resolver {
             }
         }
     }
+}
+
+/// Two key drawings corresponded: resampled to the same points, and for bound keys densified alike
+/// and converted to relative coordinates on each key's reference skeleton (bound cels in-between in
+/// relative coordinates).
+fn corresponded(a: &Key, b: &Key, da: &Arc<Drawing>, db: &Arc<Drawing>) -> Result<Pair, Mismatch> {
+    let (from, to) = correspond(da, db)?;
+    let (from, to, bound) = match (&a.bound, &b.bound) {
+        (Some(ba), Some(bb)) => {
+            let (sa, sb) = (bind_step(da, &ba.reference), bind_step(db, &bb.reference));
+            let (from, to) = densify_pair(&from, &to, sa, sb);
+            let bound = (
+                Bound {
+                    reference: ba.reference.clone(),
+                    rel: Arc::new(relative(&from, &ba.reference)),
+                },
+                Bound {
+                    reference: bb.reference.clone(),
+                    rel: Arc::new(relative(&to, &bb.reference)),
+                },
+            );
+            (from, to, Some(bound))
+        }
+        _ => (from, to, None),
+    };
+    Ok(Pair {
+        _keep: (da.clone(), db.clone()),
+        from: Arc::new(from),
+        to: Arc::new(to),
+        bound,
+    })
 }
