@@ -1,10 +1,12 @@
 //! The sheet at a frame → a [`Frame`]: every visible cel's geometry in frame pixels, in plane order.
 //! Pure and infallible: a frame is a function of `(&Sheet, frame number, Options)`.
 //!
-//! This is where the per-frame stages meet: `skeleton` gives a bound cel's skeleton, `tween` each cel's drawing, the camera transform moves
-//! it into the frame, and whatever lies wholly outside the frame is dropped so that nothing invisible is
-//! rasterised. Hidden surfaces need no sorting: planes are already bottom to top (the paper's
-//! animator-specified visibility order), and each plane's paint lies under its own ink.
+//! This is where the per-frame stages meet: `skeleton` gives a bound cel's skeleton, `tween` each cel's
+//! drawing (a bound cel's relative coordinates mapped through it by `geom::rubber::RubberSheet`), the
+//! camera transform moves it into the frame, and whatever lies wholly outside the frame is dropped so
+//! that nothing invisible is rasterised. Hidden surfaces need no sorting: planes are already bottom to
+//! top (the paper's animator-specified visibility order), and each plane's paint lies under its own
+//! ink.
 
 mod camera;
 mod skeleton;

@@ -1,6 +1,7 @@
 //! Geometry computed once per scene by `resolve` and read per frame: stroke correspondence and
-//! densifying (`correspond`), and the rubber-sheet coordinates of skeleton control (`rubber`). Pure
-//! functions of model types; no user errors (a mismatch is a value that `resolve` words).
+//! densifying (`correspond`), the rubber-sheet coordinates of skeleton control (`rubber`: the
+//! [`rubber::RubberSheet`] trait, which a user imports by name) and motions (`motion`). Pure functions
+//! of model types; no user errors (a mismatch is a value that `resolve` words).
 
 mod correspond;
 pub mod motion;
