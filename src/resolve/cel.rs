@@ -1,144 +1,26 @@
-//! Cels and sequences: their timelines (keys of drawings, holds, plays), pivots, correspondence of
-//! consecutive key drawings and smooth runs.
+//! Cels: their keys (drawings inside the film, pivots), binding, correspondence of consecutive key
+//! drawings and smooth runs.
 
 use super::Resolver;
+use super::artwork::Imported;
+use super::bind::{Binding, Rigs, bind_step};
 use super::names::Defs;
-use super::rig::{Pair, Rigs, bind_step, identity};
-use super::timeline::{Event, Expanded, KeyKind, Wording};
+use super::sequence::CelKey;
+use super::shared::{Pair, identity};
+use super::timeline::{Event, Expanded};
 use crate::diag::Diagnostic;
 use crate::diag::Span;
 use crate::geom::rubber::relative;
 use crate::geom::{Mismatch, correspond, densify_pair, smooth_run};
 use crate::model::{Bound, Cel, Drawing, Interval, Key, Pose, Taper};
-use crate::syntax::{CelAst, KeyAst, Spanned};
+use crate::syntax::CelAst;
 use glam::DVec2;
-use std::collections::HashMap;
+use std::collections::hash_map::Entry;
 use std::sync::Arc;
 
-/// What a cel's key carries: its drawing, rotation and own reference skeleton, by name.
-#[derive(Debug, Clone)]
-pub(super) struct CelKey {
-    pub drawing: Spanned<String>,
-    pub rotate: Option<(f64, Option<DVec2>)>,
-    /// `skeleton name` on the key: its drawing's own reference skeleton.
-    pub skeleton: Option<Spanned<String>>,
-}
-
-/// Cel and sequence timelines: drawings are looked up in `defs`; sequences are expanded once each.
-pub(super) struct CelKeys<'d, 'a> {
-    pub defs: &'d Defs<'a>,
-    pub cache: HashMap<String, Option<Expanded<CelKey>>>,
-    /// The sequences being expanded, outermost first (a play of one of them is a cycle).
-    pub stack: Vec<String>,
-}
-
-impl KeyKind for CelKeys<'_, '_> {
-    type Ast = KeyAst;
-    type Payload = CelKey;
-    const WORDING: Wording = Wording {
-        key: "key",
-        previous: "the previous key",
-        order_label: "keys must be in increasing frame order",
-        previous_named: "the previous key",
-        law: "the key's law",
-        hold_needs: "a key",
-        hold_hint: Some("put a `key FRAME drawing` before the hold"),
-    };
-
-    fn key(&mut self, r: &mut Resolver, k: &KeyAst) -> (CelKey, bool) {
-        let known = self.defs.drawings.contains_key(k.drawing.value.as_str());
-        if !known {
-            r.unknown(&k.drawing, "drawing", self.defs.drawings.keys().copied());
-        }
-        let key = CelKey {
-            drawing: k.drawing.clone(),
-            rotate: r.single_rotate(k),
-            skeleton: r.single(&k.skeletons, "the key's `skeleton`").cloned(),
-        };
-        (key, known)
-    }
-
-    fn play(&mut self, r: &mut Resolver, name: &Spanned<String>) -> Option<Expanded<CelKey>> {
-        if self.stack.contains(&name.value) {
-            let cycle = self.stack.join("` → `");
-            r.error(name.span, format!("the sequence `{}` plays itself", name.value))
-                .label(format!("`{cycle}` → `{}`", name.value));
-            return None;
-        }
-        if !self.defs.sequences.contains_key(name.value.as_str()) {
-            r.unknown(name, "sequence", self.defs.sequences.keys().copied());
-            return None;
-        }
-        self.sequence(r, &name.value)
-    }
-}
-
-impl CelKeys<'_, '_> {
-    /// A sequence's timeline, expanded once however often it is played (`None`: errors, reported).
-    pub(super) fn sequence(&mut self, r: &mut Resolver, name: &str) -> Option<Expanded<CelKey>> {
-        if let Some(done) = self.cache.get(name) {
-            return done.clone();
-        }
-        let ast = *self.defs.sequences.get(name)?;
-        self.stack.push(name.to_string());
-        let expanded = r.expand(self, &ast.stmts);
-        self.stack.pop();
-        let expanded = expanded.and_then(|mut e| {
-            let Some(len) = &ast.length else { return Some(e) };
-            if len.value == 0 {
-                r.error(len.span, "a sequence's length must be at least 1 frame")
-                    .label("expected 1 or more");
-                return None;
-            }
-            if let Some(k) = e.keys.iter().find(|k| k.frame >= len.value) {
-                let (span, frame) = (k.placed, k.frame);
-                let what = if k.held {
-                    "this hold runs to frame"
-                } else {
-                    "this key at frame"
-                };
-                r.error(
-                    span,
-                    format!("{what} {frame}, outside the sequence's length of {} frames", len.value),
-                )
-                .label(format!("frame {frame} of `{name}`"))
-                .related_to(len.span, format!("`{name}` is {} frames long", len.value))
-                .hint("a sequence's keys lie at frames 0 to length - 1; the next play starts at its length");
-                return None;
-            }
-            if e.end > len.value {
-                r.error(
-                    len.span,
-                    format!(
-                        "the sequence `{name}` runs for {} frames, longer than its length",
-                        e.end
-                    ),
-                )
-                .label(format!("length {}", len.value));
-                return None;
-            }
-            e.end = len.value;
-            e.explicit_length = true;
-            Some(e)
-        });
-        self.cache.insert(name.to_string(), expanded.clone());
-        expanded
-    }
-}
-
 impl Resolver {
-    fn single_rotate(&mut self, k: &KeyAst) -> Option<(f64, Option<DVec2>)> {
-        for extra in k.rotates.iter().skip(1) {
-            let first = k.rotates[0].span;
-            self.error(extra.span, "the key's `rotate` is given twice")
-                .label("given again here")
-                .related_to(first, "first given here");
-        }
-        k.rotates
-            .first()
-            .map(|r| (r.degrees.value, r.about.as_ref().map(|p| p.value)))
-    }
-
+    /// A cel from its expanded timeline: its keys, bound to skeletons, and the intervals between them.
+    /// `None` when there are errors (reported).
     pub(super) fn cel(
         &mut self,
         cel: &CelAst,
@@ -146,8 +28,44 @@ impl Resolver {
         timeline: Expanded<CelKey>,
         defs: &Defs,
         rigs: &Rigs,
-        (frames, frames_span): (u32, Option<Span>),
+        film_frames: (u32, Option<Span>),
     ) -> Option<Cel> {
+        let mut keys = self.keys(cel, &timeline, defs, film_frames)?;
+        // Binding densifies the key drawings; intervals correspond the drawings as drawn, so that equal
+        // point counts pair by index, and densify each pair alike.
+        let drawn: Vec<Arc<Drawing>> = keys.iter().map(|k| k.pose.drawing.clone()).collect();
+        let binding = self.bind(cel, &timeline, rigs, &mut keys)?;
+        let mut intervals = self.intervals(&keys, &drawn, defs)?;
+        let rigged = !matches!(binding, Binding::Unbound);
+        if rigged {
+            self.smooth_bound(&keys);
+        } else {
+            self.smooth_runs(&keys, &mut intervals);
+        }
+        let control = match binding {
+            Binding::Controlled(control) => Some(control),
+            Binding::Unbound | Binding::Skeletons => None,
+        };
+        Some(Cel {
+            name: cel.name.value.clone(),
+            level,
+            span: cel.span,
+            keys,
+            intervals,
+            control,
+            rigged,
+        })
+    }
+
+    /// A cel's keys: each inside the film, its drawing resolved, with its pivot. `None` when there are
+    /// errors (reported).
+    fn keys(
+        &mut self,
+        cel: &CelAst,
+        timeline: &Expanded<CelKey>,
+        defs: &Defs,
+        (frames, frames_span): (u32, Option<Span>),
+    ) -> Option<Vec<Key>> {
         if timeline.keys.is_empty() {
             self.error(cel.name.span, format!("the cel `{}` has no key frames", cel.name.value))
                 .label("nothing to show")
@@ -155,22 +73,11 @@ impl Resolver {
                 .push("give it a drawing: `key 0 drawing_name`".into());
             return None;
         }
-        let mut ok = true;
-        let mut keys = Vec::new();
-        let past: Vec<&Event<CelKey>> = timeline.keys.iter().filter(|k| k.frame >= u64::from(frames)).collect();
-        if let Some(first) = past.first() {
-            let (span, frame) = (first.placed, first.frame);
-            self.past_end(span, "the key at frame", frame, frames, frames_span);
-            if past.len() > 1 {
-                self.diags.last_mut().expect("just reported").hints.push(format!(
-                    "{} more key{} of `{}` come after it",
-                    past.len() - 1,
-                    if past.len() == 2 { "" } else { "s" },
-                    cel.name.value
-                ));
-            }
+        if self.keys_past_end(cel, timeline, frames, frames_span) {
             return None;
         }
+        let mut ok = true;
+        let mut keys = Vec::new();
         // Pivot rule: a key without `about` takes the previous key's pivot, else the next key's that names
         // one, else the centre of its drawing's bounding box.
         let named_pivots: Vec<Option<DVec2>> = timeline
@@ -204,53 +111,43 @@ impl Resolver {
                 bound: None,
             });
         }
-        if !ok {
-            return None;
+        ok.then_some(keys)
+    }
+
+    /// Reports the first key of a cel at or after the film's end (with how many more there are);
+    /// whether there was one.
+    fn keys_past_end(
+        &mut self,
+        cel: &CelAst,
+        timeline: &Expanded<CelKey>,
+        frames: u32,
+        frames_span: Option<Span>,
+    ) -> bool {
+        let past: Vec<&Event<CelKey>> = timeline.keys.iter().filter(|k| k.frame >= u64::from(frames)).collect();
+        let Some(first) = past.first() else { return false };
+        let (span, frame) = (first.placed, first.frame);
+        self.past_end(span, "the key at frame", frame, frames, frames_span);
+        if past.len() > 1 {
+            self.diags.last_mut().expect("just reported").hints.push(format!(
+                "{} more key{} of `{}` come after it",
+                past.len() - 1,
+                if past.len() == 2 { "" } else { "s" },
+                cel.name.value
+            ));
         }
-        // Binding densifies the key drawings; intervals correspond the drawings as drawn, so that equal
-        // point counts pair by index, and densify each pair alike.
-        let drawn: Vec<Arc<Drawing>> = keys.iter().map(|k| k.pose.drawing.clone()).collect();
-        let control = self.bind(cel, &timeline, rigs, &mut keys)?;
-        let rigged = keys.iter().all(|k| k.bound.is_some());
+        true
+    }
+
+    /// The intervals between consecutive keys, from their drawings as drawn (`drawn`). `None` when two
+    /// drawings do not correspond (reported once a cel for each pair of drawings).
+    fn intervals(&mut self, keys: &[Key], drawn: &[Arc<Drawing>], defs: &Defs) -> Option<Vec<Interval>> {
+        let mut ok = true;
         let mut intervals = Vec::new();
         let mut reported: Vec<(Span, Span)> = Vec::new();
         let mut reported_pairs: Vec<(String, String)> = Vec::new();
         for (i, pair) in keys.windows(2).enumerate() {
             let (a, b) = (&pair[0], &pair[1]);
-            let (da, db) = (&drawn[i], &drawn[i + 1]);
-            let skeleton = |b: &Option<Bound>| b.as_ref().map_or(0, |b| identity(&b.reference));
-            let key = (identity(da), identity(db), skeleton(&a.bound), skeleton(&b.bound));
-            let corresponded = match self.shared.pairs.get(&key) {
-                Some(pair) => Ok(pair),
-                None => correspond(da, db).map(|(from, to)| {
-                    // Bound cels in-between in relative coordinates: the resampled points converted once.
-                    let (from, to, bound) = match (&a.bound, &b.bound) {
-                        (Some(ba), Some(bb)) => {
-                            let (sa, sb) = (bind_step(da, &ba.reference), bind_step(db, &bb.reference));
-                            let (from, to) = densify_pair(&from, &to, sa, sb);
-                            let bound = (
-                                Bound {
-                                    reference: ba.reference.clone(),
-                                    rel: Arc::new(relative(&from, &ba.reference)),
-                                },
-                                Bound {
-                                    reference: bb.reference.clone(),
-                                    rel: Arc::new(relative(&to, &bb.reference)),
-                                },
-                            );
-                            (from, to, Some(bound))
-                        }
-                        _ => (from, to, None),
-                    };
-                    &*self.shared.pairs.entry(key).or_insert(Pair {
-                        _keep: (da.clone(), db.clone()),
-                        from: Arc::new(from),
-                        to: Arc::new(to),
-                        bound,
-                    })
-                }),
-            };
-            match corresponded {
+            match self.pair(a, b, &drawn[i], &drawn[i + 1]) {
                 Ok(pair) => intervals.push(Interval {
                     start: a.frame,
                     end: b.frame,
@@ -279,33 +176,34 @@ impl Resolver {
                 }
             }
         }
-        if !ok {
-            return None;
+        ok.then_some(intervals)
+    }
+
+    /// The key drawings `da` and `db` of consecutive keys `a` and `b`, corresponded, once however many
+    /// cels show them in a row.
+    fn pair(&mut self, a: &Key, b: &Key, da: &Arc<Drawing>, db: &Arc<Drawing>) -> Result<&Pair, Mismatch> {
+        let skeleton = |b: &Option<Bound>| b.as_ref().map_or(0, |b| identity(&b.reference));
+        let key = (identity(da), identity(db), skeleton(&a.bound), skeleton(&b.bound));
+        match self.shared.pairs.entry(key) {
+            Entry::Occupied(pair) => Ok(pair.into_mut()),
+            Entry::Vacant(slot) => Ok(slot.insert(corresponded(a, b, da, db)?)),
         }
-        if rigged {
-            if let Some(k) = keys
-                .iter()
-                .take(keys.len().saturating_sub(1))
-                .find(|k| k.taper == Taper::Smooth)
-            {
-                self.diags.push(
-                    Diagnostic::warning(k.placed, "`smooth` keys of a skeleton-bound cel in-between linearly")
-                        .with_label("bound to a skeleton")
-                        .with_hint("smooth the motion in the cel's control sequence: `key F pose smooth`"),
-                );
-            }
-        } else {
-            self.smooth_runs(&keys, &mut intervals);
+    }
+
+    /// Warns at the first `smooth` key of a skeleton-bound cel (but its last), which in-betweens
+    /// linearly.
+    fn smooth_bound(&mut self, keys: &[Key]) {
+        if let Some(k) = keys
+            .iter()
+            .take(keys.len().saturating_sub(1))
+            .find(|k| k.taper == Taper::Smooth)
+        {
+            self.diags.push(
+                Diagnostic::warning(k.placed, "`smooth` keys of a skeleton-bound cel in-between linearly")
+                    .with_label("bound to a skeleton")
+                    .with_hint("smooth the motion in the cel's control sequence: `key F pose smooth`"),
+            );
         }
-        Some(Cel {
-            name: cel.name.value.clone(),
-            level,
-            span: cel.span,
-            keys,
-            intervals,
-            control,
-            rigged,
-        })
     }
 
     /// Builds Akima curves for each run of `smooth` keys (see [`crate::model::taper::smooth_runs`]).
@@ -380,7 +278,7 @@ impl Resolver {
             self.import_of(ast)?.as_ref()
         };
         let (ia, ib) = (imported(na), imported(nb));
-        let element = |i: Option<&super::artwork::Imported>, fill: bool, k: usize| {
+        let element = |i: Option<&Imported>, fill: bool, k: usize| {
             let i = i?;
             let list = if fill { &i.fill_elements } else { &i.stroke_elements };
             Some(format!("{} in `{}`", list.get(k)?, i.source))
@@ -408,4 +306,35 @@ impl Resolver {
             }
         }
     }
+}
+
+/// Two key drawings corresponded: resampled to the same points, and for bound keys densified alike
+/// and converted to relative coordinates on each key's reference skeleton (bound cels in-between in
+/// relative coordinates).
+fn corresponded(a: &Key, b: &Key, da: &Arc<Drawing>, db: &Arc<Drawing>) -> Result<Pair, Mismatch> {
+    let (from, to) = correspond(da, db)?;
+    let (from, to, bound) = match (&a.bound, &b.bound) {
+        (Some(ba), Some(bb)) => {
+            let (sa, sb) = (bind_step(da, &ba.reference), bind_step(db, &bb.reference));
+            let (from, to) = densify_pair(&from, &to, sa, sb);
+            let bound = (
+                Bound {
+                    reference: ba.reference.clone(),
+                    rel: Arc::new(relative(&from, &ba.reference)),
+                },
+                Bound {
+                    reference: bb.reference.clone(),
+                    rel: Arc::new(relative(&to, &bb.reference)),
+                },
+            );
+            (from, to, Some(bound))
+        }
+        _ => (from, to, None),
+    };
+    Ok(Pair {
+        _keep: (da.clone(), db.clone()),
+        from: Arc::new(from),
+        to: Arc::new(to),
+        bound,
+    })
 }
