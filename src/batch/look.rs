@@ -1,0 +1,57 @@
+//! How frames look beyond the scene itself (`Look`: the pass, the cels, the background, overlays, the
+//! EXR options and the rasteriser), and one frame's pixels with a look.
+
+use crate::export;
+use crate::frame::{self, Options};
+use crate::model::Sheet;
+use crate::paint::{self, Pass};
+use tiny_skia::Pixmap;
+
+/// How frames look beyond the scene itself: the render options of the command line.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Look {
+    pub pass: Pass,
+    /// Only these cels (indices into `Sheet::cels`); `None` is every cel.
+    pub cels: Option<Vec<usize>>,
+    /// Cels outside `cels` still hide those below them (`--no-occlusion` turns this off).
+    pub no_occlusion: bool,
+    /// Render on a transparent background instead of the film's.
+    pub transparent: bool,
+    /// Draw skeleton-bound cels' skeletons over the frames.
+    pub show_skeletons: bool,
+    /// EXR: also write the lines and surfaces passes and one layer per cel.
+    pub layers: bool,
+    /// EXR: 32-bit floats instead of half floats.
+    pub float: bool,
+    /// EXR: the compression.
+    pub exr_compression: export::ExrCompression,
+    /// Which rasteriser draws the pixels.
+    pub raster: paint::Raster,
+}
+
+impl Look {
+    /// The frame composed with this look.
+    pub(super) fn frame(&self, sheet: &Sheet, number: u32) -> frame::Frame {
+        let options = Options {
+            cull: true,
+            skeletons: self.show_skeletons,
+            only: self.cels.as_deref(),
+            occlusion: !self.no_occlusion,
+        };
+        let mut frame = frame::frame_with(sheet, number, options);
+        if self.transparent {
+            frame.background = None;
+        }
+        frame
+    }
+}
+
+/// One frame's pixels with a look applied.
+pub fn frame_pixmap_with(sheet: &Sheet, number: u32, look: &Look) -> Pixmap {
+    paint::raster_with(&look.frame(sheet, number), look.pass, look.raster)
+}
+
+/// Renders one frame to pixels with a rasteriser, without writing anything.
+pub fn frame_pixmap(sheet: &Sheet, number: u32, raster: paint::Raster) -> Pixmap {
+    paint::raster_with(&frame::frame(sheet, number), Pass::Composite, raster)
+}
