@@ -1,7 +1,11 @@
-//! Argument groups that several commands share, and the parsers of their values.
+//! Argument groups that several commands share, the parsers of their values, and [`Words`], the value
+//! parser of an option that takes one of the library's own values by name.
 
 use clap::Args;
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use inbetween::batch::{FrameSet, FrameSpec};
+use inbetween::paint;
+use std::ffi::OsStr;
 use std::path::PathBuf;
 
 /// The scene a command reads.
@@ -30,41 +34,82 @@ impl Frames {
     }
 }
 
-/// How many workers.
+/// The scene a command reads and which of its frames: what `scene::open` opens. Flattened
+/// after the command's `--output`, which `--help` lists first (the scene is an argument, not an
+/// option, so where it is declared does not show).
 #[derive(Args)]
-pub struct Jobs {
+pub struct SceneFrames {
+    #[command(flatten)]
+    pub scene: Scene,
+    #[command(flatten)]
+    pub frames: Frames,
+}
+
+/// The workers that draw frames: how many, and with which rasteriser.
+#[derive(Args)]
+pub struct Workers {
     /// Worker threads (default: all cores); output is byte-identical for any count
     #[arg(short = 'j', long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     pub jobs: Option<u16>,
+    /// The rasteriser: `vello` (vello_cpu, the default; goldens are made with it) or `tiny-skia` (the
+    /// reference backend, within the tolerance the README states of vello)
+    #[arg(long, value_name = "BACKEND", value_parser = RASTERS, default_value = RASTERS.word(paint::Raster::Vello))]
+    pub raster: paint::Raster,
 }
 
-impl Jobs {
+impl Workers {
     pub fn threads(&self) -> Option<usize> {
         self.jobs.map(usize::from)
     }
 }
 
-/// Which rasteriser draws the frames.
-#[derive(Args)]
-pub struct Raster {
-    /// The rasteriser: `vello` (vello_cpu, the default; goldens are made with it) or `tiny-skia` (the
-    /// reference backend, within the tolerance the README states of vello)
-    #[arg(long, value_enum, value_name = "BACKEND", default_value_t = RasterArg::Vello)]
-    pub raster: RasterArg,
+/// `--raster`: the backends.
+pub const RASTERS: Words<paint::Raster> = Words(&[
+    ("tiny-skia", paint::Raster::TinySkia, None),
+    ("vello", paint::Raster::Vello, None),
+]);
+
+/// The words an option takes for a library value, in the order `--help` lists them, each with its line
+/// of help there (`None`: listed without one). As a value parser it gives the library's own value, so
+/// the command line copies none of the library's enums, and it says a word it does not know as clap
+/// says it for an enum of its own (`[possible values: …]`, a word that is not UTF-8 shown lossily).
+pub struct Words<T: 'static>(pub &'static [(&'static str, T, Option<&'static str>)]);
+
+impl<T> Clone for Words<T> {
+    fn clone(&self) -> Self {
+        Words(self.0)
+    }
 }
 
-#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum RasterArg {
-    TinySkia,
-    Vello,
+impl<T: Copy + PartialEq> Words<T> {
+    /// The word of `value` (an option's default).
+    pub fn word(&self, value: T) -> &'static str {
+        let row = self.0.iter().find(|(_, v, _)| *v == value);
+        row.expect("every value an option defaults to has a word").0
+    }
 }
 
-impl Raster {
-    pub fn backend(&self) -> inbetween::paint::Raster {
-        match self.raster {
-            RasterArg::TinySkia => inbetween::paint::Raster::TinySkia,
-            RasterArg::Vello => inbetween::paint::Raster::Vello,
-        }
+impl<T> Words<T> {
+    fn possible(&self) -> impl Iterator<Item = PossibleValue> + '_ {
+        self.0
+            .iter()
+            .map(|&(word, _, help)| PossibleValue::new(word).help(help))
+    }
+}
+
+impl<T: Copy + Send + Sync + 'static> TypedValueParser for Words<T> {
+    type Value = T;
+
+    fn parse_ref(&self, cmd: &clap::Command, arg: Option<&clap::Arg>, value: &OsStr) -> Result<T, clap::Error> {
+        let text = value.to_string_lossy();
+        let word = PossibleValuesParser::new(self.possible()).parse_ref(cmd, arg, OsStr::new(text.as_ref()))?;
+        let ignore_case = arg.is_some_and(clap::Arg::is_ignore_case_set);
+        let row = self.possible().zip(self.0).find(|(p, _)| p.matches(&word, ignore_case));
+        Ok(row.expect("the word is one of the possible values").1.1)
+    }
+
+    fn possible_values(&self) -> Option<Box<dyn Iterator<Item = PossibleValue> + '_>> {
+        Some(Box::new(self.possible()))
     }
 }
 

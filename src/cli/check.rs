@@ -51,11 +51,10 @@ pub fn run(args: Args) -> ExitCode {
 
 /// One file for people: its diagnostics on stderr, then `ok — …` on stdout or the error count.
 fn human(path: &Path) -> u8 {
-    let checked = match load_status(path, false, "") {
-        Ok(c) => c,
+    let sheet = match load_status(path, false, "") {
+        Ok(scene) => scene.sheet,
         Err(code) => return code,
     };
-    let sheet = checked.sheet.as_ref().expect("no errors means a sheet");
     let f = &sheet.film;
     println!(
         "{}: ok — \"{}\", {} x {} px, {} frames at {} fps, {}",

@@ -35,11 +35,11 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> ExitCode {
-    let checked = match load(&args.scene.scene, true, "") {
-        Ok(c) => c,
+    let scene = match load(&args.scene.scene, true, "") {
+        Ok(scene) => scene,
         Err(code) => return code,
     };
-    let sheet = checked.sheet.as_ref().expect("checked");
+    let sheet = &scene.sheet;
     let frame = args.frame;
     if frame >= sheet.film.frames {
         return usage(&format!(

@@ -51,11 +51,11 @@ struct ExportArgs {
 
 pub fn run(args: Args) -> ExitCode {
     let Action::Export(args) = args.action;
-    let checked = match load(&args.scene.scene, true, "") {
-        Ok(c) => c,
+    let scene = match load(&args.scene.scene, true, "") {
+        Ok(scene) => scene,
         Err(code) => return code,
     };
-    let sheet = checked.sheet.as_ref().expect("checked");
+    let sheet = &scene.sheet;
     let Some(control) = sheet.controls.iter().find(|c| c.name == args.control) else {
         let names: Vec<&str> = sheet.controls.iter().map(|c| c.name.as_str()).collect();
         return usage(&format!(

@@ -1,7 +1,7 @@
 //! `inbetween onion`: the paper's INBETWEEN display, frames superimposed on one image.
 
-use super::args::{Cels, Frames, Scene, parse_offset};
-use super::scene::{load, output_failed, plural, usage};
+use super::args::{Cels, SceneFrames, parse_offset};
+use super::scene::{open, output_failed, plural, usage};
 use inbetween::{export, paint};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -16,13 +16,11 @@ use std::process::ExitCode;
         Example:\n  inbetween onion scenes/limb_smooth.dope --frames 0..33 --skeletons-only --trails -o onion.png"
 )]
 pub struct Args {
-    #[command(flatten)]
-    scene: Scene,
     /// The PNG file to write
     #[arg(short, long, value_name = "FILE")]
     output: PathBuf,
     #[command(flatten)]
-    frames: Frames,
+    scene: SceneFrames,
     #[command(flatten)]
     cels: Cels,
     /// Draw only the skeletons (stick figures) of bound cels
@@ -47,19 +45,14 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> ExitCode {
-    let mut checked = match load(&args.scene.scene, false, "") {
-        Ok(c) => c,
+    let (mut scene, frames) = match open(&args.scene, false, "") {
+        Ok(opened) => opened,
         Err(code) => return code,
     };
-    let sheet = checked.sheet.as_mut().expect("checked");
     if !args.camera {
-        sheet.camera = inbetween::model::Camera::default();
+        scene.sheet.camera = inbetween::model::Camera::default();
     }
-    let sheet = &*sheet;
-    let frames = match args.frames.of(sheet.film.frames) {
-        Ok(f) => f.frames(),
-        Err(e) => return usage(&e),
-    };
+    let (sheet, frames) = (&scene.sheet, frames.frames());
     let chosen = match args.cels.of(sheet) {
         Ok(c) => c,
         Err(e) => return usage(&e),

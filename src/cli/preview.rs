@@ -1,7 +1,7 @@
 //! `inbetween preview`: the paper's ANIMATE display, the film looping in a GIF, APNG or video file.
 
-use super::args::{Frames, Jobs, Quiet, Raster, Scene, parse_scale};
-use super::scene::{EXIT_OUTPUT, EXIT_USAGE, load, plural, progress};
+use super::args::{Quiet, SceneFrames, Workers, parse_scale};
+use super::scene::{EXIT_OUTPUT, EXIT_USAGE, open, plural, progress};
 use inbetween::batch::{self, FrameSet};
 use inbetween::export::{Preview, PreviewFormat};
 use inbetween::model::Sheet;
@@ -17,46 +17,30 @@ use std::process::ExitCode;
     inbetween preview scenes/bouncing_ball.dope -o ball.apng\n  inbetween preview scenes/bouncing_ball.dope -o ball.mp4   # needs ffmpeg"
 )]
 pub struct Args {
-    #[command(flatten)]
-    scene: Scene,
     /// The preview file: `.gif`, `.apng` or `.png` (animated PNG), `.mp4` or `.mov` (through ffmpeg)
     #[arg(short, long, value_name = "FILE")]
     output: PathBuf,
     #[command(flatten)]
-    frames: Frames,
+    scene: SceneFrames,
     /// Downscale by this factor, e.g. 0.5
     #[arg(long, value_name = "F", default_value_t = 1.0, value_parser = parse_scale)]
     scale: f64,
     #[command(flatten)]
-    jobs: Jobs,
-    #[command(flatten)]
-    raster: Raster,
+    workers: Workers,
     #[command(flatten)]
     quiet: Quiet,
 }
 
 pub fn run(args: Args) -> ExitCode {
     let quiet = args.quiet.quiet;
-    let checked = match load(&args.scene.scene, quiet, "") {
-        Ok(c) => c,
+    let (scene, frames) = match open(&args.scene, quiet, "") {
+        Ok(opened) => opened,
         Err(code) => return code,
-    };
-    let sheet = checked.sheet.as_ref().expect("checked");
-    let frames = match args.frames.of(sheet.film.frames) {
-        Ok(f) => f,
-        Err(e) => return super::scene::usage(&e),
     };
     let count = frames.len();
     let bar = progress(count as u64, quiet);
     let start = std::time::Instant::now();
-    let result = write(
-        sheet,
-        &args.output,
-        &frames,
-        (args.scale, args.raster.backend()),
-        args.jobs.threads(),
-        &bar,
-    );
+    let result = write(&scene.sheet, &args.output, &frames, args.scale, &args.workers, &bar);
     bar.finish_and_clear();
     match result {
         Ok(()) => {
@@ -77,13 +61,13 @@ pub fn run(args: Args) -> ExitCode {
     }
 }
 
-/// Renders a preview file; errors as (exit code, message).
+/// Renders a preview file, downscaled by `scale`; errors as (exit code, message).
 pub fn write(
     sheet: &Sheet,
     output: &Path,
     frames: &FrameSet,
-    (scale, raster): (f64, inbetween::paint::Raster),
-    threads: Option<usize>,
+    scale: f64,
+    workers: &Workers,
     bar: &ProgressBar,
 ) -> Result<(), (u8, String)> {
     let format = PreviewFormat::from_path(output).map_err(|e| (EXIT_USAGE, e))?;
@@ -93,6 +77,7 @@ pub fn write(
     );
     let mut preview =
         Preview::create(format, output, w, h, sheet.film.rate, frames.len() as u32).map_err(|e| (EXIT_OUTPUT, e))?;
+    let (threads, raster) = (workers.threads(), workers.raster);
     batch::preview(sheet, frames, scale, threads, raster, &mut preview, &|_| bar.inc(1))
         .map_err(|e| (EXIT_OUTPUT, e))?;
     preview.finish().map_err(|e| (EXIT_OUTPUT, e))

@@ -1,7 +1,11 @@
-//! What every command does first and last: load a scene, print its diagnostics, decide the exit code;
-//! progress bars and plurals.
+//! What every command does first and last: load a scene, print its diagnostics, decide the exit code
+//! (and, for a command that renders frames, resolve the frames asked for: [`open`]); progress bars and
+//! plurals.
 
+use super::args::{Frames, SceneFrames};
 use codespan_reporting::term::termcolor::{BufferWriter, ColorChoice};
+use inbetween::batch::FrameSet;
+use inbetween::model::Sheet;
 use inbetween::{Checked, FileLoader, diag};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
@@ -29,25 +33,56 @@ pub fn allowed() -> &'static [PathBuf] {
     ALLOWED.get().map_or(&[], Vec::as_slice)
 }
 
+/// A scene that checked (its diagnostics printed): its sheet, and what it was read from.
+pub struct Loaded {
+    pub sheet: Sheet,
+    /// The texts of its files (what a render's manifest digests).
+    pub sources: diag::Sources,
+    /// The files read, the scene first: what `watch` watches.
+    pub files: Vec<PathBuf>,
+}
+
+impl Loaded {
+    /// The frames asked for of this scene's film, or the usage error, said.
+    pub fn frames(&self, frames: &Frames) -> Result<FrameSet, ExitCode> {
+        frames.of(self.sheet.film.frames).map_err(|e| usage(&e))
+    }
+}
+
+/// The opening of a command that renders frames of a scene: the scene [`load`]ed and the frames asked
+/// for of its film, or the exit code already decided (and said).
+pub fn open(scene: &SceneFrames, quiet: bool, consequence: &str) -> Result<(Loaded, FrameSet), ExitCode> {
+    let loaded = load(&scene.scene.scene, quiet, consequence)?;
+    let frames = loaded.frames(&scene.frames)?;
+    Ok((loaded, frames))
+}
+
 /// A checked scene (diagnostics printed: only errors when `quiet`), or the exit code already decided:
 /// usage for an unreadable file, scene errors (with a count, and `consequence` after it) otherwise.
-pub fn load(path: &Path, quiet: bool, consequence: &str) -> Result<Checked, ExitCode> {
+pub fn load(path: &Path, quiet: bool, consequence: &str) -> Result<Loaded, ExitCode> {
     load_status(path, quiet, consequence).map_err(ExitCode::from)
 }
 
 /// [`load`], with the exit status as a number (for commands that weigh several files).
-pub fn load_status(path: &Path, quiet: bool, consequence: &str) -> Result<Checked, u8> {
+pub fn load_status(path: &Path, quiet: bool, consequence: &str) -> Result<Loaded, u8> {
     let checked = inbetween::check_file_allowing(&FileLoader, path, allowed()).map_err(|e| {
         eprintln!("error: {e}");
         EXIT_USAGE
     })?;
     print_diagnostics(&checked, quiet);
-    if checked.sheet.is_none() {
-        let errors = diag::error_count(&checked.diagnostics);
+    let Checked {
+        sources,
+        diagnostics,
+        sheet,
+        files,
+        ..
+    } = checked;
+    let Some(sheet) = sheet else {
+        let errors = diag::error_count(&diagnostics);
         eprintln!("{}: {}{consequence}", path.display(), plural(errors, "error"));
         return Err(EXIT_SCENE);
-    }
-    Ok(checked)
+    };
+    Ok(Loaded { sheet, sources, files })
 }
 
 pub fn print_diagnostics(checked: &Checked, quiet: bool) {

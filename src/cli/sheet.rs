@@ -1,7 +1,7 @@
 //! `inbetween sheet`: a contact sheet of numbered thumbnails.
 
-use super::args::{Frames, Scene, parse_scale};
-use super::scene::{load, output_failed, usage};
+use super::args::{SceneFrames, parse_scale};
+use super::scene::{open, output_failed, plural, usage};
 use inbetween::{export, paint};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -13,13 +13,11 @@ use std::process::ExitCode;
     Example:\n  inbetween sheet scenes/bouncing_ball.dope --frames 0..60 --every 4 --columns 6 -o contact.png"
 )]
 pub struct Args {
-    #[command(flatten)]
-    scene: Scene,
     /// The PNG file to write
     #[arg(short, long, value_name = "FILE")]
     output: PathBuf,
     #[command(flatten)]
-    frames: Frames,
+    scene: SceneFrames,
     /// Show every Nth frame of the range
     #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
     every: u32,
@@ -32,14 +30,9 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> ExitCode {
-    let checked = match load(&args.scene.scene, false, "") {
-        Ok(c) => c,
+    let (scene, frames) = match open(&args.scene, false, "") {
+        Ok(opened) => opened,
         Err(code) => return code,
-    };
-    let sheet = checked.sheet.as_ref().expect("checked");
-    let frames = match args.frames.of(sheet.film.frames) {
-        Ok(f) => f,
-        Err(e) => return usage(&e),
     };
     let list: Vec<u32> = frames.frames().into_iter().step_by(args.every as usize).collect();
     if list.len() > 10_000 {
@@ -48,12 +41,12 @@ pub fn run(args: Args) -> ExitCode {
             list.len()
         ));
     }
-    let image = paint::overview::contact_sheet(sheet, &list, args.columns, args.scale);
+    let image = paint::overview::contact_sheet(&scene.sheet, &list, args.columns, args.scale);
     match export::write_image(&args.output, &image) {
         Ok(()) => {
             eprintln!(
                 "wrote a contact sheet of {} to {}",
-                super::scene::plural(list.len(), "thumbnail"),
+                plural(list.len(), "thumbnail"),
                 args.output.display()
             );
             ExitCode::SUCCESS

@@ -1,7 +1,7 @@
 //! `inbetween verify`: chosen frames against golden references, with HTML and JUnit reports.
 
-use super::args::{Jobs, Quiet, Raster, parse_unit};
-use super::scene::{EXIT_SCENE, EXIT_USAGE, load, output_failed};
+use super::args::{Quiet, Workers, parse_unit};
+use super::scene::{EXIT_SCENE, EXIT_USAGE, load, output_failed, usage};
 use inbetween::batch::{self, FrameSpec, ShardSpec, VerifyJob};
 use inbetween::{export, verify};
 use std::path::PathBuf;
@@ -63,9 +63,7 @@ pub struct Args {
     #[arg(long, value_name = "DIR", default_value = "verify-diff")]
     diff_dir: PathBuf,
     #[command(flatten)]
-    jobs: Jobs,
-    #[command(flatten)]
-    raster: Raster,
+    workers: Workers,
     #[command(flatten)]
     quiet: Quiet,
 }
@@ -77,13 +75,9 @@ pub fn run(args: Args) -> ExitCode {
         max_diff_pixels: args.max_diff_pixels,
         min_ssim: args.ssim,
     };
-    let shard = match args
-        .shard
-        .map(|s| s.resolve(&|name| std::env::var(name).ok()))
-        .transpose()
-    {
+    let shard = match args.shard.map(ShardSpec::resolve_from_env).transpose() {
         Ok(s) => s,
-        Err(e) => return super::scene::usage(&e),
+        Err(e) => return usage(&e),
     };
     let mut results = Vec::new();
     let mut scene_errors = 0;
@@ -112,11 +106,11 @@ pub fn run(args: Args) -> ExitCode {
             scene_errors += 1;
             continue;
         }
-        let Ok(checked) = load(scene, true, "; not verified") else {
+        let Ok(loaded) = load(scene, true, "; not verified") else {
             scene_errors += 1;
             continue;
         };
-        let sheet = checked.sheet.as_ref().expect("checked");
+        let sheet = &loaded.sheet;
         let name = name_of(scene);
         let (set, from_scene) = match &args.frames {
             Some(spec) => match spec.resolve(sheet.film.frames) {
@@ -170,8 +164,8 @@ pub fn run(args: Args) -> ExitCode {
             tolerance,
             update: args.update,
             exr: args.exr,
-            threads: args.jobs.threads(),
-            raster: args.raster.backend(),
+            threads: args.workers.threads(),
+            raster: args.workers.raster,
         };
         match batch::verify(&job) {
             Ok(scene_results) => {

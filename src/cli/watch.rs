@@ -1,12 +1,13 @@
 //! `inbetween watch`: render, then render again whenever a file of the scene changes.
 
-use super::args::{Frames, Jobs, Raster, Scene, parse_scale};
-use super::scene::{load, output_failed, plural, usage};
+use super::args::{Frames, Scene, Workers, parse_scale};
+use super::scene::{Loaded, load, output_failed, plural, usage};
 use inbetween::batch;
 use inbetween::export::{FramePattern, PngCompression, PreviewFormat};
 use indicatif::ProgressBar;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::time::Instant;
 
 /// Re-render whenever the scene file changes, printing diagnostics instead of stopping on errors
 #[derive(clap::Args)]
@@ -29,9 +30,7 @@ pub struct Args {
     #[arg(long, value_name = "F", default_value_t = 1.0, value_parser = parse_scale)]
     scale: f64,
     #[command(flatten)]
-    jobs: Jobs,
-    #[command(flatten)]
-    raster: Raster,
+    workers: Workers,
     /// Stop after this many builds, good or not (for scripts and tests), with the exit status of the
     /// last one; default: watch until interrupted
     #[arg(long, value_name = "N")]
@@ -88,66 +87,18 @@ pub fn run(args: Args) -> ExitCode {
             now = settled(&files, now);
             last = Some(now);
             renders += 1;
-            let stamp = std::time::Instant::now();
+            let stamp = Instant::now();
             match load(scene, false, "") {
                 Err(code) => {
                     status = code;
                     eprintln!("waiting for the scene to be fixed…");
                 }
-                Ok(checked) => {
-                    if checked.files != files {
-                        files = checked.files.clone();
+                Ok(loaded) => {
+                    if loaded.files != files {
+                        files = loaded.files.clone();
                         last = Some(snapshot(&files));
                     }
-                    let sheet = checked.sheet.as_ref().expect("checked");
-                    match args.frames.of(sheet.film.frames) {
-                        Err(e) => {
-                            status = usage(&e);
-                        }
-                        Ok(frames) => {
-                            let count = frames.len();
-                            let outcome = match &pattern {
-                                None => super::preview::write(
-                                    sheet,
-                                    Path::new(output),
-                                    &frames,
-                                    (args.scale, args.raster.backend()),
-                                    args.jobs.threads(),
-                                    &ProgressBar::hidden(),
-                                )
-                                .map_err(|(_, m)| m),
-                                Some(pattern) if count > 1 && !pattern.is_sequence() => {
-                                    Err(format!("`{output}` has no frame number placeholder"))
-                                }
-                                Some(pattern) => {
-                                    let job = batch::Job {
-                                        sheet,
-                                        frames,
-                                        pattern,
-                                        compression: PngCompression::Fast,
-                                        threads: args.jobs.threads(),
-                                        look: batch::Look {
-                                            raster: args.raster.backend(),
-                                            ..Default::default()
-                                        },
-                                        farm: batch::Farm::default(),
-                                    };
-                                    batch::render(&job, &|_| {}).map(|_| ()).map_err(|e| e.to_string())
-                                }
-                            };
-                            status = match outcome {
-                                Ok(()) => {
-                                    eprintln!(
-                                        "rendered {} in {:.2} s to {output}",
-                                        plural(count, "frame"),
-                                        stamp.elapsed().as_secs_f64()
-                                    );
-                                    ExitCode::SUCCESS
-                                }
-                                Err(e) => output_failed(&e),
-                            };
-                        }
-                    }
+                    status = build(&args, pattern.as_ref(), &loaded, stamp);
                 }
             }
             if args.exit_after.is_some_and(|n| renders >= n) {
@@ -155,5 +106,55 @@ pub fn run(args: Args) -> ExitCode {
             }
         }
         std::thread::sleep(std::time::Duration::from_millis(250));
+    }
+}
+
+/// One build of a scene that checked: its frames or its preview written, and said with the time since
+/// `stamp`; its exit status.
+fn build(args: &Args, pattern: Option<&FramePattern>, scene: &Loaded, stamp: Instant) -> ExitCode {
+    let frames = match scene.frames(&args.frames) {
+        Ok(frames) => frames,
+        Err(code) => return code,
+    };
+    let (sheet, count, output) = (&scene.sheet, frames.len(), args.output.as_str());
+    let outcome = match pattern {
+        None => super::preview::write(
+            sheet,
+            Path::new(output),
+            &frames,
+            args.scale,
+            &args.workers,
+            &ProgressBar::hidden(),
+        )
+        .map_err(|(_, m)| m),
+        Some(pattern) if count > 1 && !pattern.is_sequence() => {
+            Err(format!("`{output}` has no frame number placeholder"))
+        }
+        Some(pattern) => {
+            let job = batch::Job {
+                sheet,
+                frames,
+                pattern,
+                compression: PngCompression::Fast,
+                threads: args.workers.threads(),
+                look: batch::Look {
+                    raster: args.workers.raster,
+                    ..Default::default()
+                },
+                farm: batch::Farm::default(),
+            };
+            batch::render(&job, &|_| {}).map(|_| ()).map_err(|e| e.to_string())
+        }
+    };
+    match outcome {
+        Ok(()) => {
+            eprintln!(
+                "rendered {} in {:.2} s to {output}",
+                plural(count, "frame"),
+                stamp.elapsed().as_secs_f64()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => output_failed(&e),
     }
 }
