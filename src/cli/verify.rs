@@ -2,9 +2,12 @@
 
 use super::args::{Quiet, Workers, parse_unit};
 use super::scene::{EXIT_SCENE, EXIT_USAGE, load, output_failed, usage};
-use inbetween::batch::{self, FrameSpec, ShardSpec, VerifyJob};
+use inbetween::batch::{self, FrameSet, FrameSpec, Shard, ShardSpec, VerifyJob};
+use inbetween::model::Sheet;
+use inbetween::verify::FrameResult;
 use inbetween::{export, verify};
-use std::path::PathBuf;
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Render chosen frames and compare them with golden reference images
@@ -69,114 +72,18 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> ExitCode {
-    let tolerance = verify::Tolerance {
-        epsilon: args.epsilon,
-        channel: args.tolerance,
-        max_diff_pixels: args.max_diff_pixels,
-        min_ssim: args.ssim,
-    };
     let shard = match args.shard.map(ShardSpec::resolve_from_env).transpose() {
         Ok(s) => s,
         Err(e) => return usage(&e),
     };
+    let clashes = clashes(&args);
     let mut results = Vec::new();
     let mut scene_errors = 0;
-    let name_of = |scene: &PathBuf| {
-        scene
-            .file_stem()
-            .map_or_else(|| "scene".into(), |s| s.to_string_lossy().into_owned())
-    };
-    // Goldens are keyed by the scene's file name: two scenes of one name would share a folder, and
-    // `--update` would write one's references over the other's.
-    let mut clashes = std::collections::BTreeSet::new();
-    for (i, a) in args.scenes.iter().enumerate() {
-        if let Some(b) = args.scenes[..i].iter().find(|b| name_of(b) == name_of(a) && *b != a) {
-            eprintln!(
-                "error: `{}` and `{}` both verify against `{}`; verify them in separate runs with separate \
-                 --golden folders, or rename one",
-                b.display(),
-                a.display(),
-                args.golden.join(name_of(a)).display()
-            );
-            clashes.insert(name_of(a));
-        }
-    }
     for scene in &args.scenes {
-        if clashes.contains(&name_of(scene)) {
-            scene_errors += 1;
-            continue;
-        }
-        let Ok(loaded) = load(scene, true, "; not verified") else {
-            scene_errors += 1;
-            continue;
-        };
-        let sheet = &loaded.sheet;
-        let name = name_of(scene);
-        let (set, from_scene) = match &args.frames {
-            Some(spec) => match spec.resolve(sheet.film.frames) {
-                Ok(set) => (set, false),
-                Err(e) => {
-                    eprintln!("error: {}: {e}", scene.display());
-                    scene_errors += 1;
-                    continue;
-                }
-            },
-            None => (batch::FrameSet::List(sheet.film.verify.clone()), true),
-        };
-        let set = shard.map_or(set.clone(), |s| set.shard(s));
-        let list = set.frames();
-        if list.is_empty() && shard.is_some() {
-            continue;
-        }
-        if list.is_empty() {
-            eprintln!(
-                "error: {} has no `verify` frames; add `verify 0 12` to its film header or pass --frames",
-                scene.display()
-            );
-            scene_errors += 1;
-            continue;
-        }
-        if let Some(bad) = set.past(sheet.film.frames) {
-            eprintln!(
-                "error: frame {bad} is past the end of {}, which has frames 0..{}",
-                scene.display(),
-                sheet.film.frames
-            );
-            scene_errors += 1;
-            continue;
-        }
-        if !args.golden.join(&name).exists()
-            && !args.update
-            && let Some(similar) = verify::similar_folder(&args.golden, &name)
-        {
-            eprintln!(
-                "note: {} has no folder `{name}`; was the scene called `{similar}`?",
-                args.golden.display()
-            );
-        }
-        let job = VerifyJob {
-            sheet,
-            scene: &name,
-            frames: list,
-            frames_from_scene: from_scene && shard.is_none(),
-            golden: &args.golden,
-            diff_dir: &args.diff_dir,
-            tolerance,
-            update: args.update,
-            exr: args.exr,
-            threads: args.workers.threads(),
-            raster: args.workers.raster,
-        };
-        match batch::verify(&job) {
-            Ok(scene_results) => {
-                for r in &scene_results {
-                    if !args.quiet.quiet || !r.verdict.passed() {
-                        println!("{}", verify::describe(r));
-                    }
-                }
-                results.extend(scene_results);
-            }
-            Err(e) => return output_failed(&e),
+        match verify_scene(&args, scene, shard, &clashes) {
+            Ok(scene_results) => results.extend(scene_results),
+            Err(Failed::Scene) => scene_errors += 1,
+            Err(Failed::Output(code)) => return code,
         }
     }
     for (path, text) in [
@@ -197,4 +104,133 @@ pub fn run(args: Args) -> ExitCode {
     } else {
         ExitCode::from(EXIT_SCENE)
     }
+}
+
+/// The name goldens are kept under: the scene's file name without its extension.
+fn name_of(scene: &Path) -> String {
+    scene
+        .file_stem()
+        .map_or_else(|| "scene".into(), |s| s.to_string_lossy().into_owned())
+}
+
+/// The names of scenes that share their name with another scene (said): goldens are keyed by the
+/// scene's file name, so two of one name would share a folder, and `--update` would write one's
+/// references over the other's.
+fn clashes(args: &Args) -> BTreeSet<String> {
+    let mut clashes = BTreeSet::new();
+    for (i, a) in args.scenes.iter().enumerate() {
+        if let Some(b) = args.scenes[..i].iter().find(|b| name_of(b) == name_of(a) && *b != a) {
+            eprintln!(
+                "error: `{}` and `{}` both verify against `{}`; verify them in separate runs with separate \
+                 --golden folders, or rename one",
+                b.display(),
+                a.display(),
+                args.golden.join(name_of(a)).display()
+            );
+            clashes.insert(name_of(a));
+        }
+    }
+    clashes
+}
+
+/// Why a scene gave no results.
+enum Failed {
+    /// The scene could not be verified (said): the run fails as bad usage, after the other scenes.
+    Scene,
+    /// A file could not be written (said): the run stops.
+    Output(ExitCode),
+}
+
+/// One scene's frames verified, each result printed as it is judged (only failures when quiet); none
+/// for a shard with none of its frames.
+fn verify_scene(
+    args: &Args,
+    scene: &Path,
+    shard: Option<Shard>,
+    clashes: &BTreeSet<String>,
+) -> Result<Vec<FrameResult>, Failed> {
+    let name = name_of(scene);
+    if clashes.contains(&name) {
+        return Err(Failed::Scene);
+    }
+    let Ok(loaded) = load(scene, true, "; not verified") else {
+        return Err(Failed::Scene);
+    };
+    let sheet = &loaded.sheet;
+    let Some((list, from_scene)) = frames(args, scene, sheet, shard)? else {
+        return Ok(Vec::new());
+    };
+    if !args.golden.join(&name).exists()
+        && !args.update
+        && let Some(similar) = verify::similar_folder(&args.golden, &name)
+    {
+        eprintln!(
+            "note: {} has no folder `{name}`; was the scene called `{similar}`?",
+            args.golden.display()
+        );
+    }
+    let job = VerifyJob {
+        sheet,
+        scene: &name,
+        frames: list,
+        frames_from_scene: from_scene && shard.is_none(),
+        golden: &args.golden,
+        diff_dir: &args.diff_dir,
+        tolerance: verify::Tolerance {
+            epsilon: args.epsilon,
+            channel: args.tolerance,
+            max_diff_pixels: args.max_diff_pixels,
+            min_ssim: args.ssim,
+        },
+        update: args.update,
+        exr: args.exr,
+        threads: args.workers.threads(),
+        raster: args.workers.raster,
+    };
+    let results = batch::verify(&job).map_err(|e| Failed::Output(output_failed(&e)))?;
+    for r in &results {
+        if !args.quiet.quiet || !r.verdict.passed() {
+            println!("{}", verify::describe(r));
+        }
+    }
+    Ok(results)
+}
+
+/// The frames of a scene to verify, and whether they are the scene's own `verify` list; `None` for a
+/// shard with none of them.
+fn frames(args: &Args, scene: &Path, sheet: &Sheet, shard: Option<Shard>) -> Result<Option<(Vec<u32>, bool)>, Failed> {
+    let (set, from_scene) = match &args.frames {
+        Some(spec) => match spec.resolve(sheet.film.frames) {
+            Ok(set) => (set, false),
+            Err(e) => {
+                eprintln!("error: {}: {e}", scene.display());
+                return Err(Failed::Scene);
+            }
+        },
+        None => (FrameSet::List(sheet.film.verify.clone()), true),
+    };
+    let set = match shard {
+        Some(s) => set.shard(s),
+        None => set,
+    };
+    let list = set.frames();
+    if list.is_empty() && shard.is_some() {
+        return Ok(None);
+    }
+    if list.is_empty() {
+        eprintln!(
+            "error: {} has no `verify` frames; add `verify 0 12` to its film header or pass --frames",
+            scene.display()
+        );
+        return Err(Failed::Scene);
+    }
+    if let Some(bad) = set.past(sheet.film.frames) {
+        eprintln!(
+            "error: frame {bad} is past the end of {}, which has frames 0..{}",
+            scene.display(),
+            sheet.film.frames
+        );
+        return Err(Failed::Scene);
+    }
+    Ok(Some((list, from_scene)))
 }
