@@ -2,13 +2,15 @@
 //! filter, hidden-line vectors and the INBETWEEN / contact-sheet overviews. Pure functions of frames;
 //! nothing here writes a file.
 
+mod canvas;
 pub mod overlay;
 pub mod overview;
 mod raster;
 pub mod resample;
 pub mod vector;
 
-pub use raster::{Canvas, Pass, Placed, Raster, Skia, raster, raster_pass, raster_placed, raster_with, recycle};
+pub use canvas::Canvas;
+pub use raster::{Pass, Placed, Raster, Skia, raster, raster_pass, raster_placed, raster_with, recycle};
 
 use crate::model::Rgba;
 use glam::DVec2;

@@ -1,7 +1,7 @@
 //! The one skeleton painter: boundaries thin, the core thicker, its nodes as dots — the paper's stick
 //! figure, over frames (`--show-skeletons`, either raster backend) and in the INBETWEEN display.
 
-use super::raster::Canvas;
+use super::canvas::Canvas;
 use crate::model::{Rgba, Skeleton};
 
 /// The skeleton's colour, as every overlay (raster and SVG) draws it.

@@ -16,6 +16,7 @@ mod vello;
 
 pub use skia::Skia;
 
+use super::canvas::Canvas;
 use super::overlay;
 use crate::frame::{Frame, Plane};
 use crate::model::Rgba;
@@ -46,21 +47,6 @@ pub enum Raster {
     /// tiny-skia.
     #[default]
     Vello,
-}
-
-/// A surface the raster draws on. Colours are straight (not premultiplied) RGBA.
-pub trait Canvas {
-    /// Fills a closed polygon with the non-zero rule; with `erase`, removes what lies below instead
-    /// (destination-out), by the fill's coverage and alpha.
-    fn fill(&mut self, points: &[DVec2], color: Rgba, erase: bool);
-    /// Strokes a polyline `width` pixels wide with round joins and caps.
-    fn stroke(&mut self, points: &[DVec2], closed: bool, width: f32, color: Rgba);
-    /// Fills a disc.
-    fn dot(&mut self, center: DVec2, radius: f32, color: Rgba);
-    /// An erasing fill of `points` was left out because nothing is painted yet (see [`planes`]): the
-    /// pixels stay as they are. A backend whose bytes depend on whether a frame erases at all says so
-    /// here.
-    fn erase_left_out(&mut self, _points: &[DVec2]) {}
 }
 
 /// Rasterises a frame's composite with the reference backend. The pixmap is premultiplied RGBA.
