@@ -82,7 +82,7 @@ pub fn run(args: Args) -> ExitCode {
         .into_iter()
         .filter(|f| (f - first) % args.skip == 0 || keys.contains(f) || *f == last)
         .collect();
-    let options = paint::overview::OnionOptions {
+    let options = paint::OnionOptions {
         frames: list,
         cels: chosen,
         skeletons_only: args.skeletons_only,
@@ -91,7 +91,7 @@ pub fn run(args: Args) -> ExitCode {
         trails: args.trails,
     };
     let count = options.frames.len();
-    match export::write_image(&args.output, &paint::overview::onion(sheet, &options)) {
+    match export::write_image(&args.output, &paint::onion(sheet, &options)) {
         Ok(()) => {
             eprintln!(
                 "wrote an onion sheet of {} to {}",

@@ -48,7 +48,7 @@ pub fn run(args: Args) -> ExitCode {
             list.len()
         ));
     }
-    let image = paint::overview::contact_sheet(sheet, &list, args.columns, args.scale);
+    let image = paint::contact_sheet(sheet, &list, args.columns, args.scale);
     match export::write_image(&args.output, &image) {
         Ok(()) => {
             eprintln!(

@@ -1,15 +1,21 @@
 //! Frames → pixels and pictures: the raster (tiny-skia, the reference, or vello_cpu), the skeleton overlay, the one box
-//! filter, hidden-line vectors and the INBETWEEN / contact-sheet overviews. Pure functions of frames;
-//! nothing here writes a file.
+//! filter, hidden-line vectors, and the overviews: the INBETWEEN display (onion) and contact sheets.
+//! Pure functions of frames; nothing here writes a file.
 
 mod canvas;
+mod contact;
+mod label;
+mod onion;
 pub mod overlay;
-pub mod overview;
 mod raster;
 pub mod resample;
+mod text;
+mod trail;
 pub mod vector;
 
 pub use canvas::Canvas;
+pub use contact::contact_sheet;
+pub use onion::{OnionOptions, onion};
 pub use raster::{Pass, Placed, Raster, Skia, raster, raster_pass, raster_placed, raster_with, recycle};
 
 use crate::model::Rgba;
@@ -25,6 +31,11 @@ pub(crate) fn color(c: Rgba, alpha: f32) -> Color {
         (c.a * alpha).clamp(0.0, 1.0),
     )
     .unwrap_or(Color::BLACK)
+}
+
+/// A tiny-skia colour of 0–255 channels, as the overviews' palettes are written.
+pub(crate) fn rgba8((r, g, b, a): (u8, u8, u8, u8)) -> Color {
+    Color::from_rgba8(r, g, b, a)
 }
 
 /// A stroke style of `width` pixels with round joins and caps, as every line here is drawn.

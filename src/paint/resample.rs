@@ -140,4 +140,16 @@ mod tests {
         }
         assert_eq!(box_weights(5, 3)[1], [(1, 1), (2, 3), (3, 1)]);
     }
+
+    #[test]
+    fn downscale_averages_areas() {
+        let mut src = Pixmap::new(4, 2).expect("size");
+        src.fill(Color::WHITE);
+        for y in 0..2 {
+            src.pixels_mut()[y * 4] = PremultipliedColorU8::from_rgba(0, 0, 0, 255).expect("valid");
+        }
+        let small = resize(&src, 2, 1);
+        assert_eq!(small.pixel(0, 0).expect("inside").red(), 128);
+        assert_eq!(small.pixel(1, 0).expect("inside").red(), 255);
+    }
 }
