@@ -16,7 +16,7 @@
 //!   `INBETWEEN_FFMPEG` environment variable) that encodes `yuv420p`, padding odd sizes to even. Video
 //!   has no alpha, so frames are sent as their premultiplied colours (the frame over black).
 
-use super::ffmpeg::Ffmpeg;
+use super::ffmpeg::{self, Ffmpeg};
 use super::png::straight_rgba;
 use super::{PreviewFormat, Staged};
 use std::io::{self, Write};
@@ -28,23 +28,42 @@ use tiny_skia::Pixmap;
 /// the gif crate's suggested balance.
 pub const GIF_SPEED: i32 = 10;
 
-/// The environment variable naming the ffmpeg program (default `ffmpeg`, found on `PATH`).
-pub const FFMPEG_ENV: &str = "INBETWEEN_FFMPEG";
-
-/// An animated preview being written: [`Preview::start`], then [`Preview::push`] every frame in order,
+/// An animated preview being written: [`Preview::create`], then [`Preview::push`] every frame in order,
 /// then [`Preview::finish`].
 pub struct Preview {
-    width: u32,
-    height: u32,
-    /// Frames promised at `start`.
-    frames: u32,
+    reel: Reel,
     /// Frames pushed so far.
     pushed: u32,
-    rate: f64,
     /// `None` once finished.
     encoder: Option<Encoder>,
     /// For a preview written to a file ([`Preview::create`]): its temporary file.
     file: Option<Staged>,
+}
+
+/// The film a preview shows: its frames' size, their rate, and how many were promised at the start.
+#[derive(Debug, Clone, Copy)]
+struct Reel {
+    width: u32,
+    height: u32,
+    rate: f64,
+    frames: u32,
+}
+
+impl Reel {
+    /// Why no preview can be made of this reel, where none can.
+    fn check(&self) -> Result<(), String> {
+        let (width, height, rate) = (self.width, self.height, self.rate);
+        if width == 0 || height == 0 {
+            return Err(format!("cannot animate {width}x{height} frames"));
+        }
+        if !(rate.is_finite() && rate > 0.0) {
+            return Err(format!("cannot animate at {rate} frames per second"));
+        }
+        if self.frames == 0 {
+            return Err("cannot animate a film of no frames".to_string());
+        }
+        Ok(())
+    }
 }
 
 enum Encoder {
@@ -62,94 +81,49 @@ enum Encoder {
     Ffmpeg(Ffmpeg),
 }
 
-impl Preview {
-    /// Starts a preview of `frames` frames of `width` x `height` at `rate` frames per second.
-    ///
-    /// `out` is where GIF/APNG bytes go (the caller opens the file; a `BufWriter` is advisable); for
-    /// [`PreviewFormat::Ffmpeg`] `out` is unused and `path` is where ffmpeg writes (overwriting it).
-    pub fn start(
-        format: PreviewFormat,
-        out: Box<dyn Write + Send>,
-        path: &Path,
-        width: u32,
-        height: u32,
-        rate: f64,
-        frames: u32,
-    ) -> Result<Preview, String> {
-        let program = std::env::var(FFMPEG_ENV).unwrap_or_else(|_| "ffmpeg".to_string());
-        Preview::start_with(format, out, path, width, height, rate, frames, &program)
-    }
-
-    /// [`Preview::start`] with the ffmpeg program given.
-    #[allow(clippy::too_many_arguments)]
-    fn start_with(
-        format: PreviewFormat,
-        out: Box<dyn Write + Send>,
-        path: &Path,
-        width: u32,
-        height: u32,
-        rate: f64,
-        frames: u32,
-        program: &str,
-    ) -> Result<Preview, String> {
-        if width == 0 || height == 0 {
-            return Err(format!("cannot animate {width}x{height} frames"));
+impl Encoder {
+    /// A GIF of `reel` written to `out`, looping forever.
+    fn gif(out: Box<dyn Write + Send>, reel: Reel) -> Result<Encoder, String> {
+        let (width, height) = (reel.width, reel.height);
+        if width > u32::from(u16::MAX) || height > u32::from(u16::MAX) {
+            return Err(format!(
+                "a GIF is at most 65535x65535 pixels; the frames are {width}x{height} (scale them down)"
+            ));
         }
-        if !(rate.is_finite() && rate > 0.0) {
-            return Err(format!("cannot animate at {rate} frames per second"));
-        }
-        if frames == 0 {
-            return Err("cannot animate a film of no frames".to_string());
-        }
-        let encoder = match format {
-            PreviewFormat::Gif => {
-                if width > u32::from(u16::MAX) || height > u32::from(u16::MAX) {
-                    return Err(format!(
-                        "a GIF is at most 65535x65535 pixels; the frames are {width}x{height} (scale them down)"
-                    ));
-                }
-                let sink = Sink(Arc::new(Mutex::new(SinkState { out, error: None })));
-                let mut encoder = image::codecs::gif::GifEncoder::new_with_speed(sink.clone(), GIF_SPEED);
-                encoder
-                    .set_repeat(image::codecs::gif::Repeat::Infinite)
-                    .map_err(|e| e.to_string())?;
-                Encoder::Gif {
-                    encoder: Some(encoder),
-                    sink,
-                }
-            }
-            PreviewFormat::Apng => {
-                let (num, den) = frame_delay(rate);
-                let mut encoder = png::Encoder::new(out, width, height);
-                encoder.set_color(png::ColorType::Rgba);
-                encoder.set_depth(png::BitDepth::Eight);
-                encoder.set_compression(png::Compression::Balanced);
-                let png_err = |e: png::EncodingError| e.to_string();
-                encoder.set_animated(frames, 0).map_err(png_err)?;
-                encoder.set_frame_delay(num, den).map_err(png_err)?;
-                let writer = encoder.write_header().map_err(png_err)?;
-                Encoder::Apng {
-                    writer,
-                    rgba: Vec::with_capacity(width as usize * height as usize * 4),
-                }
-            }
-            PreviewFormat::Ffmpeg { container } => {
-                Encoder::Ffmpeg(Ffmpeg::spawn(program, container, path, width, height, rate)?)
-            }
-        };
-        Ok(Preview {
-            width,
-            height,
-            frames,
-            pushed: 0,
-            rate,
+        let sink = Sink(Arc::new(Mutex::new(SinkState { out, error: None })));
+        let mut encoder = image::codecs::gif::GifEncoder::new_with_speed(sink.clone(), GIF_SPEED);
+        encoder
+            .set_repeat(image::codecs::gif::Repeat::Infinite)
+            .map_err(|e| e.to_string())?;
+        Ok(Encoder::Gif {
             encoder: Some(encoder),
-            file: None,
+            sink,
         })
     }
 
-    /// Starts a preview written to `path` through a temporary file (ffmpeg's output too), renamed into
-    /// place when [`Preview::finish`] succeeds and removed otherwise, so a failed preview leaves nothing.
+    /// An animated PNG of `reel` written to `out`, looping forever: its header, promising every frame.
+    fn apng(out: Box<dyn Write + Send>, reel: Reel) -> Result<Encoder, String> {
+        let (num, den) = frame_delay(reel.rate);
+        let mut encoder = png::Encoder::new(out, reel.width, reel.height);
+        encoder.set_color(png::ColorType::Rgba);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_compression(png::Compression::Balanced);
+        let png_err = |e: png::EncodingError| e.to_string();
+        encoder.set_animated(reel.frames, 0).map_err(png_err)?;
+        encoder.set_frame_delay(num, den).map_err(png_err)?;
+        let writer = encoder.write_header().map_err(png_err)?;
+        Ok(Encoder::Apng {
+            writer,
+            rgba: Vec::with_capacity(reel.width as usize * reel.height as usize * 4),
+        })
+    }
+}
+
+impl Preview {
+    /// Starts a preview of `frames` frames of `width` x `height` at `rate` frames per second, written to
+    /// `path` through a temporary file (ffmpeg's output too), renamed into place when
+    /// [`Preview::finish`] succeeds and removed otherwise, so a failed preview leaves nothing. MP4 and
+    /// MOV are encoded by the program [`super::FFMPEG_ENV`] names (`ffmpeg` by default).
     pub fn create(
         format: PreviewFormat,
         path: &Path,
@@ -164,37 +138,66 @@ impl Preview {
             PreviewFormat::Ffmpeg { .. } => Box::new(io::sink()),
             _ => Box::new(io::BufWriter::new(file)),
         };
-        let mut preview = Preview::start(format, out, staged.part(), width, height, rate, frames)?;
+        let reel = Reel {
+            width,
+            height,
+            rate,
+            frames,
+        };
+        let mut preview = Preview::start(format, out, staged.part(), reel, &ffmpeg::program())?;
         preview.file = Some(staged);
         Ok(preview)
     }
 
+    /// Starts a preview of `reel`, its GIF or APNG bytes streamed to `out` (a `BufWriter` is advisable),
+    /// or its MP4 or MOV written to `path` by the ffmpeg `program`.
+    fn start(
+        format: PreviewFormat,
+        out: Box<dyn Write + Send>,
+        path: &Path,
+        reel: Reel,
+        program: &str,
+    ) -> Result<Preview, String> {
+        reel.check()?;
+        let encoder = match format {
+            PreviewFormat::Gif => Encoder::gif(out, reel)?,
+            PreviewFormat::Apng => Encoder::apng(out, reel)?,
+            PreviewFormat::Ffmpeg { container } => {
+                let (width, height, rate) = (reel.width, reel.height, reel.rate);
+                Encoder::Ffmpeg(Ffmpeg::spawn(program, container, path, width, height, rate)?)
+            }
+        };
+        Ok(Preview {
+            reel,
+            pushed: 0,
+            encoder: Some(encoder),
+            file: None,
+        })
+    }
+
     /// Encodes the next frame: `width` x `height`, premultiplied (as tiny-skia renders).
     pub fn push(&mut self, frame: &Pixmap) -> Result<(), String> {
-        if frame.width() != self.width || frame.height() != self.height {
+        let (width, height, frames) = (self.reel.width, self.reel.height, self.reel.frames);
+        if frame.width() != width || frame.height() != height {
             return Err(format!(
                 "frame {} is {}x{}; the preview is {}x{}",
                 self.pushed,
                 frame.width(),
                 frame.height(),
-                self.width,
-                self.height
+                width,
+                height
             ));
         }
-        if self.pushed == self.frames {
-            return Err(format!(
-                "the preview was started for {} frames; this is one more",
-                self.frames
-            ));
+        if self.pushed == frames {
+            return Err(format!("the preview was started for {frames} frames; this is one more"));
         }
         let index = self.pushed;
         match self.encoder.as_mut().ok_or("the preview is finished")? {
             Encoder::Gif { encoder, .. } => {
                 let mut rgba = Vec::with_capacity(frame.data().len());
                 straight_rgba(frame, &mut rgba);
-                let buffer = image::RgbaImage::from_raw(self.width, self.height, rgba)
-                    .ok_or("frame buffer of the wrong size")?;
-                let delay = image::Delay::from_numer_denom_ms(10 * gif_delay_cs(index, self.rate), 1);
+                let buffer = image::RgbaImage::from_raw(width, height, rgba).ok_or("frame buffer of the wrong size")?;
+                let delay = image::Delay::from_numer_denom_ms(10 * gif_delay_cs(index, self.reel.rate), 1);
                 let encoder = encoder.as_mut().ok_or("the GIF encoder is gone")?;
                 encoder
                     .encode_frame(image::Frame::from_parts(buffer, 0, 0, delay))
@@ -222,13 +225,9 @@ impl Preview {
     }
 
     fn finish_encoder(&mut self) -> Result<(), String> {
-        let short = self.pushed != self.frames;
-        let shortfall = || {
-            format!(
-                "the preview was started for {} frames but got {}",
-                self.frames, self.pushed
-            )
-        };
+        let (frames, pushed) = (self.reel.frames, self.pushed);
+        let short = pushed != frames;
+        let shortfall = || format!("the preview was started for {frames} frames but got {pushed}");
         match self.encoder.take().ok_or("the preview is finished")? {
             Encoder::Gif { mut encoder, sink } => {
                 // Dropping the encoder writes the GIF trailer (errors land in the sink).
@@ -363,19 +362,25 @@ mod tests {
             .collect()
     }
 
+    fn reel(width: u32, height: u32, rate: f64, frames: u32) -> Reel {
+        Reel {
+            width,
+            height,
+            rate,
+            frames,
+        }
+    }
+
+    /// A preview of `reel` (GIF or APNG) written to `out`.
+    fn start(format: PreviewFormat, out: Box<dyn Write + Send>, reel: Reel) -> Result<Preview, String> {
+        Preview::start(format, out, Path::new("unused"), reel, "ffmpeg")
+    }
+
     fn encode(format: PreviewFormat, rate: f64, frames: &[Pixmap]) -> Vec<u8> {
         let bytes = Shared::default();
         let (w, h) = (frames[0].width(), frames[0].height());
-        let mut p = Preview::start(
-            format,
-            Box::new(bytes.clone()),
-            Path::new("unused"),
-            w,
-            h,
-            rate,
-            frames.len() as u32,
-        )
-        .unwrap();
+        let reel = reel(w, h, rate, frames.len() as u32);
+        let mut p = start(format, Box::new(bytes.clone()), reel).unwrap();
         for f in frames {
             p.push(f).unwrap();
         }
@@ -488,16 +493,16 @@ mod tests {
     #[test]
     fn frames_must_match_the_preview() {
         let frames = film(2);
-        let start = || Preview::start(PreviewFormat::Apng, Box::new(io::sink()), Path::new("x"), 8, 6, 24.0, 1);
-        let mut p = start().unwrap();
+        let apng = || start(PreviewFormat::Apng, Box::new(io::sink()), reel(8, 6, 24.0, 1));
+        let mut p = apng().unwrap();
         assert!(p.push(&solid(4, 4, Color::BLACK)).unwrap_err().contains("4x4"));
         p.push(&frames[0]).unwrap();
         assert!(p.push(&frames[1]).unwrap_err().contains("one more"));
         p.finish().unwrap();
-        let p = start().unwrap();
+        let p = apng().unwrap();
         assert!(p.finish().unwrap_err().contains("got 0"));
-        assert!(Preview::start(PreviewFormat::Gif, Box::new(io::sink()), Path::new("x"), 8, 6, 0.0, 1).is_err());
-        assert!(Preview::start(PreviewFormat::Gif, Box::new(io::sink()), Path::new("x"), 8, 6, 24.0, 0).is_err());
+        assert!(start(PreviewFormat::Gif, Box::new(io::sink()), reel(8, 6, 0.0, 1)).is_err());
+        assert!(start(PreviewFormat::Gif, Box::new(io::sink()), reel(8, 6, 24.0, 0)).is_err());
     }
 
     #[test]
@@ -513,7 +518,7 @@ mod tests {
         }
         let frames = film(1);
         for format in [PreviewFormat::Gif, PreviewFormat::Apng] {
-            let result = Preview::start(format, Box::new(Broken), Path::new("x"), 8, 6, 24.0, 1)
+            let result = start(format, Box::new(Broken), reel(8, 6, 24.0, 1))
                 .and_then(|mut p| p.push(&frames[0]).and_then(|()| p.finish()));
             assert!(result.unwrap_err().contains("disk full"));
         }
@@ -523,14 +528,11 @@ mod tests {
     fn missing_ffmpeg_says_so() {
         let format = PreviewFormat::Ffmpeg { container: "mp4" };
         let program = "inbetween-no-such-ffmpeg-program";
-        let err = Preview::start_with(
+        let err = Preview::start(
             format,
             Box::new(io::sink()),
             Path::new("out.mp4"),
-            8,
-            6,
-            24.0,
-            1,
+            reel(8, 6, 24.0, 1),
             program,
         )
         .err()
@@ -540,7 +542,7 @@ mod tests {
             err.contains("`.mp4`") && err.contains("`.gif`") && err.contains("`.apng`"),
             "{err}"
         );
-        assert!(err.contains(program) && err.contains(FFMPEG_ENV), "{err}");
+        assert!(err.contains(program) && err.contains(ffmpeg::FFMPEG_ENV), "{err}");
     }
 
     #[cfg(unix)]
@@ -550,8 +552,14 @@ mod tests {
         // status, the error names the program and its exit status.
         let format = PreviewFormat::Ffmpeg { container: "mp4" };
         let frames = film(1);
-        let result = Preview::start_with(format, Box::new(io::sink()), Path::new("x.mp4"), 8, 6, 24.0, 1, "false")
-            .and_then(|mut p| p.push(&frames[0]).and_then(|()| p.finish()));
+        let result = Preview::start(
+            format,
+            Box::new(io::sink()),
+            Path::new("x.mp4"),
+            reel(8, 6, 24.0, 1),
+            "false",
+        )
+        .and_then(|mut p| p.push(&frames[0]).and_then(|()| p.finish()));
         let err = result.unwrap_err();
         assert!(err.contains("`false` failed") && err.contains('1'), "{err}");
     }

@@ -2,11 +2,18 @@
 //! `INBETWEEN_FFMPEG` environment variable) that encodes `yuv420p`, padding odd sizes to even. Video has
 //! no alpha, so frames are sent as their premultiplied colours (the frame over black).
 
-use super::animation::FFMPEG_ENV;
 use std::io::{self, Write};
 use std::path::Path;
 use std::process::{Child, ChildStdin, Command, Stdio};
 use std::thread::JoinHandle;
+
+/// The environment variable naming the ffmpeg program (default `ffmpeg`, found on `PATH`).
+pub const FFMPEG_ENV: &str = "INBETWEEN_FFMPEG";
+
+/// The ffmpeg program to run: [`FFMPEG_ENV`]'s value, else `ffmpeg`.
+pub(super) fn program() -> String {
+    std::env::var(FFMPEG_ENV).unwrap_or_else(|_| "ffmpeg".to_string())
+}
 
 pub(super) struct Ffmpeg {
     program: String,

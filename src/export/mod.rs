@@ -17,8 +17,9 @@ mod runs;
 mod svg;
 mod zlib_runs;
 
-pub use animation::{FFMPEG_ENV, GIF_SPEED, Preview};
+pub use animation::{GIF_SPEED, Preview};
 pub use exr::{ExrCompression, ExrLayer, encode_exr, encode_exr_with, linear_premultiplied};
+pub use ffmpeg::FFMPEG_ENV;
 pub use file::{PartFile, Staged, create_folder, prepare, remove_file, write_file, write_file_creating, write_image};
 pub use json::{FileStatus, diagnostic_json, file_json, frame_json, summary_json, write_frame_json};
 pub use pattern::{FramePattern, PatternError};
