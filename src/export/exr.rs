@@ -139,13 +139,29 @@ pub fn encode_exr_with(
     float: bool,
     compression: ExrCompression,
 ) -> Result<Vec<u8>, String> {
-    use exr::block::chunk::{Chunk, CompressedBlock, CompressedScanLineBlock};
     use exr::block::writer::ChunksWriter;
-    use exr::block::{BlockIndex, UncompressedBlock};
-    use exr::math::Vec2;
-    use exr::meta::attribute::{ChannelDescription, SampleType};
-    use exr::prelude::*;
 
+    let (w, h) = frame_size(layers)?;
+    let order = channel_order(layers)?;
+    let codec = compression.exr();
+    let header = header(&order, (w, h), (rate, frame), float, codec);
+    let lines = codec.scan_lines_per_block();
+    let mut blocks = Blocks::new(layers, &order, float, compression);
+    let mut file = std::io::Cursor::new(Vec::with_capacity(w * h));
+    let headers: exr::meta::Headers = std::iter::once(header).collect();
+    exr::block::write(&mut file, headers, false, |meta, writer| {
+        for (index, top) in (0..h).step_by(lines).enumerate() {
+            let chunk = blocks.chunk(top..(top + lines).min(h), &meta.headers)?;
+            writer.write_chunk(index, chunk)?;
+        }
+        Ok(())
+    })
+    .map_err(|e| e.to_string())?;
+    Ok(file.into_inner())
+}
+
+/// The frame's size, which every layer must have.
+fn frame_size(layers: &[ExrLayer]) -> Result<(usize, usize), String> {
     let first = layers.first().ok_or("no image to write")?;
     let (w, h) = (first.runs.width() as usize, first.runs.height() as usize);
     if layers
@@ -154,7 +170,12 @@ pub fn encode_exr_with(
     {
         return Err("the layers of an EXR frame differ in size".into());
     }
-    // Channels in the order the file stores them, by name: (name, layer, component R=0 G=1 B=2 A=3).
+    Ok((w, h))
+}
+
+/// The channels in the order the file stores them, by name: (name, layer, component R=0 G=1 B=2 A=3).
+/// Two layers may not share a name.
+fn channel_order(layers: &[ExrLayer]) -> Result<Vec<(String, usize, usize)>, String> {
     let mut order: Vec<(String, usize, usize)> = Vec::with_capacity(layers.len() * 4);
     for (index, layer) in layers.iter().enumerate() {
         for (component, name) in ["R", "G", "B", "A"].iter().enumerate() {
@@ -170,12 +191,26 @@ pub fn encode_exr_with(
     if order.windows(2).any(|p| p[0].0 == p[1].0) {
         return Err("two layers of an EXR frame share a name".into());
     }
+    Ok(order)
+}
+
+/// The file's one header: the channels (halves, or f32s with `float`), one scan-line part compressed
+/// with `codec`, the frame rate and number, and a SMPTE time code for integer rates up to 30.
+fn header(
+    order: &[(String, usize, usize)],
+    size: (usize, usize),
+    (rate, frame): (f64, u32),
+    float: bool,
+    codec: exr::prelude::Compression,
+) -> exr::meta::header::Header {
+    use exr::meta::attribute::{ChannelDescription, SampleType};
+    use exr::prelude::*;
+
     let sample_type = if float { SampleType::F32 } else { SampleType::F16 };
     let channels = order
         .iter()
         .map(|(name, ..)| ChannelDescription::named(name.as_str(), sample_type))
         .collect();
-
     let mut attributes = LayerAttributes {
         // Rates are at most 1000 frames/s (checked in `sheet`), so both parts fit EXR's i32/u32.
         frames_per_second: Some({
@@ -189,102 +224,151 @@ pub fn encode_exr_with(
         Text::from("frameNumber"),
         exr::meta::attribute::AttributeValue::I32(frame as i32),
     );
-    let mut shared = ImageAttributes::with_size((w, h));
-    if (rate - rate.round()).abs() < 1e-9 && (1.0..=30.0).contains(&rate) {
-        let fps = rate.round() as u32;
-        let seconds = frame / fps;
-        shared.time_code = Some(exr::meta::attribute::TimeCode {
-            hours: ((seconds / 3600) % 24) as u8,
-            minutes: ((seconds / 60) % 60) as u8,
-            seconds: (seconds % 60) as u8,
-            frame: (frame % fps) as u8,
-            drop_frame: false,
-            color_frame: false,
-            field_phase: false,
-            binary_group_flags: [false; 3],
-            binary_groups: [0; 8],
-        });
-    }
-    let codec = compression.exr();
-    let header = exr::meta::header::Header::new(Text::from(""), (w, h), channels)
+    let mut shared = ImageAttributes::with_size(size);
+    shared.time_code = time_code(rate, frame);
+    exr::meta::header::Header::new(Text::from(""), size, channels)
         .with_encoding(codec, exr::meta::BlockDescription::ScanLines, LineOrder::Increasing)
         .with_attributes(attributes)
-        .with_shared_attributes(shared);
-    let lines = codec.scan_lines_per_block();
+        .with_shared_attributes(shared)
+}
 
-    let stride = if float { 2 * w } else { w };
-    let mut slots = vec![[0; 4]; layers.len()];
-    for (channel, (_, layer, component)) in order.iter().enumerate() {
-        slots[*layer][*component] = channel;
+/// Frame `frame`'s SMPTE time code at an integer `rate` from 1 to 30; `None` at other rates.
+fn time_code(rate: f64, frame: u32) -> Option<exr::meta::attribute::TimeCode> {
+    if !((rate - rate.round()).abs() < 1e-9 && (1.0..=30.0).contains(&rate)) {
+        return None;
     }
-    let line_samples = order.len() * stride;
-    // Channel by channel in file order: which layer and component (R=0 G=1 B=2 A=3) it holds.
-    let sources: Vec<(usize, usize)> = order.iter().map(|(_, layer, component)| (*layer, *component)).collect();
-    let mut samples: Vec<u16> = Vec::new();
-    let mut split: Vec<u8> = Vec::new();
-    let (mut runs_of_lines, mut rows, mut deflater) = (Vec::new(), Vec::new(), RunDeflater::new());
-    let mut deflated: Vec<u8> = Vec::new();
-    let mut file = std::io::Cursor::new(Vec::with_capacity(w * h));
-    let headers: exr::meta::Headers = std::iter::once(header).collect();
-    exr::block::write(&mut file, headers, false, |meta, writer| {
-        for (index, top) in (0..h).step_by(lines).enumerate() {
-            let bottom = (top + lines).min(h);
-            let y_coordinate = top as i32;
-            let scan_line_chunk = |bytes| Chunk {
-                layer_index: 0,
-                compressed_block: CompressedBlock::ScanLine(CompressedScanLineBlock {
-                    y_coordinate,
-                    compressed_pixels_le: bytes,
-                }),
-            };
-            let deflated_here = matches!(compression, ExrCompression::Zip | ExrCompression::Zips);
-            // Halves go from runs to deflated bytes; a block that does not shrink (noise, not films)
-            // takes the general path below, which stores it raw.
-            let lines = top..bottom;
-            if deflated_here
-                && !float
-                && let Some(bytes) = zip_halves(layers, lines, &sources, &mut runs_of_lines, &mut rows, &mut deflater)
-            {
-                writer.write_chunk(index, scan_line_chunk(bytes))?;
-                continue;
-            }
-            // Every sample is written below, so a block's buffer is not cleared between blocks.
-            samples.resize((bottom - top) * line_samples, 0);
-            for (y, line) in (top..bottom).zip(samples.chunks_exact_mut(line_samples)) {
-                convert_line(layers, y, &slots, float, stride, line);
-            }
-            let chunk = match compression {
-                ExrCompression::None => scan_line_chunk(little_endian(&samples)),
-                ExrCompression::Zip | ExrCompression::Zips if float => {
-                    scan_line_chunk(zip(&samples, &mut split, &mut deflated))
-                }
-                ExrCompression::Zip | ExrCompression::Zips => scan_line_chunk(little_endian(&samples)),
-                _ => UncompressedBlock {
-                    index: BlockIndex {
-                        layer: 0,
-                        pixel_position: Vec2(0, top),
-                        pixel_size: Vec2(w, bottom - top),
-                        level: Vec2(0, 0),
-                    },
-                    // Native-endian samples, as the exr crate's compressors take them; an f32 is
-                    // rebuilt from its two 16-bit halves so its bytes are in the machine's order.
-                    data: if float {
-                        samples
-                            .chunks_exact(2)
-                            .flat_map(|p| (u32::from(p[0]) | u32::from(p[1]) << 16).to_ne_bytes())
-                            .collect()
-                    } else {
-                        samples.iter().flat_map(|s| s.to_ne_bytes()).collect()
-                    },
-                }
-                .compress_to_chunk(&meta.headers)?,
-            };
-            writer.write_chunk(index, chunk)?;
-        }
-        Ok(())
+    let fps = rate.round() as u32;
+    let seconds = frame / fps;
+    Some(exr::meta::attribute::TimeCode {
+        hours: ((seconds / 3600) % 24) as u8,
+        minutes: ((seconds / 60) % 60) as u8,
+        seconds: (seconds % 60) as u8,
+        frame: (frame % fps) as u8,
+        drop_frame: false,
+        color_frame: false,
+        field_phase: false,
+        binary_group_flags: [false; 3],
+        binary_groups: [0; 8],
     })
-    .map_err(|e| e.to_string())?;
-    Ok(file.into_inner())
+}
+
+/// Makes a file's scan-line blocks from its layers' runs, one block at a time, its buffers kept from
+/// block to block.
+struct Blocks<'a> {
+    layers: &'a [ExrLayer],
+    float: bool,
+    compression: ExrCompression,
+    /// Samples a channel holds in a line: the width, twice that for f32s (two 16-bit halves each).
+    stride: usize,
+    /// `slots[layer][component]`: the channel (in file order) that holds a layer's component.
+    slots: Vec<[usize; 4]>,
+    /// Channel by channel in file order: which layer and component (R=0 G=1 B=2 A=3) it holds.
+    sources: Vec<(usize, usize)>,
+    /// A block's samples, line by line, each line channel by channel ([`convert_line`]).
+    samples: Vec<u16>,
+    /// [`zip`]'s buffers: the predicted bytes and the deflated ones.
+    split: Vec<u8>,
+    deflated: Vec<u8>,
+    /// [`zip_halves`]'s buffers: each line's runs, where each line's list starts, the deflater.
+    runs_of_lines: Vec<(u32, [u16; 4])>,
+    rows: Vec<usize>,
+    deflater: RunDeflater,
+}
+
+impl<'a> Blocks<'a> {
+    fn new(layers: &'a [ExrLayer], order: &[(String, usize, usize)], float: bool, compression: ExrCompression) -> Self {
+        let w = layers[0].runs.width() as usize;
+        let mut slots = vec![[0; 4]; layers.len()];
+        for (channel, (_, layer, component)) in order.iter().enumerate() {
+            slots[*layer][*component] = channel;
+        }
+        Blocks {
+            layers,
+            float,
+            compression,
+            stride: if float { 2 * w } else { w },
+            slots,
+            sources: order.iter().map(|(_, layer, component)| (*layer, *component)).collect(),
+            samples: Vec::new(),
+            split: Vec::new(),
+            deflated: Vec::new(),
+            runs_of_lines: Vec::new(),
+            rows: Vec::new(),
+            deflater: RunDeflater::new(),
+        }
+    }
+
+    /// The block of scan lines `lines`, compressed: ZIP, ZIPS and none here, the others by the exr
+    /// crate (for the file's `headers`).
+    fn chunk(
+        &mut self,
+        lines: std::ops::Range<usize>,
+        headers: &[exr::meta::header::Header],
+    ) -> exr::error::Result<exr::block::chunk::Chunk> {
+        use exr::block::chunk::{Chunk, CompressedBlock, CompressedScanLineBlock};
+        use exr::block::{BlockIndex, UncompressedBlock};
+        use exr::math::Vec2;
+
+        let (top, bottom) = (lines.start, lines.end);
+        let y_coordinate = top as i32;
+        let scan_line_chunk = |bytes| Chunk {
+            layer_index: 0,
+            compressed_block: CompressedBlock::ScanLine(CompressedScanLineBlock {
+                y_coordinate,
+                compressed_pixels_le: bytes,
+            }),
+        };
+        let (layers, float) = (self.layers, self.float);
+        let deflated_here = matches!(self.compression, ExrCompression::Zip | ExrCompression::Zips);
+        // Halves go from runs to deflated bytes; a block that does not shrink (noise, not films)
+        // takes the general path below, which stores it raw.
+        if deflated_here
+            && !float
+            && let Some(bytes) = zip_halves(
+                layers,
+                lines,
+                &self.sources,
+                &mut self.runs_of_lines,
+                &mut self.rows,
+                &mut self.deflater,
+            )
+        {
+            return Ok(scan_line_chunk(bytes));
+        }
+        let line_samples = self.sources.len() * self.stride;
+        // Every sample is written below, so a block's buffer is not cleared between blocks.
+        self.samples.resize((bottom - top) * line_samples, 0);
+        for (y, line) in (top..bottom).zip(self.samples.chunks_exact_mut(line_samples)) {
+            convert_line(layers, y, &self.slots, float, self.stride, line);
+        }
+        let samples = &self.samples;
+        Ok(match self.compression {
+            ExrCompression::None => scan_line_chunk(little_endian(samples)),
+            ExrCompression::Zip | ExrCompression::Zips if float => {
+                scan_line_chunk(zip(samples, &mut self.split, &mut self.deflated))
+            }
+            ExrCompression::Zip | ExrCompression::Zips => scan_line_chunk(little_endian(samples)),
+            _ => UncompressedBlock {
+                index: BlockIndex {
+                    layer: 0,
+                    pixel_position: Vec2(0, top),
+                    pixel_size: Vec2(layers[0].runs.width() as usize, bottom - top),
+                    level: Vec2(0, 0),
+                },
+                // Native-endian samples, as the exr crate's compressors take them; an f32 is
+                // rebuilt from its two 16-bit halves so its bytes are in the machine's order.
+                data: if float {
+                    samples
+                        .chunks_exact(2)
+                        .flat_map(|p| (u32::from(p[0]) | u32::from(p[1]) << 16).to_ne_bytes())
+                        .collect()
+                } else {
+                    samples.iter().flat_map(|s| s.to_ne_bytes()).collect()
+                },
+            }
+            .compress_to_chunk(headers)?,
+        })
+    }
 }
 
 /// Samples as the file's little-endian bytes.
