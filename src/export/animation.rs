@@ -123,7 +123,7 @@ impl Preview {
     /// Starts a preview of `frames` frames of `width` x `height` at `rate` frames per second, written to
     /// `path` through a temporary file (ffmpeg's output too), renamed into place when
     /// [`Preview::finish`] succeeds and removed otherwise, so a failed preview leaves nothing. MP4 and
-    /// MOV are encoded by the program [`super::FFMPEG_ENV`] names (`ffmpeg` by default).
+    /// MOV are encoded by the program [`ffmpeg::FFMPEG_ENV`] names (`ffmpeg` by default).
     pub fn create(
         format: PreviewFormat,
         path: &Path,
