@@ -1,5 +1,7 @@
-//! Guards the architecture (see ARCHITECTURE.md): the stages' ranks — imports flow one way — and each
-//! outside crate in its stage. Walks every file under `src/`.
+//! Guards the architecture (see ARCHITECTURE.md): the stages' ranks — imports flow one way, between
+//! stages and between the files of one folder — each outside crate in its stage, no function over 150
+//! lines and no file over 900 (its unit tests aside), and each vocabulary (the laws, the keywords)
+//! spelled only in its table. Walks every file under `src/`.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -9,7 +11,8 @@ use std::path::{Path, PathBuf};
 const RANKS: [(&str, &[&str]); 11] = [
     ("diag", &[]),
     ("model", &["diag"]),
-    ("syntax", &["diag"]),
+    // The parser reads the law table (`model::taper::LAWS`) to know a law's word.
+    ("syntax", &["diag", "model"]),
     ("geom", &["diag", "model"]),
     ("resolve", &["diag", "model", "geom", "syntax"]),
     ("frame", &["diag", "model", "geom"]),
@@ -27,6 +30,8 @@ struct Source {
     stage: String,
     /// Code lines, comments and the unit-test module left out.
     code: Vec<String>,
+    /// Every line before the unit-test module, comments included.
+    body: Vec<String>,
 }
 
 fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
@@ -52,15 +57,48 @@ fn sources() -> Vec<Source> {
             let first = path.split('/').next().unwrap().trim_end_matches(".rs").to_string();
             let stage = if first == "main" { "cli".to_string() } else { first };
             let text = std::fs::read_to_string(&p).unwrap();
-            let code = text
+            let body: Vec<String> = text
                 .lines()
                 .take_while(|l| *l != "#[cfg(test)]")
+                .map(str::to_string)
+                .collect();
+            let code = without_raw_strings(&body.join("\n"))
+                .lines()
                 .filter(|l| !l.trim_start().starts_with("//"))
                 .map(str::to_string)
                 .collect();
-            Source { path, stage, code }
+            Source {
+                path,
+                stage,
+                code,
+                body,
+            }
         })
         .collect()
+}
+
+/// The text with every raw string's content left out (`r#"…"#` becomes `r#""#`): a template's text
+/// (an editor grammar's JSON) is data, not code.
+fn without_raw_strings(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(at) = rest.find("r#") {
+        let hashes = rest[at + 1..].chars().take_while(|c| *c == '#').count();
+        let open = at + 1 + hashes;
+        if !rest[open..].starts_with('"') {
+            out.push_str(&rest[..open]);
+            rest = &rest[open..];
+            continue;
+        }
+        let close = format!("\"{}", "#".repeat(hashes));
+        out.push_str(&rest[..=open]);
+        match rest[open + 1..].find(&close) {
+            Some(end) => rest = &rest[open + 1 + end..],
+            None => rest = "",
+        }
+    }
+    out.push_str(rest);
+    out
 }
 
 /// The stages a file names through `crate::` (the library) or `inbetween::` (the binary).
@@ -278,5 +316,252 @@ fn every_module_says_what_it_is_for() {
             "{} starts with a `//!` module doc",
             path.display()
         );
+    }
+}
+
+/// Functions longer than `limit` lines, from their `fn` line to the `}` at its indentation, as
+/// `(name, lines)`.
+fn long_functions(lines: &[String], limit: usize) -> Vec<(String, usize)> {
+    let mut found = Vec::new();
+    for (k, line) in lines.iter().enumerate() {
+        let trimmed = line.trim_start();
+        let indent = &line[..line.len() - trimmed.len()];
+        let rest = ["pub(crate) ", "pub(super) ", "pub ", "const ", "async ", "unsafe "]
+            .iter()
+            .fold(trimmed, |t, p| t.strip_prefix(p).unwrap_or(t));
+        let Some(sig) = rest.strip_prefix("fn ") else { continue };
+        if line.trim_end().ends_with(';') {
+            continue;
+        }
+        let name: String = sig.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
+        let close = format!("{indent}}}");
+        if let Some(end) = lines[k + 1..].iter().position(|l| *l == close) {
+            let length = end + 2;
+            if length > limit {
+                found.push((name, length));
+            }
+        }
+    }
+    found
+}
+
+#[test]
+fn no_function_is_over_150_lines() {
+    let mut long = Vec::new();
+    for source in sources() {
+        for (name, lines) in long_functions(&source.body, 150) {
+            long.push(format!("{}:{name} ({lines} lines)", source.path));
+        }
+    }
+    assert!(long.is_empty(), "functions over 150 lines: {long:?}");
+}
+
+#[test]
+fn the_function_counter_counts() {
+    let text: Vec<String> =
+        "fn short() {\n    1\n}\n    pub(crate) fn long(x: u8) {\n        a\n        b\n    }\nfn declared();"
+            .lines()
+            .map(str::to_string)
+            .collect();
+    assert_eq!(long_functions(&text, 3), [("long".to_string(), 4)]);
+    assert!(long_functions(&text, 4).is_empty());
+}
+
+#[test]
+fn no_file_is_over_900_lines_without_its_unit_tests() {
+    let long: Vec<String> = sources()
+        .iter()
+        .filter(|s| s.body.len() > 900)
+        .map(|s| format!("{} ({} lines)", s.path, s.body.len()))
+        .collect();
+    assert!(long.is_empty(), "split these by concept: {long:?}");
+}
+
+/// The sibling files (not `mod.rs`) a file of a folder names: `super::x`, `use super::{x, y::Z}` or
+/// `crate::folder::x`.
+fn siblings_named(code: &str, folder: &str, siblings: &BTreeSet<String>) -> BTreeSet<String> {
+    let mut named = BTreeSet::new();
+    let module = format!("crate::{}::", folder.replace('/', "::"));
+    for prefix in ["super::", module.as_str()] {
+        for (at, _) in code.match_indices(prefix) {
+            let rest = &code[at + prefix.len()..];
+            let names: Vec<String> = if let Some(list) = rest.strip_prefix('{') {
+                // The names at the list's own level: `{a, b::{C, D}, e}` → a, b, e.
+                let (mut depth, mut names, mut word) = (0, Vec::new(), String::new());
+                let mut fresh = true;
+                for c in list.chars() {
+                    if c.is_alphanumeric() || c == '_' {
+                        if depth == 0 && fresh {
+                            word.push(c);
+                        }
+                        continue;
+                    }
+                    if !word.is_empty() {
+                        names.push(std::mem::take(&mut word));
+                        fresh = false;
+                    }
+                    match c {
+                        '{' => depth += 1,
+                        '}' if depth == 0 => break,
+                        '}' => depth -= 1,
+                        ',' if depth == 0 => fresh = true,
+                        _ => {}
+                    }
+                }
+                names.extend((!word.is_empty()).then_some(word));
+                names
+            } else {
+                vec![rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect()]
+            };
+            named.extend(names.into_iter().filter(|n| siblings.contains(n)));
+        }
+    }
+    named
+}
+
+/// A circle in a graph of names, if there is one, as the names along it.
+fn circle(edges: &std::collections::BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>> {
+    fn visit(
+        at: &str,
+        edges: &std::collections::BTreeMap<String, BTreeSet<String>>,
+        path: &mut Vec<String>,
+        done: &mut BTreeSet<String>,
+    ) -> Option<Vec<String>> {
+        if let Some(start) = path.iter().position(|p| p == at) {
+            let mut found = path[start..].to_vec();
+            found.push(at.to_string());
+            return Some(found);
+        }
+        if !done.insert(at.to_string()) {
+            return None;
+        }
+        path.push(at.to_string());
+        for next in edges.get(at).into_iter().flatten() {
+            if let Some(found) = visit(next, edges, path, done) {
+                return Some(found);
+            }
+        }
+        path.pop();
+        None
+    }
+    let mut done = BTreeSet::new();
+    edges.keys().find_map(|k| visit(k, edges, &mut Vec::new(), &mut done))
+}
+
+#[test]
+fn the_files_of_a_folder_import_one_way() {
+    let sources = sources();
+    let folders: BTreeSet<String> = sources
+        .iter()
+        .filter_map(|s| s.path.rsplit_once('/').map(|(f, _)| f.to_string()))
+        .collect();
+    for folder in folders {
+        let files: Vec<&Source> = sources
+            .iter()
+            .filter(|s| s.path.rsplit_once('/').is_some_and(|(f, _)| f == folder))
+            .collect();
+        let name = |s: &Source| s.path.rsplit('/').next().unwrap().trim_end_matches(".rs").to_string();
+        let siblings: BTreeSet<String> = files.iter().map(|s| name(s)).filter(|n| n != "mod").collect();
+        let edges = files
+            .iter()
+            .filter(|s| name(s) != "mod")
+            .map(|s| {
+                let mut named = siblings_named(&s.code.join("\n"), &folder, &siblings);
+                named.remove(&name(s));
+                (name(s), named)
+            })
+            .collect();
+        assert_eq!(circle(&edges), None, "a circle between the files of src/{folder}/");
+    }
+}
+
+#[test]
+fn the_circle_finder_finds_circles() {
+    let siblings = set(&["cel", "rig", "motion"]);
+    let edges = [
+        ("cel", "use super::rig::bind;"),
+        ("rig", "use super::{Resolver, motion::{a, b}};"),
+        ("motion", "let c = crate::resolve::cel::x();"),
+    ]
+    .into_iter()
+    .map(|(n, code)| (n.to_string(), siblings_named(code, "resolve", &siblings)))
+    .collect();
+    assert_eq!(circle(&edges).map(|c| c.len()), Some(4), "{edges:?}");
+    let one_way = [("cel", "use super::rig::bind;"), ("rig", "use super::Resolver;")]
+        .into_iter()
+        .map(|(n, code)| (n.to_string(), siblings_named(code, "resolve", &siblings)))
+        .collect();
+    assert_eq!(circle(&one_way), None);
+}
+
+/// The string literals of a line (no escapes inside: vocabulary words have none).
+fn literals(line: &str) -> Vec<&str> {
+    line.split('"').skip(1).step_by(2).collect()
+}
+
+#[test]
+fn each_law_is_spelled_only_in_its_table() {
+    let words: BTreeSet<&str> = inbetween::model::taper::LAWS.iter().map(|l| l.word).collect();
+    for source in sources().iter().filter(|s| s.path != "model/taper.rs") {
+        for line in &source.code {
+            for literal in literals(line) {
+                // `hold` is a keyword too (`hold 12`), a row of the keyword table.
+                let keyword =
+                    source.path == "syntax/vocabulary.rs" && inbetween::syntax::vocabulary::keyword(literal).is_some();
+                assert!(
+                    keyword || !words.contains(literal),
+                    "{}: the law `{literal}` is spelled outside model/taper.rs: {line}",
+                    source.path
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn each_keyword_is_spelled_only_in_its_table() {
+    let words: BTreeSet<&str> = inbetween::syntax::vocabulary::KEYWORDS
+        .iter()
+        .flat_map(|k| std::iter::once(k.word).chain(k.also.iter().copied()))
+        .collect();
+    for source in sources().iter().filter(|s| s.path != "syntax/vocabulary.rs") {
+        let code = source.code.join("\n");
+        // The parser, its error wording and the formatter take every keyword from the table.
+        if source.stage == "syntax" {
+            for literal in literals(&code) {
+                assert!(
+                    !words.contains(literal),
+                    "{}: the keyword `{literal}` is spelled outside syntax/vocabulary.rs",
+                    source.path
+                );
+            }
+        }
+        // Nowhere a second list of keywords: three in one `[…]` or joined by `|`.
+        let mut groups: Vec<Vec<&str>> = Vec::new();
+        let mut open: Vec<usize> = Vec::new();
+        for (at, c) in code.char_indices() {
+            match c {
+                '[' => open.push(at),
+                ']' => {
+                    if let Some(start) = open.pop() {
+                        groups.push(literals(&code[start..at]));
+                    }
+                }
+                _ => {}
+            }
+        }
+        groups.extend(code.lines().map(|l| {
+            l.split('|')
+                .filter_map(|part| part.trim().strip_prefix('"')?.strip_suffix('"'))
+                .collect()
+        }));
+        for group in groups {
+            let listed: Vec<&&str> = group.iter().filter(|l| words.contains(**l)).collect();
+            assert!(
+                listed.len() < 3,
+                "{}: a list of keywords outside syntax/vocabulary.rs: {listed:?}",
+                source.path
+            );
+        }
     }
 }
