@@ -5,6 +5,7 @@ use clap::Args;
 use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use inbetween::batch::{FrameSet, FrameSpec};
 use inbetween::paint;
+use std::borrow::Cow;
 use std::ffi::OsStr;
 use std::path::PathBuf;
 
@@ -64,20 +65,20 @@ impl Workers {
 }
 
 /// `--raster`: the backends.
-pub const RASTERS: Words<paint::Raster> = Words(&[
-    ("tiny-skia", paint::Raster::TinySkia, None),
-    ("vello", paint::Raster::Vello, None),
-]);
+pub const RASTERS: Words<paint::Raster> = Words::of(paint::Raster::WORDS);
 
 /// The words an option takes for a library value, in the order `--help` lists them, each with its line
 /// of help there (`None`: listed without one). As a value parser it gives the library's own value, so
 /// the command line copies none of the library's enums, and it says a word it does not know as clap
 /// says it for an enum of its own (`[possible values: …]`, a word that is not UTF-8 shown lossily).
-pub struct Words<T: 'static>(pub &'static [(&'static str, T, Option<&'static str>)]);
+/// The table is the library's, beside the type (`paint::Raster::WORDS`), or made from one
+/// (`export::Format::words`).
+#[derive(Clone)]
+pub struct Words<T: Clone + 'static>(pub Cow<'static, [paint::Word<T>]>);
 
-impl<T> Clone for Words<T> {
-    fn clone(&self) -> Self {
-        Words(self.0)
+impl<T: Clone> Words<T> {
+    pub const fn of(table: &'static [paint::Word<T>]) -> Self {
+        Words(Cow::Borrowed(table))
     }
 }
 
@@ -89,7 +90,7 @@ impl<T: Copy + PartialEq> Words<T> {
     }
 }
 
-impl<T> Words<T> {
+impl<T: Clone> Words<T> {
     fn possible(&self) -> impl Iterator<Item = PossibleValue> + '_ {
         self.0
             .iter()
@@ -104,7 +105,10 @@ impl<T: Copy + Send + Sync + 'static> TypedValueParser for Words<T> {
         let text = value.to_string_lossy();
         let word = PossibleValuesParser::new(self.possible()).parse_ref(cmd, arg, OsStr::new(text.as_ref()))?;
         let ignore_case = arg.is_some_and(clap::Arg::is_ignore_case_set);
-        let row = self.possible().zip(self.0).find(|(p, _)| p.matches(&word, ignore_case));
+        let row = self
+            .possible()
+            .zip(self.0.iter())
+            .find(|(p, _)| p.matches(&word, ignore_case));
         Ok(row.expect("the word is one of the possible values").1.1)
     }
 

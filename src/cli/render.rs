@@ -6,6 +6,7 @@ use inbetween::batch::{self, Farm, ShardSpec, Written};
 use inbetween::export::{self, ExrCompression, Format, FramePattern, PngCompression};
 use inbetween::paint::Pass;
 use indicatif::ProgressBar;
+use std::borrow::Cow;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -71,54 +72,21 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = LogFormat::Text)]
     log_format: LogFormat,
     /// The format of a frame written to standard output (`-o -`)
-    #[arg(long, value_name = "FORMAT", value_parser = STDOUT_FORMATS)]
+    #[arg(long, value_name = "FORMAT", value_parser = stdout_formats())]
     format: Option<Format>,
 }
 
 /// `--png-compression`.
-const PNG_COMPRESSIONS: Words<PngCompression> = Words(&[
-    (
-        "fast",
-        PngCompression::Fast,
-        Some("deflated from runs of equal pixels, fastest (default)"),
-    ),
-    (
-        "default",
-        PngCompression::Default,
-        Some("zlib level 6, adaptive filters"),
-    ),
-    ("best", PngCompression::Best, Some("zlib level 9, smallest files")),
-]);
-
+const PNG_COMPRESSIONS: Words<PngCompression> = Words::of(PngCompression::WORDS);
 /// `--pass`.
-const PASSES: Words<Pass> = Words(&[
-    ("composite", Pass::Composite, Some("paint and ink of every cel")),
-    (
-        "lines",
-        Pass::Lines,
-        Some("ink only, hidden lines removed by the cels' paint"),
-    ),
-    ("surfaces", Pass::Surfaces, Some("paint only")),
-]);
-
+const PASSES: Words<Pass> = Words::of(Pass::WORDS);
 /// `--exr-compression`.
-const EXR_COMPRESSIONS: Words<ExrCompression> = Words(&[
-    ("none", ExrCompression::None, None),
-    ("rle", ExrCompression::Rle, None),
-    ("zips", ExrCompression::Zips, None),
-    ("zip", ExrCompression::Zip, None),
-    ("piz", ExrCompression::Piz, None),
-    ("pxr24", ExrCompression::Pxr24, None),
-    ("b44", ExrCompression::B44, None),
-    ("b44a", ExrCompression::B44a, None),
-]);
+const EXR_COMPRESSIONS: Words<ExrCompression> = Words::of(ExrCompression::WORDS);
 
 /// `--format`: the still formats a frame on standard output can take.
-const STDOUT_FORMATS: Words<Format> = Words(&[
-    ("png", Format::Png, None),
-    ("exr", Format::Exr, None),
-    ("svg", Format::Svg, None),
-]);
+fn stdout_formats() -> Words<Format> {
+    Words(Cow::Owned(Format::words()))
+}
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 enum LogFormat {

@@ -3,6 +3,7 @@
 use super::Runs;
 use super::rational_rate;
 use super::zlib_runs::RunDeflater;
+use crate::paint::Word;
 use tiny_skia::Pixmap;
 
 /// One image of an EXR file: its channel-name prefix (empty for the main RGBA) and its pixels, as
@@ -106,6 +107,20 @@ pub enum ExrCompression {
     B44,
     /// B44 with flat areas smaller.
     B44a,
+}
+
+impl ExrCompression {
+    /// Each compression by its word (`--exr-compression`).
+    pub const WORDS: &'static [Word<ExrCompression>] = &[
+        ("none", ExrCompression::None, None),
+        ("rle", ExrCompression::Rle, None),
+        ("zips", ExrCompression::Zips, None),
+        ("zip", ExrCompression::Zip, None),
+        ("piz", ExrCompression::Piz, None),
+        ("pxr24", ExrCompression::Pxr24, None),
+        ("b44", ExrCompression::B44, None),
+        ("b44a", ExrCompression::B44a, None),
+    ];
 }
 
 impl ExrCompression {

@@ -29,7 +29,7 @@ pub use svg::{frame_svg, frame_svg_pass};
 
 use crate::frame::{self, Frame, Options};
 use crate::model::Sheet;
-use crate::paint::{self, Pass};
+use crate::paint::{self, Pass, Word};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -116,8 +116,40 @@ const FORMATS: [Row; 8] = [
     },
 ];
 
-const STILLS: &str = "`.png`, `.exr` or `.svg`";
-const PREVIEWS: &str = "`.gif`, `.apng` (or `.png`), `.mp4` or `.mov`";
+/// The still formats' extensions as messages list them: "`.png`, `.exr` or `.svg`".
+fn stills() -> String {
+    or_list(
+        FORMATS
+            .iter()
+            .filter(|r| r.still.is_some())
+            .map(|r| format!("`.{}`", r.extension)),
+    )
+}
+
+/// The preview formats' extensions as messages list them, an extension that is a still too after the
+/// preview-only one it also writes: "`.gif`, `.apng` (or `.png`), `.mp4` or `.mov`".
+fn previews() -> String {
+    or_list(
+        FORMATS
+            .iter()
+            .filter(|r| r.still.is_none() && r.animation.is_some())
+            .map(|r| {
+                let also = FORMATS.iter().find(|o| o.still.is_some() && o.animation == r.animation);
+                match also {
+                    Some(o) => format!("`.{}` (or `.{}`)", r.extension, o.extension),
+                    None => format!("`.{}`", r.extension),
+                }
+            }),
+    )
+}
+
+fn or_list(items: impl Iterator<Item = String>) -> String {
+    let items: Vec<String> = items.collect();
+    match items.as_slice() {
+        [init @ .., last] if !init.is_empty() => format!("{} or {last}", init.join(", ")),
+        _ => items.concat(),
+    }
+}
 
 fn row(extension: &str) -> Option<&'static Row> {
     FORMATS.iter().find(|r| r.extension.eq_ignore_ascii_case(extension))
@@ -128,11 +160,20 @@ fn extension(path: &Path) -> Option<String> {
 }
 
 impl Format {
+    /// Each still format by its extension (`--format` of a frame written to standard output), in the
+    /// table's order.
+    pub fn words() -> Vec<Word<Format>> {
+        FORMATS
+            .iter()
+            .filter_map(|r| Some((r.extension, r.still?, None)))
+            .collect()
+    }
+
     /// The still format of an extension (without its dot).
     pub fn still(extension: &str) -> Result<Format, String> {
         row(extension)
             .and_then(|r| r.still)
-            .ok_or_else(|| format!("cannot write `.{extension}` files; the output must end in {STILLS}"))
+            .ok_or_else(|| format!("cannot write `.{extension}` files; the output must end in {}", stills()))
     }
 
     /// What a frame is made of before it is encoded in this format: its pixels (the pass, and for EXR
@@ -241,17 +282,20 @@ impl PreviewFormat {
     pub fn from_path(path: &Path) -> Result<PreviewFormat, String> {
         let Some(ext) = extension(path) else {
             return Err(format!(
-                "`{}` has no extension; the preview must end in {PREVIEWS}",
-                path.display()
+                "`{}` has no extension; the preview must end in {}",
+                path.display(),
+                previews()
             ));
         };
         match row(&ext) {
             Some(Row { animation: Some(a), .. }) => Ok(*a),
             Some(Row { refused: Some(why), .. }) => Err(format!(
-                "cannot write an animated `.{ext}` preview: {why}; the preview must end in {PREVIEWS}"
+                "cannot write an animated `.{ext}` preview: {why}; the preview must end in {}",
+                previews()
             )),
             _ => Err(format!(
-                "cannot write a `.{ext}` preview; the preview must end in {PREVIEWS}"
+                "cannot write a `.{ext}` preview; the preview must end in {}",
+                previews()
             )),
         }
     }

@@ -1,6 +1,7 @@
 //! PNG files: 8-bit RGB for opaque frames, RGBA with straight alpha otherwise. The one PNG encoder
 //! (frames, sheets, goldens, diff images) and the one un-premultiply every 8-bit output shares.
 
+use crate::paint::Word;
 use tiny_skia::Pixmap;
 
 /// How hard the PNG encoder works.
@@ -16,6 +17,23 @@ pub enum PngCompression {
     /// The smallest of [`BEST_CANDIDATES`], `Default`'s settings among them, so never larger than
     /// `Default`: about 8x its time. Golden references, sheets and report images use it.
     Best,
+}
+
+impl PngCompression {
+    /// Each level by its word (`--png-compression`), with a line of help.
+    pub const WORDS: &'static [Word<PngCompression>] = &[
+        (
+            "fast",
+            PngCompression::Fast,
+            Some("deflated from runs of equal pixels, fastest (default)"),
+        ),
+        (
+            "default",
+            PngCompression::Default,
+            Some("zlib level 6, adaptive filters"),
+        ),
+        ("best", PngCompression::Best, Some("zlib level 9, smallest files")),
+    ];
 }
 
 /// What `Best` tries, in order (the first of equal sizes wins, so the bytes are deterministic): zlib

@@ -33,6 +33,11 @@ pub(crate) fn color(c: Rgba, alpha: f32) -> Color {
     .unwrap_or(Color::BLACK)
 }
 
+/// A value as the command line and the logs name it: its word, the value, and a line of help for
+/// `--help` (`None`: listed without one). Each option's table lives beside its type
+/// (`Pass::WORDS`, `Raster::WORDS`, `export::PngCompression::WORDS`, …), so the CLI copies none.
+pub type Word<T> = (&'static str, T, Option<&'static str>);
+
 /// A tiny-skia colour of 0–255 channels, as the overviews' palettes are written.
 pub(crate) fn rgba8((r, g, b, a): (u8, u8, u8, u8)) -> Color {
     Color::from_rgba8(r, g, b, a)

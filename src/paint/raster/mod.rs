@@ -17,7 +17,7 @@ mod vello;
 pub use skia::Skia;
 
 use super::canvas::Canvas;
-use super::overlay;
+use super::{Word, overlay};
 use crate::frame::{Frame, Plane};
 use crate::model::Rgba;
 use glam::DVec2;
@@ -47,6 +47,24 @@ pub enum Raster {
     /// tiny-skia.
     #[default]
     Vello,
+}
+
+impl Pass {
+    /// Each pass by its word (`--pass`), with a line of help.
+    pub const WORDS: &'static [Word<Pass>] = &[
+        ("composite", Pass::Composite, Some("paint and ink of every cel")),
+        (
+            "lines",
+            Pass::Lines,
+            Some("ink only, hidden lines removed by the cels' paint"),
+        ),
+        ("surfaces", Pass::Surfaces, Some("paint only")),
+    ];
+}
+
+impl Raster {
+    /// Each backend by its word (`--raster`).
+    pub const WORDS: &'static [Word<Raster>] = &[("tiny-skia", Raster::TinySkia, None), ("vello", Raster::Vello, None)];
 }
 
 /// Rasterises a frame's composite with the reference backend. The pixmap is premultiplied RGBA.
