@@ -494,6 +494,39 @@ fn the_circle_finder_finds_circles() {
     assert_eq!(circle(&one_way), None);
 }
 
+/// The string literals of each `[…]` of the code, and of each line's `"a" | "b" | …` pattern.
+fn literal_groups(code: &str) -> Vec<Vec<&str>> {
+    let mut groups: Vec<Vec<&str>> = Vec::new();
+    let mut open: Vec<usize> = Vec::new();
+    for (at, c) in code.char_indices() {
+        match c {
+            '[' => open.push(at),
+            ']' => {
+                if let Some(start) = open.pop() {
+                    groups.push(literals(&code[start..at]));
+                }
+            }
+            _ => {}
+        }
+    }
+    groups.extend(code.lines().map(|l| {
+        l.split('|')
+            .filter_map(|part| part.trim().strip_prefix('"')?.strip_suffix('"'))
+            .collect()
+    }));
+    groups
+}
+
+#[test]
+fn the_list_finder_finds_lists() {
+    let code =
+        "const K: [&str; 3] = [\n    \"film\",\n    \"cel\",\n    \"key\",\n];\nmatch w { \"a\" | \"b\" | \"c\" => 1 }";
+    let groups = literal_groups(code);
+    assert!(groups.contains(&vec!["film", "cel", "key"]), "{groups:?}");
+    assert!(groups.contains(&vec!["a", "b", "c"]), "{groups:?}");
+    assert_eq!(literals(r#"x("linear", y) + "ease""#), ["linear", "ease"]);
+}
+
 /// The string literals of a line (no escapes inside: vocabulary words have none).
 fn literals(line: &str) -> Vec<&str> {
     line.split('"').skip(1).step_by(2).collect()
@@ -537,24 +570,7 @@ fn each_keyword_is_spelled_only_in_its_table() {
             }
         }
         // Nowhere a second list of keywords: three in one `[…]` or joined by `|`.
-        let mut groups: Vec<Vec<&str>> = Vec::new();
-        let mut open: Vec<usize> = Vec::new();
-        for (at, c) in code.char_indices() {
-            match c {
-                '[' => open.push(at),
-                ']' => {
-                    if let Some(start) = open.pop() {
-                        groups.push(literals(&code[start..at]));
-                    }
-                }
-                _ => {}
-            }
-        }
-        groups.extend(code.lines().map(|l| {
-            l.split('|')
-                .filter_map(|part| part.trim().strip_prefix('"')?.strip_suffix('"'))
-                .collect()
-        }));
+        let groups = literal_groups(&code);
         for group in groups {
             let listed: Vec<&&str> = group.iter().filter(|l| words.contains(**l)).collect();
             assert!(
