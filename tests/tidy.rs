@@ -509,11 +509,19 @@ fn literal_groups(code: &str) -> Vec<Vec<&str>> {
             _ => {}
         }
     }
-    groups.extend(code.lines().map(|l| {
-        l.split('|')
-            .filter_map(|part| part.trim().strip_prefix('"')?.strip_suffix('"'))
-            .collect()
-    }));
+    // `"a" | "b" | "c"`: literals with only a `|` between each and the next.
+    for line in code.lines() {
+        let pieces: Vec<&str> = line.split('"').collect();
+        let mut chain: Vec<&str> = Vec::new();
+        for (k, literal) in pieces.iter().enumerate().skip(1).step_by(2) {
+            let joined = k >= 3 && pieces[k - 1].trim() == "|";
+            if !joined && !chain.is_empty() {
+                groups.push(std::mem::take(&mut chain));
+            }
+            chain.push(literal);
+        }
+        groups.push(chain);
+    }
     groups
 }
 
