@@ -41,3 +41,18 @@ fn man_pages_are_roff() {
     );
     assert_eq!(run(&["man", "nope"]).0, Some(2));
 }
+
+#[test]
+fn png_compression_help_says_what_best_does() {
+    let o = Command::new(env!("CARGO_BIN_EXE_inbetween"))
+        .args(["render", "--help"])
+        .output()
+        .unwrap();
+    let help = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        help.contains("best") && help.contains("zlib levels 6 and 9") && !help.contains("zlib level 9, smallest"),
+        "{help}"
+    );
+    let (_, man) = run(&["man", "render"]);
+    assert!(man.contains("zlib levels 6 and 9"), "{man}");
+}

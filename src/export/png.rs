@@ -32,7 +32,11 @@ impl PngCompression {
             PngCompression::Default,
             Some("zlib level 6, adaptive filters"),
         ),
-        ("best", PngCompression::Best, Some("zlib level 9, smallest files")),
+        (
+            "best",
+            PngCompression::Best,
+            Some("the smallest of zlib levels 6 and 9 with four filters each: about 8x default's time"),
+        ),
     ];
 }
 
