@@ -1,10 +1,12 @@
 //! pest's errors in people's words: "expected a key frame like `key 12 walk_a`", not "expected key_stmt".
 
-use super::Rule;
 use super::vocabulary::{self, item_words, keyword_of};
+use super::{DopeParser, Rule};
 use crate::diag::{Diagnostic, FileId, Span, edit_distance};
 use crate::model::taper::LAWS;
+use pest::Parser;
 use pest::error::ErrorVariant;
+use pest::error::InputLocation;
 use std::borrow::Cow;
 
 pub(super) fn syntax_error(file: FileId, src: &str, at: usize, variant: &ErrorVariant<Rule>) -> Diagnostic {
@@ -27,6 +29,11 @@ pub(super) fn syntax_error(file: FileId, src: &str, at: usize, variant: &ErrorVa
         ErrorVariant::CustomError { message } => vec![Cow::Owned(message.clone())],
     };
     let expected: Vec<&str> = expected.iter().map(|w| w.as_ref()).collect();
+    if expected.contains(&describe(Rule::item_alone).as_ref())
+        && let Some(d) = trailing_option(file, src, at, found)
+    {
+        return d;
+    }
     let at_end = at >= src.len();
     let shown = if at_end {
         "the end of the file".to_string()
@@ -105,6 +112,61 @@ pub(super) fn syntax_error(file: FileId, src: &str, at: usize, variant: &ErrorVa
     d
 }
 
+/// An option of a one-line item met where an item should start (`drawing a from "f.svg" scale` with
+/// no number): the item before took the options it could, so the error is in this one. It is read
+/// again alone to say what it lacks, with the item's options listed.
+fn trailing_option(file: FileId, src: &str, at: usize, found: &str) -> Option<Diagnostic> {
+    let (item, rule) = vocabulary::keyword(found)?.option?;
+    let options: Vec<Cow<'static, str>> = vocabulary::options_of(item).map(describe).collect();
+    let options: Vec<&str> = options.iter().map(|o| o.as_ref()).collect();
+    let hint = format!(
+        "the options of {} are {}, on its line",
+        item.item(),
+        list(&options, "and")
+    );
+    let Err(err) = DopeParser::parse(rule, &src[at..]) else {
+        // A whole option, but no item before it takes it.
+        let span = Span::new(file, at, at + found.len());
+        return Some(
+            Diagnostic::error(
+                span,
+                format!("`{found}` is an option of {}, written on its line", item.item()),
+            )
+            .with_label("not on such a line")
+            .with_hint(hint),
+        );
+    };
+    let ErrorVariant::ParsingError { positives, .. } = &err.variant else {
+        return None;
+    };
+    let inner = at
+        + match err.location {
+            InputLocation::Pos(p) => p,
+            InputLocation::Span((s, _)) => s,
+        };
+    let mut wanted: Vec<Cow<'static, str>> = Vec::new();
+    for w in positives.iter().map(|r| describe(*r)) {
+        if !wanted.contains(&w) {
+            wanted.push(w);
+        }
+    }
+    let wanted: Vec<&str> = wanted.iter().map(|w| w.as_ref()).collect();
+    let wanted = or_list(&wanted);
+    let next = found_token(src, inner);
+    // What is missing at the end of the line is shown after the option, not on the next line.
+    let same_line = inner < src.len() && !src[at..inner].contains('\n');
+    let d = if same_line {
+        let span = Span::new(file, inner, (inner + next.len().max(1)).min(src.len()));
+        Diagnostic::error(span, format!("expected {wanted} after `{found}`, found `{next}`"))
+            .with_label(format!("expected {wanted}"))
+    } else {
+        let span = Span::new(file, at, at + found.len());
+        Diagnostic::error(span, format!("expected {wanted} after `{found}`"))
+            .with_label(format!("expected {wanted} after this, on its line"))
+    };
+    Some(d.with_hint(hint))
+}
+
 /// The word or character at a position, for quoting in an error.
 fn found_token(src: &str, at: usize) -> &str {
     if at >= src.len() {
@@ -126,10 +188,15 @@ fn found_token(src: &str, at: usize) -> &str {
 }
 
 fn or_list(words: &[&str]) -> String {
+    list(words, "or")
+}
+
+/// `a, b and c` (`conjunction` "and"), `a or b`.
+fn list(words: &[&str], conjunction: &str) -> String {
     match words {
         [] => String::new(),
         [one] => one.to_string(),
-        [init @ .., last] => format!("{} or {}", init.join(", "), last),
+        [init @ .., last] => format!("{} {conjunction} {}", init.join(", "), last),
     }
 }
 
@@ -155,6 +222,11 @@ fn describe(rule: Rule) -> Cow<'static, str> {
         Rule::drawings_from => "a `drawings from \"file.svg\"`",
         Rule::artwork => "`from \"file.svg\"`",
         Rule::tolerance_opt => "`tolerance PX`",
+        Rule::motion_at => "`at FRAME`",
+        Rule::motion_times => "`times N`",
+        Rule::motion_speed => "`speed S`",
+        Rule::motion_amplitude => "`amplitude A`",
+        Rule::motion_mirror => "`mirror`",
         Rule::scale_opt => "`scale S`",
         Rule::translate_opt => "`translate (dx, dy)`",
         Rule::color => "a colour like `#c84` or `#f6f1e7`",
@@ -214,10 +286,7 @@ fn law_list() -> String {
         .filter(|l| !l.alias)
         .map(|l| format!("`{}{}`", l.word, l.params()))
         .collect();
-    match laws.as_slice() {
-        [init @ .., last] => format!("{} and {last}", init.join(", ")),
-        [] => String::new(),
-    }
+    list(&laws.iter().map(String::as_str).collect::<Vec<_>>(), "and")
 }
 
 /// A long number shortened for quoting: its first digits and an ellipsis.

@@ -33,6 +33,26 @@ pub enum Layout {
     Piece,
 }
 
+/// An item written on one line whose options follow it (it ends without a `}`): an option keyword
+/// met where an item should start belongs to the item before it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OneLine {
+    /// `drawing NAME from "file.svg"` and `drawings from "file.svg"`.
+    Artwork,
+    /// `control NAME from motion MOTION on SKELETON`.
+    Motion,
+}
+
+impl OneLine {
+    /// The item as hints name it.
+    pub fn item(self) -> &'static str {
+        match self {
+            OneLine::Artwork => "`drawing NAME from \"file.svg\"` (and `drawings from`)",
+            OneLine::Motion => "`control NAME from motion MOTION on SKELETON`",
+        }
+    }
+}
+
 /// One keyword of the language.
 #[derive(Debug, Clone, Copy)]
 pub struct Keyword {
@@ -51,6 +71,8 @@ pub struct Keyword {
     pub layout: Layout,
     /// Whether completion offers it (the `x` of `size 640 x 360` it does not).
     pub completes: bool,
+    /// The option of a one-line item it begins, and that option's rule (`scale` → `scale_opt`).
+    pub(crate) option: Option<(OneLine, Rule)>,
 }
 
 impl Keyword {
@@ -64,6 +86,15 @@ impl Keyword {
             class,
             layout: Layout::Inline,
             completes: true,
+            option: None,
+        }
+    }
+
+    /// A keyword that begins an option of a one-line item.
+    const fn option_of(self, item: OneLine, rule: Rule) -> Keyword {
+        Keyword {
+            option: Some((item, rule)),
+            ..self
         }
     }
 
@@ -119,8 +150,8 @@ pub const KEYWORDS: [Keyword; 58] = [
     Keyword::new("transparent", Rule::kw_transparent, Other),
     Keyword::new("verify", Rule::kw_verify, Other).starting(&[Rule::verify_stmt]),
     Keyword::new("from", Rule::kw_from, Other),
-    Keyword::new("tolerance", Rule::kw_tolerance, Other),
-    Keyword::new("scale", Rule::kw_scale, Other),
+    Keyword::new("tolerance", Rule::kw_tolerance, Other).option_of(OneLine::Artwork, Rule::tolerance_opt),
+    Keyword::new("scale", Rule::kw_scale, Other).option_of(OneLine::Artwork, Rule::scale_opt),
     Keyword::new("pen", Rule::kw_pen, Other).starting(&[Rule::pen_stmt]),
     Keyword::new("stroke", Rule::kw_stroke, Other).starting(&[Rule::stroke]),
     Keyword::new("closed", Rule::kw_closed, Other),
@@ -131,7 +162,7 @@ pub const KEYWORDS: [Keyword; 58] = [
         ..Keyword::new("color", Rule::kw_color, Other)
     },
     Keyword::new("use", Rule::kw_use, Other).starting(&[Rule::use_stmt]),
-    Keyword::new("translate", Rule::kw_translate, Other),
+    Keyword::new("translate", Rule::kw_translate, Other).option_of(OneLine::Artwork, Rule::translate_opt),
     Keyword::new("core", Rule::kw_core, Other).laid_out(Layout::Piece),
     Keyword::new("plus", Rule::kw_plus, Other).laid_out(Layout::Piece),
     Keyword::new("minus", Rule::kw_minus, Other).laid_out(Layout::Piece),
@@ -145,19 +176,21 @@ pub const KEYWORDS: [Keyword; 58] = [
     Keyword::new("about", Rule::kw_about, Other),
     Keyword::new("hold", Rule::kw_hold, Timeline).starting(&[Rule::hold_stmt]),
     Keyword::new("play", Rule::kw_play, Timeline).starting(&[Rule::play_stmt]),
-    Keyword::new("at", Rule::kw_at, Timeline),
-    Keyword::new("times", Rule::kw_times, Timeline),
+    Keyword::new("at", Rule::kw_at, Timeline).option_of(OneLine::Motion, Rule::motion_at),
+    Keyword::new("times", Rule::kw_times, Timeline).option_of(OneLine::Motion, Rule::motion_times),
     Keyword::new("pan", Rule::kw_pan, Other),
     Keyword::new("tilt", Rule::kw_tilt, Other),
     Keyword::new("zoom", Rule::kw_zoom, Other),
     Keyword::new("on", Rule::kw_on, Timeline),
-    Keyword::new("speed", Rule::kw_speed, Timeline),
-    Keyword::new("amplitude", Rule::kw_amplitude, Timeline),
-    Keyword::new("mirror", Rule::kw_mirror, Timeline),
+    Keyword::new("speed", Rule::kw_speed, Timeline).option_of(OneLine::Motion, Rule::motion_speed),
+    Keyword::new("amplitude", Rule::kw_amplitude, Timeline).option_of(OneLine::Motion, Rule::motion_amplitude),
+    Keyword::new("mirror", Rule::kw_mirror, Timeline).option_of(OneLine::Motion, Rule::motion_mirror),
     Keyword::new("off", Rule::kw_off, Other),
     Keyword::new("blend", Rule::kw_blend, Other),
     Keyword::new("nodes", Rule::kw_nodes, Other).starting(&[Rule::motion_nodes]),
-    Keyword::new("root", Rule::kw_root, Other).laid_out(Layout::Line),
+    Keyword::new("root", Rule::kw_root, Other)
+        .laid_out(Layout::Line)
+        .option_of(OneLine::Motion, Rule::motion_root_off),
     Keyword::new("bone", Rule::kw_bone, Other).starting(&[Rule::motion_bone]),
     Keyword::new("turn", Rule::kw_turn, Other),
     Keyword::new("stretch", Rule::kw_stretch, Other),
@@ -183,6 +216,13 @@ pub(crate) fn word(rule: Rule) -> &'static str {
 /// Whether a rule's text is one statement (or item): a line of its own in formatted text.
 pub(crate) fn is_statement(rule: Rule) -> bool {
     KEYWORDS.iter().any(|k| k.starts.contains(&rule))
+}
+
+/// The options of a one-line item, as rules, in table order.
+pub(crate) fn options_of(item: OneLine) -> impl Iterator<Item = Rule> {
+    KEYWORDS
+        .iter()
+        .filter_map(move |k| k.option.filter(|(i, _)| *i == item).map(|(_, r)| r))
 }
 
 /// The words that start a top-level item.
