@@ -114,3 +114,32 @@ fn several_files_and_globs_are_each_reported() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no file matches"));
 }
+
+#[test]
+fn a_glob_that_matches_nothing_is_a_file_object_and_the_others_are_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = write(dir.path(), "good.dope", GOOD);
+    let none = dir.path().join("nomatch/*.dope");
+    let o = check(&["--message-format", "json", &good, none.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "as for an unreadable file");
+    assert!(
+        o.stderr.is_empty(),
+        "json goes to stdout only: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let folder = dir.path().display().to_string();
+    let out = String::from_utf8_lossy(&o.stdout).replace(&folder, "[DIR]");
+    insta::assert_snapshot!("glob_matching_nothing_json", out);
+    let lines = lines(&o);
+    assert_eq!(lines.len(), 3, "{lines:?}");
+    assert_eq!(lines[1]["file"], none.to_str().unwrap());
+
+    // For people the same: said on stderr, and the good file still checked.
+    let o = check(&[none.to_str().unwrap(), &good]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("good.dope: ok"));
+    insta::assert_snapshot!(
+        "glob_matching_nothing_human",
+        String::from_utf8_lossy(&o.stderr).replace(&folder, "[DIR]")
+    );
+}

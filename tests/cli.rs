@@ -402,3 +402,19 @@ fn render_fits_its_workers_to_the_memory_available() {
         }
     }
 }
+
+#[test]
+fn fmt_says_a_glob_that_matches_nothing_and_formats_the_other_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(dir.path(), "messy.dope", &GOOD.replace("  key 11", "\n     key 11"));
+    let none = dir.path().join("nomatch/*.dope");
+    let o = run(&["fmt", none.to_str().unwrap(), &s]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let folder = dir.path().display().to_string();
+    insta::assert_snapshot!("fmt_glob_matching_nothing", stderr(&o).replace(&folder, "[DIR]"));
+    let formatted = std::fs::read_to_string(&s).unwrap();
+    assert!(
+        !formatted.contains("\n     key 11"),
+        "the other file is formatted: {formatted}"
+    );
+}

@@ -32,11 +32,15 @@ impl Project {
     }
 
     fn verify(&self, extra: &[&str]) -> Output {
+        self.run(&[&["verify", "shot.dope", "--golden", "golden"], extra].concat())
+    }
+
+    /// `inbetween` with these arguments, in the project's folder.
+    fn run(&self, args: &[&str]) -> Output {
         Command::new(env!("CARGO_BIN_EXE_inbetween"))
             .current_dir(self.dir.path())
             .env_remove("INBETWEEN_BLESS")
-            .args(["verify", "shot.dope", "--golden", "golden"])
-            .args(extra)
+            .args(args)
             .output()
             .unwrap()
     }
@@ -290,4 +294,34 @@ fn a_diff_image_goes_when_its_frame_passes_again() {
         "gone once the frame passes"
     );
     assert_eq!(std::fs::read(p.path("golden/shot/0006.png")).unwrap(), golden);
+}
+
+#[test]
+fn globs_name_the_scenes_as_for_check_and_fmt() {
+    let p = Project::new();
+    std::fs::write(p.path("take2.dope"), SCENE).unwrap();
+    let o = p.run(&["verify", "*.dope", "--golden", "golden", "--update"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(p.path("golden/shot/0006.png").exists() && p.path("golden/take2/0006.png").exists());
+    let o = p.run(&["verify", "*.dope", "--golden", "golden", "--junit", "junit.xml"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let junit = std::fs::read_to_string(p.path("junit.xml")).unwrap();
+    assert!(junit.contains("tests=\"4\" failures=\"0\""), "{junit}");
+
+    // A glob that matches nothing is said, and the other scenes are still verified and reported.
+    std::fs::remove_file(p.path("junit.xml")).unwrap();
+    let o = p.run(&[
+        "verify",
+        "none/*.dope",
+        "*.dope",
+        "--golden",
+        "golden",
+        "--junit",
+        "junit.xml",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    insta::assert_snapshot!("glob_matching_nothing", String::from_utf8_lossy(&o.stderr));
+    assert!(text(&o).contains("pass     take2 frame 6"), "{}", text(&o));
+    let junit = std::fs::read_to_string(p.path("junit.xml")).unwrap();
+    assert!(junit.contains("tests=\"4\" failures=\"0\""), "{junit}");
 }

@@ -170,24 +170,54 @@ pub fn parse_unit(text: &str) -> Result<f64, String> {
     }
 }
 
-/// Scene paths as given on the command line, globs expanded (`scenes/*.dope`, for shells that do not
-/// expand them): a pattern with `*`, `?` or `[` that is not itself a file names its matches, sorted;
-/// one that matches nothing is an error.
-pub fn expand(patterns: &[String]) -> Result<Vec<PathBuf>, String> {
-    let mut paths = Vec::new();
-    for pattern in patterns {
-        let path = PathBuf::from(pattern);
-        if !pattern.contains(['*', '?', '[']) || path.exists() {
-            paths.push(path);
-            continue;
+/// The scenes of a command that reads several: files and globs (`scenes/*.dope`, for shells that do not
+/// expand them), taken this one way by every such command (`check`, `fmt`, `verify`).
+#[derive(Args)]
+pub struct Scenes {
+    /// The scene files (.dope); globs like `scenes/*.dope` are expanded
+    #[arg(required = true, value_name = "SCENE")]
+    pub scenes: Vec<PathBuf>,
+}
+
+/// A pattern on the command line that names no file: said like a file that cannot be read.
+pub struct NoMatch {
+    /// The pattern as given.
+    pub pattern: String,
+    /// Why it names none: `no file matches `…`` or `bad pattern `…`: …`.
+    pub message: String,
+}
+
+impl Scenes {
+    /// The files named, in the order given: a pattern with `*`, `?` or `[` that is not itself a file
+    /// names its matches, sorted. A pattern that names none is an `Err` in its place, so that a
+    /// command reports it as it reports an unreadable file, and goes on with the other files.
+    pub fn files(&self) -> Vec<Result<PathBuf, NoMatch>> {
+        let mut files = Vec::new();
+        for path in &self.scenes {
+            match path.to_str() {
+                Some(pattern) if pattern.contains(['*', '?', '[']) && !path.exists() => files.extend(matches(pattern)),
+                _ => files.push(Ok(path.clone())),
+            }
         }
-        let matches = glob::glob(pattern).map_err(|e| format!("bad pattern `{pattern}`: {e}"))?;
-        let mut found: Vec<PathBuf> = matches.filter_map(Result::ok).collect();
-        if found.is_empty() {
-            return Err(format!("no file matches `{pattern}`"));
-        }
-        found.sort();
-        paths.extend(found);
+        files
     }
-    Ok(paths)
+}
+
+/// The files a glob matches, sorted, or the one `Err` that says why there are none.
+fn matches(pattern: &str) -> Vec<Result<PathBuf, NoMatch>> {
+    let no_match = |message: String| {
+        vec![Err(NoMatch {
+            pattern: pattern.to_string(),
+            message,
+        })]
+    };
+    let mut found: Vec<PathBuf> = match glob::glob(pattern) {
+        Ok(paths) => paths.filter_map(Result::ok).collect(),
+        Err(e) => return no_match(format!("bad pattern `{pattern}`: {e}")),
+    };
+    if found.is_empty() {
+        return no_match(format!("no file matches `{pattern}`"));
+    }
+    found.sort();
+    found.into_iter().map(Ok).collect()
 }

@@ -1,25 +1,24 @@
 //! `inbetween check`: parse and validate scenes without rendering, for people (codespan-rendered
 //! diagnostics, as every command prints them) or tools (`--message-format json`, one object a line).
 
-use super::args::expand;
-use super::scene::{EXIT_SCENE, EXIT_USAGE, load_status, plural, usage};
+use super::args::{NoMatch, Scenes};
+use super::scene::{EXIT_SCENE, EXIT_USAGE, load_status, plural};
 use inbetween::export::{FileStatus, diagnostic_json, file_json, summary_json};
 use inbetween::{FileLoader, diag};
-use std::path::Path;
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Parse and validate scenes without rendering; prints every diagnostic
 #[derive(clap::Args)]
 #[command(
     after_help = "Exit status: 0 every scene is valid (warnings allowed), 1 a scene has errors, \
-    2 bad usage or an unreadable file.\n\n\
+    2 bad usage, an unreadable file or a glob that matches none.\n\n\
     With --message-format json, stdout has one JSON object per line: a `diagnostic` for each \
     diagnostic, a `file` after each file's diagnostics and a `summary` last (schema in README.md)."
 )]
 pub struct Args {
-    /// The scene files (.dope); globs like `scenes/*.dope` are expanded
-    #[arg(required = true, value_name = "SCENE")]
-    scenes: Vec<String>,
+    #[command(flatten)]
+    scenes: Scenes,
     /// `human` (rendered, on stderr) or `json` (one object per line, on stdout)
     #[arg(long, value_name = "FORMAT", value_enum, default_value_t = MessageFormat::Human)]
     message_format: MessageFormat,
@@ -32,13 +31,10 @@ enum MessageFormat {
 }
 
 pub fn run(args: Args) -> ExitCode {
-    let paths = match expand(&args.scenes) {
-        Ok(p) => p,
-        Err(e) => return usage(&e),
-    };
+    let files = args.scenes.files();
     let codes: Vec<u8> = match args.message_format {
-        MessageFormat::Human => paths.iter().map(|p| human(p)).collect(),
-        MessageFormat::Json => json(&paths),
+        MessageFormat::Human => files.iter().map(human).collect(),
+        MessageFormat::Json => json(&files),
     };
     // The worst outcome decides: usage (an unreadable file) over scene errors over success.
     let code = if codes.contains(&EXIT_USAGE) {
@@ -50,7 +46,14 @@ pub fn run(args: Args) -> ExitCode {
 }
 
 /// One file for people: its diagnostics on stderr, then `ok — …` on stdout or the error count.
-fn human(path: &Path) -> u8 {
+fn human(file: &Result<PathBuf, NoMatch>) -> u8 {
+    let path = match file {
+        Ok(path) => path,
+        Err(no_match) => {
+            eprintln!("error: {}", no_match.message);
+            return EXIT_USAGE;
+        }
+    };
     let sheet = match load_status(path, false, "") {
         Ok(scene) => scene.sheet,
         Err(code) => return code,
@@ -69,13 +72,20 @@ fn human(path: &Path) -> u8 {
     0
 }
 
-/// Every file for tools, on stdout; returns each file's exit code.
-fn json(paths: &[std::path::PathBuf]) -> Vec<u8> {
+/// Every file for tools, on stdout (a glob that matches none is a file that cannot be read); returns
+/// each file's exit code.
+fn json(files: &[Result<PathBuf, NoMatch>]) -> Vec<u8> {
     let (mut ok, mut errors, mut warnings) = (0, 0, 0);
     let mut codes = Vec::new();
-    for path in paths {
-        let name = path.display().to_string();
-        let checked = match inbetween::check_file_allowing(&FileLoader, path, super::scene::allowed()) {
+    for file in files {
+        let (name, checked) = match file {
+            Ok(path) => (
+                path.display().to_string(),
+                inbetween::check_file_allowing(&FileLoader, path, super::scene::allowed()),
+            ),
+            Err(no_match) => (no_match.pattern.clone(), Err(no_match.message.clone())),
+        };
+        let checked = match checked {
             Ok(c) => c,
             Err(message) => {
                 println!("{}", file_json(&name, FileStatus::Unreadable, 0, 0, Some(&message)));
@@ -95,6 +105,6 @@ fn json(paths: &[std::path::PathBuf]) -> Vec<u8> {
         warnings += w;
         codes.push(if e == 0 { 0 } else { EXIT_SCENE });
     }
-    println!("{}", summary_json(paths.len(), ok, errors, warnings));
+    println!("{}", summary_json(files.len(), ok, errors, warnings));
     codes
 }

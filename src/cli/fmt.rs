@@ -1,7 +1,7 @@
 //! `inbetween fmt`: rewrite scenes in the canonical layout (`syntax::format`), or with `--check` only
 //! list the ones that would change, for CI.
 
-use super::args::expand;
+use super::args::Scenes;
 use super::scene::{EXIT_OUTPUT, EXIT_SCENE, EXIT_USAGE, emit_diagnostics, output_failed, plural, usage};
 use inbetween::diag::{FileId, Sources};
 use inbetween::{FileLoader, Loader};
@@ -13,31 +13,34 @@ use std::process::ExitCode;
 #[derive(clap::Args)]
 #[command(after_help = "`-` reads a scene on stdin and writes it formatted to stdout.\n\n\
     Exit status: 0 done (with --check: every file is formatted), 1 with --check a file would change, \
-    or a scene has syntax errors (it is left as it is), 2 bad usage or an unreadable file, \
+    or a scene has syntax errors (it is left as it is), 2 bad usage, an unreadable file or a glob that \
+    matches none, \
     3 a file could not be written.")]
 pub struct Args {
-    /// The scene files (.dope); globs like `scenes/*.dope` are expanded
-    #[arg(required = true, value_name = "SCENE")]
-    scenes: Vec<String>,
+    #[command(flatten)]
+    scenes: Scenes,
     /// Change nothing: list the files whose layout would change and exit 1 if there are any
     #[arg(long)]
     check: bool,
 }
 
 pub fn run(args: Args) -> ExitCode {
-    if args.scenes.iter().any(|s| s == "-") {
-        if args.scenes.len() > 1 {
+    let scenes = &args.scenes.scenes;
+    if scenes.iter().any(|s| s.as_os_str() == "-") {
+        if scenes.len() > 1 {
             return usage("`-` (stdin) cannot be mixed with files");
         }
         return stdin(args.check);
     }
-    let paths = match expand(&args.scenes) {
-        Ok(p) => p,
-        Err(e) => return usage(&e),
-    };
     let mut code = 0;
-    for path in &paths {
-        code = code.max(one(path, args.check));
+    for file in args.scenes.files() {
+        code = code.max(match file {
+            Ok(path) => one(&path, args.check),
+            Err(no_match) => {
+                eprintln!("error: {}", no_match.message);
+                EXIT_USAGE
+            }
+        });
     }
     ExitCode::from(code)
 }

@@ -1,6 +1,6 @@
 //! `inbetween verify`: chosen frames against golden references, with HTML and JUnit reports.
 
-use super::args::{Quiet, Workers, parse_unit};
+use super::args::{Quiet, Scenes, Workers, parse_unit};
 use super::scene::{EXIT_SCENE, EXIT_USAGE, load, output_failed, usage};
 use inbetween::batch::{self, FrameSet, FrameSpec, Shard, ShardSpec, VerifyJob};
 use inbetween::model::Sheet;
@@ -19,14 +19,13 @@ use std::process::ExitCode;
         Pixels are compared after un-premultiplying alpha; a failing frame writes expected | diff | actual \
         to `--diff-dir`.",
     after_help = "Exit status: 0 every frame passes, 1 a frame differs or a golden is missing or stale, \
-        2 bad usage or a scene with errors.\n\nExamples:\n  inbetween verify scenes/*.dope --golden golden\n  \
+        2 bad usage, a scene with errors or a glob that matches none.\n\nExamples:\n  inbetween verify scenes/*.dope --golden golden\n  \
         inbetween verify scenes/ball.dope --golden golden --frames 0,12..16 --report report.html --junit junit.xml\n  \
         inbetween verify scenes/*.dope --golden golden --update     # bless: write the references anew"
 )]
 pub struct Args {
-    /// The scene files (.dope)
-    #[arg(required = true)]
-    scenes: Vec<PathBuf>,
+    #[command(flatten)]
+    scenes: Scenes,
     /// The folder of golden references: `DIR/<scene>/<frame>.png`
     #[arg(long, value_name = "DIR")]
     golden: PathBuf,
@@ -76,10 +75,20 @@ pub fn run(args: Args) -> ExitCode {
         Ok(s) => s,
         Err(e) => return usage(&e),
     };
-    let clashes = clashes(&args);
-    let mut results = Vec::new();
     let mut scene_errors = 0;
-    for scene in &args.scenes {
+    let mut scenes = Vec::new();
+    for file in args.scenes.files() {
+        match file {
+            Ok(path) => scenes.push(path),
+            Err(no_match) => {
+                eprintln!("error: {}", no_match.message);
+                scene_errors += 1;
+            }
+        }
+    }
+    let clashes = clashes(&scenes, &args.golden);
+    let mut results = Vec::new();
+    for scene in &scenes {
         match verify_scene(&args, scene, shard, &clashes) {
             Ok(scene_results) => results.extend(scene_results),
             Err(Failed::Scene) => scene_errors += 1,
@@ -116,16 +125,16 @@ fn name_of(scene: &Path) -> String {
 /// The names of scenes that share their name with another scene (said): goldens are keyed by the
 /// scene's file name, so two of one name would share a folder, and `--update` would write one's
 /// references over the other's.
-fn clashes(args: &Args) -> BTreeSet<String> {
+fn clashes(scenes: &[PathBuf], golden: &Path) -> BTreeSet<String> {
     let mut clashes = BTreeSet::new();
-    for (i, a) in args.scenes.iter().enumerate() {
-        if let Some(b) = args.scenes[..i].iter().find(|b| name_of(b) == name_of(a) && *b != a) {
+    for (i, a) in scenes.iter().enumerate() {
+        if let Some(b) = scenes[..i].iter().find(|b| name_of(b) == name_of(a) && *b != a) {
             eprintln!(
                 "error: `{}` and `{}` both verify against `{}`; verify them in separate runs with separate \
                  --golden folders, or rename one",
                 b.display(),
                 a.display(),
-                args.golden.join(name_of(a)).display()
+                golden.join(name_of(a)).display()
             );
             clashes.insert(name_of(a));
         }
