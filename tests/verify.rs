@@ -325,3 +325,18 @@ fn globs_name_the_scenes_as_for_check_and_fmt() {
     let junit = std::fs::read_to_string(p.path("junit.xml")).unwrap();
     assert!(junit.contains("tests=\"4\" failures=\"0\""), "{junit}");
 }
+
+#[test]
+fn quiet_prints_only_the_failures() {
+    let p = Project::new();
+    p.bless();
+    let o = p.verify(&["-q"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert_eq!(text(&o), "", "no result line and no summary, as the help says");
+    p.write_scene(&SCENE.replace("#c84", "#0c4"));
+    let o = p.verify(&["--quiet"]);
+    assert_eq!(o.status.code(), Some(1));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(out.lines().count(), 2, "the two failing frames alone: {out}");
+    assert!(out.lines().all(|l| l.starts_with("FAIL")), "{out}");
+}

@@ -105,7 +105,9 @@ pub fn run(args: Args) -> ExitCode {
             return output_failed(&e);
         }
     }
-    println!("verify: {}", verify::summary(&results));
+    if !args.quiet.quiet {
+        println!("verify: {}", verify::summary(&results));
+    }
     if scene_errors > 0 {
         ExitCode::from(EXIT_USAGE)
     } else if results.iter().all(|r| r.verdict.passed()) {
