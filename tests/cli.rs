@@ -418,3 +418,60 @@ fn fmt_says_a_glob_that_matches_nothing_and_formats_the_other_files() {
         "the other file is formatted: {formatted}"
     );
 }
+
+#[test]
+fn a_closed_stdout_ends_a_command_quietly_without_a_panic() {
+    // Each runs with its standard output a pipe whose reader is gone (as `| head` leaves it).
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(dir.path(), "good.dope", GOOD);
+    let messy = scene(dir.path(), "messy.dope", &GOOD.replace("  key 11", "\n     key 11"));
+    for args in [
+        &["check", &s, &s][..],
+        &["check", "--message-format", "json", &s],
+        &["fmt", "--check", &messy],
+        &["fmt", "-"],
+        &["eval", &s, "--frame", "3"],
+        &["completions", "bash"],
+        &["man", "render"],
+        &[
+            "motion",
+            "export",
+            "scenes/motions/wave_source.dope",
+            "--control",
+            "wave",
+            "-o",
+            "-",
+        ],
+    ] {
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let mut child = bin()
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .stdin(std::process::Stdio::piped())
+            .stdout(writer)
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        if let Some(mut stdin) = child.stdin.take() {
+            use std::io::Write;
+            let _ = stdin.write_all(GOOD.as_bytes());
+        }
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(141), "{args:?}: {}", stderr(&o));
+        assert_eq!(stderr(&o), "", "{args:?}");
+    }
+}
+
+#[test]
+fn a_full_stdout_is_said_and_exits_3() {
+    if !Path::new("/dev/full").exists() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(dir.path(), "good.dope", GOOD);
+    let full = std::fs::File::create("/dev/full").unwrap();
+    let o = bin().args(["check", &s]).stdout(full).output().unwrap();
+    assert_eq!(o.status.code(), Some(3));
+    insta::assert_snapshot!("check_to_a_full_device", stderr(&o));
+}

@@ -412,3 +412,53 @@ fn verify_checks_one_shard_of_the_frames() {
     }
     assert_eq!(checked, [1, 2], "the scene's 3 verify frames split 1 + 2");
 }
+
+/// The command run with its standard output a pipe whose reader is gone (as `| head` leaves it).
+fn closed_stdout(args: &[&str]) -> Output {
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    bin().args(args).stdout(writer).output().expect("run inbetween")
+}
+
+#[test]
+fn a_closed_stdout_ends_the_json_log_not_the_render() {
+    let dir = tempfile::tempdir().unwrap();
+    let pattern = format!("{}/f_####.png", dir.path().display());
+    let args = [
+        "render",
+        &reference(),
+        "-o",
+        &pattern,
+        "--frames",
+        "0..8",
+        "--log-format",
+        "json",
+    ];
+    let o = closed_stdout(&args);
+    assert_eq!(o.status.code(), Some(0), "no panic: {}", stderr(&o));
+    assert_eq!(stderr(&o), "", "a closed reader is not worth a message");
+    assert_eq!(frames(dir.path()).len(), 8, "every frame written");
+    assert!(temporaries(dir.path()).is_empty());
+
+    // Any other failure of standard output is said once, and the render goes on.
+    if Path::new("/dev/full").exists() {
+        std::fs::remove_dir_all(dir.path()).unwrap();
+        let full = std::fs::File::create("/dev/full").unwrap();
+        let o = bin().args(args).stdout(full).output().unwrap();
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        insta::assert_snapshot!("json_log_to_a_full_device", stderr(&o));
+        assert_eq!(frames(dir.path()).len(), 8);
+    }
+}
+
+#[test]
+fn a_frame_to_a_closed_stdout_exits_quietly() {
+    let o = closed_stdout(&["render", &reference(), "-o", "-", "--frames", "3"]);
+    assert_eq!(
+        o.status.code(),
+        Some(141),
+        "128 + SIGPIPE, as a shell reports `| head`: {}",
+        stderr(&o)
+    );
+    assert_eq!(stderr(&o), "", "no `Broken pipe` message");
+}

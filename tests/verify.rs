@@ -340,3 +340,22 @@ fn quiet_prints_only_the_failures() {
     assert_eq!(out.lines().count(), 2, "the two failing frames alone: {out}");
     assert!(out.lines().all(|l| l.starts_with("FAIL")), "{out}");
 }
+
+#[test]
+fn a_closed_stdout_ends_the_lines_not_the_verification() {
+    let p = Project::new();
+    p.bless();
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let o = Command::new(env!("CARGO_BIN_EXE_inbetween"))
+        .current_dir(p.dir.path())
+        .env_remove("INBETWEEN_BLESS")
+        .args(["verify", "shot.dope", "--golden", "golden", "--junit", "junit.xml"])
+        .stdout(writer)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "no panic: {}", text(&o));
+    assert_eq!(text(&o), "");
+    let junit = std::fs::read_to_string(p.path("junit.xml")).unwrap();
+    assert!(junit.contains("tests=\"2\" failures=\"0\""), "{junit}");
+}

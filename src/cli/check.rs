@@ -2,7 +2,7 @@
 //! diagnostics, as every command prints them) or tools (`--message-format json`, one object a line).
 
 use super::args::{NoMatch, Scenes};
-use super::scene::{EXIT_SCENE, EXIT_USAGE, load_status, plural};
+use super::scene::{EXIT_SCENE, EXIT_USAGE, load_status, plural, say, stdout_failed};
 use inbetween::export::{FileStatus, diagnostic_json, file_json, summary_json};
 use inbetween::{FileLoader, diag};
 use std::path::PathBuf;
@@ -12,7 +12,8 @@ use std::process::ExitCode;
 #[derive(clap::Args)]
 #[command(
     after_help = "Exit status: 0 every scene is valid (warnings allowed), 1 a scene has errors, \
-    2 bad usage, an unreadable file or a glob that matches none.\n\n\
+    2 bad usage, an unreadable file or a glob that matches none, 141 the reader of standard output \
+    closed it (`| head`; nothing is said).\n\n\
     With --message-format json, stdout has one JSON object per line: a `diagnostic` for each \
     diagnostic, a `file` after each file's diagnostics and a `summary` last (schema in README.md)."
 )]
@@ -32,9 +33,13 @@ enum MessageFormat {
 
 pub fn run(args: Args) -> ExitCode {
     let files = args.scenes.files();
-    let codes: Vec<u8> = match args.message_format {
+    let codes = match args.message_format {
         MessageFormat::Human => files.iter().map(human).collect(),
         MessageFormat::Json => json(&files),
+    };
+    let codes: Vec<u8> = match codes {
+        Ok(codes) => codes,
+        Err(e) => return ExitCode::from(stdout_failed(&e)),
     };
     // The worst outcome decides: usage (an unreadable file) over scene errors over success.
     let code = if codes.contains(&EXIT_USAGE) {
@@ -45,21 +50,22 @@ pub fn run(args: Args) -> ExitCode {
     ExitCode::from(code)
 }
 
-/// One file for people: its diagnostics on stderr, then `ok — …` on stdout or the error count.
-fn human(file: &Result<PathBuf, NoMatch>) -> u8 {
+/// One file for people: its diagnostics on stderr, then `ok — …` on stdout or the error count; `Err`
+/// where standard output cannot be written.
+fn human(file: &Result<PathBuf, NoMatch>) -> std::io::Result<u8> {
     let path = match file {
         Ok(path) => path,
         Err(no_match) => {
             eprintln!("error: {}", no_match.message);
-            return EXIT_USAGE;
+            return Ok(EXIT_USAGE);
         }
     };
     let sheet = match load_status(path, false, "") {
         Ok(scene) => scene.sheet,
-        Err(code) => return code,
+        Err(code) => return Ok(code),
     };
     let f = &sheet.film;
-    println!(
+    say(format_args!(
         "{}: ok — \"{}\", {} x {} px, {} frames at {} fps, {}",
         path.display(),
         f.title,
@@ -68,13 +74,13 @@ fn human(file: &Result<PathBuf, NoMatch>) -> u8 {
         f.frames,
         f.rate,
         plural(sheet.cels.len(), "cel")
-    );
-    0
+    ))?;
+    Ok(0)
 }
 
 /// Every file for tools, on stdout (a glob that matches none is a file that cannot be read); returns
-/// each file's exit code.
-fn json(files: &[Result<PathBuf, NoMatch>]) -> Vec<u8> {
+/// each file's exit code, or `Err` where standard output cannot be written.
+fn json(files: &[Result<PathBuf, NoMatch>]) -> std::io::Result<Vec<u8>> {
     let (mut ok, mut errors, mut warnings) = (0, 0, 0);
     let mut codes = Vec::new();
     for file in files {
@@ -88,23 +94,24 @@ fn json(files: &[Result<PathBuf, NoMatch>]) -> Vec<u8> {
         let checked = match checked {
             Ok(c) => c,
             Err(message) => {
-                println!("{}", file_json(&name, FileStatus::Unreadable, 0, 0, Some(&message)));
+                let unreadable = file_json(&name, FileStatus::Unreadable, 0, 0, Some(&message));
+                say(format_args!("{unreadable}"))?;
                 codes.push(EXIT_USAGE);
                 continue;
             }
         };
         for d in &checked.diagnostics {
-            println!("{}", diagnostic_json(&checked.sources, d));
+            say(format_args!("{}", diagnostic_json(&checked.sources, d)))?;
         }
         let e = diag::error_count(&checked.diagnostics);
         let w = checked.diagnostics.len() - e;
         let status = if e == 0 { FileStatus::Ok } else { FileStatus::Errors };
-        println!("{}", file_json(&name, status, e, w, None));
+        say(format_args!("{}", file_json(&name, status, e, w, None)))?;
         ok += usize::from(e == 0);
         errors += e;
         warnings += w;
         codes.push(if e == 0 { 0 } else { EXIT_SCENE });
     }
-    println!("{}", summary_json(files.len(), ok, errors, warnings));
-    codes
+    say(format_args!("{}", summary_json(files.len(), ok, errors, warnings)))?;
+    Ok(codes)
 }

@@ -31,8 +31,10 @@ pub struct ManArgs {
 
 pub fn completions(args: CompletionsArgs) -> ExitCode {
     let mut command = super::Cli::command();
-    clap_complete::generate(args.shell, &mut command, "inbetween", &mut std::io::stdout());
-    ExitCode::SUCCESS
+    // Made whole first: clap_complete panics where its writer fails (a reader that closed stdout).
+    let mut script = Vec::new();
+    clap_complete::generate(args.shell, &mut command, "inbetween", &mut script);
+    print(&script)
 }
 
 pub fn man(args: ManArgs) -> ExitCode {
@@ -56,8 +58,14 @@ pub fn man(args: ManArgs) -> ExitCode {
     if let Err(e) = clap_mangen::Man::new(command).render(&mut page) {
         return super::scene::output_failed(&e);
     }
-    match std::io::stdout().write_all(&page) {
+    print(&page)
+}
+
+/// Writes `bytes` on standard output.
+fn print(bytes: &[u8]) -> ExitCode {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(bytes).and_then(|()| out.flush()) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) => super::scene::output_failed(&e),
+        Err(e) => ExitCode::from(super::scene::stdout_failed(&e)),
     }
 }

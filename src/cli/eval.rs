@@ -1,7 +1,7 @@
 //! `inbetween eval`: one frame's evaluated geometry as JSON, or as an SVG file.
 
 use super::args::Scene;
-use super::scene::{load, output_failed, usage};
+use super::scene::{EXIT_CLOSED, load, output_failed, usage};
 use inbetween::{export, frame};
 use std::io::Write;
 use std::path::PathBuf;
@@ -57,8 +57,10 @@ pub fn run(args: Args) -> ExitCode {
         let geometry = frame::frame_with(sheet, frame, options);
         let mut stdout = std::io::BufWriter::new(std::io::stdout().lock());
         let written = export::write_frame_json(sheet, &geometry, &mut stdout).and_then(|()| stdout.flush());
-        if let Err(e) = written {
-            return output_failed(&format!("cannot write the frame's JSON: {e}"));
+        match written {
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => return ExitCode::from(EXIT_CLOSED),
+            Err(e) => return output_failed(&format!("cannot write the frame's JSON: {e}")),
+            Ok(()) => {}
         }
     }
     if let Some(path) = &args.svg {

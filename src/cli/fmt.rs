@@ -2,10 +2,12 @@
 //! list the ones that would change, for CI.
 
 use super::args::Scenes;
-use super::scene::{EXIT_OUTPUT, EXIT_SCENE, EXIT_USAGE, emit_diagnostics, output_failed, plural, usage};
+use super::scene::{
+    EXIT_OUTPUT, EXIT_SCENE, EXIT_USAGE, emit_diagnostics, output_failed, plural, say, stdout_failed, usage,
+};
 use inbetween::diag::{FileId, Sources};
 use inbetween::{FileLoader, Loader};
-use std::io::Read;
+use std::io::{Read, Write};
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -15,7 +17,8 @@ use std::process::ExitCode;
     Exit status: 0 done (with --check: every file is formatted), 1 with --check a file would change, \
     or a scene has syntax errors (it is left as it is), 2 bad usage, an unreadable file or a glob that \
     matches none, \
-    3 a file could not be written.")]
+    3 a file could not be written, 141 the reader of standard output closed it (`| head`; nothing is \
+    said).")]
 pub struct Args {
     #[command(flatten)]
     scenes: Scenes,
@@ -35,7 +38,10 @@ pub fn run(args: Args) -> ExitCode {
     let mut code = 0;
     for file in args.scenes.files() {
         code = code.max(match file {
-            Ok(path) => one(&path, args.check),
+            Ok(path) => match one(&path, args.check) {
+                Ok(code) => code,
+                Err(e) => return ExitCode::from(stdout_failed(&e)),
+            },
             Err(no_match) => {
                 eprintln!("error: {}", no_match.message);
                 EXIT_USAGE
@@ -45,13 +51,13 @@ pub fn run(args: Args) -> ExitCode {
     ExitCode::from(code)
 }
 
-/// Formats one file; returns its exit status.
-fn one(path: &Path, check: bool) -> u8 {
+/// Formats one file; returns its exit status, or `Err` where standard output cannot be written.
+fn one(path: &Path, check: bool) -> std::io::Result<u8> {
     let bytes = match FileLoader.load(path) {
         Ok(t) => t,
         Err(e) => {
             eprintln!("error: cannot read `{}`: {e}", path.display());
-            return EXIT_USAGE;
+            return Ok(EXIT_USAGE);
         }
     };
     // A file that is not UTF-8 gets `check`'s diagnostic at its first bad byte; it is left as it is.
@@ -60,24 +66,24 @@ fn one(path: &Path, check: bool) -> u8 {
             emit_diagnostics(&checked.sources, &checked.diagnostics, false);
         }
         eprintln!("{}: not formatted", path.display());
-        return EXIT_SCENE;
+        return Ok(EXIT_SCENE);
     };
     let formatted = match formatted(&path.display().to_string(), &text) {
         Ok(f) => f,
-        Err(()) => return EXIT_SCENE,
+        Err(()) => return Ok(EXIT_SCENE),
     };
     if formatted == text {
-        return 0;
+        return Ok(0);
     }
     if check {
-        println!("{}", path.display());
-        return EXIT_SCENE;
+        say(format_args!("{}", path.display()))?;
+        return Ok(EXIT_SCENE);
     }
     match inbetween::export::write_file(path, formatted.as_bytes(), false) {
-        Ok(()) => 0,
+        Ok(()) => Ok(0),
         Err(e) => {
             output_failed(&e);
-            EXIT_OUTPUT
+            Ok(EXIT_OUTPUT)
         }
     }
 }
@@ -91,8 +97,11 @@ fn stdin(check: bool) -> ExitCode {
         Err(()) => ExitCode::from(EXIT_SCENE),
         Ok(f) if check => ExitCode::from(if f == text { 0 } else { EXIT_SCENE }),
         Ok(f) => {
-            print!("{f}");
-            ExitCode::SUCCESS
+            let mut out = std::io::stdout().lock();
+            match out.write_all(f.as_bytes()).and_then(|()| out.flush()) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => ExitCode::from(stdout_failed(&e)),
+            }
         }
     }
 }

@@ -28,7 +28,8 @@ use std::process::ExitCode;
     long_about = "Headless key-frame film renderer after Burtnyk & Wein (1976).\n\n\
         Write a dope sheet (a `.dope` text file: film header, drawings, cels of key frames, camera), then \
         `inbetween check` it and `inbetween render` it to a PNG sequence. The language is described in README.md.",
-    after_help = "Exit status: 0 success, 1 the scene has errors, 2 bad usage, 3 frames could not be written.\n\n\
+    after_help = "Exit status: 0 success, 1 the scene has errors, 2 bad usage, 3 frames could not be written, \
+        141 the reader of standard output closed it (`| head`; nothing is said).\n\n\
         Examples:\n  inbetween check scenes/bouncing_ball.dope\n  \
         inbetween render scenes/bouncing_ball.dope -o out/ball_####.png\n  \
         inbetween render scenes/bouncing_ball.dope -o out/ball_%04d.png --frames 10..20 -j 2"

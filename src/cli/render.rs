@@ -1,7 +1,7 @@
 //! `inbetween render`: frames of a scene to numbered PNG, EXR or SVG files.
 
 use super::args::{Cels, Quiet, SceneFrames, Words, Workers};
-use super::scene::{Loaded, open, output_failed, plural, progress, usage};
+use super::scene::{Loaded, Log, open, output_failed, plural, progress, usage};
 use inbetween::batch::{self, Farm, ShardSpec, Written};
 use inbetween::export::{self, ExrCompression, Format, FramePattern, PngCompression};
 use inbetween::paint::Pass;
@@ -13,7 +13,11 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// Render frames of a scene to numbered image files
 #[derive(clap::Args)]
-#[command(after_help = "Exit status: 0 success, 1 the scene has errors, 2 bad usage, 3 frames could not be written.")]
+#[command(
+    after_help = "Exit status: 0 success, 1 the scene has errors, 2 bad usage, 3 frames could not be written, \
+    141 with `-o -` the reader of standard output closed it (`| head`; nothing is said).\n\n\
+    With --log-format json, a reader that closes standard output ends the log lines, not the render."
+)]
 pub struct Args {
     /// Output file pattern: `####` (one `#` per digit) or `%04d` is replaced by the zero-padded frame
     /// number, e.g. `out/shot_####.png`; `.png`, `.exr` (OpenEXR, linear, half floats, ZIP) or `.svg`
@@ -93,6 +97,9 @@ enum LogFormat {
     Text,
     Json,
 }
+
+/// The JSON log lines: a reader that closes standard output ends them, not the render.
+static LOG: Log = Log::new();
 
 pub fn run(args: Args) -> ExitCode {
     render(&args).unwrap_or_else(|code| code)
@@ -324,7 +331,7 @@ fn frame_line(w: &Written<'_>, shard: &Option<String>) {
         "milliseconds": (w.elapsed.as_secs_f64() * 1000.0 * 1000.0).round() / 1000.0,
         "shard": shard,
     });
-    println!("{line}");
+    LOG.line(format_args!("{line}"));
 }
 
 /// SIGINT and SIGTERM set `signal` (to the signal's number) so that no new frame starts; a second one
@@ -375,7 +382,7 @@ fn summary_line(stats: &batch::Stats, shard: &Option<String>, event: &str) {
         "threads": stats.threads,
         "shard": shard,
     });
-    println!("{line}");
+    LOG.line(format_args!("{line}"));
 }
 
 /// A word quoted for a POSIX shell when it needs to be.

@@ -1,17 +1,19 @@
 //! What every command does first and last: load a scene, print its diagnostics, decide the exit code
-//! (and, for a command that renders frames, resolve the frames asked for: [`open`]); progress bars and
-//! plurals.
+//! (and, for a command that renders frames, resolve the frames asked for: [`open`]); standard output,
+//! which its reader may close ([`say`], [`Log`]); progress bars and plurals.
 
 use super::args::{Frames, SceneFrames};
 use codespan_reporting::term::termcolor::{BufferWriter, ColorChoice};
 use inbetween::batch::FrameSet;
+use inbetween::export::ExportError;
 use inbetween::model::Sheet;
 use inbetween::{Checked, FileLoader, diag};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use std::io::IsTerminal;
+use std::io::{ErrorKind, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::OnceLock;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Exit status for a scene with errors.
 pub const EXIT_SCENE: u8 = 1;
@@ -19,6 +21,9 @@ pub const EXIT_SCENE: u8 = 1;
 pub const EXIT_USAGE: u8 = 2;
 /// Exit status when frames could not be written.
 pub const EXIT_OUTPUT: u8 = 3;
+/// Exit status when the reader of standard output closed it (`| head`), with nothing said: 128 +
+/// SIGPIPE, what a shell reports of the Unix tools that SIGPIPE ends.
+pub const EXIT_CLOSED: u8 = 141;
 
 /// The folders besides the scene's own that its `include` and `from` may read (`--allow-path`).
 static ALLOWED: OnceLock<Vec<PathBuf>> = OnceLock::new();
@@ -113,10 +118,72 @@ pub fn usage(message: &str) -> ExitCode {
     ExitCode::from(EXIT_USAGE)
 }
 
-/// Reports output that could not be written.
+/// Reports output that could not be written; quietly [`EXIT_CLOSED`] for standard output (`-`) that
+/// its reader closed.
 pub fn output_failed(message: &dyn std::fmt::Display) -> ExitCode {
+    if closed_stdout().is_some_and(|closed| closed == message.to_string()) {
+        return ExitCode::from(EXIT_CLOSED);
+    }
     eprintln!("error: {message}");
     ExitCode::from(EXIT_OUTPUT)
+}
+
+/// What the library says when the reader of standard output (`-`) has closed it: an [`ExportError`]
+/// keeps the text of the system's error, found here by its kind.
+fn closed_stdout() -> Option<String> {
+    let broken = (1..=255)
+        .map(std::io::Error::from_raw_os_error)
+        .find(|e| e.kind() == ErrorKind::BrokenPipe)?;
+    let error = ExportError {
+        path: PathBuf::from("-"),
+        message: broken.to_string(),
+    };
+    Some(error.to_string())
+}
+
+/// Writes `text` and a newline on standard output, or says why it cannot (`println!` would panic).
+pub fn say(text: std::fmt::Arguments<'_>) -> std::io::Result<()> {
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{text}")?;
+    out.flush()
+}
+
+/// The exit status of a command whose standard output failed: quietly [`EXIT_CLOSED`] when its
+/// reader closed it, else said, [`EXIT_OUTPUT`].
+pub fn stdout_failed(e: &std::io::Error) -> u8 {
+    if e.kind() == ErrorKind::BrokenPipe {
+        return EXIT_CLOSED;
+    }
+    eprintln!("error: cannot write standard output: {e}");
+    EXIT_OUTPUT
+}
+
+/// Lines on standard output that log work going on (a render's JSON lines, `verify`'s results): where
+/// standard output cannot be written, the log ends (said, unless its reader closed it) and the work
+/// goes on. Shared by the workers.
+pub struct Log {
+    open: AtomicBool,
+}
+
+impl Log {
+    pub const fn new() -> Log {
+        Log {
+            open: AtomicBool::new(true),
+        }
+    }
+
+    /// Logs a line, unless the log has ended.
+    pub fn line(&self, text: std::fmt::Arguments<'_>) {
+        if !self.open.load(Ordering::Relaxed) {
+            return;
+        }
+        if let Err(e) = say(text)
+            && self.open.swap(false, Ordering::Relaxed)
+            && e.kind() != ErrorKind::BrokenPipe
+        {
+            eprintln!("error: cannot write standard output: {e}; the log ends here");
+        }
+    }
 }
 
 /// A progress bar on a terminal; hidden when quiet or not on a terminal.

@@ -1,7 +1,7 @@
 //! `inbetween verify`: chosen frames against golden references, with HTML and JUnit reports.
 
 use super::args::{Quiet, Scenes, Workers, parse_unit};
-use super::scene::{EXIT_SCENE, EXIT_USAGE, load, output_failed, usage};
+use super::scene::{EXIT_SCENE, EXIT_USAGE, Log, load, output_failed, usage};
 use inbetween::batch::{self, FrameSet, FrameSpec, Shard, ShardSpec, VerifyJob};
 use inbetween::model::Sheet;
 use inbetween::verify::FrameResult;
@@ -70,6 +70,9 @@ pub struct Args {
     quiet: Quiet,
 }
 
+/// The results and the summary, on standard output; a reader that closes it ends them, not the run.
+static LOG: Log = Log::new();
+
 pub fn run(args: Args) -> ExitCode {
     let shard = match args.shard.map(ShardSpec::resolve_from_env).transpose() {
         Ok(s) => s,
@@ -106,7 +109,7 @@ pub fn run(args: Args) -> ExitCode {
         }
     }
     if !args.quiet.quiet {
-        println!("verify: {}", verify::summary(&results));
+        LOG.line(format_args!("verify: {}", verify::summary(&results)));
     }
     if scene_errors > 0 {
         ExitCode::from(EXIT_USAGE)
@@ -201,7 +204,7 @@ fn verify_scene(
     let results = batch::verify(&job).map_err(|e| Failed::Output(output_failed(&e)))?;
     for r in &results {
         if !args.quiet.quiet || !r.verdict.passed() {
-            println!("{}", verify::describe(r));
+            LOG.line(format_args!("{}", verify::describe(r)));
         }
     }
     Ok(results)
