@@ -475,3 +475,53 @@ fn a_full_stdout_is_said_and_exits_3() {
     assert_eq!(o.status.code(), Some(3));
     insta::assert_snapshot!("check_to_a_full_device", stderr(&o));
 }
+
+#[test]
+fn fmt_and_motion_export_say_what_they_did_in_the_singular_for_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = scene(dir.path(), "good.dope", GOOD);
+    let messy = scene(dir.path(), "messy.dope", &GOOD.replace("  key 11", "\n     key 11"));
+    let folder = dir.path().display().to_string();
+    let said = |o: &Output| stderr(o).replace(&folder, "[DIR]");
+    assert_eq!(run(&["fmt", &good]).status.code(), Some(0), "GOOD laid out canonically");
+    let o = run(&["fmt", "--check", &good, &messy]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(String::from_utf8_lossy(&o.stdout).trim(), messy, "the list, as before");
+    insta::assert_snapshot!("fmt_check_summary", said(&o));
+    let o = run(&["fmt", &good, &messy]);
+    assert_eq!(o.status.code(), Some(0));
+    insta::assert_snapshot!("fmt_summary", said(&o));
+    let o = run(&["fmt", &good, &messy]);
+    insta::assert_snapshot!("fmt_summary_nothing_to_do", said(&o));
+
+    let out = dir.path().join("wave.motion");
+    let o = run(&[
+        "motion",
+        "export",
+        "scenes/motions/wave_source.dope",
+        "--control",
+        "wave",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    insta::assert_snapshot!("motion_export_summary", said(&o));
+
+    // One frame, one thread.
+    let one = scene(
+        dir.path(),
+        "one.dope",
+        &GOOD.replace("frames 12", "frames 1").replace("  key 11 b", ""),
+    );
+    let o = run(&["check", &one]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let ok = String::from_utf8_lossy(&o.stdout).replace(&folder, "[DIR]");
+    insta::assert_snapshot!("check_one_frame", ok);
+    let o = run(&["render", &one, "-o", &format!("{folder}/f.png"), "-j", "1"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("wrote 1 frame in ") && stderr(&o).contains("/s, 1 thread) to "),
+        "{}",
+        stderr(&o)
+    );
+}

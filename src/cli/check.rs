@@ -66,12 +66,12 @@ fn human(file: &Result<PathBuf, NoMatch>) -> std::io::Result<u8> {
     };
     let f = &sheet.film;
     say(format_args!(
-        "{}: ok — \"{}\", {} x {} px, {} frames at {} fps, {}",
+        "{}: ok — \"{}\", {} x {} px, {} at {} fps, {}",
         path.display(),
         f.title,
         f.width,
         f.height,
-        f.frames,
+        plural(f.frames as usize, "frame"),
         f.rate,
         plural(sheet.cels.len(), "cel")
     ))?;

@@ -35,10 +35,10 @@ pub fn run(args: Args) -> ExitCode {
         }
         return stdin(args.check);
     }
-    let mut code = 0;
+    let (mut code, mut tally) = (0, Tally::default());
     for file in args.scenes.files() {
         code = code.max(match file {
-            Ok(path) => match one(&path, args.check) {
+            Ok(path) => match one(&path, args.check, &mut tally) {
                 Ok(code) => code,
                 Err(e) => return ExitCode::from(stdout_failed(&e)),
             },
@@ -48,11 +48,33 @@ pub fn run(args: Args) -> ExitCode {
             }
         });
     }
+    tally.say(args.check);
     ExitCode::from(code)
 }
 
-/// Formats one file; returns its exit status, or `Err` where standard output cannot be written.
-fn one(path: &Path, check: bool) -> std::io::Result<u8> {
+/// How many files were already formatted and how many changed (or, with `--check`, would).
+#[derive(Default)]
+struct Tally {
+    same: usize,
+    changed: usize,
+}
+
+impl Tally {
+    /// The line that ends a run, on stderr; none where no file could be formatted (each said why).
+    fn say(&self, check: bool) {
+        let changed = plural(self.changed, "file");
+        match (self.changed, self.same, check) {
+            (0, 0, _) => {}
+            (0, same, _) => eprintln!("{} already formatted", plural(same, "file")),
+            (_, same, true) => eprintln!("{changed} would be reformatted, {same} already formatted"),
+            (_, same, false) => eprintln!("reformatted {changed}, {same} already formatted"),
+        }
+    }
+}
+
+/// Formats one file, counted in `tally`; returns its exit status, or `Err` where standard output
+/// cannot be written.
+fn one(path: &Path, check: bool, tally: &mut Tally) -> std::io::Result<u8> {
     let bytes = match FileLoader.load(path) {
         Ok(t) => t,
         Err(e) => {
@@ -73,14 +95,19 @@ fn one(path: &Path, check: bool) -> std::io::Result<u8> {
         Err(()) => return Ok(EXIT_SCENE),
     };
     if formatted == text {
+        tally.same += 1;
         return Ok(0);
     }
     if check {
+        tally.changed += 1;
         say(format_args!("{}", path.display()))?;
         return Ok(EXIT_SCENE);
     }
     match inbetween::export::write_file(path, formatted.as_bytes(), false) {
-        Ok(()) => Ok(0),
+        Ok(()) => {
+            tally.changed += 1;
+            Ok(0)
+        }
         Err(e) => {
             output_failed(&e);
             Ok(EXIT_OUTPUT)

@@ -1,7 +1,7 @@
 //! `inbetween motion export`: a control sequence saved in normalized form, for the library of movements.
 
 use super::args::Scene;
-use super::scene::{load, output_failed, usage};
+use super::scene::{load, output_failed, plural, usage};
 use inbetween::geom::motion::normalize;
 use inbetween::{export, syntax};
 use std::path::PathBuf;
@@ -106,6 +106,13 @@ pub fn run(args: Args) -> ExitCode {
     let text = syntax::format(inbetween::diag::FileId(0), &text).unwrap_or(text);
     if let Err(e) = export::write_file_creating(&args.output, text.as_bytes()) {
         return output_failed(&e);
+    }
+    if args.output.as_os_str() != "-" {
+        eprintln!(
+            "wrote the motion `{name}` ({}) to {}",
+            plural(motion.keys.len(), "control frame"),
+            args.output.display()
+        );
     }
     ExitCode::SUCCESS
 }

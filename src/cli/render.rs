@@ -286,11 +286,11 @@ fn report(args: &Args, job: &batch::Job<'_>, stats: &batch::Stats, shard_text: &
     }
     if !quiet && !json && !writes_stdout(args) {
         eprintln!(
-            "wrote {} in {:.2} s ({:.1} frames/s, {} threads) to {}",
+            "wrote {} in {:.2} s ({:.1} frames/s, {}) to {}",
             plural(stats.frames as usize, "frame"),
             stats.elapsed.as_secs_f64(),
             stats.frames_per_second(),
-            stats.threads,
+            plural(stats.threads, "thread"),
             args.output
         );
     }
