@@ -525,3 +525,50 @@ fn fmt_and_motion_export_say_what_they_did_in_the_singular_for_one() {
         stderr(&o)
     );
 }
+
+#[test]
+fn quiet_leaves_nothing_but_errors_on_every_command_that_says_what_it_did() {
+    let dir = tempfile::tempdir().unwrap();
+    let warned = format!("{GOOD}drawing spare {{ stroke (0,0) (9,9) }}\n");
+    let s = scene(dir.path(), "warned.dope", &warned.replace("  key 11", "\n     key 11"));
+    let out = |name: &str| dir.path().join(name).display().to_string();
+    let wave = "scenes/motions/wave_source.dope";
+    for args in [
+        vec!["check", "-q", &s],
+        vec!["fmt", "-q", &s],
+        vec!["onion", "-q", &s, "-o", &out("onion.png")],
+        vec!["sheet", "-q", &s, "-o", &out("sheet.png")],
+        vec!["render", "-q", &s, "-o", &out("f_####.png")],
+        vec![
+            "motion",
+            "export",
+            "-q",
+            wave,
+            "--control",
+            "wave",
+            "-o",
+            &out("w.motion"),
+        ],
+        vec!["new", "-q", &out("shot")],
+        vec![
+            "watch",
+            "-q",
+            &s,
+            "-o",
+            &out("w_####.png"),
+            "--frames",
+            "0",
+            "--exit-after",
+            "1",
+        ],
+    ] {
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        assert_eq!((stderr(&o), o.stdout.len()), (String::new(), 0), "{args:?}");
+    }
+    assert!(dir.path().join("onion.png").exists() && dir.path().join("shot.dope").exists());
+    // An error is still said.
+    let o = run(&["check", "-q", &scene(dir.path(), "bad.dope", BAD)]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("error"), "{}", stderr(&o));
+}

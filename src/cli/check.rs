@@ -23,6 +23,9 @@ pub struct Args {
     /// `human` (rendered, on stderr) or `json` (one object per line, on stdout)
     #[arg(long, value_name = "FORMAT", value_enum, default_value_t = MessageFormat::Human)]
     message_format: MessageFormat,
+    /// For people: print nothing but errors (no warnings, no `ok` lines); JSON is always complete
+    #[arg(short, long)]
+    quiet: bool,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -34,7 +37,7 @@ enum MessageFormat {
 pub fn run(args: Args) -> ExitCode {
     let files = args.scenes.files();
     let codes = match args.message_format {
-        MessageFormat::Human => files.iter().map(human).collect(),
+        MessageFormat::Human => files.iter().map(|file| human(file, args.quiet)).collect(),
         MessageFormat::Json => json(&files),
     };
     let codes: Vec<u8> = match codes {
@@ -50,9 +53,9 @@ pub fn run(args: Args) -> ExitCode {
     ExitCode::from(code)
 }
 
-/// One file for people: its diagnostics on stderr, then `ok — …` on stdout or the error count; `Err`
-/// where standard output cannot be written.
-fn human(file: &Result<PathBuf, NoMatch>) -> std::io::Result<u8> {
+/// One file for people: its diagnostics on stderr (only errors when `quiet`), then `ok — …` on stdout
+/// (not when `quiet`) or the error count; `Err` where standard output cannot be written.
+fn human(file: &Result<PathBuf, NoMatch>, quiet: bool) -> std::io::Result<u8> {
     let path = match file {
         Ok(path) => path,
         Err(no_match) => {
@@ -60,10 +63,13 @@ fn human(file: &Result<PathBuf, NoMatch>) -> std::io::Result<u8> {
             return Ok(EXIT_USAGE);
         }
     };
-    let sheet = match load_status(path, false, "") {
+    let sheet = match load_status(path, quiet, "") {
         Ok(scene) => scene.sheet,
         Err(code) => return Ok(code),
     };
+    if quiet {
+        return Ok(0);
+    }
     let f = &sheet.film;
     say(format_args!(
         "{}: ok — \"{}\", {} x {} px, {} at {} fps, {}",

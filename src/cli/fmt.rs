@@ -1,7 +1,7 @@
 //! `inbetween fmt`: rewrite scenes in the canonical layout (`syntax::format`), or with `--check` only
 //! list the ones that would change, for CI.
 
-use super::args::Scenes;
+use super::args::{Quiet, Scenes};
 use super::scene::{
     EXIT_OUTPUT, EXIT_SCENE, EXIT_USAGE, emit_diagnostics, output_failed, plural, say, stdout_failed, usage,
 };
@@ -25,6 +25,8 @@ pub struct Args {
     /// Change nothing: list the files whose layout would change and exit 1 if there are any
     #[arg(long)]
     check: bool,
+    #[command(flatten)]
+    quiet: Quiet,
 }
 
 pub fn run(args: Args) -> ExitCode {
@@ -48,7 +50,9 @@ pub fn run(args: Args) -> ExitCode {
             }
         });
     }
-    tally.say(args.check);
+    if !args.quiet.quiet {
+        tally.say(args.check);
+    }
     ExitCode::from(code)
 }
 

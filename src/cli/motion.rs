@@ -1,6 +1,6 @@
 //! `inbetween motion export`: a control sequence saved in normalized form, for the library of movements.
 
-use super::args::Scene;
+use super::args::{Quiet, Scene};
 use super::scene::{load, output_failed, plural, usage};
 use inbetween::geom::motion::normalize;
 use inbetween::{export, syntax};
@@ -47,6 +47,8 @@ struct ExportArgs {
     /// The file to write (`-`: standard output)
     #[arg(short, long, value_name = "FILE")]
     output: PathBuf,
+    #[command(flatten)]
+    quiet: Quiet,
 }
 
 pub fn run(args: Args) -> ExitCode {
@@ -107,7 +109,7 @@ pub fn run(args: Args) -> ExitCode {
     if let Err(e) = export::write_file_creating(&args.output, text.as_bytes()) {
         return output_failed(&e);
     }
-    if args.output.as_os_str() != "-" {
+    if args.output.as_os_str() != "-" && !args.quiet.quiet {
         eprintln!(
             "wrote the motion `{name}` ({}) to {}",
             plural(motion.keys.len(), "control frame"),

@@ -1,6 +1,7 @@
 //! `inbetween new NAME`: a small, commented starter scene (one cel, two keys, a skeleton and a control
 //! sequence) that checks and renders as written, so a first film starts from something that works.
 
+use super::args::Quiet;
 use super::scene::{EXIT_OUTPUT, EXIT_USAGE};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -10,6 +11,8 @@ use std::process::ExitCode;
 pub struct Args {
     /// The scene's name or path; `.dope` is added when missing
     pub name: PathBuf,
+    #[command(flatten)]
+    quiet: Quiet,
 }
 
 /// The starter scene; `{title}` is replaced by the scene's name.
@@ -30,11 +33,13 @@ pub fn run(args: Args) -> ExitCode {
     let text = STARTER.replace("{title}", &title);
     match inbetween::export::write_file_creating(&path, text.as_bytes()) {
         Ok(()) => {
-            eprintln!(
-                "wrote {}: try `inbetween render {} -o out/{title}_####.png`",
-                path.display(),
-                path.display()
-            );
+            if !args.quiet.quiet {
+                eprintln!(
+                    "wrote {}: try `inbetween render {} -o out/{title}_####.png`",
+                    path.display(),
+                    path.display()
+                );
+            }
             ExitCode::SUCCESS
         }
         Err(e) => {

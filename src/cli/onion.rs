@@ -1,6 +1,6 @@
 //! `inbetween onion`: the paper's INBETWEEN display, frames superimposed on one image.
 
-use super::args::{Cels, SceneFrames, parse_offset};
+use super::args::{Cels, Quiet, SceneFrames, parse_offset};
 use super::scene::{open, output_failed, plural, usage};
 use inbetween::{export, paint};
 use std::path::PathBuf;
@@ -42,10 +42,13 @@ pub struct Args {
     /// INBETWEEN display does: a camera move would smear still artwork across the sheet)
     #[arg(long)]
     camera: bool,
+    #[command(flatten)]
+    quiet: Quiet,
 }
 
 pub fn run(args: Args) -> ExitCode {
-    let (mut scene, frames) = match open(&args.scene, false, "") {
+    let quiet = args.quiet.quiet;
+    let (mut scene, frames) = match open(&args.scene, quiet, "") {
         Ok(opened) => opened,
         Err(code) => return code,
     };
@@ -86,11 +89,13 @@ pub fn run(args: Args) -> ExitCode {
     let count = options.frames.len();
     match export::write_image(&args.output, &paint::onion(sheet, &options)) {
         Ok(()) => {
-            eprintln!(
-                "wrote an onion sheet of {} to {}",
-                plural(count, "frame"),
-                args.output.display()
-            );
+            if !quiet {
+                eprintln!(
+                    "wrote an onion sheet of {} to {}",
+                    plural(count, "frame"),
+                    args.output.display()
+                );
+            }
             ExitCode::SUCCESS
         }
         Err(e) => output_failed(&e),

@@ -1,6 +1,6 @@
 //! `inbetween sheet`: a contact sheet of numbered thumbnails.
 
-use super::args::{SceneFrames, parse_scale};
+use super::args::{Quiet, SceneFrames, parse_scale};
 use super::scene::{open, output_failed, plural, usage};
 use inbetween::{export, paint};
 use std::path::PathBuf;
@@ -27,10 +27,13 @@ pub struct Args {
     /// Thumbnail size as a fraction of the frame
     #[arg(long, value_name = "F", default_value_t = 0.25, value_parser = parse_scale)]
     scale: f64,
+    #[command(flatten)]
+    quiet: Quiet,
 }
 
 pub fn run(args: Args) -> ExitCode {
-    let (scene, frames) = match open(&args.scene, false, "") {
+    let quiet = args.quiet.quiet;
+    let (scene, frames) = match open(&args.scene, quiet, "") {
         Ok(opened) => opened,
         Err(code) => return code,
     };
@@ -44,11 +47,13 @@ pub fn run(args: Args) -> ExitCode {
     let image = paint::contact_sheet(&scene.sheet, &list, args.columns, args.scale);
     match export::write_image(&args.output, &image) {
         Ok(()) => {
-            eprintln!(
-                "wrote a contact sheet of {} to {}",
-                plural(list.len(), "thumbnail"),
-                args.output.display()
-            );
+            if !quiet {
+                eprintln!(
+                    "wrote a contact sheet of {} to {}",
+                    plural(list.len(), "thumbnail"),
+                    args.output.display()
+                );
+            }
             ExitCode::SUCCESS
         }
         Err(e) => output_failed(&e),

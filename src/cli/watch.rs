@@ -1,6 +1,6 @@
 //! `inbetween watch`: render, then render again whenever a file of the scene changes.
 
-use super::args::{Frames, Scene, Workers, parse_scale};
+use super::args::{Frames, Quiet, Scene, Workers, parse_scale};
 use super::scene::{Loaded, load, output_failed, plural, usage};
 use inbetween::batch;
 use inbetween::export::{FramePattern, PngCompression, PreviewFormat};
@@ -35,6 +35,8 @@ pub struct Args {
     /// last one; default: watch until interrupted
     #[arg(long, value_name = "N")]
     exit_after: Option<u32>,
+    #[command(flatten)]
+    quiet: Quiet,
 }
 
 /// The contents of the files a scene was read from, to tell when one changes.
@@ -80,7 +82,10 @@ pub fn run(args: Args) -> ExitCode {
     }
     // The exit status of the last build, for `--exit-after`.
     let mut status: ExitCode;
-    eprintln!("watching {} (Ctrl-C to stop)", scene.display());
+    let quiet = args.quiet.quiet;
+    if !quiet {
+        eprintln!("watching {} (Ctrl-C to stop)", scene.display());
+    }
     loop {
         let mut now = snapshot(&files);
         if now[0].is_some() && Some(&now) != last.as_ref() {
@@ -88,10 +93,12 @@ pub fn run(args: Args) -> ExitCode {
             last = Some(now);
             renders += 1;
             let stamp = Instant::now();
-            match load(scene, false, "") {
+            match load(scene, quiet, "") {
                 Err(code) => {
                     status = code;
-                    eprintln!("waiting for the scene to be fixed…");
+                    if !quiet {
+                        eprintln!("waiting for the scene to be fixed…");
+                    }
                 }
                 Ok(loaded) => {
                     if loaded.files != files {
@@ -148,11 +155,13 @@ fn build(args: &Args, pattern: Option<&FramePattern>, scene: &Loaded, stamp: Ins
     };
     match outcome {
         Ok(()) => {
-            eprintln!(
-                "rendered {} in {:.2} s to {output}",
-                plural(count, "frame"),
-                stamp.elapsed().as_secs_f64()
-            );
+            if !args.quiet.quiet {
+                eprintln!(
+                    "rendered {} in {:.2} s to {output}",
+                    plural(count, "frame"),
+                    stamp.elapsed().as_secs_f64()
+                );
+            }
             ExitCode::SUCCESS
         }
         Err(e) => output_failed(&e),
