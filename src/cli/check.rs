@@ -12,8 +12,8 @@ use std::process::ExitCode;
 #[derive(clap::Args)]
 #[command(
     after_help = "Exit status: 0 every scene is valid (warnings allowed), 1 a scene has errors, \
-    2 bad usage, an unreadable file or a glob that matches none, 141 the reader of standard output \
-    closed it (`| head`; nothing is said).\n\n\
+    2 bad usage, an unreadable file or a glob that matches none, 3 standard output could not be \
+    written, 141 the reader of standard output closed it (`| head`; nothing is said).\n\n\
     With --message-format json, stdout has one JSON object per line: a `diagnostic` for each \
     diagnostic, a `file` after each file's diagnostics and a `summary` last (schema in README.md)."
 )]
