@@ -572,3 +572,22 @@ fn quiet_leaves_nothing_but_errors_on_every_command_that_says_what_it_did() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("error"), "{}", stderr(&o));
 }
+
+#[test]
+fn a_closed_stderr_loses_the_messages_not_the_exit_status() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = scene(dir.path(), "good.dope", GOOD);
+    let bad = scene(dir.path(), "bad.dope", BAD);
+    let pattern = dir.path().join("f_####.png").display().to_string();
+    for (args, code) in [
+        (vec!["render", good.as_str(), "-o", &pattern], 0),
+        (vec!["check", &bad], 1),
+        (vec!["check", "nomatch/*.dope"], 2),
+    ] {
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let o = bin().args(&args).stderr(writer).output().unwrap();
+        assert_eq!(o.status.code(), Some(code), "no panic: {args:?}");
+    }
+    assert_eq!(files(dir.path()).iter().filter(|f| f.starts_with("f_")).count(), 12);
+}

@@ -59,7 +59,7 @@ fn human(file: &Result<PathBuf, NoMatch>, quiet: bool) -> std::io::Result<u8> {
     let path = match file {
         Ok(path) => path,
         Err(no_match) => {
-            eprintln!("error: {}", no_match.message);
+            stderr!("error: {}", no_match.message);
             return Ok(EXIT_USAGE);
         }
     };

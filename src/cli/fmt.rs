@@ -45,7 +45,7 @@ pub fn run(args: Args) -> ExitCode {
                 Err(e) => return ExitCode::from(stdout_failed(&e)),
             },
             Err(no_match) => {
-                eprintln!("error: {}", no_match.message);
+                stderr!("error: {}", no_match.message);
                 EXIT_USAGE
             }
         });
@@ -69,9 +69,9 @@ impl Tally {
         let changed = plural(self.changed, "file");
         match (self.changed, self.same, check) {
             (0, 0, _) => {}
-            (0, same, _) => eprintln!("{} already formatted", plural(same, "file")),
-            (_, same, true) => eprintln!("{changed} would be reformatted, {same} already formatted"),
-            (_, same, false) => eprintln!("reformatted {changed}, {same} already formatted"),
+            (0, same, _) => stderr!("{} already formatted", plural(same, "file")),
+            (_, same, true) => stderr!("{changed} would be reformatted, {same} already formatted"),
+            (_, same, false) => stderr!("reformatted {changed}, {same} already formatted"),
         }
     }
 }
@@ -82,7 +82,7 @@ fn one(path: &Path, check: bool, tally: &mut Tally) -> std::io::Result<u8> {
     let bytes = match FileLoader.load(path) {
         Ok(t) => t,
         Err(e) => {
-            eprintln!("error: cannot read `{}`: {e}", path.display());
+            stderr!("error: cannot read `{}`: {e}", path.display());
             return Ok(EXIT_USAGE);
         }
     };
@@ -91,7 +91,7 @@ fn one(path: &Path, check: bool, tally: &mut Tally) -> std::io::Result<u8> {
         if let Ok(checked) = inbetween::check_file(&FileLoader, path) {
             emit_diagnostics(&checked.sources, &checked.diagnostics, false);
         }
-        eprintln!("{}: not formatted", path.display());
+        stderr!("{}: not formatted", path.display());
         return Ok(EXIT_SCENE);
     };
     let formatted = match formatted(&path.display().to_string(), &text) {
@@ -143,6 +143,6 @@ fn formatted(name: &str, text: &str) -> Result<String, ()> {
         let mut sources = Sources::new();
         sources.add(name, text);
         emit_diagnostics(&sources, &diagnostics, false);
-        eprintln!("{name}: not formatted, {}", plural(diagnostics.len(), "syntax error"));
+        stderr!("{name}: not formatted, {}", plural(diagnostics.len(), "syntax error"));
     })
 }

@@ -1,6 +1,15 @@
 //! The `inbetween` command line: one file per command, the arguments they share in `args`, and the
 //! load → diagnostics → exit code sequence in `scene`.
 
+/// `eprintln!` that never panics: where standard error cannot be written (`2>&1 | head`, closed by
+/// its reader) the message is lost, not the process. Every message of the command line goes through it.
+macro_rules! stderr {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 mod args;
 mod check;
 mod completions;

@@ -110,7 +110,7 @@ pub fn run(args: Args) -> ExitCode {
         return output_failed(&e);
     }
     if args.output.as_os_str() != "-" && !args.quiet.quiet {
-        eprintln!(
+        stderr!(
             "wrote the motion `{name}` ({}) to {}",
             plural(motion.keys.len(), "control frame"),
             args.output.display()

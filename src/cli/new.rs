@@ -27,14 +27,14 @@ pub fn run(args: Args) -> ExitCode {
         .file_stem()
         .map_or_else(String::new, |s| s.to_string_lossy().replace('"', "'"));
     if path.exists() || path.is_symlink() {
-        eprintln!("error: `{}` exists; `new` writes only new files", path.display());
+        stderr!("error: `{}` exists; `new` writes only new files", path.display());
         return ExitCode::from(EXIT_USAGE);
     }
     let text = STARTER.replace("{title}", &title);
     match inbetween::export::write_file_creating(&path, text.as_bytes()) {
         Ok(()) => {
             if !args.quiet.quiet {
-                eprintln!(
+                stderr!(
                     "wrote {}: try `inbetween render {} -o out/{title}_####.png`",
                     path.display(),
                     path.display()
@@ -43,7 +43,7 @@ pub fn run(args: Args) -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(e) => {
-            eprintln!("error: {e}");
+            stderr!("error: {e}");
             ExitCode::from(EXIT_OUTPUT)
         }
     }

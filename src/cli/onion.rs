@@ -90,7 +90,7 @@ pub fn run(args: Args) -> ExitCode {
     match export::write_image(&args.output, &paint::onion(sheet, &options)) {
         Ok(()) => {
             if !quiet {
-                eprintln!(
+                stderr!(
                     "wrote an onion sheet of {} to {}",
                     plural(count, "frame"),
                     args.output.display()

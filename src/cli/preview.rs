@@ -45,7 +45,7 @@ pub fn run(args: Args) -> ExitCode {
     match result {
         Ok(()) => {
             if !quiet {
-                eprintln!(
+                stderr!(
                     "wrote a preview of {} in {:.2} s to {}",
                     plural(count, "frame"),
                     start.elapsed().as_secs_f64(),
@@ -55,7 +55,7 @@ pub fn run(args: Args) -> ExitCode {
             ExitCode::SUCCESS
         }
         Err((code, message)) => {
-            eprintln!("error: {message}");
+            stderr!("error: {message}");
             ExitCode::from(code)
         }
     }

@@ -251,7 +251,7 @@ fn fit_workers(job: &mut batch::Job<'_>, quiet: bool, bar: &ProgressBar) -> Resu
         Ok(Some((threads, note))) => {
             job.threads = Some(threads);
             if !quiet {
-                bar.suspend(|| eprintln!("{note}"));
+                bar.suspend(|| stderr!("{note}"));
             }
             Ok(())
         }
@@ -272,7 +272,7 @@ fn report(args: &Args, job: &batch::Job<'_>, stats: &batch::Stats, shard_text: &
     }
     let past = batch::frames_past_the_film(job);
     if !past.is_empty() && !quiet {
-        eprintln!(
+        stderr!(
             "warning: {} in `{}` {} past this film's last frame {} (left by an older, longer render?): frames {}",
             plural(past.len(), "file"),
             job.pattern.as_str(),
@@ -282,10 +282,10 @@ fn report(args: &Args, job: &batch::Job<'_>, stats: &batch::Stats, shard_text: &
         );
     }
     if shard_text.is_some() && stats.frames + stats.skipped == 0 && !quiet {
-        eprintln!("shard {} has no frames to render", shard_text.as_deref().unwrap_or(""));
+        stderr!("shard {} has no frames to render", shard_text.as_deref().unwrap_or(""));
     }
     if !quiet && !json && !writes_stdout(args) {
-        eprintln!(
+        stderr!(
             "wrote {} in {:.2} s ({:.1} frames/s, {}) to {}",
             plural(stats.frames as usize, "frame"),
             stats.elapsed.as_secs_f64(),
@@ -295,7 +295,7 @@ fn report(args: &Args, job: &batch::Job<'_>, stats: &batch::Stats, shard_text: &
         );
     }
     if stats.skipped > 0 && !quiet && !json {
-        eprintln!(
+        stderr!(
             "skipped {} already whole (--resume)",
             plural(stats.skipped as usize, "frame")
         );
@@ -309,7 +309,7 @@ fn report(args: &Args, job: &batch::Job<'_>, stats: &batch::Stats, shard_text: &
 fn print_perf(stats: &batch::Stats) {
     let per = |d: std::time::Duration| d.as_secs_f64() * 1000.0 / f64::from(stats.frames);
     let s = stats.stages;
-    eprintln!(
+    stderr!(
         "per frame, one thread: evaluate {:.2} ms, raster {:.2} ms, encode {:.2} ms, write {:.2} ms",
         per(s.evaluate),
         per(s.raster),
@@ -317,7 +317,7 @@ fn print_perf(stats: &batch::Stats) {
         per(s.write)
     );
     if let Some(peak) = batch::peak_memory() {
-        eprintln!("peak memory {:.1} MiB", peak as f64 / f64::from(1 << 20));
+        stderr!("peak memory {:.1} MiB", peak as f64 / f64::from(1 << 20));
     }
 }
 
@@ -362,7 +362,7 @@ fn interrupted(stats: &batch::Stats, signal: usize, json: bool) -> ExitCode {
     if json {
         summary_line(stats, &None, "interrupted");
     }
-    eprintln!(
+    stderr!(
         "interrupted by {name}: {} written ({} already whole); finish with:\n  {}",
         plural(stats.frames as usize, "frame"),
         stats.skipped,

@@ -71,7 +71,7 @@ pub fn load(path: &Path, quiet: bool, consequence: &str) -> Result<Loaded, ExitC
 /// [`load`], with the exit status as a number (for commands that weigh several files).
 pub fn load_status(path: &Path, quiet: bool, consequence: &str) -> Result<Loaded, u8> {
     let checked = inbetween::check_file_allowing(&FileLoader, path, allowed()).map_err(|e| {
-        eprintln!("error: {e}");
+        stderr!("error: {e}");
         EXIT_USAGE
     })?;
     print_diagnostics(&checked, quiet);
@@ -84,7 +84,7 @@ pub fn load_status(path: &Path, quiet: bool, consequence: &str) -> Result<Loaded
     } = checked;
     let Some(sheet) = sheet else {
         let errors = diag::error_count(&diagnostics);
-        eprintln!("{}: {}{consequence}", path.display(), plural(errors, "error"));
+        stderr!("{}: {}{consequence}", path.display(), plural(errors, "error"));
         return Err(EXIT_SCENE);
     };
     Ok(Loaded { sheet, sources, files })
@@ -114,7 +114,7 @@ pub fn emit_diagnostics(sources: &diag::Sources, diagnostics: &[diag::Diagnostic
 
 /// Reports bad usage.
 pub fn usage(message: &str) -> ExitCode {
-    eprintln!("error: {message}");
+    stderr!("error: {message}");
     ExitCode::from(EXIT_USAGE)
 }
 
@@ -124,7 +124,7 @@ pub fn output_failed(message: &dyn std::fmt::Display) -> ExitCode {
     if closed_stdout().is_some_and(|closed| closed == message.to_string()) {
         return ExitCode::from(EXIT_CLOSED);
     }
-    eprintln!("error: {message}");
+    stderr!("error: {message}");
     ExitCode::from(EXIT_OUTPUT)
 }
 
@@ -154,7 +154,7 @@ pub fn stdout_failed(e: &std::io::Error) -> u8 {
     if e.kind() == ErrorKind::BrokenPipe {
         return EXIT_CLOSED;
     }
-    eprintln!("error: cannot write standard output: {e}");
+    stderr!("error: cannot write standard output: {e}");
     EXIT_OUTPUT
 }
 
@@ -181,7 +181,7 @@ impl Log {
             && self.open.swap(false, Ordering::Relaxed)
             && e.kind() != ErrorKind::BrokenPipe
         {
-            eprintln!("error: cannot write standard output: {e}; the log ends here");
+            stderr!("error: cannot write standard output: {e}; the log ends here");
         }
     }
 }

@@ -48,7 +48,7 @@ pub fn run(args: Args) -> ExitCode {
     match export::write_image(&args.output, &image) {
         Ok(()) => {
             if !quiet {
-                eprintln!(
+                stderr!(
                     "wrote a contact sheet of {} to {}",
                     plural(list.len(), "thumbnail"),
                     args.output.display()

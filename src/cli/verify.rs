@@ -84,7 +84,7 @@ pub fn run(args: Args) -> ExitCode {
         match file {
             Ok(path) => scenes.push(path),
             Err(no_match) => {
-                eprintln!("error: {}", no_match.message);
+                stderr!("error: {}", no_match.message);
                 scene_errors += 1;
             }
         }
@@ -134,7 +134,7 @@ fn clashes(scenes: &[PathBuf], golden: &Path) -> BTreeSet<String> {
     let mut clashes = BTreeSet::new();
     for (i, a) in scenes.iter().enumerate() {
         if let Some(b) = scenes[..i].iter().find(|b| name_of(b) == name_of(a) && *b != a) {
-            eprintln!(
+            stderr!(
                 "error: `{}` and `{}` both verify against `{}`; verify them in separate runs with separate \
                  --golden folders, or rename one",
                 b.display(),
@@ -178,7 +178,7 @@ fn verify_scene(
         && !args.update
         && let Some(similar) = verify::similar_folder(&args.golden, &name)
     {
-        eprintln!(
+        stderr!(
             "note: {} has no folder `{name}`; was the scene called `{similar}`?",
             args.golden.display()
         );
@@ -217,7 +217,7 @@ fn frames(args: &Args, scene: &Path, sheet: &Sheet, shard: Option<Shard>) -> Res
         Some(spec) => match spec.resolve(sheet.film.frames) {
             Ok(set) => (set, false),
             Err(e) => {
-                eprintln!("error: {}: {e}", scene.display());
+                stderr!("error: {}: {e}", scene.display());
                 return Err(Failed::Scene);
             }
         },
@@ -232,14 +232,14 @@ fn frames(args: &Args, scene: &Path, sheet: &Sheet, shard: Option<Shard>) -> Res
         return Ok(None);
     }
     if list.is_empty() {
-        eprintln!(
+        stderr!(
             "error: {} has no `verify` frames; add `verify 0 12` to its film header or pass --frames",
             scene.display()
         );
         return Err(Failed::Scene);
     }
     if let Some(bad) = set.past(sheet.film.frames) {
-        eprintln!(
+        stderr!(
             "error: frame {bad} is past the end of {}, which has frames 0..{}",
             scene.display(),
             sheet.film.frames

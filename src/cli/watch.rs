@@ -84,7 +84,7 @@ pub fn run(args: Args) -> ExitCode {
     let mut status: ExitCode;
     let quiet = args.quiet.quiet;
     if !quiet {
-        eprintln!("watching {} (Ctrl-C to stop)", scene.display());
+        stderr!("watching {} (Ctrl-C to stop)", scene.display());
     }
     loop {
         let mut now = snapshot(&files);
@@ -97,7 +97,7 @@ pub fn run(args: Args) -> ExitCode {
                 Err(code) => {
                     status = code;
                     if !quiet {
-                        eprintln!("waiting for the scene to be fixed…");
+                        stderr!("waiting for the scene to be fixed…");
                     }
                 }
                 Ok(loaded) => {
@@ -156,7 +156,7 @@ fn build(args: &Args, pattern: Option<&FramePattern>, scene: &Loaded, stamp: Ins
     match outcome {
         Ok(()) => {
             if !args.quiet.quiet {
-                eprintln!(
+                stderr!(
                     "rendered {} in {:.2} s to {output}",
                     plural(count, "frame"),
                     stamp.elapsed().as_secs_f64()
