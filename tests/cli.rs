@@ -402,3 +402,192 @@ fn render_fits_its_workers_to_the_memory_available() {
         }
     }
 }
+
+#[test]
+fn fmt_says_a_glob_that_matches_nothing_and_formats_the_other_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(dir.path(), "messy.dope", &GOOD.replace("  key 11", "\n     key 11"));
+    let none = dir.path().join("nomatch/*.dope");
+    let o = run(&["fmt", none.to_str().unwrap(), &s]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let folder = dir.path().display().to_string();
+    insta::assert_snapshot!("fmt_glob_matching_nothing", stderr(&o).replace(&folder, "[DIR]"));
+    let formatted = std::fs::read_to_string(&s).unwrap();
+    assert!(
+        !formatted.contains("\n     key 11"),
+        "the other file is formatted: {formatted}"
+    );
+}
+
+#[test]
+fn a_closed_stdout_ends_a_command_quietly_without_a_panic() {
+    // Each runs with its standard output a pipe whose reader is gone (as `| head` leaves it).
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(dir.path(), "good.dope", GOOD);
+    let messy = scene(dir.path(), "messy.dope", &GOOD.replace("  key 11", "\n     key 11"));
+    for args in [
+        &["check", &s, &s][..],
+        &["check", "--message-format", "json", &s],
+        &["fmt", "--check", &messy],
+        &["fmt", "-"],
+        &["eval", &s, "--frame", "3"],
+        &["completions", "bash"],
+        &["man", "render"],
+        &[
+            "motion",
+            "export",
+            "scenes/motions/wave_source.dope",
+            "--control",
+            "wave",
+            "-o",
+            "-",
+        ],
+    ] {
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let mut child = bin()
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .stdin(std::process::Stdio::piped())
+            .stdout(writer)
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        if let Some(mut stdin) = child.stdin.take() {
+            use std::io::Write;
+            let _ = stdin.write_all(GOOD.as_bytes());
+        }
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(141), "{args:?}: {}", stderr(&o));
+        assert_eq!(stderr(&o), "", "{args:?}");
+    }
+}
+
+#[test]
+fn a_full_stdout_is_said_and_exits_3() {
+    if !Path::new("/dev/full").exists() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(dir.path(), "good.dope", GOOD);
+    let full = std::fs::File::create("/dev/full").unwrap();
+    let o = bin().args(["check", &s]).stdout(full).output().unwrap();
+    assert_eq!(o.status.code(), Some(3));
+    insta::assert_snapshot!("check_to_a_full_device", stderr(&o));
+}
+
+#[test]
+fn fmt_and_motion_export_say_what_they_did_in_the_singular_for_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = scene(dir.path(), "good.dope", GOOD);
+    let messy = scene(dir.path(), "messy.dope", &GOOD.replace("  key 11", "\n     key 11"));
+    let folder = dir.path().display().to_string();
+    let said = |o: &Output| stderr(o).replace(&folder, "[DIR]");
+    assert_eq!(run(&["fmt", &good]).status.code(), Some(0), "GOOD laid out canonically");
+    let o = run(&["fmt", "--check", &good, &messy]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(String::from_utf8_lossy(&o.stdout).trim(), messy, "the list, as before");
+    insta::assert_snapshot!("fmt_check_summary", said(&o));
+    let o = run(&["fmt", &good, &messy]);
+    assert_eq!(o.status.code(), Some(0));
+    insta::assert_snapshot!("fmt_summary", said(&o));
+    let o = run(&["fmt", &good, &messy]);
+    insta::assert_snapshot!("fmt_summary_nothing_to_do", said(&o));
+
+    let out = dir.path().join("wave.motion");
+    let o = run(&[
+        "motion",
+        "export",
+        "scenes/motions/wave_source.dope",
+        "--control",
+        "wave",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    insta::assert_snapshot!("motion_export_summary", said(&o));
+
+    // One frame, one thread.
+    let one = scene(
+        dir.path(),
+        "one.dope",
+        &GOOD.replace("frames 12", "frames 1").replace("  key 11 b", ""),
+    );
+    let o = run(&["check", &one]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let ok = String::from_utf8_lossy(&o.stdout).replace(&folder, "[DIR]");
+    insta::assert_snapshot!("check_one_frame", ok);
+    let o = run(&["render", &one, "-o", &format!("{folder}/f.png"), "-j", "1"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("wrote 1 frame in ") && stderr(&o).contains("/s, 1 thread) to "),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn quiet_leaves_nothing_but_errors_on_every_command_that_says_what_it_did() {
+    let dir = tempfile::tempdir().unwrap();
+    let warned = format!("{GOOD}drawing spare {{ stroke (0,0) (9,9) }}\n");
+    let s = scene(dir.path(), "warned.dope", &warned.replace("  key 11", "\n     key 11"));
+    let out = |name: &str| dir.path().join(name).display().to_string();
+    let wave = "scenes/motions/wave_source.dope";
+    for args in [
+        vec!["check", "-q", &s],
+        vec!["fmt", "-q", &s],
+        vec!["onion", "-q", &s, "-o", &out("onion.png")],
+        vec!["sheet", "-q", &s, "-o", &out("sheet.png")],
+        vec!["render", "-q", &s, "-o", &out("f_####.png")],
+        vec![
+            "motion",
+            "export",
+            "-q",
+            wave,
+            "--control",
+            "wave",
+            "-o",
+            &out("w.motion"),
+        ],
+        vec!["new", "-q", &out("shot")],
+        vec![
+            "watch",
+            "-q",
+            &s,
+            "-o",
+            &out("w_####.png"),
+            "--frames",
+            "0",
+            "--exit-after",
+            "1",
+        ],
+    ] {
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        assert_eq!((stderr(&o), o.stdout.len()), (String::new(), 0), "{args:?}");
+    }
+    assert!(dir.path().join("onion.png").exists() && dir.path().join("shot.dope").exists());
+    // An error is still said.
+    let o = run(&["check", "-q", &scene(dir.path(), "bad.dope", BAD)]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("error"), "{}", stderr(&o));
+}
+
+#[test]
+fn a_closed_stderr_loses_the_messages_not_the_exit_status() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = scene(dir.path(), "good.dope", GOOD);
+    let bad = scene(dir.path(), "bad.dope", BAD);
+    let pattern = dir.path().join("f_####.png").display().to_string();
+    for (args, code) in [
+        (vec!["render", good.as_str(), "-o", &pattern], 0),
+        (vec!["check", &bad], 1),
+        (vec!["check", "nomatch/*.dope"], 2),
+    ] {
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let o = bin().args(&args).stderr(writer).output().unwrap();
+        assert_eq!(o.status.code(), Some(code), "no panic: {args:?}");
+    }
+    assert_eq!(files(dir.path()).iter().filter(|f| f.starts_with("f_")).count(), 12);
+}

@@ -1,11 +1,13 @@
 //! `inbetween fmt`: rewrite scenes in the canonical layout (`syntax::format`), or with `--check` only
 //! list the ones that would change, for CI.
 
-use super::args::expand;
-use super::scene::{EXIT_OUTPUT, EXIT_SCENE, EXIT_USAGE, emit_diagnostics, output_failed, plural, usage};
+use super::args::{Quiet, Scenes};
+use super::scene::{
+    EXIT_OUTPUT, EXIT_SCENE, EXIT_USAGE, emit_diagnostics, output_failed, plural, say, stdout_failed, usage,
+};
 use inbetween::diag::{FileId, Sources};
 use inbetween::{FileLoader, Loader};
-use std::io::Read;
+use std::io::{Read, Write};
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -13,42 +15,75 @@ use std::process::ExitCode;
 #[derive(clap::Args)]
 #[command(after_help = "`-` reads a scene on stdin and writes it formatted to stdout.\n\n\
     Exit status: 0 done (with --check: every file is formatted), 1 with --check a file would change, \
-    or a scene has syntax errors (it is left as it is), 2 bad usage or an unreadable file, \
-    3 a file could not be written.")]
+    or a scene has syntax errors (it is left as it is), 2 bad usage, an unreadable file or a glob that \
+    matches none, \
+    3 a file could not be written, 141 the reader of standard output closed it (`| head`; nothing is \
+    said).")]
 pub struct Args {
-    /// The scene files (.dope); globs like `scenes/*.dope` are expanded
-    #[arg(required = true, value_name = "SCENE")]
-    scenes: Vec<String>,
+    #[command(flatten)]
+    scenes: Scenes,
     /// Change nothing: list the files whose layout would change and exit 1 if there are any
     #[arg(long)]
     check: bool,
+    #[command(flatten)]
+    quiet: Quiet,
 }
 
 pub fn run(args: Args) -> ExitCode {
-    if args.scenes.iter().any(|s| s == "-") {
-        if args.scenes.len() > 1 {
+    let scenes = &args.scenes.scenes;
+    if scenes.iter().any(|s| s.as_os_str() == "-") {
+        if scenes.len() > 1 {
             return usage("`-` (stdin) cannot be mixed with files");
         }
         return stdin(args.check);
     }
-    let paths = match expand(&args.scenes) {
-        Ok(p) => p,
-        Err(e) => return usage(&e),
-    };
-    let mut code = 0;
-    for path in &paths {
-        code = code.max(one(path, args.check));
+    let (mut code, mut tally) = (0, Tally::default());
+    for file in args.scenes.files() {
+        code = code.max(match file {
+            Ok(path) => match one(&path, args.check, &mut tally) {
+                Ok(code) => code,
+                Err(e) => return ExitCode::from(stdout_failed(&e)),
+            },
+            Err(no_match) => {
+                stderr!("error: {}", no_match.message);
+                EXIT_USAGE
+            }
+        });
+    }
+    if !args.quiet.quiet {
+        tally.say(args.check);
     }
     ExitCode::from(code)
 }
 
-/// Formats one file; returns its exit status.
-fn one(path: &Path, check: bool) -> u8 {
+/// How many files were already formatted and how many changed (or, with `--check`, would).
+#[derive(Default)]
+struct Tally {
+    same: usize,
+    changed: usize,
+}
+
+impl Tally {
+    /// The line that ends a run, on stderr; none where no file could be formatted (each said why).
+    fn say(&self, check: bool) {
+        let changed = plural(self.changed, "file");
+        match (self.changed, self.same, check) {
+            (0, 0, _) => {}
+            (0, same, _) => stderr!("{} already formatted", plural(same, "file")),
+            (_, same, true) => stderr!("{changed} would be reformatted, {same} already formatted"),
+            (_, same, false) => stderr!("reformatted {changed}, {same} already formatted"),
+        }
+    }
+}
+
+/// Formats one file, counted in `tally`; returns its exit status, or `Err` where standard output
+/// cannot be written.
+fn one(path: &Path, check: bool, tally: &mut Tally) -> std::io::Result<u8> {
     let bytes = match FileLoader.load(path) {
         Ok(t) => t,
         Err(e) => {
-            eprintln!("error: cannot read `{}`: {e}", path.display());
-            return EXIT_USAGE;
+            stderr!("error: cannot read `{}`: {e}", path.display());
+            return Ok(EXIT_USAGE);
         }
     };
     // A file that is not UTF-8 gets `check`'s diagnostic at its first bad byte; it is left as it is.
@@ -56,25 +91,30 @@ fn one(path: &Path, check: bool) -> u8 {
         if let Ok(checked) = inbetween::check_file(&FileLoader, path) {
             emit_diagnostics(&checked.sources, &checked.diagnostics, false);
         }
-        eprintln!("{}: not formatted", path.display());
-        return EXIT_SCENE;
+        stderr!("{}: not formatted", path.display());
+        return Ok(EXIT_SCENE);
     };
     let formatted = match formatted(&path.display().to_string(), &text) {
         Ok(f) => f,
-        Err(()) => return EXIT_SCENE,
+        Err(()) => return Ok(EXIT_SCENE),
     };
     if formatted == text {
-        return 0;
+        tally.same += 1;
+        return Ok(0);
     }
     if check {
-        println!("{}", path.display());
-        return EXIT_SCENE;
+        tally.changed += 1;
+        say(format_args!("{}", path.display()))?;
+        return Ok(EXIT_SCENE);
     }
     match inbetween::export::write_file(path, formatted.as_bytes(), false) {
-        Ok(()) => 0,
+        Ok(()) => {
+            tally.changed += 1;
+            Ok(0)
+        }
         Err(e) => {
             output_failed(&e);
-            EXIT_OUTPUT
+            Ok(EXIT_OUTPUT)
         }
     }
 }
@@ -88,8 +128,11 @@ fn stdin(check: bool) -> ExitCode {
         Err(()) => ExitCode::from(EXIT_SCENE),
         Ok(f) if check => ExitCode::from(if f == text { 0 } else { EXIT_SCENE }),
         Ok(f) => {
-            print!("{f}");
-            ExitCode::SUCCESS
+            let mut out = std::io::stdout().lock();
+            match out.write_all(f.as_bytes()).and_then(|()| out.flush()) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => ExitCode::from(stdout_failed(&e)),
+            }
         }
     }
 }
@@ -100,6 +143,6 @@ fn formatted(name: &str, text: &str) -> Result<String, ()> {
         let mut sources = Sources::new();
         sources.add(name, text);
         emit_diagnostics(&sources, &diagnostics, false);
-        eprintln!("{name}: not formatted, {}", plural(diagnostics.len(), "syntax error"));
+        stderr!("{name}: not formatted, {}", plural(diagnostics.len(), "syntax error"));
     })
 }

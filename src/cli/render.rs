@@ -1,7 +1,7 @@
 //! `inbetween render`: frames of a scene to numbered PNG, EXR or SVG files.
 
 use super::args::{Cels, Quiet, SceneFrames, Words, Workers};
-use super::scene::{Loaded, open, output_failed, plural, progress, usage};
+use super::scene::{Loaded, Log, open, output_failed, plural, progress, usage};
 use inbetween::batch::{self, Farm, ShardSpec, Written};
 use inbetween::export::{self, ExrCompression, Format, FramePattern, PngCompression};
 use inbetween::paint::Pass;
@@ -13,7 +13,11 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// Render frames of a scene to numbered image files
 #[derive(clap::Args)]
-#[command(after_help = "Exit status: 0 success, 1 the scene has errors, 2 bad usage, 3 frames could not be written.")]
+#[command(
+    after_help = "Exit status: 0 success, 1 the scene has errors, 2 bad usage, 3 frames could not be written, \
+    141 with `-o -` the reader of standard output closed it (`| head`; nothing is said).\n\n\
+    With --log-format json, a reader that closes standard output ends the log lines, not the render."
+)]
 pub struct Args {
     /// Output file pattern: `####` (one `#` per digit) or `%04d` is replaced by the zero-padded frame
     /// number, e.g. `out/shot_####.png`; `.png`, `.exr` (OpenEXR, linear, half floats, ZIP) or `.svg`
@@ -93,6 +97,9 @@ enum LogFormat {
     Text,
     Json,
 }
+
+/// The JSON log lines: a reader that closes standard output ends them, not the render.
+static LOG: Log = Log::new();
 
 pub fn run(args: Args) -> ExitCode {
     render(&args).unwrap_or_else(|code| code)
@@ -244,7 +251,7 @@ fn fit_workers(job: &mut batch::Job<'_>, quiet: bool, bar: &ProgressBar) -> Resu
         Ok(Some((threads, note))) => {
             job.threads = Some(threads);
             if !quiet {
-                bar.suspend(|| eprintln!("{note}"));
+                bar.suspend(|| stderr!("{note}"));
             }
             Ok(())
         }
@@ -265,7 +272,7 @@ fn report(args: &Args, job: &batch::Job<'_>, stats: &batch::Stats, shard_text: &
     }
     let past = batch::frames_past_the_film(job);
     if !past.is_empty() && !quiet {
-        eprintln!(
+        stderr!(
             "warning: {} in `{}` {} past this film's last frame {} (left by an older, longer render?): frames {}",
             plural(past.len(), "file"),
             job.pattern.as_str(),
@@ -275,20 +282,20 @@ fn report(args: &Args, job: &batch::Job<'_>, stats: &batch::Stats, shard_text: &
         );
     }
     if shard_text.is_some() && stats.frames + stats.skipped == 0 && !quiet {
-        eprintln!("shard {} has no frames to render", shard_text.as_deref().unwrap_or(""));
+        stderr!("shard {} has no frames to render", shard_text.as_deref().unwrap_or(""));
     }
     if !quiet && !json && !writes_stdout(args) {
-        eprintln!(
-            "wrote {} in {:.2} s ({:.1} frames/s, {} threads) to {}",
+        stderr!(
+            "wrote {} in {:.2} s ({:.1} frames/s, {}) to {}",
             plural(stats.frames as usize, "frame"),
             stats.elapsed.as_secs_f64(),
             stats.frames_per_second(),
-            stats.threads,
+            plural(stats.threads, "thread"),
             args.output
         );
     }
     if stats.skipped > 0 && !quiet && !json {
-        eprintln!(
+        stderr!(
             "skipped {} already whole (--resume)",
             plural(stats.skipped as usize, "frame")
         );
@@ -302,7 +309,7 @@ fn report(args: &Args, job: &batch::Job<'_>, stats: &batch::Stats, shard_text: &
 fn print_perf(stats: &batch::Stats) {
     let per = |d: std::time::Duration| d.as_secs_f64() * 1000.0 / f64::from(stats.frames);
     let s = stats.stages;
-    eprintln!(
+    stderr!(
         "per frame, one thread: evaluate {:.2} ms, raster {:.2} ms, encode {:.2} ms, write {:.2} ms",
         per(s.evaluate),
         per(s.raster),
@@ -310,7 +317,7 @@ fn print_perf(stats: &batch::Stats) {
         per(s.write)
     );
     if let Some(peak) = batch::peak_memory() {
-        eprintln!("peak memory {:.1} MiB", peak as f64 / f64::from(1 << 20));
+        stderr!("peak memory {:.1} MiB", peak as f64 / f64::from(1 << 20));
     }
 }
 
@@ -324,7 +331,7 @@ fn frame_line(w: &Written<'_>, shard: &Option<String>) {
         "milliseconds": (w.elapsed.as_secs_f64() * 1000.0 * 1000.0).round() / 1000.0,
         "shard": shard,
     });
-    println!("{line}");
+    LOG.line(format_args!("{line}"));
 }
 
 /// SIGINT and SIGTERM set `signal` (to the signal's number) so that no new frame starts; a second one
@@ -355,7 +362,7 @@ fn interrupted(stats: &batch::Stats, signal: usize, json: bool) -> ExitCode {
     if json {
         summary_line(stats, &None, "interrupted");
     }
-    eprintln!(
+    stderr!(
         "interrupted by {name}: {} written ({} already whole); finish with:\n  {}",
         plural(stats.frames as usize, "frame"),
         stats.skipped,
@@ -375,7 +382,7 @@ fn summary_line(stats: &batch::Stats, shard: &Option<String>, event: &str) {
         "threads": stats.threads,
         "shard": shard,
     });
-    println!("{line}");
+    LOG.line(format_args!("{line}"));
 }
 
 /// A word quoted for a POSIX shell when it needs to be.

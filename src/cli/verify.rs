@@ -1,7 +1,7 @@
 //! `inbetween verify`: chosen frames against golden references, with HTML and JUnit reports.
 
-use super::args::{Quiet, Workers, parse_unit};
-use super::scene::{EXIT_SCENE, EXIT_USAGE, load, output_failed, usage};
+use super::args::{Quiet, Scenes, Workers, parse_unit};
+use super::scene::{EXIT_SCENE, EXIT_USAGE, Log, load, output_failed, usage};
 use inbetween::batch::{self, FrameSet, FrameSpec, Shard, ShardSpec, VerifyJob};
 use inbetween::model::Sheet;
 use inbetween::verify::FrameResult;
@@ -19,14 +19,13 @@ use std::process::ExitCode;
         Pixels are compared after un-premultiplying alpha; a failing frame writes expected | diff | actual \
         to `--diff-dir`.",
     after_help = "Exit status: 0 every frame passes, 1 a frame differs or a golden is missing or stale, \
-        2 bad usage or a scene with errors.\n\nExamples:\n  inbetween verify scenes/*.dope --golden golden\n  \
+        2 bad usage, a scene with errors or a glob that matches none.\n\nExamples:\n  inbetween verify scenes/*.dope --golden golden\n  \
         inbetween verify scenes/ball.dope --golden golden --frames 0,12..16 --report report.html --junit junit.xml\n  \
         inbetween verify scenes/*.dope --golden golden --update     # bless: write the references anew"
 )]
 pub struct Args {
-    /// The scene files (.dope)
-    #[arg(required = true)]
-    scenes: Vec<PathBuf>,
+    #[command(flatten)]
+    scenes: Scenes,
     /// The folder of golden references: `DIR/<scene>/<frame>.png`
     #[arg(long, value_name = "DIR")]
     golden: PathBuf,
@@ -71,15 +70,28 @@ pub struct Args {
     quiet: Quiet,
 }
 
+/// The results and the summary, on standard output; a reader that closes it ends them, not the run.
+static LOG: Log = Log::new();
+
 pub fn run(args: Args) -> ExitCode {
     let shard = match args.shard.map(ShardSpec::resolve_from_env).transpose() {
         Ok(s) => s,
         Err(e) => return usage(&e),
     };
-    let clashes = clashes(&args);
-    let mut results = Vec::new();
     let mut scene_errors = 0;
-    for scene in &args.scenes {
+    let mut scenes = Vec::new();
+    for file in args.scenes.files() {
+        match file {
+            Ok(path) => scenes.push(path),
+            Err(no_match) => {
+                stderr!("error: {}", no_match.message);
+                scene_errors += 1;
+            }
+        }
+    }
+    let clashes = clashes(&scenes, &args.golden);
+    let mut results = Vec::new();
+    for scene in &scenes {
         match verify_scene(&args, scene, shard, &clashes) {
             Ok(scene_results) => results.extend(scene_results),
             Err(Failed::Scene) => scene_errors += 1,
@@ -96,7 +108,9 @@ pub fn run(args: Args) -> ExitCode {
             return output_failed(&e);
         }
     }
-    println!("verify: {}", verify::summary(&results));
+    if !args.quiet.quiet {
+        LOG.line(format_args!("verify: {}", verify::summary(&results)));
+    }
     if scene_errors > 0 {
         ExitCode::from(EXIT_USAGE)
     } else if results.iter().all(|r| r.verdict.passed()) {
@@ -116,16 +130,16 @@ fn name_of(scene: &Path) -> String {
 /// The names of scenes that share their name with another scene (said): goldens are keyed by the
 /// scene's file name, so two of one name would share a folder, and `--update` would write one's
 /// references over the other's.
-fn clashes(args: &Args) -> BTreeSet<String> {
+fn clashes(scenes: &[PathBuf], golden: &Path) -> BTreeSet<String> {
     let mut clashes = BTreeSet::new();
-    for (i, a) in args.scenes.iter().enumerate() {
-        if let Some(b) = args.scenes[..i].iter().find(|b| name_of(b) == name_of(a) && *b != a) {
-            eprintln!(
+    for (i, a) in scenes.iter().enumerate() {
+        if let Some(b) = scenes[..i].iter().find(|b| name_of(b) == name_of(a) && *b != a) {
+            stderr!(
                 "error: `{}` and `{}` both verify against `{}`; verify them in separate runs with separate \
                  --golden folders, or rename one",
                 b.display(),
                 a.display(),
-                args.golden.join(name_of(a)).display()
+                golden.join(name_of(a)).display()
             );
             clashes.insert(name_of(a));
         }
@@ -164,7 +178,7 @@ fn verify_scene(
         && !args.update
         && let Some(similar) = verify::similar_folder(&args.golden, &name)
     {
-        eprintln!(
+        stderr!(
             "note: {} has no folder `{name}`; was the scene called `{similar}`?",
             args.golden.display()
         );
@@ -190,7 +204,7 @@ fn verify_scene(
     let results = batch::verify(&job).map_err(|e| Failed::Output(output_failed(&e)))?;
     for r in &results {
         if !args.quiet.quiet || !r.verdict.passed() {
-            println!("{}", verify::describe(r));
+            LOG.line(format_args!("{}", verify::describe(r)));
         }
     }
     Ok(results)
@@ -203,7 +217,7 @@ fn frames(args: &Args, scene: &Path, sheet: &Sheet, shard: Option<Shard>) -> Res
         Some(spec) => match spec.resolve(sheet.film.frames) {
             Ok(set) => (set, false),
             Err(e) => {
-                eprintln!("error: {}: {e}", scene.display());
+                stderr!("error: {}: {e}", scene.display());
                 return Err(Failed::Scene);
             }
         },
@@ -218,14 +232,14 @@ fn frames(args: &Args, scene: &Path, sheet: &Sheet, shard: Option<Shard>) -> Res
         return Ok(None);
     }
     if list.is_empty() {
-        eprintln!(
+        stderr!(
             "error: {} has no `verify` frames; add `verify 0 12` to its film header or pass --frames",
             scene.display()
         );
         return Err(Failed::Scene);
     }
     if let Some(bad) = set.past(sheet.film.frames) {
-        eprintln!(
+        stderr!(
             "error: frame {bad} is past the end of {}, which has frames 0..{}",
             scene.display(),
             sheet.film.frames
