@@ -266,6 +266,16 @@ fn floor_char_boundary(text: &str, offset: usize) -> usize {
 }
 
 /// Counts errors (not warnings) in a list.
+/// `1 bone`, `3 bones`: a count and its noun, for every message that counts (diagnostics, hover,
+/// the command line's summaries).
+pub fn plural(n: usize, word: &str) -> String {
+    if n == 1 {
+        format!("1 {word}")
+    } else {
+        format!("{n} {word}s")
+    }
+}
+
 pub fn error_count(diagnostics: &[Diagnostic]) -> usize {
     diagnostics.iter().filter(|d| d.is_error()).count()
 }

@@ -198,10 +198,4 @@ pub fn progress(len: u64, quiet: bool) -> ProgressBar {
     bar
 }
 
-pub fn plural(n: usize, word: &str) -> String {
-    if n == 1 {
-        format!("1 {word}")
-    } else {
-        format!("{n} {word}s")
-    }
-}
+pub use inbetween::diag::plural;

@@ -5,7 +5,7 @@
 use super::Resolver;
 use super::skeleton::{Pose, Skeletons, describe_shape, shape_difference};
 use super::timeline::{Event, Expanded};
-use crate::diag::{Diagnostic, Span};
+use crate::diag::{Diagnostic, Span, plural};
 use crate::geom::motion::{Apply, apply, blend};
 use crate::model::{Attach, BoneMotion, Motion, MotionKey, PieceMotion};
 use crate::syntax::{BlendAst, ControlAst, MotionAst, MotionUseAst, NodeRef, Spanned};
@@ -228,12 +228,12 @@ impl Resolver {
                     self.error(
                         p.span,
                         format!(
-                            "piece {} of this control frame has {} bones but `nodes` gives it {bones}",
+                            "piece {} of this control frame has {} but `nodes` gives it {bones}",
                             i + 1,
-                            p.bones.len()
+                            plural(p.bones.len(), "bone")
                         ),
                     )
-                    .label(format!("{n} nodes are {bones} bones"))
+                    .label(format!("{} are {}", plural(*n as usize, "node"), plural(bones, "bone")))
                     .related_to(m.nodes[i].0.span, "its node count");
                     ok = false;
                     continue;
