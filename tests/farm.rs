@@ -287,11 +287,14 @@ fn output_paths_are_respected() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
     assert!(std::fs::read_to_string(&target).unwrap().starts_with("<svg"));
-    // A device or a folder is refused, and left as it is.
-    for path in ["/dev/full", &dir.path().display().to_string()] {
+    // A device is written directly (this one is always full); a folder is refused, and left as it is.
+    for (path, says) in [
+        ("/dev/full", "No space left on device"),
+        (&dir.path().display().to_string(), "it is a folder"),
+    ] {
         let o = run(&["eval", &scene, "--frame", "3", "--svg", path]);
         assert_eq!(o.status.code(), Some(3), "{path}: {}", stderr(&o));
-        assert!(stderr(&o).contains("writes only regular files"), "{}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{}", stderr(&o));
     }
     assert!(
         Path::new("/dev/full")
@@ -411,4 +414,101 @@ fn verify_checks_one_shard_of_the_frames() {
         checked.push(text.lines().filter(|l| l.starts_with("pass")).count());
     }
     assert_eq!(checked, [1, 2], "the scene's 3 verify frames split 1 + 2");
+}
+
+/// Runs `inbetween` with its standard output on `stdout`.
+fn run_to(args: &[&str], stdout: Stdio) -> Output {
+    bin().args(args).stdout(stdout).output().expect("run inbetween")
+}
+
+#[test]
+fn devices_pipes_and_descriptors_named_as_outputs_are_written_directly() {
+    use std::io::{Read, Seek};
+    let scene = reference();
+    let eval = |path: &str| run(&["eval", &scene, "--frame", "3", "--svg", path]);
+    // `/dev/null` takes the frame.
+    let o = eval("/dev/null");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // `/dev/stdout` behind a pipe is the pipe.
+    let o = eval("/dev/stdout");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(o.stdout.starts_with(b"<svg"), "{}", stderr(&o));
+    // `/dev/stdout` on a file: the reader of the open descriptor sees the frame, and the file stays.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.png");
+    let mut file = std::fs::OpenOptions::new()
+        .create_new(true)
+        .read(true)
+        .write(true)
+        .open(&out)
+        .unwrap();
+    let sheet = ["sheet", &scene, "--frames", "0..4", "-o", "/dev/stdout"];
+    let o = run_to(&sheet, Stdio::from(file.try_clone().unwrap()));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let mut seen = Vec::new();
+    file.rewind().unwrap();
+    file.read_to_end(&mut seen).unwrap();
+    assert!(
+        seen.starts_with(b"\x89PNG"),
+        "{} bytes through the descriptor",
+        seen.len()
+    );
+    assert_eq!(
+        std::fs::read(&out).unwrap(),
+        seen,
+        "the same file, not one renamed over it"
+    );
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary file");
+    // A FIFO is written, not replaced.
+    let fifo = dir.path().join("frame.svg");
+    let made = Command::new("mkfifo").arg(&fifo).status().expect("mkfifo");
+    assert!(made.success());
+    let (tx, rx) = std::sync::mpsc::channel();
+    let reading = fifo.clone();
+    std::thread::spawn(move || {
+        let mut text = String::new();
+        let _ = std::fs::File::open(&reading).and_then(|mut f| f.read_to_string(&mut text));
+        let _ = tx.send(text);
+    });
+    let o = eval(&fifo.display().to_string());
+    let text = rx.recv_timeout(Duration::from_secs(5)).unwrap_or_else(|_| {
+        // The render never opened the FIFO: let the reader go.
+        drop(std::fs::OpenOptions::new().write(true).open(&fifo));
+        rx.recv().unwrap_or_default()
+    });
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(text.starts_with("<svg"), "the reader got {} bytes", text.len());
+    assert!(std::fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo_like());
+}
+
+#[test]
+fn a_socket_or_a_folder_as_an_output_is_refused_suggesting_standard_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let at = dir.path().display().to_string();
+    let socket = dir.path().join("frame.svg");
+    let _listener = std::os::unix::net::UnixListener::bind(&socket).unwrap();
+    let mut said = String::new();
+    for path in [socket.display().to_string(), at.clone()] {
+        let o = run(&["eval", &reference(), "--frame", "3", "--svg", &path]);
+        assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+        said.push_str(&stderr(&o).replace(&at, "[dir]"));
+    }
+    insta::assert_snapshot!(said);
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "nothing written beside it"
+    );
+}
+
+/// `FileType::is_fifo`, spelled out so the test reads on any Unix.
+trait Fifo {
+    fn is_fifo_like(&self) -> bool;
+}
+
+impl Fifo for std::fs::FileType {
+    fn is_fifo_like(&self) -> bool {
+        use std::os::unix::fs::FileTypeExt;
+        self.is_fifo()
+    }
 }

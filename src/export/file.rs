@@ -3,8 +3,11 @@
 //!
 //! So a file is whole or absent whoever else writes the same name (two renders, shards of one film on a
 //! shared file system), and a failed write or rename leaves no temporary file behind. An output path that
-//! is a symbolic link is written through (the link stays, its target is replaced); an existing path that
-//! is not a regular file (a folder, a device, a FIFO, a socket) is refused. `-` is standard output.
+//! is a symbolic link is written through (the link stays, its target is replaced). A path that names one
+//! of this process's open descriptors (`/dev/stdout`, `/dev/fd/N`, `/proc/self/fd/N`), a character device
+//! (`/dev/null`) or a pipe (a FIFO) is written directly, as the user asked: there is no file to keep whole,
+//! and renaming over the path a descriptor was opened from would hide the frame from its reader. Any other
+//! path that is not a regular file (a folder, a socket, a block device) is refused. `-` is standard output.
 
 use super::{ExportError, FramePattern, PngCompression, encode_png};
 use std::fs::{self, File, OpenOptions};
@@ -16,13 +19,49 @@ use tiny_skia::Pixmap;
 /// Temporary files made by this process so far, for unique names.
 static STAGED: AtomicU64 = AtomicU64::new(0);
 
-/// The name a path stands for: the file it is, or the file a symbolic link (chain) points to.
-fn destination(path: &Path) -> Result<PathBuf, ExportError> {
+/// What a path stands for.
+#[derive(Debug, PartialEq, Eq)]
+enum Destination {
+    /// A regular file, or a name not taken yet: written beside it and renamed onto it.
+    File(PathBuf),
+    /// One of this process's open descriptors, by number (`/dev/stdout` is 1), and a path that opens it.
+    Descriptor(u32, PathBuf),
+    /// A character device or a pipe: written directly.
+    Direct(PathBuf),
+}
+
+/// The descriptor of this process a path names: `/dev/stdout`, `/dev/stderr`, `/dev/fd/N`,
+/// `/proc/self/fd/N` or `/proc/PID/fd/N` with this process's id.
+fn descriptor(path: &Path) -> Option<u32> {
+    let text = path.to_str()?;
+    match text {
+        "/dev/stdin" => return Some(0),
+        "/dev/stdout" => return Some(1),
+        "/dev/stderr" => return Some(2),
+        _ => {}
+    }
+    let own = format!("/proc/{}/fd/", std::process::id());
+    ["/dev/fd/", "/proc/self/fd/", "/proc/thread-self/fd/", own.as_str()]
+        .iter()
+        .find_map(|prefix| text.strip_prefix(prefix))?
+        .parse()
+        .ok()
+}
+
+/// The name a path stands for: the file it is, or the file a symbolic link (chain) points to; a
+/// descriptor, device or pipe written directly; else why it cannot be written.
+fn destination(path: &Path) -> Result<Destination, ExportError> {
     let mut current = path.to_path_buf();
     // As the kernel does, give up on a chain of more than 40 links (a loop).
     for _ in 0..40 {
+        if let Some(fd) = descriptor(&current) {
+            // Opened by the process's own table on Linux, whatever the descriptor is (a pipe, a file).
+            let opens = PathBuf::from(format!("/proc/{}/fd/{fd}", std::process::id()));
+            let opens = if opens.exists() { opens } else { current };
+            return Ok(Destination::Descriptor(fd, opens));
+        }
         match fs::symlink_metadata(&current) {
-            Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(current),
+            Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Destination::File(current)),
             Err(e) => return Err(ExportError::at(path, e)),
             Ok(m) if m.file_type().is_symlink() => {
                 let target = fs::read_link(&current).map_err(|e| ExportError::at(path, e))?;
@@ -31,23 +70,41 @@ fn destination(path: &Path) -> Result<PathBuf, ExportError> {
                     _ => target,
                 };
             }
-            Ok(m) if m.is_file() => return Ok(current),
-            Ok(m) => {
-                let what = if m.is_dir() {
-                    "a folder"
-                } else {
-                    "not a regular file (a device, a FIFO or a socket)"
-                };
-                return Err(ExportError {
-                    path: path.to_path_buf(),
-                    message: format!("it is {what}; inbetween writes only regular files, and replaces none of these"),
-                });
-            }
+            Ok(m) if m.is_file() => return Ok(Destination::File(current)),
+            Ok(m) => return special(path, current, m.file_type()),
         }
     }
     Err(ExportError {
         path: path.to_path_buf(),
         message: "it is a loop of symbolic links".into(),
+    })
+}
+
+/// A path that is neither a regular file nor a link: a character device or a pipe is written directly,
+/// anything else refused.
+fn special(path: &Path, current: PathBuf, kind: fs::FileType) -> Result<Destination, ExportError> {
+    use std::os::unix::fs::FileTypeExt;
+    if kind.is_char_device() || kind.is_fifo() {
+        return Ok(Destination::Direct(current));
+    }
+    let message = if kind.is_dir() {
+        "it is a folder; name a file in it, or write `-` for standard output".to_string()
+    } else {
+        let what = if kind.is_socket() {
+            "a socket"
+        } else if kind.is_block_device() {
+            "a block device"
+        } else {
+            "neither a file, a device nor a pipe"
+        };
+        format!(
+            "it is {what}; inbetween writes regular files, character devices such as `/dev/null` and pipes, \
+             and replaces nothing else (write `-` for standard output)"
+        )
+    };
+    Err(ExportError {
+        path: path.to_path_buf(),
+        message,
     })
 }
 
@@ -61,13 +118,18 @@ pub struct Staged {
     part: PathBuf,
     fsync: bool,
     done: bool,
+    /// A descriptor, device or pipe written in place: `part` is the path itself, nothing is renamed.
+    direct: bool,
 }
 
 impl Staged {
     /// Reserves `.NAME.PID.N.part` beside the destination of `path` (created empty and exclusively),
-    /// and opens it for writing.
+    /// and opens it for writing. A descriptor, device or pipe is opened itself, and written in place.
     pub fn create(path: &Path, fsync: bool) -> Result<(Staged, File), ExportError> {
-        let target = destination(path)?;
+        let target = match destination(path)? {
+            Destination::File(target) => target,
+            Destination::Descriptor(_, opens) | Destination::Direct(opens) => return Staged::direct(path, opens),
+        };
         let name = target
             .file_name()
             .ok_or_else(|| ExportError {
@@ -89,6 +151,7 @@ impl Staged {
                         part,
                         fsync,
                         done: false,
+                        direct: false,
                     };
                     return Ok((staged, file));
                 }
@@ -99,6 +162,24 @@ impl Staged {
         }
     }
 
+    /// Opens a descriptor, device or pipe for writing in place (appending, should it be a file a
+    /// descriptor was opened on, so what was written through the descriptor stays).
+    fn direct(path: &Path, opens: PathBuf) -> Result<(Staged, File), ExportError> {
+        let file = OpenOptions::new()
+            .append(true)
+            .open(&opens)
+            .map_err(|e| ExportError::at(path, e))?;
+        let staged = Staged {
+            asked: path.to_path_buf(),
+            target: opens.clone(),
+            part: opens,
+            fsync: false,
+            done: false,
+            direct: true,
+        };
+        Ok((staged, file))
+    }
+
     /// The temporary file's path (for a writer that opens it itself, such as ffmpeg).
     pub fn part(&self) -> &Path {
         &self.part
@@ -106,6 +187,10 @@ impl Staged {
 
     /// Syncs the temporary file (when asked) and renames it onto the destination.
     pub fn commit(mut self) -> Result<(), ExportError> {
+        if self.direct {
+            self.done = true;
+            return Ok(());
+        }
         if self.fsync {
             File::open(&self.part)
                 .and_then(|f| f.sync_all())
@@ -125,7 +210,7 @@ impl Staged {
 
 impl Drop for Staged {
     fn drop(&mut self) {
-        if !self.done {
+        if !self.done && !self.direct {
             let _ = fs::remove_file(&self.part);
         }
     }
@@ -137,7 +222,8 @@ pub struct PartFile {
 }
 
 enum Out {
-    Stdout(io::Stdout),
+    /// Standard output, and the path that named it (for messages).
+    Stdout(io::Stdout, PathBuf),
     File(Staged, io::BufWriter<File>),
 }
 
@@ -148,10 +234,12 @@ impl PartFile {
     }
 
     /// Starts writing `path`, synced to disk before it is renamed into place when `fsync`.
+    /// `-` and a name of descriptor 1 (`/dev/stdout`) write standard output itself.
     pub fn create_with(path: &Path, fsync: bool) -> Result<PartFile, ExportError> {
-        if path == Path::new("-") {
+        let stdout = path == Path::new("-") || matches!(destination(path), Ok(Destination::Descriptor(1, _)));
+        if stdout {
             return Ok(PartFile {
-                out: Out::Stdout(io::stdout()),
+                out: Out::Stdout(io::stdout(), path.to_path_buf()),
             });
         }
         let (staged, file) = Staged::create(path, fsync)?;
@@ -163,7 +251,7 @@ impl PartFile {
     /// Flushes the file and renames it into place.
     pub fn commit(self) -> Result<(), ExportError> {
         match self.out {
-            Out::Stdout(mut s) => s.flush().map_err(|e| ExportError::at(Path::new("-"), e)),
+            Out::Stdout(mut s, asked) => s.flush().map_err(|e| ExportError::at(&asked, e)),
             Out::File(staged, writer) => {
                 let asked = staged.asked.clone();
                 drop(
@@ -180,14 +268,14 @@ impl PartFile {
 impl Write for PartFile {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
         match &mut self.out {
-            Out::Stdout(s) => s.write(buf),
+            Out::Stdout(s, _) => s.write(buf),
             Out::File(_, w) => w.write(buf),
         }
     }
 
     fn flush(&mut self) -> io::Result<()> {
         match &mut self.out {
-            Out::Stdout(s) => s.flush(),
+            Out::Stdout(s, _) => s.flush(),
             Out::File(_, w) => w.flush(),
         }
     }
@@ -265,15 +353,46 @@ mod tests {
     }
 
     #[test]
-    fn a_folder_or_device_is_refused_and_nothing_is_left() {
+    fn a_folder_or_socket_is_refused_and_nothing_is_left() {
         let dir = tempfile::tempdir().unwrap();
         let folder = dir.path().join("sub");
         fs::create_dir(&folder).unwrap();
         let e = write_file(&folder, b"x", false).unwrap_err();
-        assert!(e.to_string().contains("a folder"), "{e}");
-        let e = write_file(Path::new("/dev/null"), b"x", false).unwrap_err();
-        assert!(e.to_string().contains("not a regular file"), "{e}");
+        assert!(
+            e.to_string().contains("a folder") && e.to_string().contains("`-`"),
+            "{e}"
+        );
+        let socket = dir.path().join("s.png");
+        let _listener = std::os::unix::net::UnixListener::bind(&socket).unwrap();
+        let e = write_file(&socket, b"x", false).unwrap_err();
+        assert!(
+            e.to_string().contains("a socket") && e.to_string().contains("`-`"),
+            "{e}"
+        );
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 2, "no temporary file left");
+    }
+
+    #[test]
+    fn a_device_or_a_descriptor_is_written_directly() {
+        write_file(Path::new("/dev/null"), b"x", true).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let link = dir.path().join("null.png");
+        std::os::unix::fs::symlink("/dev/null", &link).unwrap();
+        write_file(&link, b"x", false).unwrap();
+        assert!(fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
         assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary file left");
+        let pid = std::process::id();
+        for (path, fd) in [
+            ("/dev/stdout", Some(1)),
+            ("/dev/fd/2", Some(2)),
+            ("/proc/self/fd/7", Some(7)),
+            (&format!("/proc/{pid}/fd/3"), Some(3)),
+            (&format!("/proc/{}/fd/3", pid + 1), None),
+            ("/dev/fd/x", None),
+            ("out/f_0001.png", None),
+        ] {
+            assert_eq!(descriptor(Path::new(path)), fd, "{path}");
+        }
     }
 
     #[test]
