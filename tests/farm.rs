@@ -512,3 +512,47 @@ impl Fifo for std::fs::FileType {
         self.is_fifo()
     }
 }
+
+#[test]
+fn a_later_render_removes_the_temporary_files_of_dead_writers_only() {
+    use inbetween::export::PartOwner;
+    let dir = tempfile::tempdir().unwrap();
+    let pattern = format!("{}/f_####.png", dir.path().display());
+    // A writer gone, as after a SIGKILL; one still running; this test itself.
+    let mut gone = Command::new("sleep").arg("0.1").spawn().unwrap();
+    let dead = PartOwner::of(gone.id()).expect("`/proc` says who runs");
+    gone.wait().unwrap();
+    let mut sleeper = Command::new("sleep").arg("60").spawn().unwrap();
+    let asleep = PartOwner::of(sleeper.id()).unwrap();
+    let me = PartOwner::of(std::process::id()).unwrap();
+    let stale = [dead.part_name("f_0001.png", 0), dead.part_name("f_0500.png", 3)];
+    let mut kept = vec![
+        asleep.part_name("f_0002.png", 0),
+        me.part_name("f_0003.png", 1),
+        dead.part_name("g_0001.png", 0), // another pattern's
+    ];
+    for name in stale.iter().chain(&kept) {
+        std::fs::write(dir.path().join(name), b"torn").unwrap();
+    }
+    let o = run(&[
+        "render",
+        &reference(),
+        "-q",
+        "-o",
+        &pattern,
+        "--frames",
+        "0..2",
+        "--resume",
+    ]);
+    let _ = sleeper.kill();
+    let _ = sleeper.wait();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let mut left = temporaries(dir.path());
+    left.sort();
+    kept.sort();
+    assert_eq!(
+        left, kept,
+        "the dead writer's parts of this pattern are gone, the rest kept"
+    );
+    assert_eq!(frames(dir.path()).len(), 2);
+}

@@ -9,6 +9,7 @@
 //! and renaming over the path a descriptor was opened from would hide the frame from its reader. Any other
 //! path that is not a regular file (a folder, a socket, a block device) is refused. `-` is standard output.
 
+use super::part::{self, PartOwner};
 use super::{ExportError, FramePattern, PngCompression, encode_png};
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, Write};
@@ -123,7 +124,8 @@ pub struct Staged {
 }
 
 impl Staged {
-    /// Reserves `.NAME.PID.N.part` beside the destination of `path` (created empty and exclusively),
+    /// Reserves `.NAME.MACHINE-PID-START.N.part` (see [`part`]; `.NAME.PID.N.part` where `/proc` cannot
+    /// say who this process is) beside the destination of `path` (created empty and exclusively),
     /// and opens it for writing. A descriptor, device or pipe is opened itself, and written in place.
     pub fn create(path: &Path, fsync: bool) -> Result<(Staged, File), ExportError> {
         let target = match destination(path)? {
@@ -141,7 +143,10 @@ impl Staged {
         let dir = target.parent().filter(|d| !d.as_os_str().is_empty());
         loop {
             let n = STAGED.fetch_add(1, Ordering::Relaxed);
-            let part_name = format!(".{name}.{}.{n}.part", std::process::id());
+            let part_name = match PartOwner::this() {
+                Some(me) => me.part_name(&name, n),
+                None => format!(".{name}.{}.{n}.part", std::process::id()),
+            };
             let part = dir.map_or_else(|| PathBuf::from(&part_name), |d| d.join(&part_name));
             match OpenOptions::new().write(true).create_new(true).open(&part) {
                 Ok(file) => {
@@ -300,9 +305,12 @@ pub fn create_folder(path: &Path) -> Result<(), ExportError> {
     }
 }
 
-/// Creates the folder a pattern writes into.
+/// Creates the folder a pattern writes into, and removes the temporary files of its frames that killed
+/// processes left there (see [`part`]: never a live process's).
 pub fn prepare(pattern: &FramePattern) -> Result<(), ExportError> {
-    create_folder(&pattern.path(0))
+    create_folder(&pattern.path(0))?;
+    part::sweep(pattern);
+    Ok(())
 }
 
 /// Writes a file whole or not at all (synced first when `fsync`).
