@@ -402,3 +402,72 @@ fn render_fits_its_workers_to_the_memory_available() {
         }
     }
 }
+
+/// A scene named through `..` (a Makefile in a subfolder: `cd shots/sub && inbetween check
+/// ../scene.dope`) reads its `include`s and SVG drawings as it does when named from its own folder, as an
+/// absolute path or as `sub/../scene.dope`; a path that climbs out of its folder is still refused.
+#[test]
+fn a_scene_named_through_dotdot_reads_the_files_of_its_own_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let shots = dir.path().join("shots");
+    let sub = shots.join("sub");
+    std::fs::create_dir_all(shots.join("art")).unwrap();
+    std::fs::create_dir_all(&sub).unwrap();
+    std::fs::write(
+        shots.join("art/bird.svg"),
+        r##"<svg xmlns="http://www.w3.org/2000/svg" width="64" height="48">
+  <g id="wing"><path id="edge" d="M 4 4 L 30 20 L 4 30" fill="none" stroke="#222" stroke-linejoin="round" stroke-linecap="round"/></g>
+</svg>
+"##,
+    )
+    .unwrap();
+    std::fs::write(
+        shots.join("art/part.dope"),
+        "drawing stick {\n  stroke (0, 0) (9, 9)\n}\n",
+    )
+    .unwrap();
+    let text = "film \"t\" {\n  size 64 x 48\n  frames 2\n}\ninclude \"art/part.dope\"\ndrawing bird from \"art/bird.svg#wing\"\ncel c {\n  key 0 bird\n}\ncel d {\n  key 0 stick\n}\n";
+    std::fs::write(shots.join("scene.dope"), text).unwrap();
+    let absolute = shots.join("scene.dope").display().to_string();
+    for (cwd, named) in [
+        (&sub, "../scene.dope"),
+        (&sub, "../sub/../scene.dope"),
+        (&sub, absolute.as_str()),
+        (&shots, "sub/../scene.dope"),
+        (&shots, "scene.dope"),
+    ] {
+        let o = bin().args(["check", named]).current_dir(cwd).output().unwrap();
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{named} from {}: {}",
+            cwd.display(),
+            stderr(&o)
+        );
+    }
+    let o = bin()
+        .args(["render", "../scene.dope", "-q", "-o", "out/f_#.png"])
+        .current_dir(&sub)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(files(&sub.join("out")), ["f_0.png", "f_1.png"]);
+    // Out of the folder is out, however the scene is named.
+    std::fs::write(
+        dir.path().join("secret.dope"),
+        "drawing secret {\n  stroke (0, 0) (1, 1)\n}\n",
+    )
+    .unwrap();
+    std::fs::write(
+        shots.join("leaky.dope"),
+        "film \"t\" {\n  size 64 x 48\n}\ninclude \"../secret.dope\"\n",
+    )
+    .unwrap();
+    let o = bin()
+        .args(["check", "../leaky.dope"])
+        .current_dir(&sub)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    insta::assert_snapshot!(stderr(&o));
+}

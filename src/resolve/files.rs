@@ -44,8 +44,13 @@ pub struct MemoryLoader {
 }
 
 impl Loader for MemoryLoader {
+    /// The file at the path, or at the path with `..` folded (`shots/sub/../scene.dope`).
     fn load(&self, path: &Path) -> Result<Vec<u8>, String> {
-        self.files.get(path).cloned().ok_or_else(|| "no such file".to_string())
+        self.files
+            .get(path)
+            .or_else(|| self.files.get(&normalise(path)))
+            .cloned()
+            .ok_or_else(|| "no such file".to_string())
     }
 
     /// Memory has no links: the path with `..` folded, if it is a file or a folder of files.
@@ -72,6 +77,9 @@ pub struct Project<'l> {
     roots: Vec<PathBuf>,
     /// The folder of each source file, as written, to resolve the relative paths it names.
     dirs: HashMap<FileId, PathBuf>,
+    /// The folder of each source file as the loader resolved it: where a path it names is confined,
+    /// whatever the spelling of the path the scene was named by (`../scene.dope`, `sub/../scene.dope`).
+    resolved_dirs: HashMap<FileId, PathBuf>,
     /// Every file read, the scene first, each once (by its path as shown).
     pub files: Vec<PathBuf>,
     /// The scene file itself, resolved: where an include cycle closes.
@@ -104,9 +112,22 @@ pub fn normalise(path: &Path) -> PathBuf {
     out.iter().collect()
 }
 
-/// Whether `path` lies in the folder `root` (both normalised): no `..` left, and `root` a prefix.
+/// Whether `path` lies in the folder `root` (both normalised): `root` a prefix, and no `..` left after
+/// it (a relative root may begin with `..`, as memory's folders do: `../art/a.svg` lies in `..`).
 fn inside(path: &Path, root: &Path) -> bool {
-    !path.components().any(|c| c == Component::ParentDir) && path.starts_with(root)
+    path.strip_prefix(root)
+        .is_ok_and(|rest| !rest.components().any(|c| c == Component::ParentDir))
+}
+
+/// The folder as the loader resolves it (the empty folder is the current one), or as written when it
+/// cannot be resolved.
+fn resolve_dir(loader: &dyn Loader, dir: &Path) -> PathBuf {
+    let for_loader = if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    };
+    loader.canonical(for_loader).unwrap_or_else(|_| dir.to_path_buf())
 }
 
 impl<'l> Project<'l> {
@@ -114,12 +135,7 @@ impl<'l> Project<'l> {
     /// which folder cannot be resolved.
     pub fn new(loader: &'l dyn Loader, scene: &Path, allow: &[PathBuf]) -> Result<Project<'l>, String> {
         let scene_dir = normalise(scene.parent().unwrap_or(Path::new("")));
-        let dir_for_loader = if scene_dir.as_os_str().is_empty() {
-            PathBuf::from(".")
-        } else {
-            scene_dir.clone()
-        };
-        let mut roots = vec![loader.canonical(&dir_for_loader).unwrap_or_else(|_| scene_dir.clone())];
+        let mut roots = vec![resolve_dir(loader, &scene_dir)];
         for dir in allow {
             let resolved = loader
                 .canonical(dir)
@@ -133,14 +149,16 @@ impl<'l> Project<'l> {
             scene_dir,
             roots,
             dirs: HashMap::new(),
+            resolved_dirs: HashMap::new(),
             files: Vec::new(),
         })
     }
 
     /// Notes that source `file` was read from `path`, so the paths it names resolve against its folder.
     pub fn add_source(&mut self, file: FileId, path: &Path) {
-        self.dirs
-            .insert(file, normalise(path.parent().unwrap_or(Path::new(""))));
+        let dir = normalise(path.parent().unwrap_or(Path::new("")));
+        self.resolved_dirs.insert(file, resolve_dir(self.loader, &dir));
+        self.dirs.insert(file, dir);
         self.note(path);
     }
 
@@ -151,7 +169,9 @@ impl<'l> Project<'l> {
     }
 
     /// Finds the file a path written in the scene names, or the error: a path out of the scene's folder
-    /// (refused before the filesystem is asked anything), or a file that cannot be found.
+    /// (refused before the filesystem is asked anything about it), or a file that cannot be found. Both
+    /// are decided on resolved folders, so a scene named `../scene.dope` reads what it reads when named
+    /// from its own folder.
     pub fn locate(&self, written: &Spanned<String>) -> Result<Located, Diagnostic> {
         let span = written.span;
         if written.value.is_empty() {
@@ -165,7 +185,8 @@ impl<'l> Project<'l> {
         let asked = Path::new(&written.value);
         let absolute = asked.has_root();
         let shown = normalise(&dir.join(asked));
-        let lexically_inside = !absolute && inside(&shown, &self.scene_dir);
+        let resolved_dir = self.resolved_dirs.get(&span.file).unwrap_or(&self.roots[0]);
+        let lexically_inside = !absolute && inside(&normalise(&resolved_dir.join(asked)), &self.roots[0]);
         let allowed_elsewhere = self.roots.len() > 1;
         if !lexically_inside && !allowed_elsewhere {
             return Err(self.outside(span, &written.value, absolute, false));
@@ -216,4 +237,80 @@ impl<'l> Project<'l> {
 
 fn cannot_read(span: Span, path: &Path, why: &str) -> Diagnostic {
     Diagnostic::error(span, format!("cannot read `{}`: {why}", path.display())).with_label("this file")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SCENE: &str =
+        "film \"t\" {\n  size 64 x 48\n  frames 2\n}\ninclude \"parts/a.dope\"\ncel c {\n  key 0 a\n}\n";
+
+    /// A project in memory: the scene at `shots/scene.dope`, including `shots/parts/a.dope`.
+    fn memory() -> MemoryLoader {
+        let mut loader = MemoryLoader::default();
+        loader.files.insert("shots/scene.dope".into(), SCENE.into());
+        loader.files.insert(
+            "shots/parts/a.dope".into(),
+            b"drawing a {\n  stroke (0, 0) (9, 9)\n}\n".to_vec(),
+        );
+        loader.files.insert("shots/sub/.keep".into(), Vec::new());
+        loader
+    }
+
+    /// A scene named through `..` (the current folder below it) or `sub/..` reads the files it reads
+    /// when named plainly: confinement is decided on the resolved folder, not on the spelling.
+    #[test]
+    fn a_scene_named_through_dotdot_reads_its_own_folder() {
+        let plain = memory();
+        let mut above = MemoryLoader::default();
+        for (path, bytes) in &plain.files {
+            // Seen from `shots/sub`: `shots/x` is `../x`.
+            above
+                .files
+                .insert(Path::new("..").join(path.strip_prefix("shots").unwrap()), bytes.clone());
+        }
+        for (loader, scene) in [
+            (&plain, "shots/scene.dope"),
+            (&plain, "shots/sub/../scene.dope"),
+            (&plain, "shots/./sub/../scene.dope"),
+            (&above, "../scene.dope"),
+            (&above, "../sub/../scene.dope"),
+        ] {
+            let checked = crate::check_file(loader, Path::new(scene)).unwrap();
+            assert!(
+                checked.diagnostics.is_empty() && checked.sheet.is_some(),
+                "{scene}: {}",
+                checked.sources.render(&checked.diagnostics, false)
+            );
+            assert_eq!(checked.files.len(), 2, "{scene}: {:?}", checked.files);
+        }
+    }
+
+    /// A path that climbs out of a scene named through `..` is still refused, before it is looked for.
+    #[test]
+    fn a_path_out_of_a_scene_named_through_dotdot_is_refused() {
+        let mut loader = MemoryLoader::default();
+        loader.files.insert(
+            "../scene.dope".into(),
+            b"film \"t\" {\n  size 8 x 8\n}\ninclude \"../secret.dope\"\n".to_vec(),
+        );
+        loader.files.insert(
+            "../../secret.dope".into(),
+            b"drawing a {\n  stroke (0, 0) (1, 1)\n}\n".to_vec(),
+        );
+        let checked = crate::check_file(&loader, Path::new("../scene.dope")).unwrap();
+        let rendered = checked.sources.render(&checked.diagnostics, false);
+        assert!(rendered.contains("leaves the scene's folder"), "{rendered}");
+        assert_eq!(checked.files, [PathBuf::from("../scene.dope")]);
+    }
+
+    #[test]
+    fn inside_takes_roots_that_climb() {
+        assert!(inside(Path::new("../art/a.svg"), Path::new("..")));
+        assert!(!inside(Path::new("../../a.svg"), Path::new("..")));
+        assert!(!inside(Path::new("../a.svg"), Path::new("")));
+        assert!(inside(Path::new("/p/a.svg"), Path::new("/p")));
+        assert!(!inside(Path::new("/pa.svg"), Path::new("/p")));
+    }
 }
