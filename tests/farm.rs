@@ -412,3 +412,59 @@ fn verify_checks_one_shard_of_the_frames() {
     }
     assert_eq!(checked, [1, 2], "the scene's 3 verify frames split 1 + 2");
 }
+
+/// `--resume` skips a frame only while every file the scene reads is unchanged: an SVG it draws from (no
+/// text of the scene's) as much as the scene and its includes.
+#[test]
+fn resume_renders_again_after_an_svg_the_scene_draws_from_changes() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = |x: u32| {
+        format!(
+            r##"<svg xmlns="http://www.w3.org/2000/svg" width="64" height="48">
+  <g id="moon"><circle id="disc" cx="{x}" cy="20" r="8" fill="#ec4" stroke="#222" stroke-linejoin="round"/></g>
+</svg>
+"##
+        )
+    };
+    std::fs::create_dir_all(dir.path().join("art")).unwrap();
+    std::fs::write(dir.path().join("art/moon.svg"), svg(20)).unwrap();
+    std::fs::write(
+        dir.path().join("part.dope"),
+        "drawing dot {\n  stroke (2, 2) (6, 6)\n}\n",
+    )
+    .unwrap();
+    let scene = dir.path().join("night.dope");
+    std::fs::write(
+        &scene,
+        "film \"t\" {\n  size 64 x 48\n  frames 4\n}\ninclude \"part.dope\"\ndrawing moon from \"art/moon.svg#moon\"\ncel c {\n  key 0 moon\n}\ncel d {\n  key 0 dot\n}\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let pattern = format!("{}/f_####.png", out.display());
+    let render = || {
+        let o = run(&["render", &scene.display().to_string(), "-o", &pattern, "--resume"]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        stderr(&o)
+    };
+    render();
+    let first = frames(&out);
+    assert_eq!(first.len(), 4);
+    assert!(render().contains("skipped 4 frames already whole"), "nothing changed");
+    // The moon moves in the SVG: every frame is stale.
+    std::fs::write(dir.path().join("art/moon.svg"), svg(40)).unwrap();
+    let text = render();
+    assert!(!text.contains("already whole"), "stale frames kept: {text}");
+    let moved = frames(&out);
+    assert!(
+        first.keys().all(|k| first[k] != moved[k]),
+        "every frame shows the moved moon"
+    );
+    assert!(render().contains("skipped 4 frames already whole"));
+    // An included file changes: stale too.
+    std::fs::write(
+        dir.path().join("part.dope"),
+        "drawing dot {\n  stroke (2, 2) (9, 6)\n}\n",
+    )
+    .unwrap();
+    assert!(!render().contains("already whole"));
+}

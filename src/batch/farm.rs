@@ -140,8 +140,8 @@ pub struct Farm<'a> {
     /// The shard this render is (for the manifest's name and the logs); its frames are already in
     /// `Job::frames`.
     pub shard: Option<Shard>,
-    /// The scene's digest ([`crate::export::manifest::sha256_hex`] of its files): with it, a manifest of the
-    /// frames written is kept beside them.
+    /// The scene's digest ([`crate::export::manifest::scene_digest`] of its texts and of every file it
+    /// read, SVG artwork included): with it, a manifest of the frames written is kept beside them.
     pub scene: Option<&'a str>,
     /// Skip frames the manifests record as whole for this scene and these options.
     pub resume: bool,

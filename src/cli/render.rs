@@ -217,9 +217,10 @@ fn frames_fit(args: &Args, pattern: &FramePattern, count: usize, sharded: bool) 
     Ok(())
 }
 
-/// The scene's digest, which the manifest beside the frames keeps: its files' texts, hashed.
+/// The scene's digest, which the manifest beside the frames keeps: its texts and every file it read
+/// (SVG artwork too), hashed.
 fn digest(scene: &Loaded) -> String {
-    export::manifest::sha256_hex(scene.sources.texts().collect::<Vec<_>>().join("\0").as_bytes())
+    export::manifest::scene_digest(scene.sources.texts(), &scene.files)
 }
 
 /// The look the options ask for, with the chosen cels.
