@@ -468,3 +468,79 @@ fn resume_renders_again_after_an_svg_the_scene_draws_from_changes() {
     .unwrap();
     assert!(!render().contains("already whole"));
 }
+
+/// `sbatch --array=0,3,7`: every task refuses the sparse array at once, saying why and what to write.
+#[test]
+fn shard_auto_refuses_a_sparse_slurm_array() {
+    let dir = tempfile::tempdir().unwrap();
+    let pattern = format!("{}/f_####.png", dir.path().display());
+    for id in ["0", "3", "7"] {
+        let o = bin()
+            .args(["render", &reference(), "-q", "-o", &pattern, "--shard", "auto"])
+            .env("SLURM_ARRAY_TASK_ID", id)
+            .env("SLURM_ARRAY_TASK_MIN", "0")
+            .env("SLURM_ARRAY_TASK_MAX", "7")
+            .env("SLURM_ARRAY_TASK_STEP", "1")
+            .env("SLURM_ARRAY_TASK_COUNT", "3")
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "task {id}: {}", stderr(&o));
+        assert!(frames(dir.path()).is_empty(), "task {id} rendered frames");
+        if id == "3" {
+            insta::assert_snapshot!(stderr(&o));
+        }
+    }
+}
+
+/// A shard stopped by SIGTERM says its shard in the `interrupted` line, and the command it prints to
+/// finish runs outside the scheduler: `--shard auto` resolved to `--shard I/N`.
+#[test]
+fn an_interrupted_shard_names_itself_and_resumes_without_the_scheduler() {
+    let dir = tempfile::tempdir().unwrap();
+    let pattern = format!("{}/f_####.png", dir.path().display());
+    let child = bin()
+        .args([
+            "render",
+            &reference(),
+            "-o",
+            &pattern,
+            "-j",
+            "1",
+            "--log-format",
+            "json",
+        ])
+        .args(["--shard", "auto"])
+        .env("SLURM_ARRAY_TASK_ID", "11")
+        .env("SLURM_ARRAY_TASK_MIN", "1")
+        .env("SLURM_ARRAY_TASK_MAX", "21")
+        .env("SLURM_ARRAY_TASK_STEP", "10")
+        .env("SLURM_ARRAY_TASK_COUNT", "3")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    for _ in 0..1000 {
+        if !frames(dir.path()).is_empty() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let kill = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(143), "{}", stderr(&o));
+    let text = stderr(&o);
+    let stdout = String::from_utf8(o.stdout).unwrap();
+    let last: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    assert_eq!(last["event"], "interrupted");
+    assert_eq!(last["shard"], "1/3", "{stdout}");
+    let command = text.lines().last().unwrap().trim();
+    assert!(
+        command.contains(" --shard 1/3 ") && command.ends_with("--resume"),
+        "{text}"
+    );
+    assert!(!command.contains("--shard auto"), "{text}");
+}

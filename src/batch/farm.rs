@@ -73,9 +73,9 @@ impl ShardSpec {
     }
 
     /// The shard, reading the scheduler's variables through `env` for `auto`: a Slurm job array
-    /// (`SLURM_ARRAY_TASK_ID`, `SLURM_ARRAY_TASK_MIN`, `SLURM_ARRAY_TASK_STEP`, `SLURM_ARRAY_TASK_COUNT`)
-    /// or a Kubernetes Indexed Job (`JOB_COMPLETION_INDEX`, with the count from `auto/N` or
-    /// [`SHARD_COUNT_ENV`]).
+    /// (`SLURM_ARRAY_TASK_ID`, `_MIN`, `_MAX`, `_STEP`, `_COUNT`: the task's place in an evenly spaced
+    /// array, a sparse one refused) or a Kubernetes Indexed Job (`JOB_COMPLETION_INDEX`, with the count
+    /// from `auto/N` or [`SHARD_COUNT_ENV`]).
     pub fn resolve(self, env: &dyn Fn(&str) -> Option<String>) -> Result<Shard, String> {
         let count_given = match self {
             ShardSpec::Fixed(shard) => return Ok(shard),
@@ -91,20 +91,7 @@ impl ShardSpec {
                 .transpose()
         };
         if let Some(id) = number("SLURM_ARRAY_TASK_ID")? {
-            let min = number("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
-            let step = number("SLURM_ARRAY_TASK_STEP")?.unwrap_or(1).max(1);
-            let count = match (count_given, number("SLURM_ARRAY_TASK_COUNT")?) {
-                (Some(n), _) | (None, Some(n)) => n,
-                (None, None) => return Err(
-                    "Slurm set `SLURM_ARRAY_TASK_ID` but no `SLURM_ARRAY_TASK_COUNT`; give the count: `--shard auto/N`"
-                        .into(),
-                ),
-            };
-            let index = id
-                .checked_sub(min)
-                .ok_or("`SLURM_ARRAY_TASK_ID` is below `SLURM_ARRAY_TASK_MIN`")?
-                / step;
-            return Shard { index, count }.checked();
+            return slurm(id, &number, count_given);
         }
         if let Some(index) = number("JOB_COMPLETION_INDEX")? {
             let count = match (count_given, number(SHARD_COUNT_ENV)?) {
@@ -121,6 +108,67 @@ impl ShardSpec {
             "`--shard auto` found no scheduler: it reads a Slurm job array (`SLURM_ARRAY_TASK_ID`, `SLURM_ARRAY_TASK_COUNT`) or a Kubernetes Indexed Job (`JOB_COMPLETION_INDEX`, with `--shard auto/N` or `{SHARD_COUNT_ENV}`); outside one, write `--shard I/N`"
         ))
     }
+}
+
+/// A Slurm array task's shard: its place `k` in the array `MIN + k·STEP` (`k` from 0 to `COUNT − 1`, the
+/// last being `MAX`), out of `COUNT` shards (or the count of `auto/N`). Slurm numbers the tasks of
+/// `--array=0,3,7` by their ids, 0, 3 and 7, and gives no list of them: an array whose ids are not
+/// evenly spaced is refused, whatever the task, rather than rendered in part.
+fn slurm(
+    id: u32,
+    number: &dyn Fn(&str) -> Result<Option<u32>, String>,
+    count_given: Option<u32>,
+) -> Result<Shard, String> {
+    let min = number("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
+    let max = number("SLURM_ARRAY_TASK_MAX")?;
+    let tasks = number("SLURM_ARRAY_TASK_COUNT")?;
+    let count = match (count_given, tasks) {
+        (Some(n), _) | (None, Some(n)) => n,
+        (None, None) => {
+            return Err(
+                "Slurm set `SLURM_ARRAY_TASK_ID` but no `SLURM_ARRAY_TASK_COUNT`; give the count: `--shard auto/N`"
+                    .into(),
+            );
+        }
+    };
+    let offset = id
+        .checked_sub(min)
+        .ok_or("`SLURM_ARRAY_TASK_ID` is below `SLURM_ARRAY_TASK_MIN`")?;
+    // The step Slurm gives, else the one the ends and the count make.
+    let step = match (number("SLURM_ARRAY_TASK_STEP")?, max, tasks) {
+        (Some(step), _, _) => step.max(1),
+        (None, Some(max), Some(tasks)) if tasks > 1 && max >= min => ((max - min) / (tasks - 1)).max(1),
+        _ => 1,
+    };
+    let end = |tasks: u32| u64::from(min) + u64::from(tasks.saturating_sub(1)) * u64::from(step);
+    let why = match (max, tasks) {
+        (Some(max), Some(tasks)) if tasks == 0 || end(tasks) != u64::from(max) => Some(format!(
+            "{} from {min} in steps of {step} end at {}, not at `SLURM_ARRAY_TASK_MAX` {max}",
+            plural_tasks(tasks),
+            end(tasks)
+        )),
+        (Some(max), _) if id > max => Some(format!("task {id} is past `SLURM_ARRAY_TASK_MAX` {max}")),
+        _ if offset % step != 0 => Some(format!("task {id} is not {min} plus a multiple of the step, {step}")),
+        _ => None,
+    };
+    if let Some(why) = why {
+        let instead = match tasks {
+            Some(n) if n >= 1 => format!("`--array=0-{}`", n - 1),
+            _ => "`--array=0-N`".to_string(),
+        };
+        return Err(format!(
+            "`--shard auto` cannot tell the shard of Slurm array task {id}: the array is not evenly spaced ({why}), and Slurm gives a task its id, not its place; submit an evenly spaced array, {instead} (or `MIN-MAX:STEP`), or give each task its shard with `--shard I/N`"
+        ));
+    }
+    Shard {
+        index: offset / step,
+        count,
+    }
+    .checked()
+}
+
+fn plural_tasks(n: u32) -> String {
+    if n == 1 { "1 task".into() } else { format!("{n} tasks") }
 }
 
 impl FrameSet {
@@ -210,5 +258,86 @@ mod tests {
         );
         assert!("4/4".parse::<ShardSpec>().unwrap_err().contains("does not exist"));
         assert!("0/0".parse::<ShardSpec>().is_err() && "x".parse::<ShardSpec>().is_err());
+    }
+
+    /// A fake Slurm environment of an array `--array=…` as Slurm describes it to task `id`.
+    fn slurm_task(id: u32, min: u32, max: u32, step: Option<u32>, count: u32) -> impl Fn(&str) -> Option<String> {
+        move |name: &str| {
+            let value = match name {
+                "SLURM_ARRAY_TASK_ID" => id,
+                "SLURM_ARRAY_TASK_MIN" => min,
+                "SLURM_ARRAY_TASK_MAX" => max,
+                "SLURM_ARRAY_TASK_STEP" => step?,
+                "SLURM_ARRAY_TASK_COUNT" => count,
+                _ => return None,
+            };
+            Some(value.to_string())
+        }
+    }
+
+    #[test]
+    fn an_evenly_spaced_slurm_array_numbers_its_tasks_by_place() {
+        let auto = ShardSpec::Auto(None);
+        // `--array=0-2`, `--array=4-6`, `--array=0-14:7`, `--array=3-15:4`, `--array=5`: each task's place.
+        for (min, max, step, ids) in [
+            (0, 2, 1, vec![0, 1, 2]),
+            (4, 6, 1, vec![4, 5, 6]),
+            (0, 14, 7, vec![0, 7, 14]),
+            (3, 15, 4, vec![3, 7, 11, 15]),
+            (5, 5, 1, vec![5]),
+        ] {
+            let count = ids.len() as u32;
+            for (k, &id) in ids.iter().enumerate() {
+                for step in [Some(step), None] {
+                    let env = slurm_task(id, min, max, step, count);
+                    assert_eq!(
+                        auto.resolve(&env),
+                        Ok(Shard { index: k as u32, count }),
+                        "task {id} of {min}-{max}:{step:?}"
+                    );
+                }
+            }
+        }
+        // `auto/N` keeps its count over Slurm's.
+        let env = slurm_task(7, 0, 14, Some(7), 3);
+        assert_eq!(ShardSpec::Auto(Some(4)).resolve(&env), Ok(Shard { index: 1, count: 4 }));
+    }
+
+    #[test]
+    fn a_sparse_slurm_array_is_refused_by_every_task() {
+        let auto = ShardSpec::Auto(None);
+        // `--array=0,3,7`: Slurm says MIN 0, MAX 7, COUNT 3, STEP 1 (or, were there none, no even step
+        // fits); `--array=0,1,5,6`: STEP 1 (without it, 0, 2, 4, 6 would fit, and only 1 and 5 refuse).
+        for (ids, max, count, steps) in [
+            (&[0, 3, 7][..], 7, 3, &[Some(1), None][..]),
+            (&[0, 1, 5, 6], 6, 4, &[Some(1)]),
+            (&[1, 5], 6, 4, &[None]),
+        ] {
+            for &id in ids {
+                for &step in steps {
+                    let message = auto.resolve(&slurm_task(id, 0, max, step, count)).unwrap_err();
+                    assert!(
+                        message.contains("not evenly spaced"),
+                        "task {id} step {step:?}: {message}"
+                    );
+                    assert!(message.contains(&format!("--array=0-{}", count - 1)), "{message}");
+                }
+            }
+        }
+        // Without `SLURM_ARRAY_TASK_MAX` (older Slurm), a task off the step is refused.
+        let env = |name: &str| match name {
+            "SLURM_ARRAY_TASK_ID" => Some("5".to_string()),
+            "SLURM_ARRAY_TASK_STEP" => Some("2".to_string()),
+            "SLURM_ARRAY_TASK_COUNT" => Some("4".to_string()),
+            _ => None,
+        };
+        let message = auto.resolve(&env).unwrap_err();
+        assert!(
+            message.contains("task 5 is not 0 plus a multiple of the step, 2"),
+            "{message}"
+        );
+        // A task past the array's last id.
+        let message = auto.resolve(&slurm_task(9, 0, 7, Some(1), 8)).unwrap_err();
+        assert!(message.contains("past `SLURM_ARRAY_TASK_MAX` 7"), "{message}");
     }
 }

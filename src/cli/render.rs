@@ -2,7 +2,7 @@
 
 use super::args::{Cels, Quiet, SceneFrames, Words, Workers};
 use super::scene::{Loaded, open, output_failed, plural, progress, usage};
-use inbetween::batch::{self, Farm, ShardSpec, Written};
+use inbetween::batch::{self, Farm, Shard, ShardSpec, Written};
 use inbetween::export::{self, ExrCompression, Format, FramePattern, PngCompression};
 use inbetween::paint::Pass;
 use indicatif::ProgressBar;
@@ -150,7 +150,9 @@ fn render(args: &Args) -> Result<ExitCode, ExitCode> {
     bar.finish_and_clear();
     let stats = match result {
         Ok(stats) => stats,
-        Err(batch::Error::Interrupted(stats)) => return Ok(interrupted(&stats, signal.load(Ordering::Relaxed), json)),
+        Err(batch::Error::Interrupted(stats)) => {
+            return Ok(interrupted(&stats, signal.load(Ordering::Relaxed), json, shard));
+        }
         Err(e) => return Err(output_failed(&e)),
     };
     report(args, &job, &stats, &shard_text);
@@ -341,20 +343,20 @@ fn watch_signals(signal: &Arc<AtomicUsize>) -> std::io::Result<()> {
     Ok(())
 }
 
-/// Reports an interrupted render and the command that finishes it; the exit status is 128 + the signal
-/// (130 for SIGINT, 143 for SIGTERM), as shells report it.
-fn interrupted(stats: &batch::Stats, signal: usize, json: bool) -> ExitCode {
+/// Reports an interrupted render (with its shard) and the command that finishes it; the exit status is
+/// 128 + the signal (130 for SIGINT, 143 for SIGTERM), as shells report it.
+fn interrupted(stats: &batch::Stats, signal: usize, json: bool, shard: Option<Shard>) -> ExitCode {
     let name = match signal as i32 {
         signal_hook::consts::SIGINT => "SIGINT",
         signal_hook::consts::SIGTERM => "SIGTERM",
         _ => "a signal",
     };
-    let mut argv: Vec<String> = std::env::args().map(|a| shell_word(&a)).collect();
-    if !argv.iter().any(|a| a == "--resume") {
-        argv.push("--resume".into());
-    }
+    let argv: Vec<String> = resume_argv(std::env::args().collect(), shard)
+        .iter()
+        .map(|a| shell_word(a))
+        .collect();
     if json {
-        summary_line(stats, &None, "interrupted");
+        summary_line(stats, &shard.map(|s| s.to_string()), "interrupted");
     }
     eprintln!(
         "interrupted by {name}: {} written ({} already whole); finish with:\n  {}",
@@ -363,6 +365,27 @@ fn interrupted(stats: &batch::Stats, signal: usize, json: bool) -> ExitCode {
         argv.join(" ")
     );
     ExitCode::from((128 + signal.min(127)) as u8)
+}
+
+/// The command that finishes an interrupted render: the same words with `--resume`, and `--shard` as it
+/// resolved (`--shard auto` reads a scheduler the shell that runs this command may not be in).
+fn resume_argv(mut argv: Vec<String>, shard: Option<Shard>) -> Vec<String> {
+    if let Some(shard) = shard {
+        let mut i = 0;
+        while i < argv.len() {
+            if argv[i] == "--shard" && i + 1 < argv.len() {
+                argv[i + 1] = shard.to_string();
+                i += 1;
+            } else if argv[i].starts_with("--shard=") {
+                argv[i] = format!("--shard={shard}");
+            }
+            i += 1;
+        }
+    }
+    if !argv.iter().any(|a| a == "--resume") {
+        argv.push("--resume".into());
+    }
+    argv
 }
 
 /// The final JSON log line.
