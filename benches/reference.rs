@@ -268,12 +268,18 @@ mod check_at_scale {
         "film \"t\" { size 64 x 64 frames 10 }\ndrawing a { stroke (0,0) (1,1) }\n".to_string()
     }
 
-    #[divan::bench]
-    fn cels_100k(bencher: divan::Bencher) {
+    /// The header and `n` cels, each keying the one drawing.
+    pub fn cels(n: usize) -> String {
         let mut text = header();
-        for i in 0..100_000 {
+        for i in 0..n {
             text.push_str(&format!("cel c{i} {{ key 0 a }}\n"));
         }
+        text
+    }
+
+    #[divan::bench]
+    fn cels_100k(bencher: divan::Bencher) {
+        let text = cels(100_000);
         bencher.bench(|| black_box(inbetween::check("many.dope", &text).sheet.is_some()));
     }
 
@@ -296,6 +302,36 @@ mod check_at_scale {
         bencher.bench(|| {
             let checked = inbetween::check("errors.dope", &text);
             black_box(checked.sources.render(&checked.diagnostics, false).len())
+        });
+    }
+}
+
+/// What the language server does on each edit of a big scene, against `check` alone: an 8,000-cel scene
+/// (`check_at_scale`'s builder) checked, then indexed by `ide::Analysis::new` (definitions, uses, outline
+/// and hover text). The edit (`check_and_index`) must stay under 1.2 times `check`, and grow linearly
+/// (`index` on 8,000 and 16,000 cels).
+#[divan::bench_group(sample_count = 5)]
+mod analysis_at_scale {
+    use divan::black_box;
+
+    #[divan::bench(args = [8_000, 16_000])]
+    fn check(bencher: divan::Bencher, n: usize) {
+        let text = super::check_at_scale::cels(n);
+        bencher.bench(|| black_box(inbetween::check("many.dope", &text).sheet.is_some()));
+    }
+
+    #[divan::bench(args = [8_000, 16_000])]
+    fn index(bencher: divan::Bencher, n: usize) {
+        let checked = inbetween::check("many.dope", &super::check_at_scale::cels(n));
+        bencher.bench(|| black_box(inbetween::ide::Analysis::new(&checked.ast, checked.sheet.as_ref())));
+    }
+
+    #[divan::bench(args = [8_000, 16_000])]
+    fn check_and_index(bencher: divan::Bencher, n: usize) {
+        let text = super::check_at_scale::cels(n);
+        bencher.bench(|| {
+            let checked = inbetween::check("many.dope", &text);
+            black_box(inbetween::ide::Analysis::new(&checked.ast, checked.sheet.as_ref()))
         });
     }
 }

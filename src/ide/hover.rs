@@ -2,21 +2,106 @@
 //! and key frames, …) and what a law computes (its formula, from `model::Taper::hover`).
 
 use super::{Name, NameKind};
-use crate::model::Sheet;
-use crate::syntax::{ControlStmt, DrawingAst, DrawingStmt, Item, LawAst, PieceAst, SceneAst, Time, TimelineStmt};
+use crate::model::{Cel, Control, Sheet};
+use crate::syntax::{
+    CelAst, ControlAst, ControlStmt, DrawingAst, DrawingStmt, Item, LawAst, MotionAst, PieceAst, SceneAst, SequenceAst,
+    SkeletonAst, Time, TimelineStmt,
+};
+use std::collections::HashMap;
 
-/// Markdown for a definition.
-pub(super) fn describe(ast: &SceneAst, sheet: Option<&Sheet>, def: &Name) -> String {
-    let title = format!("{} `{}`", def.kind.word(), def.name);
-    let body = match def.kind {
-        NameKind::Drawing => drawing(ast, def),
-        NameKind::Skeleton => skeleton(ast, def),
-        NameKind::Control => control(ast, sheet, def),
-        NameKind::Sequence => sequence(ast, def),
-        NameKind::Cel => cel(ast, sheet, def),
-        NameKind::Motion => motion(ast, def),
-    };
-    format!("**{title}**\n\n{body}")
+/// A scene indexed by name once, so that the hover text of every definition is found in constant time
+/// (a search of the scene per definition made indexing quadratic in the scene's size). The first
+/// definition of a name is the one described, as before.
+pub(super) struct Scene<'a> {
+    drawings: HashMap<&'a str, &'a DrawingAst>,
+    skeletons: HashMap<&'a str, &'a SkeletonAst>,
+    controls: HashMap<&'a str, &'a ControlAst>,
+    sequences: HashMap<&'a str, &'a SequenceAst>,
+    /// Each cel with its position among the cels.
+    cels: HashMap<&'a str, (&'a CelAst, usize)>,
+    motions: HashMap<&'a str, &'a MotionAst>,
+    /// Control sequence → the cels it drives, in source order.
+    drives: HashMap<&'a str, Vec<&'a CelAst>>,
+    /// Motion → the control sequences applying it and their skeletons, in source order.
+    applied: HashMap<&'a str, Vec<(&'a str, &'a str)>>,
+    /// The resolved cels and control sequences, by name (the first of a name), when the scene checks.
+    sheet_cels: HashMap<&'a str, &'a Cel>,
+    sheet_controls: HashMap<&'a str, &'a Control>,
+}
+
+impl<'a> Scene<'a> {
+    pub(super) fn new(ast: &'a SceneAst, sheet: Option<&'a Sheet>) -> Self {
+        let mut scene = Scene {
+            drawings: HashMap::new(),
+            skeletons: HashMap::new(),
+            controls: HashMap::new(),
+            sequences: HashMap::new(),
+            cels: HashMap::new(),
+            motions: HashMap::new(),
+            drives: HashMap::new(),
+            applied: HashMap::new(),
+            sheet_cels: HashMap::new(),
+            sheet_controls: HashMap::new(),
+        };
+        let mut position = 0;
+        for item in &ast.items {
+            match item {
+                Item::Drawing(d) => {
+                    scene.drawings.entry(&d.name.value).or_insert(d);
+                }
+                Item::Skeleton(s) => {
+                    scene.skeletons.entry(&s.name.value).or_insert(s);
+                }
+                Item::Control(c) => {
+                    scene.controls.entry(&c.name.value).or_insert(c);
+                    if let Some(u) = &c.motion {
+                        let applied = scene.applied.entry(&u.motion.value).or_default();
+                        applied.push((&c.name.value, &u.skeleton.value));
+                    }
+                }
+                Item::Sequence(s) => {
+                    scene.sequences.entry(&s.name.value).or_insert(s);
+                }
+                Item::Cel(c) => {
+                    scene.cels.entry(&c.name.value).or_insert((c, position));
+                    position += 1;
+                    for n in &c.controls {
+                        let drives = scene.drives.entry(&n.value).or_default();
+                        // A cel naming one control sequence twice is listed once.
+                        if !drives.last().is_some_and(|last| std::ptr::eq(*last, c)) {
+                            drives.push(c);
+                        }
+                    }
+                }
+                Item::Motion(m) => {
+                    scene.motions.entry(&m.name.value).or_insert(m);
+                }
+                Item::Include(_) | Item::Drawings(_) | Item::Film(_) | Item::Camera(_) => {}
+            }
+        }
+        for cel in sheet.map_or(&[][..], |s| &s.cels) {
+            scene.sheet_cels.entry(&cel.name).or_insert(cel);
+            if let Some(ctl) = &cel.control {
+                scene.sheet_controls.entry(&ctl.name).or_insert(ctl);
+            }
+        }
+        scene
+    }
+
+    /// Markdown for a definition.
+    pub(super) fn describe(&self, def: &Name) -> String {
+        let title = format!("{} `{}`", def.kind.word(), def.name);
+        let name = def.name.as_str();
+        let body = match def.kind {
+            NameKind::Drawing => self.drawing(name),
+            NameKind::Skeleton => self.skeletons.get(name).map(|s| bones(&s.pieces)).unwrap_or_default(),
+            NameKind::Control => self.control(name),
+            NameKind::Sequence => self.sequences.get(name).map(|s| sequence(s)).unwrap_or_default(),
+            NameKind::Cel => self.cel(name),
+            NameKind::Motion => self.motion(name),
+        };
+        format!("**{title}**\n\n{body}")
+    }
 }
 
 /// Markdown for a law: its formula (`model::Taper::hover`).
@@ -42,17 +127,10 @@ fn time(t: Time) -> String {
     }
 }
 
-fn find_drawing<'a>(ast: &'a SceneAst, name: &str) -> Option<&'a DrawingAst> {
-    ast.items.iter().find_map(|i| match i {
-        Item::Drawing(d) if d.name.value == name => Some(d),
-        _ => None,
-    })
-}
-
 /// Strokes and fills of a drawing, `use`s followed (a cycle or an unknown name counts nothing; the
 /// checker reports those).
-fn counts(ast: &SceneAst, name: &str, depth: usize) -> (usize, usize) {
-    let Some(d) = find_drawing(ast, name).filter(|_| depth < 16) else {
+fn counts(drawings: &HashMap<&str, &DrawingAst>, name: &str, depth: usize) -> (usize, usize) {
+    let Some(d) = drawings.get(name).filter(|_| depth < 16) else {
         return (0, 0);
     };
     let mut total = (0, 0);
@@ -61,34 +139,13 @@ fn counts(ast: &SceneAst, name: &str, depth: usize) -> (usize, usize) {
             DrawingStmt::Stroke(_) => total.0 += 1,
             DrawingStmt::Fill(_) => total.1 += 1,
             DrawingStmt::Use { name, .. } => {
-                let (s, f) = counts(ast, &name.value, depth + 1);
+                let (s, f) = counts(drawings, &name.value, depth + 1);
                 total = (total.0 + s, total.1 + f);
             }
             DrawingStmt::Pen { .. } => {}
         }
     }
     total
-}
-
-fn drawing(ast: &SceneAst, def: &Name) -> String {
-    let (strokes, fills) = counts(ast, &def.name, 0);
-    let uses: Vec<String> = find_drawing(ast, &def.name)
-        .map(|d| {
-            d.stmts
-                .iter()
-                .filter_map(|s| match s {
-                    DrawingStmt::Use { name, .. } => Some(format!("`{}`", name.value)),
-                    _ => None,
-                })
-                .collect()
-        })
-        .unwrap_or_default();
-    let mut text = format!("{}, {}", plural(strokes, "stroke"), plural(fills, "fill"));
-    if !uses.is_empty() {
-        text.push_str(&format!(" (with those of {})", uses.join(", ")));
-    }
-    text.push_str("\n\nconsecutive key drawings need the same stroke and fill counts");
-    text
 }
 
 fn bones(pieces: &[PieceAst]) -> String {
@@ -113,112 +170,140 @@ fn bones(pieces: &[PieceAst]) -> String {
     text
 }
 
-fn skeleton(ast: &SceneAst, def: &Name) -> String {
-    ast.items
-        .iter()
-        .find_map(|i| match i {
-            Item::Skeleton(s) if s.name.value == def.name => Some(bones(&s.pieces)),
-            _ => None,
-        })
-        .unwrap_or_default()
-}
-
-fn control(ast: &SceneAst, sheet: Option<&Sheet>, def: &Name) -> String {
-    let Some(c) = ast.items.iter().find_map(|i| match i {
-        Item::Control(c) if c.name.value == def.name => Some(c),
-        _ => None,
-    }) else {
-        return String::new();
-    };
-    let resolved = sheet.and_then(|s| {
-        s.cels
-            .iter()
-            .filter_map(|cel| cel.control.as_ref())
-            .find(|ctl| ctl.name == def.name)
-    });
-    let frames: Vec<String> = match resolved {
-        Some(ctl) => ctl.keys.iter().map(|k| k.frame.to_string()).collect(),
-        None => c
-            .stmts
-            .iter()
-            .filter_map(|s| match s {
-                ControlStmt::Key(k) => Some(time(k.time.value)),
-                _ => None,
+impl Scene<'_> {
+    fn drawing(&self, name: &str) -> String {
+        let (strokes, fills) = counts(&self.drawings, name, 0);
+        let uses: Vec<String> = self
+            .drawings
+            .get(name)
+            .map(|d| {
+                d.stmts
+                    .iter()
+                    .filter_map(|s| match s {
+                        DrawingStmt::Use { name, .. } => Some(format!("`{}`", name.value)),
+                        _ => None,
+                    })
+                    .collect()
             })
-            .collect(),
-    };
-    let drives: Vec<String> = ast
-        .items
-        .iter()
-        .filter_map(|i| match i {
-            Item::Cel(cel) if cel.controls.iter().any(|n| n.value == def.name) => Some(format!("`{}`", cel.name.value)),
-            _ => None,
-        })
-        .collect();
-    let mut text = format!("control frames {}", frames.join(", "));
-    if !c.cameras.is_empty() {
-        text.push_str("; moved by its own camera");
+            .unwrap_or_default();
+        let mut text = format!("{}, {}", plural(strokes, "stroke"), plural(fills, "fill"));
+        if !uses.is_empty() {
+            text.push_str(&format!(" (with those of {})", uses.join(", ")));
+        }
+        text.push_str("\n\nconsecutive key drawings need the same stroke and fill counts");
+        text
     }
-    if !drives.is_empty() {
-        text.push_str(&format!("\n\ndrives {}", drives.join(", ")));
-    }
-    text
-}
 
-/// A motion: where it comes from, its connection of bones and control frames, what applies it.
-fn motion(ast: &SceneAst, def: &Name) -> String {
-    let Some(m) = ast.items.iter().find_map(|i| match i {
-        Item::Motion(m) if m.name.value == def.name => Some(m),
-        _ => None,
-    }) else {
-        return String::new();
-    };
-    let mut text = if let Some(b) = &m.blend {
-        format!(
-            "a blend: {:.0}% `{}`, {:.0}% `{}`",
-            (1.0 - b.t.value) * 100.0,
-            b.a.value,
-            b.t.value * 100.0,
-            b.b.value
-        )
-    } else if m.from.is_some() && m.nodes.is_empty() {
-        format!(
-            "read from `{}`",
-            m.from.as_ref().map_or(String::new(), |f| f.value.clone())
-        )
-    } else {
-        let nodes: Vec<String> = m
-            .nodes
+    fn control(&self, name: &str) -> String {
+        let Some(c) = self.controls.get(name) else {
+            return String::new();
+        };
+        let frames: Vec<String> = match self.sheet_controls.get(name) {
+            Some(ctl) => ctl.keys.iter().map(|k| k.frame.to_string()).collect(),
+            None => c
+                .stmts
+                .iter()
+                .filter_map(|s| match s {
+                    ControlStmt::Key(k) => Some(time(k.time.value)),
+                    _ => None,
+                })
+                .collect(),
+        };
+        let drives: Vec<String> = self
+            .drives
+            .get(name)
+            .map_or(&[][..], Vec::as_slice)
             .iter()
-            .map(|(n, at)| match at {
-                Some(a) => format!("{} (attached to {}.{})", n.value, a.value.piece, a.value.node),
-                None => n.value.to_string(),
-            })
+            .map(|cel| format!("`{}`", cel.name.value))
             .collect();
-        let frames: Vec<String> = m.keys.iter().map(|k| k.frame.value.to_string()).collect();
-        format!(
-            "{} of {} nodes; control frames {}",
-            plural(nodes.len(), "piece"),
-            nodes.join(", "),
-            frames.join(", ")
-        )
-    };
-    let applied: Vec<String> = ast
-        .items
-        .iter()
-        .filter_map(|i| match i {
-            Item::Control(c) => c
-                .motion
-                .as_ref()
-                .filter(|u| u.motion.value == def.name)
-                .map(|u| format!("`{}` on `{}`", c.name.value, u.skeleton.value)),
-            _ => None,
-        })
-        .collect();
-    if !applied.is_empty() {
-        text.push_str(&format!("\n\napplied by {}", applied.join(", ")));
+        let mut text = format!("control frames {}", frames.join(", "));
+        if !c.cameras.is_empty() {
+            text.push_str("; moved by its own camera");
+        }
+        if !drives.is_empty() {
+            text.push_str(&format!("\n\ndrives {}", drives.join(", ")));
+        }
+        text
     }
-    text
+
+    /// A motion: where it comes from, its connection of bones and control frames, what applies it.
+    fn motion(&self, name: &str) -> String {
+        let Some(m) = self.motions.get(name) else {
+            return String::new();
+        };
+        let mut text = if let Some(b) = &m.blend {
+            format!(
+                "a blend: {:.0}% `{}`, {:.0}% `{}`",
+                (1.0 - b.t.value) * 100.0,
+                b.a.value,
+                b.t.value * 100.0,
+                b.b.value
+            )
+        } else if m.from.is_some() && m.nodes.is_empty() {
+            format!(
+                "read from `{}`",
+                m.from.as_ref().map_or(String::new(), |f| f.value.clone())
+            )
+        } else {
+            let nodes: Vec<String> = m
+                .nodes
+                .iter()
+                .map(|(n, at)| match at {
+                    Some(a) => format!("{} (attached to {}.{})", n.value, a.value.piece, a.value.node),
+                    None => n.value.to_string(),
+                })
+                .collect();
+            let frames: Vec<String> = m.keys.iter().map(|k| k.frame.value.to_string()).collect();
+            format!(
+                "{} of {} nodes; control frames {}",
+                plural(nodes.len(), "piece"),
+                nodes.join(", "),
+                frames.join(", ")
+            )
+        };
+        let applied: Vec<String> = self
+            .applied
+            .get(name)
+            .map_or(&[][..], Vec::as_slice)
+            .iter()
+            .map(|(control, skeleton)| format!("`{control}` on `{skeleton}`"))
+            .collect();
+        if !applied.is_empty() {
+            text.push_str(&format!("\n\napplied by {}", applied.join(", ")));
+        }
+        text
+    }
+
+    fn cel(&self, name: &str) -> String {
+        let Some(&(c, position)) = self.cels.get(name) else {
+            return String::new();
+        };
+        let resolved = self.sheet_cels.get(name);
+        let level = match (resolved, c.levels.first()) {
+            (Some(r), _) => format!("level {}", r.level),
+            (None, Some(l)) => format!("level {}", l.value),
+            (None, None) => format!("level {position} (its position among the cels)"),
+        };
+        let mut text = level;
+        if let Some(s) = c.skeletons.first() {
+            text.push_str(&format!(", bound to skeleton `{}`", s.value));
+        }
+        if let Some(ctl) = c.controls.first() {
+            text.push_str(&format!(", driven by control sequence `{}`", ctl.value));
+        }
+        match resolved {
+            Some(r) => {
+                let frames: Vec<String> = r
+                    .keys
+                    .iter()
+                    .map(|k| format!("{} `{}`", k.frame, k.drawing_name))
+                    .collect();
+                text.push_str(&format!("\n\nkey frames: {}", frames.join(", ")));
+            }
+            None => text.push_str(&format!("\n\nkeys as written: {}", timeline_times(&c.stmts))),
+        }
+        text
+    }
 }
 
 fn timeline_times(stmts: &[TimelineStmt]) -> String {
@@ -233,13 +318,7 @@ fn timeline_times(stmts: &[TimelineStmt]) -> String {
     parts.join(", ")
 }
 
-fn sequence(ast: &SceneAst, def: &Name) -> String {
-    let Some(s) = ast.items.iter().find_map(|i| match i {
-        Item::Sequence(s) if s.name.value == def.name => Some(s),
-        _ => None,
-    }) else {
-        return String::new();
-    };
+fn sequence(s: &SequenceAst) -> String {
     let length = s
         .length
         .as_ref()
@@ -247,46 +326,4 @@ fn sequence(ast: &SceneAst, def: &Name) -> String {
             format!("length {} (a cycle)", l.value)
         });
     format!("{length}\n\nkeys (relative): {}", timeline_times(&s.stmts))
-}
-
-fn cel(ast: &SceneAst, sheet: Option<&Sheet>, def: &Name) -> String {
-    let mut position = 0;
-    let mut found = None;
-    for item in &ast.items {
-        if let Item::Cel(c) = item {
-            if c.name.value == def.name {
-                found = Some((c, position));
-                break;
-            }
-            position += 1;
-        }
-    }
-    let Some((c, position)) = found else {
-        return String::new();
-    };
-    let resolved = sheet.and_then(|s| s.cels.iter().find(|cel| cel.name == def.name));
-    let level = match (resolved, c.levels.first()) {
-        (Some(r), _) => format!("level {}", r.level),
-        (None, Some(l)) => format!("level {}", l.value),
-        (None, None) => format!("level {position} (its position among the cels)"),
-    };
-    let mut text = level;
-    if let Some(s) = c.skeletons.first() {
-        text.push_str(&format!(", bound to skeleton `{}`", s.value));
-    }
-    if let Some(ctl) = c.controls.first() {
-        text.push_str(&format!(", driven by control sequence `{}`", ctl.value));
-    }
-    match resolved {
-        Some(r) => {
-            let frames: Vec<String> = r
-                .keys
-                .iter()
-                .map(|k| format!("{} `{}`", k.frame, k.drawing_name))
-                .collect();
-            text.push_str(&format!("\n\nkey frames: {}", frames.join(", ")));
-        }
-        None => text.push_str(&format!("\n\nkeys as written: {}", timeline_times(&c.stmts))),
-    }
-    text
 }

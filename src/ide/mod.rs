@@ -192,7 +192,8 @@ impl Analysis {
                 }
             }
         }
-        a.hovers = a.defs.iter().map(|d| hover::describe(ast, sheet, d)).collect();
+        let scene = hover::Scene::new(ast, sheet);
+        a.hovers = a.defs.iter().map(|d| scene.describe(d)).collect();
         a
     }
 
@@ -491,6 +492,36 @@ mod tests {
         assert_eq!(names("half on "), vec!["arm", "figure"]);
         let (_, hover) = a.hover(text.find("skeleton figure").unwrap() + 9).unwrap();
         assert!(hover.contains("attached: piece 2 on node C1 of piece 1"), "{hover}");
+    }
+
+    /// Indexing once cost a search of the scene per definition (8,000 cels: 5 times `check`); it is
+    /// linear now and far below `check` (benches/reference.rs `analysis_at_scale` measures both).
+    #[test]
+    fn indexing_a_big_scene_costs_less_than_checking_it() {
+        let mut text = "film \"t\" { size 64 x 64 frames 10 }\ndrawing a { stroke (0,0) (1,1) }\n".to_string();
+        for i in 0..8_000 {
+            text.push_str(&format!("cel c{i} {{ key 0 a }}\n"));
+        }
+        let fastest = |f: &dyn Fn()| {
+            (0..3)
+                .map(|_| {
+                    let start = std::time::Instant::now();
+                    f();
+                    start.elapsed()
+                })
+                .min()
+                .unwrap_or_default()
+        };
+        let checked = crate::check("many.dope", &text);
+        let check = fastest(&|| drop(crate::check("many.dope", &text)));
+        let index = fastest(&|| drop(Analysis::new(&checked.ast, checked.sheet.as_ref())));
+        assert!(index * 2 < check, "indexing {index:?}, checking {check:?}");
+        let a = Analysis::new(&checked.ast, checked.sheet.as_ref());
+        let (_, hover) = a.hover(text.find("c7999").unwrap()).unwrap();
+        assert!(
+            hover.contains("level 7999") && hover.contains("key frames: 0 `a`"),
+            "{hover}"
+        );
     }
 
     #[test]
