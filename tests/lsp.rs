@@ -323,3 +323,110 @@ fn latency_on_the_reference_scene() {
     s.notify("exit", Value::Null);
     assert!(s.child.wait().unwrap().success());
 }
+
+/// Two Inkscape layers of two filled and stroked circles and two polylines each (4 strokes, 2 fills).
+const POSES_SVG: &str = r##"<svg xmlns="http://www.w3.org/2000/svg" xmlns:inkscape="http://www.inkscape.org/namespaces/inkscape"
+     width="200" height="100" viewBox="0 0 200 100">
+  <g id="layer1" inkscape:label="up" inkscape:groupmode="layer">
+    <circle id="head" cx="20" cy="20" r="10" fill="#ff0000" stroke="#000" stroke-width="2"/>
+    <circle id="hand" cx="50" cy="20" r="5" fill="#00ff00" stroke="#000" stroke-width="2"/>
+    <polyline id="arm" points="0,0 10,0 10,10" fill="none" stroke="#000"/>
+    <polyline id="leg" points="0,50 10,50 10,60" fill="none" stroke="#000"/>
+  </g>
+  <g id="layer2" inkscape:label="down" inkscape:groupmode="layer">
+    <circle id="head2" cx="20" cy="30" r="10" fill="#ff0000" stroke="#000" stroke-width="2"/>
+    <circle id="hand2" cx="50" cy="30" r="5" fill="#00ff00" stroke="#000" stroke-width="2"/>
+    <polyline id="arm2" points="0,10 10,10 10,20" fill="none" stroke="#000"/>
+    <polyline id="leg2" points="0,60 10,60 10,70" fill="none" stroke="#000"/>
+  </g>
+</svg>
+"##;
+
+const POSES: &str = "film \"t\" { size 200 x 100 frames 20 }
+drawings from \"poses.svg\"
+drawing pose from \"poses.svg#layer1\"
+cel c { key 0 pose key 10 layer2 }
+";
+
+/// Drawings from SVG (issue 28, bug 3): `drawing pose from "…#layer1"` hovers with the layer's counts,
+/// and a name made by `drawings from` is defined at that line, referenced, completed and hovered —
+/// also after an edit that breaks the scene, with what the last check knew.
+#[test]
+fn svg_drawings_are_known() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("poses.svg"), POSES_SVG).unwrap();
+    let path = dir.path().join("scene.dope");
+    std::fs::write(&path, POSES).unwrap();
+    let uri = format!("file://{}", path.display());
+    let at = |text: &str, needle: &str, plus: usize| json!({"textDocument": {"uri": uri}, "position": position(text, needle, plus)});
+    let mut s = Server::start();
+    s.request("initialize", json!({"capabilities": {}}));
+    s.notify("initialized", json!({}));
+    s.notify(
+        "textDocument/didOpen",
+        json!({"textDocument": {"uri": uri, "languageId": "dope", "version": 1, "text": POSES}}),
+    );
+    let d = s.diagnostics();
+    let errors: Vec<&Value> = d["diagnostics"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|d| d["severity"] == 1)
+        .collect();
+    assert!(errors.is_empty(), "the scene checks: {d}");
+
+    let hover = |s: &mut Server, text: &str, needle: &str, plus: usize| -> String {
+        let h = s.request("textDocument/hover", at(text, needle, plus));
+        h["contents"]["value"].as_str().unwrap_or_default().to_string()
+    };
+    let text = hover(&mut s, POSES, "key 0 pose", 7);
+    assert!(
+        text.contains("4 strokes, 2 fills") && text.contains("poses.svg#layer1"),
+        "{text}"
+    );
+    let text = hover(&mut s, POSES, "layer2 }", 2);
+    assert!(
+        text.contains("4 strokes, 2 fills") && text.contains("poses.svg"),
+        "{text}"
+    );
+    assert!(!text.contains("not defined"), "{text}");
+
+    let from = position(POSES, "\"poses.svg\"", 0);
+    let def = s.request("textDocument/definition", at(POSES, "layer2 }", 2));
+    assert_eq!(def["range"]["start"], from, "{def}");
+    let mut params = at(POSES, "layer2 }", 2);
+    params["context"] = json!({"includeDeclaration": true});
+    let refs = s.request("textDocument/references", params);
+    assert_eq!(refs.as_array().unwrap().len(), 2, "the key and the `from` line: {refs}");
+
+    let edited = POSES.replace("key 10 layer2 }", "key 10 layer2 key 15  }");
+    s.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": uri, "version": 2}, "contentChanges": [{"text": edited}]}),
+    );
+    let items = s.request("textDocument/completion", at(&edited, "key 15 ", 7));
+    let labels: Vec<&str> = items
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|i| i["label"].as_str().unwrap())
+        .collect();
+    assert!(labels.contains(&"pose") && labels.contains(&"layer2"), "{labels:?}");
+
+    // An error elsewhere: no sheet, but the SVG's drawing is still defined where it was.
+    let broken = POSES.replace("key 0 pose", "key 0 pose key 5 nowhere");
+    s.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": uri, "version": 3}, "contentChanges": [{"text": broken}]}),
+    );
+    let d = s.diagnostics();
+    assert!(d["diagnostics"].to_string().contains("nowhere"), "{d}");
+    let def = s.request("textDocument/definition", at(&broken, "layer2 }", 2));
+    assert_eq!(def["range"]["start"], from, "{def}");
+    let text = hover(&mut s, &broken, "layer2 }", 2);
+    assert!(text.contains("4 strokes, 2 fills"), "{text}");
+
+    assert_eq!(s.request("shutdown", Value::Null), Value::Null);
+    s.notify("exit", Value::Null);
+    assert!(s.child.wait().unwrap().success());
+}

@@ -111,7 +111,10 @@ impl Doc {
             .unwrap_or_else(|_| inbetween::check(self.uri.as_str(), &self.text)),
             None => inbetween::check(self.uri.as_str(), &self.text),
         };
-        self.analysis = Analysis::new(&checked.ast, checked.sheet.as_ref());
+        let mut analysis = Analysis::new(&checked.ast, checked.sheet.as_ref());
+        // While the scene does not check, its SVG drawings are those the last check found.
+        analysis.remember(&self.analysis);
+        self.analysis = analysis;
         self.dirty = None;
         // Positions are this document's: what is about an included file is shown when that file is open.
         let diagnostics = checked

@@ -2,7 +2,7 @@
 //! and key frames, …) and what a law computes (its formula, from `model::Taper::hover`).
 
 use super::{Name, NameKind};
-use crate::model::{Cel, Control, Sheet};
+use crate::model::{Cel, Control, Drawing, Sheet};
 use crate::syntax::{
     CelAst, ControlAst, ControlStmt, DrawingAst, DrawingStmt, Item, LawAst, MotionAst, PieceAst, SceneAst, SequenceAst,
     SkeletonAst, Time, TimelineStmt,
@@ -27,6 +27,8 @@ pub(super) struct Scene<'a> {
     /// The resolved cels and control sequences, by name (the first of a name), when the scene checks.
     sheet_cels: HashMap<&'a str, &'a Cel>,
     sheet_controls: HashMap<&'a str, &'a Control>,
+    /// Each drawing a resolved cel keys, by name: what an SVG drawing holds is known only from here.
+    sheet_drawings: HashMap<&'a str, &'a Drawing>,
 }
 
 impl<'a> Scene<'a> {
@@ -42,6 +44,7 @@ impl<'a> Scene<'a> {
             applied: HashMap::new(),
             sheet_cels: HashMap::new(),
             sheet_controls: HashMap::new(),
+            sheet_drawings: HashMap::new(),
         };
         let mut position = 0;
         for item in &ast.items {
@@ -84,6 +87,12 @@ impl<'a> Scene<'a> {
             if let Some(ctl) = &cel.control {
                 scene.sheet_controls.entry(&ctl.name).or_insert(ctl);
             }
+            for key in &cel.keys {
+                scene
+                    .sheet_drawings
+                    .entry(&key.drawing_name)
+                    .or_insert(&key.pose.drawing);
+            }
         }
         scene
     }
@@ -101,6 +110,28 @@ impl<'a> Scene<'a> {
             NameKind::Motion => self.motion(name),
         };
         format!("**{title}**\n\n{body}")
+    }
+
+    /// Markdown for a drawing that a `drawings from` item defines, `path` as written there.
+    pub(super) fn describe_imported(&self, def: &Name, path: &str) -> String {
+        format!(
+            "**{} `{}`**\n\n{}",
+            def.kind.word(),
+            def.name,
+            self.artwork(&def.name, &format!("a layer of `{path}`"))
+        )
+    }
+
+    /// An SVG drawing's strokes and fills, from the sheet (the AST holds only its path).
+    fn artwork(&self, name: &str, from: &str) -> String {
+        match self.sheet_drawings.get(name) {
+            Some(d) => format!(
+                "{}, {}; {from}\n\nconsecutive key drawings need the same stroke and fill counts",
+                plural(d.strokes.len(), "stroke"),
+                plural(d.fills.len(), "fill")
+            ),
+            None => format!("{from}: its strokes and fills are counted once the scene checks and a cel keys it"),
+        }
     }
 }
 
@@ -129,9 +160,13 @@ fn time(t: Time) -> String {
 
 /// Strokes and fills of a drawing, `use`s followed (a cycle or an unknown name counts nothing; the
 /// checker reports those).
-fn counts(drawings: &HashMap<&str, &DrawingAst>, name: &str, depth: usize) -> (usize, usize) {
-    let Some(d) = drawings.get(name).filter(|_| depth < 16) else {
-        return (0, 0);
+fn counts(scene: &Scene, name: &str, depth: usize) -> (usize, usize) {
+    let Some(d) = scene.drawings.get(name).filter(|d| depth < 16 && d.artwork.is_none()) else {
+        // An SVG drawing (or one of an included file) is counted from the sheet, if a cel keys it.
+        return scene
+            .sheet_drawings
+            .get(name)
+            .map_or((0, 0), |d| (d.strokes.len(), d.fills.len()));
     };
     let mut total = (0, 0);
     for stmt in &d.stmts {
@@ -139,7 +174,7 @@ fn counts(drawings: &HashMap<&str, &DrawingAst>, name: &str, depth: usize) -> (u
             DrawingStmt::Stroke(_) => total.0 += 1,
             DrawingStmt::Fill(_) => total.1 += 1,
             DrawingStmt::Use { name, .. } => {
-                let (s, f) = counts(drawings, &name.value, depth + 1);
+                let (s, f) = counts(scene, &name.value, depth + 1);
                 total = (total.0 + s, total.1 + f);
             }
             DrawingStmt::Pen { .. } => {}
@@ -172,7 +207,10 @@ fn bones(pieces: &[PieceAst]) -> String {
 
 impl Scene<'_> {
     fn drawing(&self, name: &str) -> String {
-        let (strokes, fills) = counts(&self.drawings, name, 0);
+        if let Some(art) = self.drawings.get(name).and_then(|d| d.artwork.as_ref()) {
+            return self.artwork(name, &format!("from `{}`", art.path.value));
+        }
+        let (strokes, fills) = counts(self, name, 0);
         let uses: Vec<String> = self
             .drawings
             .get(name)

@@ -97,6 +97,12 @@ pub struct Analysis {
     symbols: Vec<Symbol>,
     /// Hover text per definition, in the order of `defs`.
     hovers: Vec<String>,
+    /// Each `drawings from` item: its path as written and the span of that path (where its drawings
+    /// are defined).
+    imports: Vec<(String, Span)>,
+    /// The drawings known to come from a `drawings from` item: the index of the definition in `defs`
+    /// and the path of its file, as written.
+    imported: Vec<(usize, String)>,
 }
 
 impl Analysis {
@@ -105,8 +111,10 @@ impl Analysis {
         let mut a = Analysis::default();
         for item in &ast.items {
             match item {
-                // What an included file or an SVG defines is known once the scene is checked.
-                Item::Include(_) | Item::Drawings(_) => {}
+                // What an included file defines is known once the scene is checked; an SVG's drawings
+                // are found below, from the uses the checked sheet resolved.
+                Item::Include(_) => {}
+                Item::Drawings(art) => a.imports.push((art.path.value.clone(), art.path.span)),
                 Item::Film(f) => a.symbols.push(Symbol {
                     name: format!("film \"{}\"", f.title.value),
                     detail: String::new(),
@@ -192,9 +200,65 @@ impl Analysis {
                 }
             }
         }
+        if sheet.is_some() {
+            a.define_imported();
+        }
         let scene = hover::Scene::new(ast, sheet);
         a.hovers = a.defs.iter().map(|d| scene.describe(d)).collect();
+        for (i, path) in &a.imported {
+            a.hovers[*i] = scene.describe_imported(&a.defs[*i], path);
+        }
         a
+    }
+
+    /// The drawings of the `drawings from` items that a checked scene uses: every drawing used and not
+    /// defined by a `drawing` item resolved, so it is a layer of an SVG (or defined by an included
+    /// file, when there is no `drawings from`). Each is defined at the first `drawings from` item's
+    /// path: the AST does not say which of several files holds which layer.
+    fn define_imported(&mut self) {
+        let Some((path, span)) = self.imports.first().cloned() else {
+            return;
+        };
+        let mut known: std::collections::HashSet<String> = self
+            .defs
+            .iter()
+            .filter(|d| d.kind == NameKind::Drawing)
+            .map(|d| d.name.clone())
+            .collect();
+        let uses: Vec<String> = self
+            .uses
+            .iter()
+            .filter(|u| u.kind == NameKind::Drawing)
+            .map(|u| u.name.clone())
+            .collect();
+        for name in uses {
+            if known.insert(name.clone()) {
+                self.imported.push((self.defs.len(), path.clone()));
+                self.defs.push(Name {
+                    kind: NameKind::Drawing,
+                    name,
+                    span,
+                });
+            }
+        }
+    }
+
+    /// Keeps what an earlier analysis of the same document knew of its SVG drawings, while the scene
+    /// does not check (no sheet says which names its files define): a drawing defined by no item here
+    /// that `previous` found in a file this scene still imports with `drawings from` stays defined
+    /// there, with its hover text (also while the items using it do not parse, for completion).
+    pub fn remember(&mut self, previous: &Analysis) {
+        for (i, path) in &previous.imported {
+            let def = &previous.defs[*i];
+            let Some(&(_, span)) = self.imports.iter().find(|(p, _)| p == path) else {
+                continue;
+            };
+            if !self.defs.iter().any(|d| d.kind == def.kind && d.name == def.name) {
+                self.imported.push((self.defs.len(), path.clone()));
+                self.defs.push(Name { span, ..def.clone() });
+                self.hovers.push(previous.hovers[*i].clone());
+            }
+        }
     }
 
     fn define(&mut self, kind: NameKind, name: &Spanned<String>, span: Span, children: Vec<Symbol>) {
