@@ -32,8 +32,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> ExitCode {
-    let quiet = args.quiet.quiet;
-    let (scene, frames) = match open(&args.scene, quiet, "") {
+    let (scene, frames) = match open(&args.scene, args.quiet.quiet, "") {
         Ok(opened) => opened,
         Err(code) => return code,
     };
@@ -47,7 +46,7 @@ pub fn run(args: Args) -> ExitCode {
     let image = paint::contact_sheet(&scene.sheet, &list, args.columns, args.scale);
     match export::write_image(&args.output, &image) {
         Ok(()) => {
-            if !quiet {
+            if !args.quiet.quiet {
                 stderr!(
                     "wrote a contact sheet of {} to {}",
                     plural(list.len(), "thumbnail"),

@@ -2,6 +2,7 @@
 //! and key frames, …) and what a law computes (its formula, from `model::Taper::hover`).
 
 use super::{Name, NameKind};
+use crate::diag::plural;
 use crate::model::{Cel, Control, Drawing, Sheet};
 use crate::syntax::{
     CelAst, ControlAst, ControlStmt, DrawingAst, DrawingStmt, Item, LawAst, MotionAst, PieceAst, SceneAst, SequenceAst,
@@ -140,14 +141,6 @@ pub(super) fn law(law: &LawAst) -> String {
     match law.taper() {
         Some(taper) => taper.hover(law.word()),
         None => format!("**law `{}`**\n\n`(unknown law)`", law.word()),
-    }
-}
-
-fn plural(n: usize, word: &str) -> String {
-    if n == 1 {
-        format!("1 {word}")
-    } else {
-        format!("{n} {word}s")
     }
 }
 
