@@ -295,3 +295,36 @@ fn import_of_2000_paths() {
         points as f64 / 2000.0
     );
 }
+
+/// Inkscape hides the poses an animator is not drawing (`style="display:none"` on the layer): a hidden
+/// layer is imported like any other, by `drawings from` and by `#id` or `#label`.
+#[test]
+fn hidden_layers_are_drawings_like_any_other() {
+    let svg = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/warn/art/poses.svg")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "art/poses.svg", &svg);
+    let scene = write(
+        dir.path(),
+        "s.dope",
+        &format!(
+            "{HEADER}drawings from \"art/poses.svg\"\ndrawing third from \"art/poses.svg#layer3\"\n\
+             drawing b from \"art/poses.svg#pose_b\"\n\
+             cel c {{\n  key 0 layer1\n  key 1 layer2\n  key 2 third\n  key 3 layer4\n}}\n\
+             cel d {{\n  key 0 b\n  key 2 layer3\n}}\n"
+        ),
+    );
+    let c = check(&scene);
+    // The empty hidden layer `layer5` is a warning, as an empty shown one is; nothing else is said.
+    let text = rendered(&c);
+    assert_eq!(c.diagnostics.len(), 2, "{text}");
+    assert!(text.contains("`art/poses.svg#layer5` has nothing to draw"), "{text}");
+    assert!(text.contains("`layer5` is never used"), "{text}");
+    let ends: Vec<(f64, f64)> = (0..4)
+        .map(|k| {
+            let p = drawing(&c, "c", k).strokes[0].points[1];
+            (p.x, p.y)
+        })
+        .collect();
+    assert_eq!(ends, [(50.0, 10.0), (50.0, 30.0), (50.0, 50.0), (30.0, 50.0)]);
+    assert_eq!(drawing(&c, "d", 0).strokes[0].points[1].y, 30.0);
+}

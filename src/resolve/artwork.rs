@@ -205,6 +205,16 @@ fn parse(bytes: &[u8]) -> Result<Document, String> {
         ..Default::default()
     };
     let xml = roxmltree::Document::parse_with_options(text, xml_options).map_err(|e| e.to_string())?;
+    // usvg leaves out what `display:none` hides, but a hidden layer is a key drawing kept out of the
+    // animator's way: the layers are shown, in a copy of the text of the same length (positions kept).
+    let shown;
+    let xml = match unhidden(&xml, text) {
+        Some(copy) => {
+            shown = copy;
+            roxmltree::Document::parse_with_options(&shown, xml_options).map_err(|e| e.to_string())?
+        }
+        None => xml,
+    };
     let root = xml.root_element();
     if root.tag_name().name() != "svg" {
         return Err(format!(
@@ -259,6 +269,55 @@ fn parse(bytes: &[u8]) -> Result<Document, String> {
         labels,
         dropped,
     })
+}
+
+/// The text with every layer shown, or `None` when none is hidden: a layer is a `<g>` under the root
+/// or one Inkscape calls a layer (`inkscape:groupmode="layer"`), hidden by `display="none"` or by
+/// `display:none` in its `style`. Each of those is overwritten with spaces, so every line and column
+/// stays where it was.
+fn unhidden(xml: &roxmltree::Document, text: &str) -> Option<String> {
+    let root = xml.root_element();
+    let mut blanks: Vec<std::ops::Range<usize>> = Vec::new();
+    let layers = root.descendants().filter(|n| {
+        n.is_element()
+            && n.tag_name().name() == "g"
+            && (n.parent() == Some(root) || n.attribute((INKSCAPE, "groupmode")) == Some("layer"))
+    });
+    for layer in layers {
+        for attribute in layer.attributes() {
+            let range = attribute.range_value();
+            let Some(raw) = text.get(range.clone()) else { continue };
+            match attribute.name() {
+                "display" if attribute.namespace().is_none() && raw.trim() == "none" => {
+                    blanks.push(attribute.range());
+                }
+                "style" if attribute.namespace().is_none() => {
+                    let mut at = range.start;
+                    for declaration in raw.split_inclusive(';') {
+                        let end = at + declaration.len();
+                        let body = declaration.trim_end_matches(';');
+                        if let Some((property, value)) = body.split_once(':')
+                            && property.trim() == "display"
+                            && value.split_whitespace().next() == Some("none")
+                        {
+                            blanks.push(at..at + body.len());
+                        }
+                        at = end;
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    if blanks.is_empty() {
+        return None;
+    }
+    let mut shown = text.to_string();
+    for range in blanks {
+        let spaces = " ".repeat(range.len());
+        shown.replace_range(range, &spaces);
+    }
+    Some(shown)
 }
 
 /// The id of the element `#fragment` names (by id, else by Inkscape label); `None` after reporting.
