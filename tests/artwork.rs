@@ -328,3 +328,23 @@ fn hidden_layers_are_drawings_like_any_other() {
     assert_eq!(ends, [(50.0, 10.0), (50.0, 30.0), (50.0, 50.0), (30.0, 50.0)]);
     assert_eq!(drawing(&c, "d", 0).strokes[0].points[1].y, 30.0);
 }
+
+/// The messages of a scene of `tests/warn/`, checked from the repository.
+fn messages_of(scene: &str) -> Vec<String> {
+    let c = check(&Path::new(env!("CARGO_MANIFEST_DIR")).join(scene));
+    assert!(c.sheet.is_some(), "{}", rendered(&c));
+    c.diagnostics.iter().map(|d| d.message.clone()).collect()
+}
+
+/// usvg wraps a shape with a filter in a group without an id: the warning names the shape and the filter.
+#[test]
+fn a_filter_on_a_shape_names_the_shape_and_the_filter() {
+    let messages = messages_of("tests/warn/artwork_shape_filter.dope");
+    assert_eq!(
+        messages,
+        [
+            "`art/shadow.svg#ball`: `shadow`: the filter `blur`, ignored",
+            "`art/shadow.svg#ball`: `body`: a clip path, ignored (drawn unclipped)",
+        ]
+    );
+}

@@ -526,10 +526,16 @@ impl Import {
             || group.mask().is_some()
             || !group.filters().is_empty()
         {
-            let named = if group.id().is_empty() {
-                "an unnamed group".to_string()
-            } else {
-                format!("`{}`", group.id())
+            // usvg puts a shape with a filter, clip or mask in a group of its own, without an id:
+            // the shape is what the animator named.
+            let shape = group.children().iter().find_map(|child| match child {
+                usvg::Node::Path(p) if !p.id().is_empty() => Some(p.id()),
+                _ => None,
+            });
+            let named = match (group.id(), shape) {
+                ("", Some(id)) => format!("`{id}`"),
+                ("", None) => "an unnamed group".to_string(),
+                (id, _) => format!("`{id}`"),
             };
             if group.clip_path().is_some() {
                 self.lose(&named, "a clip path, ignored (drawn unclipped)");
@@ -537,8 +543,17 @@ impl Import {
             if group.mask().is_some() {
                 self.lose(&named, "a mask, ignored (drawn unmasked)");
             }
-            if !group.filters().is_empty() {
-                self.lose(&named, "a filter, ignored");
+            let filters: Vec<String> = group
+                .filters()
+                .iter()
+                .filter(|f| !f.id().is_empty())
+                .map(|f| format!("`{}`", f.id()))
+                .collect();
+            match filters.as_slice() {
+                [] if group.filters().is_empty() => {}
+                [] => self.lose(&named, "a filter, ignored"),
+                [one] => self.lose(&named, format!("the filter {one}, ignored")),
+                many => self.lose(&named, format!("the filters {}, ignored", many.join(", "))),
             }
         }
         for child in group.children() {
