@@ -348,3 +348,13 @@ fn a_filter_on_a_shape_names_the_shape_and_the_filter() {
         ]
     );
 }
+
+/// Holes: only subpaths whose filling together differs from filling each on its own warn.
+#[test]
+fn only_subpaths_that_cut_a_hole_warn_that_holes_are_not_cut() {
+    let messages = messages_of("tests/warn/artwork_subpaths.dope");
+    assert_eq!(
+        messages,
+        ["`art/ears.svg#head`: `donut`: a fill of 2 subpaths, each filled on its own (holes are not cut)"]
+    );
+}

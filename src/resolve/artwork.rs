@@ -13,6 +13,7 @@
 //! not read the renderer's machine any more than its `include` may.
 
 use super::files::Project;
+use super::overlap;
 use crate::diag::{Diagnostic, Span};
 use crate::model::{Drawing, Fill, Rgba, Stroke};
 use crate::syntax::{ArtworkAst, DrawingAst, Item, SceneAst, Spanned};
@@ -576,11 +577,17 @@ impl Import {
         if let Some(fill) = path.fill()
             && let Some(color) = self.paint(&named, fill.paint(), fill.opacity().get() * opacity, "fill")
         {
-            if fill.rule() == usvg::FillRule::EvenOdd {
+            let even_odd = fill.rule() == usvg::FillRule::EvenOdd;
+            if even_odd {
                 self.lose(&named, "an even-odd fill, filled non-zero");
             }
             let closed: Vec<_> = subpaths.iter().filter(|(points, _)| points.len() >= 3).collect();
-            if closed.len() > 1 {
+            // Subpaths apart from each other (two ears) fill alike together or each on its own.
+            let holes = closed
+                .iter()
+                .enumerate()
+                .any(|(i, (a, _))| closed[i + 1..].iter().any(|(b, _)| overlap::cuts_hole(a, b, even_odd)));
+            if holes {
                 self.lose(
                     &named,
                     format!(

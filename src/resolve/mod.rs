@@ -21,6 +21,7 @@ mod film;
 mod include;
 mod motion;
 mod names;
+mod overlap;
 mod sequence;
 mod shared;
 mod skeleton;
