@@ -358,3 +358,17 @@ fn only_subpaths_that_cut_a_hole_warn_that_holes_are_not_cut() {
         ["`art/ears.svg#head`: `donut`: a fill of 2 subpaths, each filled on its own (holes are not cut)"]
     );
 }
+
+/// Paint under ink: a later shape's fill over an earlier shape's stroke is said, naming both; a dot
+/// inside an outline it does not reach, and layers on cels of their own, are not.
+#[test]
+fn a_fill_over_an_earlier_stroke_warns_naming_both() {
+    let messages = messages_of("tests/warn/artwork_paint_under_ink.dope");
+    assert_eq!(
+        messages,
+        [
+            "`art/circles.svg#overlapping`: `front`: its fill lies over the stroke of `back` in the SVG, under it here",
+            "`art/circles.svg#overlapping`: `card`: its fill lies over the stroke of an unnamed path (the 4th element drawn) in the SVG, under it here",
+        ]
+    );
+}

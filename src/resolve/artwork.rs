@@ -13,7 +13,7 @@
 //! not read the renderer's machine any more than its `include` may.
 
 use super::files::Project;
-use super::overlap;
+use super::overlap::{self, Bounds};
 use crate::diag::{Diagnostic, Span};
 use crate::model::{Drawing, Fill, Rgba, Stroke};
 use crate::syntax::{ArtworkAst, DrawingAst, Item, SceneAst, Spanned};
@@ -420,6 +420,10 @@ struct Import {
     /// (element, what): warnings, one per element and kind of loss.
     lost: Vec<(String, String)>,
     count: usize,
+    /// Each stroke's element, counted in document order.
+    stroke_order: Vec<usize>,
+    /// Each fill's element, counted alike, and half the width of that element's own stroke.
+    fill_order: Vec<(usize, f64)>,
 }
 
 /// Imports the whole document (`element` = `None`) or one element; `None` after reporting.
@@ -438,6 +442,8 @@ fn import(
         fill_elements: Vec::new(),
         lost: Vec::new(),
         count: 0,
+        stroke_order: Vec::new(),
+        fill_order: Vec::new(),
     };
     let source = match element {
         Some(id) => format!("{file}#{id}"),
@@ -468,6 +474,27 @@ fn import(
         // Said once an artwork: a column of the same hint hides the list.
         if i == 0 {
             d = d.with_hint("a drawing is strokes (width, colour, round joins and caps) and flat non-zero fills");
+        }
+        diags.push(d);
+    }
+    for (i, (later, earlier)) in im.covered_ink().iter().enumerate() {
+        let (what, them) = match earlier.as_slice() {
+            [one] => (format!("the stroke of {one}"), "it"),
+            [rest @ .., last] if rest.len() < 4 => (format!("the strokes of {} and {last}", rest.join(", ")), "them"),
+            many => (
+                format!("the strokes of {} and {} more", many[..3].join(", "), many.len() - 3),
+                "them",
+            ),
+        };
+        let mut d = Diagnostic::warning(
+            art.path.span,
+            format!("`{source}`: {later}: its fill lies over {what} in the SVG, under {them} here"),
+        )
+        .with_label("in this artwork");
+        if i == 0 {
+            d = d.with_hint(
+                "a drawing's fills all lie under its strokes (paint under ink, as on a cel); to keep the SVG's order, put the shapes that overlap in layers of their own and give each its own cel, the later one on a higher level",
+            );
         }
         diags.push(d);
     }
@@ -572,8 +599,14 @@ impl Import {
             return;
         }
         let named = self.named(path.id(), "path");
+        let order = self.count;
         let transform = path.abs_transform();
         let subpaths = self.flatten(path.data(), transform);
+        // A transform that scales the shape scales its stroke's width by the square root of its area ratio.
+        let area = f64::from((transform.sx * transform.sy - transform.kx * transform.ky).abs());
+        let scale = area.sqrt() * self.placement.scale;
+        let width_of = |stroke: &usvg::Stroke| f64::from(stroke.width().get()) * scale;
+        let outline = path.stroke().map_or(0.0, |stroke| width_of(stroke) / 2.0);
         if let Some(fill) = path.fill()
             && let Some(color) = self.paint(&named, fill.paint(), fill.opacity().get() * opacity, "fill")
         {
@@ -602,6 +635,7 @@ impl Import {
                     color,
                 });
                 self.fill_elements.push(named.clone());
+                self.fill_order.push((order, outline));
             }
         }
         if let Some(stroke) = path.stroke()
@@ -617,9 +651,7 @@ impl Import {
             if stroke.linecap() != usvg::LineCap::Round && subpaths.iter().any(|(_, closed)| !closed) {
                 self.lose(&named, "caps that are not round, drawn round");
             }
-            // A transform that scales the shape scales its stroke's width by the square root of its area ratio.
-            let area = f64::from((transform.sx * transform.sy - transform.kx * transform.ky).abs());
-            let width = f64::from(stroke.width().get()) * area.sqrt() * self.placement.scale;
+            let width = width_of(stroke);
             for (points, closed) in &subpaths {
                 let min = if *closed { 3 } else { 2 };
                 if points.len() < min {
@@ -632,8 +664,47 @@ impl Import {
                     color,
                 });
                 self.stroke_elements.push(named.clone());
+                self.stroke_order.push(order);
             }
         }
+    }
+
+    /// Each element whose fill lies over the ink of earlier elements, with theirs: the SVG paints it
+    /// over them, a drawing puts every fill under every stroke. Only ink that runs into the paint deeper
+    /// than the flattening's tolerance and the element's own outline (which covers its paint's edge in
+    /// either order) counts; boxes are compared first, so that shapes apart cost little.
+    fn covered_ink(&self) -> Vec<(String, Vec<String>)> {
+        let strokes = &self.drawing.strokes;
+        let lines: Vec<Bounds> = strokes.iter().map(|s| Bounds::of(&s.points)).collect();
+        let mut out: Vec<(String, Vec<String>)> = Vec::new();
+        for (f, fill) in self.drawing.fills.iter().enumerate() {
+            let (order, outline) = self.fill_order[f];
+            if fill.color.a <= 0.0 {
+                continue;
+            }
+            let paint = Bounds::of(&fill.points);
+            let margin = self.placement.tolerance + outline;
+            let later = &self.fill_elements[f];
+            for (s, stroke) in strokes.iter().enumerate() {
+                // Strokes are in document order: the rest are the element's own or later.
+                if self.stroke_order[s] >= order {
+                    break;
+                }
+                if !lines[s].meets(&paint) {
+                    continue;
+                }
+                let earlier = &self.stroke_elements[s];
+                let known = out.iter().any(|(n, list)| n == later && list.contains(earlier));
+                if known || overlap::depth(&stroke.points, stroke.closed, &fill.points) <= margin {
+                    continue;
+                }
+                match out.iter_mut().find(|(n, _)| n == later) {
+                    Some((_, list)) => list.push(earlier.clone()),
+                    None => out.push((later.clone(), vec![earlier.clone()])),
+                }
+            }
+        }
+        out
     }
 
     /// A flat colour for a paint, with its opacity as alpha; gradients by their first stop's colour,

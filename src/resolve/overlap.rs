@@ -1,6 +1,6 @@
 //! Whether the flattened shapes of an imported drawing overlap, for the artwork's warnings: a subpath
 //! that cuts a hole in another (`artwork.rs` fills each on its own), and a later shape's paint over an
-//! earlier shape's ink (a drawing puts every fill under every stroke). Boxes first, so that shapes far
+//! earlier shape's ink (a drawing puts every fill under every stroke), and how deep that ink runs. Boxes first, so that shapes far
 //! apart cost a comparison of four numbers; then winding numbers and crossing segments.
 
 use glam::DVec2;
@@ -84,6 +84,59 @@ pub fn enters(line: &[DVec2], closed: bool, polygon: &[DVec2]) -> bool {
         .any(|(a, b)| segments(polygon, true).any(|(c, d)| cross(a, b, c, d)))
 }
 
+/// The distance from `p` to the segment `ab`.
+fn distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+    let ab = b - a;
+    let t = if ab.length_squared() > 0.0 {
+        ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p - (a + ab * t)).length()
+}
+
+/// Where segment `ab` meets segment `cd`, as a fraction of `ab`, touching ends included (a line through
+/// a polygon's vertex is cut there); `None` when they do not meet or run side by side.
+fn crossing(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> Option<f64> {
+    let side = |p: DVec2, q: DVec2, r: DVec2| (q - p).perp_dot(r - p);
+    let across = (b - a).perp_dot(d - c);
+    let meets = side(a, b, c) * side(a, b, d) <= 0.0 && side(c, d, a) * side(c, d, b) <= 0.0;
+    (meets && across != 0.0).then(|| (c - a).perp_dot(d - c) / across)
+}
+
+/// How deep a polyline runs inside a polygon (non-zero): the largest distance to the polygon's edges
+/// from the line's points inside it and from the middles of its pieces between crossings; 0 when it
+/// stays outside.
+pub fn depth(line: &[DVec2], closed: bool, polygon: &[DVec2]) -> f64 {
+    if polygon.len() < 3 {
+        return 0.0;
+    }
+    let area = Bounds::of(polygon);
+    let depth_at = |p: DVec2| {
+        if !area.meets(&Bounds::of(&[p])) || winding(polygon, p) == 0 {
+            return 0.0;
+        }
+        segments(polygon, true)
+            .map(|(a, b)| distance(p, a, b))
+            .fold(f64::INFINITY, f64::min)
+    };
+    let mut greatest = line.iter().map(|p| depth_at(*p)).fold(0.0, f64::max);
+    for (a, b) in segments(line, closed).filter(|(a, b)| area.meets(&Bounds::of(&[*a, *b]))) {
+        let mut at: Vec<f64> = segments(polygon, true)
+            .filter_map(|(c, d)| crossing(a, b, c, d))
+            .collect();
+        if at.is_empty() {
+            continue;
+        }
+        at.extend([0.0, 1.0]);
+        at.sort_by(f64::total_cmp);
+        for piece in at.windows(2) {
+            greatest = greatest.max(depth_at(a.lerp(b, (piece[0] + piece[1]) / 2.0)));
+        }
+    }
+    greatest
+}
+
 /// Whether filling two subpaths of one path together cuts a hole that filling each on its own does
 /// not: they overlap, and the overlap is outside the fill (even-odd: always; non-zero: when they run
 /// in opposite directions, so that their windings cancel).
@@ -134,6 +187,29 @@ mod tests {
         assert!(!enters(&beside, false, &box_));
         let touching = [DVec2::new(10.0, -5.0), DVec2::new(10.0, -1.0), DVec2::new(15.0, 0.0)];
         assert!(!enters(&touching, false, &box_));
+    }
+
+    #[test]
+    fn a_line_across_a_square_runs_as_deep_as_its_middle() {
+        let box_ = square(0.0, 0.0, 10.0);
+        let across = [DVec2::new(-5.0, 4.0), DVec2::new(15.0, 4.0)];
+        assert!((depth(&across, false, &box_) - 4.0).abs() < 1e-9);
+        let end_inside = [DVec2::new(5.0, -5.0), DVec2::new(5.0, 3.0)];
+        assert!((depth(&end_inside, false, &box_) - 3.0).abs() < 1e-9);
+        let outside = [DVec2::new(-5.0, -5.0), DVec2::new(-1.0, 20.0)];
+        assert_eq!(depth(&outside, false, &box_), 0.0);
+        // Through two vertices (a diamond's corners), crossing no edge strictly.
+        let diamond = [
+            DVec2::new(5.0, 0.0),
+            DVec2::new(10.0, 5.0),
+            DVec2::new(5.0, 10.0),
+            DVec2::new(0.0, 5.0),
+        ];
+        let through = [DVec2::new(-5.0, 5.0), DVec2::new(15.0, 5.0)];
+        assert!((depth(&through, false, &diamond) - 5.0 / 2f64.sqrt()).abs() < 1e-9);
+        // A corner clipped: a shallow piece.
+        let corner = [DVec2::new(-1.0, 1.0), DVec2::new(1.0, -1.0)];
+        assert!(depth(&corner, false, &box_) < 0.1);
     }
 
     #[test]
