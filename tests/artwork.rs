@@ -372,3 +372,28 @@ fn a_fill_over_an_earlier_stroke_warns_naming_both() {
         ]
     );
 }
+
+/// XML that does not parse is reported at its file, line and column, as compilers write them.
+#[test]
+fn an_svg_that_does_not_parse_says_where() {
+    let dir = tempfile::tempdir().unwrap();
+    write(
+        dir.path(),
+        "art/broken.svg",
+        "<svg xmlns=\"http://www.w3.org/2000/svg\">\n<g>\n</svg>\n",
+    );
+    let scene = write(
+        dir.path(),
+        "s.dope",
+        &format!("{HEADER}drawing a from \"art/broken.svg\"\ncel c {{\n  key 0 a\n}}\n"),
+    );
+    let c = check(&scene);
+    assert_eq!(c.diagnostics.len(), 1, "{}", rendered(&c));
+    let d = &c.diagnostics[0];
+    assert!(
+        d.message.ends_with("art/broken.svg:3:1`: it is not valid SVG"),
+        "{}",
+        d.message
+    );
+    assert_eq!(d.label, "expected 'g' tag, not 'svg'");
+}

@@ -179,12 +179,13 @@ fn document(
         return doc.clone();
     }
     let doc = match project.read(art.path.span, &located) {
-        Ok(bytes) => parse(&bytes).map_err(|why| {
+        Ok(bytes) => parse(&bytes).map_err(|Invalid { at, why }| {
+            let at = at.map_or(String::new(), |(row, col)| format!(":{row}:{col}"));
             Diagnostic::error(
                 art.path.span,
-                format!("cannot import `{}`: it is not valid SVG", located.shown.display()),
+                format!("cannot import `{}{at}`: it is not valid SVG", located.shown.display()),
             )
-            .with_label(format!("in the SVG: {why}"))
+            .with_label(why)
         }),
         Err(d) => Err(d),
     };
@@ -199,29 +200,51 @@ fn document(
     doc
 }
 
-fn parse(bytes: &[u8]) -> Result<Document, String> {
+/// Why a file is not SVG, and where in it (line, column) when the XML says.
+struct Invalid {
+    at: Option<(u32, u32)>,
+    why: String,
+}
+
+impl From<String> for Invalid {
+    fn from(why: String) -> Invalid {
+        Invalid { at: None, why }
+    }
+}
+
+impl From<roxmltree::Error> for Invalid {
+    fn from(e: roxmltree::Error) -> Invalid {
+        let pos = e.pos();
+        let text = e.to_string();
+        // roxmltree ends its message with ` at LINE:COLUMN`, which the path says instead.
+        let why = text.strip_suffix(&format!(" at {pos}")).unwrap_or(&text).to_string();
+        Invalid {
+            at: Some((pos.row, pos.col)),
+            why,
+        }
+    }
+}
+
+fn parse(bytes: &[u8]) -> Result<Document, Invalid> {
     let text = std::str::from_utf8(bytes).map_err(|e| format!("byte {} is not UTF-8", e.valid_up_to()))?;
     let xml_options = roxmltree::ParsingOptions {
         allow_dtd: true,
         ..Default::default()
     };
-    let xml = roxmltree::Document::parse_with_options(text, xml_options).map_err(|e| e.to_string())?;
+    let xml = roxmltree::Document::parse_with_options(text, xml_options)?;
     // usvg leaves out what `display:none` hides, but a hidden layer is a key drawing kept out of the
     // animator's way: the layers are shown, in a copy of the text of the same length (positions kept).
     let shown;
     let xml = match unhidden(&xml, text) {
         Some(copy) => {
             shown = copy;
-            roxmltree::Document::parse_with_options(&shown, xml_options).map_err(|e| e.to_string())?
+            roxmltree::Document::parse_with_options(&shown, xml_options)?
         }
         None => xml,
     };
     let root = xml.root_element();
     if root.tag_name().name() != "svg" {
-        return Err(format!(
-            "its root element is `<{}>`, not `<svg>`",
-            root.tag_name().name()
-        ));
+        return Err(format!("its root element is `<{}>`, not `<svg>`", root.tag_name().name()).into());
     }
     let mut layers = Vec::new();
     let mut labels = HashMap::new();
