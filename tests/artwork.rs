@@ -295,3 +295,105 @@ fn import_of_2000_paths() {
         points as f64 / 2000.0
     );
 }
+
+/// Inkscape hides the poses an animator is not drawing (`style="display:none"` on the layer): a hidden
+/// layer is imported like any other, by `drawings from` and by `#id` or `#label`.
+#[test]
+fn hidden_layers_are_drawings_like_any_other() {
+    let svg = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/warn/art/poses.svg")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "art/poses.svg", &svg);
+    let scene = write(
+        dir.path(),
+        "s.dope",
+        &format!(
+            "{HEADER}drawings from \"art/poses.svg\"\ndrawing third from \"art/poses.svg#layer3\"\n\
+             drawing b from \"art/poses.svg#pose_b\"\n\
+             cel c {{\n  key 0 layer1\n  key 1 layer2\n  key 2 third\n  key 3 layer4\n}}\n\
+             cel d {{\n  key 0 b\n  key 2 layer3\n}}\n"
+        ),
+    );
+    let c = check(&scene);
+    // The empty hidden layer `layer5` is a warning, as an empty shown one is; nothing else is said.
+    let text = rendered(&c);
+    assert_eq!(c.diagnostics.len(), 2, "{text}");
+    assert!(text.contains("`art/poses.svg#layer5` has nothing to draw"), "{text}");
+    assert!(text.contains("`layer5` is never used"), "{text}");
+    let ends: Vec<(f64, f64)> = (0..4)
+        .map(|k| {
+            let p = drawing(&c, "c", k).strokes[0].points[1];
+            (p.x, p.y)
+        })
+        .collect();
+    assert_eq!(ends, [(50.0, 10.0), (50.0, 30.0), (50.0, 50.0), (30.0, 50.0)]);
+    assert_eq!(drawing(&c, "d", 0).strokes[0].points[1].y, 30.0);
+}
+
+/// The messages of a scene of `tests/warn/`, checked from the repository.
+fn messages_of(scene: &str) -> Vec<String> {
+    let c = check(&Path::new(env!("CARGO_MANIFEST_DIR")).join(scene));
+    assert!(c.sheet.is_some(), "{}", rendered(&c));
+    c.diagnostics.iter().map(|d| d.message.clone()).collect()
+}
+
+/// usvg wraps a shape with a filter in a group without an id: the warning names the shape and the filter.
+#[test]
+fn a_filter_on_a_shape_names_the_shape_and_the_filter() {
+    let messages = messages_of("tests/warn/artwork_shape_filter.dope");
+    assert_eq!(
+        messages,
+        [
+            "`art/shadow.svg#ball`: `shadow`: the filter `blur`, ignored",
+            "`art/shadow.svg#ball`: `body`: a clip path, ignored (drawn unclipped)",
+        ]
+    );
+}
+
+/// Holes: only subpaths whose filling together differs from filling each on its own warn.
+#[test]
+fn only_subpaths_that_cut_a_hole_warn_that_holes_are_not_cut() {
+    let messages = messages_of("tests/warn/artwork_subpaths.dope");
+    assert_eq!(
+        messages,
+        ["`art/ears.svg#head`: `donut`: a fill of 2 subpaths, each filled on its own (holes are not cut)"]
+    );
+}
+
+/// Paint under ink: a later shape's fill over an earlier shape's stroke is said, naming both; a dot
+/// inside an outline it does not reach, and layers on cels of their own, are not.
+#[test]
+fn a_fill_over_an_earlier_stroke_warns_naming_both() {
+    let messages = messages_of("tests/warn/artwork_paint_under_ink.dope");
+    assert_eq!(
+        messages,
+        [
+            "`art/circles.svg#overlapping`: `front`: its fill lies over the stroke of `back` in the SVG, under it here",
+            "`art/circles.svg#overlapping`: `card`: its fill lies over the stroke of an unnamed path (the 4th element drawn) in the SVG, under it here",
+        ]
+    );
+}
+
+/// XML that does not parse is reported at its file, line and column, as compilers write them.
+#[test]
+fn an_svg_that_does_not_parse_says_where() {
+    let dir = tempfile::tempdir().unwrap();
+    write(
+        dir.path(),
+        "art/broken.svg",
+        "<svg xmlns=\"http://www.w3.org/2000/svg\">\n<g>\n</svg>\n",
+    );
+    let scene = write(
+        dir.path(),
+        "s.dope",
+        &format!("{HEADER}drawing a from \"art/broken.svg\"\ncel c {{\n  key 0 a\n}}\n"),
+    );
+    let c = check(&scene);
+    assert_eq!(c.diagnostics.len(), 1, "{}", rendered(&c));
+    let d = &c.diagnostics[0];
+    assert!(
+        d.message.ends_with("art/broken.svg:3:1`: it is not valid SVG"),
+        "{}",
+        d.message
+    );
+    assert_eq!(d.label, "expected 'g' tag, not 'svg'");
+}

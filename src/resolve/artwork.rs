@@ -13,6 +13,7 @@
 //! not read the renderer's machine any more than its `include` may.
 
 use super::files::Project;
+use super::overlap::{self, Bounds};
 use crate::diag::{Diagnostic, Span};
 use crate::model::{Drawing, Fill, Rgba, Stroke};
 use crate::syntax::{ArtworkAst, DrawingAst, Item, SceneAst, Spanned};
@@ -178,12 +179,13 @@ fn document(
         return doc.clone();
     }
     let doc = match project.read(art.path.span, &located) {
-        Ok(bytes) => parse(&bytes).map_err(|why| {
+        Ok(bytes) => parse(&bytes).map_err(|Invalid { at, why }| {
+            let at = at.map_or(String::new(), |(row, col)| format!(":{row}:{col}"));
             Diagnostic::error(
                 art.path.span,
-                format!("cannot import `{}`: it is not valid SVG", located.shown.display()),
+                format!("cannot import `{}{at}`: it is not valid SVG", located.shown.display()),
             )
-            .with_label(format!("in the SVG: {why}"))
+            .with_label(why)
         }),
         Err(d) => Err(d),
     };
@@ -198,19 +200,51 @@ fn document(
     doc
 }
 
-fn parse(bytes: &[u8]) -> Result<Document, String> {
+/// Why a file is not SVG, and where in it (line, column) when the XML says.
+struct Invalid {
+    at: Option<(u32, u32)>,
+    why: String,
+}
+
+impl From<String> for Invalid {
+    fn from(why: String) -> Invalid {
+        Invalid { at: None, why }
+    }
+}
+
+impl From<roxmltree::Error> for Invalid {
+    fn from(e: roxmltree::Error) -> Invalid {
+        let pos = e.pos();
+        let text = e.to_string();
+        // roxmltree ends its message with ` at LINE:COLUMN`, which the path says instead.
+        let why = text.strip_suffix(&format!(" at {pos}")).unwrap_or(&text).to_string();
+        Invalid {
+            at: Some((pos.row, pos.col)),
+            why,
+        }
+    }
+}
+
+fn parse(bytes: &[u8]) -> Result<Document, Invalid> {
     let text = std::str::from_utf8(bytes).map_err(|e| format!("byte {} is not UTF-8", e.valid_up_to()))?;
     let xml_options = roxmltree::ParsingOptions {
         allow_dtd: true,
         ..Default::default()
     };
-    let xml = roxmltree::Document::parse_with_options(text, xml_options).map_err(|e| e.to_string())?;
+    let xml = roxmltree::Document::parse_with_options(text, xml_options)?;
+    // usvg leaves out what `display:none` hides, but a hidden layer is a key drawing kept out of the
+    // animator's way: the layers are shown, in a copy of the text of the same length (positions kept).
+    let shown;
+    let xml = match unhidden(&xml, text) {
+        Some(copy) => {
+            shown = copy;
+            roxmltree::Document::parse_with_options(&shown, xml_options)?
+        }
+        None => xml,
+    };
     let root = xml.root_element();
     if root.tag_name().name() != "svg" {
-        return Err(format!(
-            "its root element is `<{}>`, not `<svg>`",
-            root.tag_name().name()
-        ));
+        return Err(format!("its root element is `<{}>`, not `<svg>`", root.tag_name().name()).into());
     }
     let mut layers = Vec::new();
     let mut labels = HashMap::new();
@@ -259,6 +293,55 @@ fn parse(bytes: &[u8]) -> Result<Document, String> {
         labels,
         dropped,
     })
+}
+
+/// The text with every layer shown, or `None` when none is hidden: a layer is a `<g>` under the root
+/// or one Inkscape calls a layer (`inkscape:groupmode="layer"`), hidden by `display="none"` or by
+/// `display:none` in its `style`. Each of those is overwritten with spaces, so every line and column
+/// stays where it was.
+fn unhidden(xml: &roxmltree::Document, text: &str) -> Option<String> {
+    let root = xml.root_element();
+    let mut blanks: Vec<std::ops::Range<usize>> = Vec::new();
+    let layers = root.descendants().filter(|n| {
+        n.is_element()
+            && n.tag_name().name() == "g"
+            && (n.parent() == Some(root) || n.attribute((INKSCAPE, "groupmode")) == Some("layer"))
+    });
+    for layer in layers {
+        for attribute in layer.attributes() {
+            let range = attribute.range_value();
+            let Some(raw) = text.get(range.clone()) else { continue };
+            match attribute.name() {
+                "display" if attribute.namespace().is_none() && raw.trim() == "none" => {
+                    blanks.push(attribute.range());
+                }
+                "style" if attribute.namespace().is_none() => {
+                    let mut at = range.start;
+                    for declaration in raw.split_inclusive(';') {
+                        let end = at + declaration.len();
+                        let body = declaration.trim_end_matches(';');
+                        if let Some((property, value)) = body.split_once(':')
+                            && property.trim() == "display"
+                            && value.split_whitespace().next() == Some("none")
+                        {
+                            blanks.push(at..at + body.len());
+                        }
+                        at = end;
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    if blanks.is_empty() {
+        return None;
+    }
+    let mut shown = text.to_string();
+    for range in blanks {
+        let spaces = " ".repeat(range.len());
+        shown.replace_range(range, &spaces);
+    }
+    Some(shown)
 }
 
 /// The id of the element `#fragment` names (by id, else by Inkscape label); `None` after reporting.
@@ -360,6 +443,10 @@ struct Import {
     /// (element, what): warnings, one per element and kind of loss.
     lost: Vec<(String, String)>,
     count: usize,
+    /// Each stroke's element, counted in document order.
+    stroke_order: Vec<usize>,
+    /// Each fill's element, counted alike, and half the width of that element's own stroke.
+    fill_order: Vec<(usize, f64)>,
 }
 
 /// Imports the whole document (`element` = `None`) or one element; `None` after reporting.
@@ -378,6 +465,8 @@ fn import(
         fill_elements: Vec::new(),
         lost: Vec::new(),
         count: 0,
+        stroke_order: Vec::new(),
+        fill_order: Vec::new(),
     };
     let source = match element {
         Some(id) => format!("{file}#{id}"),
@@ -408,6 +497,27 @@ fn import(
         // Said once an artwork: a column of the same hint hides the list.
         if i == 0 {
             d = d.with_hint("a drawing is strokes (width, colour, round joins and caps) and flat non-zero fills");
+        }
+        diags.push(d);
+    }
+    for (i, (later, earlier)) in im.covered_ink().iter().enumerate() {
+        let (what, them) = match earlier.as_slice() {
+            [one] => (format!("the stroke of {one}"), "it"),
+            [rest @ .., last] if rest.len() < 4 => (format!("the strokes of {} and {last}", rest.join(", ")), "them"),
+            many => (
+                format!("the strokes of {} and {} more", many[..3].join(", "), many.len() - 3),
+                "them",
+            ),
+        };
+        let mut d = Diagnostic::warning(
+            art.path.span,
+            format!("`{source}`: {later}: its fill lies over {what} in the SVG, under {them} here"),
+        )
+        .with_label("in this artwork");
+        if i == 0 {
+            d = d.with_hint(
+                "a drawing's fills all lie under its strokes (paint under ink, as on a cel); to keep the SVG's order, put the shapes that overlap in layers of their own and give each its own cel, the later one on a higher level",
+            );
         }
         diags.push(d);
     }
@@ -467,10 +577,16 @@ impl Import {
             || group.mask().is_some()
             || !group.filters().is_empty()
         {
-            let named = if group.id().is_empty() {
-                "an unnamed group".to_string()
-            } else {
-                format!("`{}`", group.id())
+            // usvg puts a shape with a filter, clip or mask in a group of its own, without an id:
+            // the shape is what the animator named.
+            let shape = group.children().iter().find_map(|child| match child {
+                usvg::Node::Path(p) if !p.id().is_empty() => Some(p.id()),
+                _ => None,
+            });
+            let named = match (group.id(), shape) {
+                ("", Some(id)) => format!("`{id}`"),
+                ("", None) => "an unnamed group".to_string(),
+                (id, _) => format!("`{id}`"),
             };
             if group.clip_path().is_some() {
                 self.lose(&named, "a clip path, ignored (drawn unclipped)");
@@ -478,8 +594,17 @@ impl Import {
             if group.mask().is_some() {
                 self.lose(&named, "a mask, ignored (drawn unmasked)");
             }
-            if !group.filters().is_empty() {
-                self.lose(&named, "a filter, ignored");
+            let filters: Vec<String> = group
+                .filters()
+                .iter()
+                .filter(|f| !f.id().is_empty())
+                .map(|f| format!("`{}`", f.id()))
+                .collect();
+            match filters.as_slice() {
+                [] if group.filters().is_empty() => {}
+                [] => self.lose(&named, "a filter, ignored"),
+                [one] => self.lose(&named, format!("the filter {one}, ignored")),
+                many => self.lose(&named, format!("the filters {}, ignored", many.join(", "))),
             }
         }
         for child in group.children() {
@@ -497,16 +622,28 @@ impl Import {
             return;
         }
         let named = self.named(path.id(), "path");
+        let order = self.count;
         let transform = path.abs_transform();
         let subpaths = self.flatten(path.data(), transform);
+        // A transform that scales the shape scales its stroke's width by the square root of its area ratio.
+        let area = f64::from((transform.sx * transform.sy - transform.kx * transform.ky).abs());
+        let scale = area.sqrt() * self.placement.scale;
+        let width_of = |stroke: &usvg::Stroke| f64::from(stroke.width().get()) * scale;
+        let outline = path.stroke().map_or(0.0, |stroke| width_of(stroke) / 2.0);
         if let Some(fill) = path.fill()
             && let Some(color) = self.paint(&named, fill.paint(), fill.opacity().get() * opacity, "fill")
         {
-            if fill.rule() == usvg::FillRule::EvenOdd {
+            let even_odd = fill.rule() == usvg::FillRule::EvenOdd;
+            if even_odd {
                 self.lose(&named, "an even-odd fill, filled non-zero");
             }
             let closed: Vec<_> = subpaths.iter().filter(|(points, _)| points.len() >= 3).collect();
-            if closed.len() > 1 {
+            // Subpaths apart from each other (two ears) fill alike together or each on its own.
+            let holes = closed
+                .iter()
+                .enumerate()
+                .any(|(i, (a, _))| closed[i + 1..].iter().any(|(b, _)| overlap::cuts_hole(a, b, even_odd)));
+            if holes {
                 self.lose(
                     &named,
                     format!(
@@ -521,6 +658,7 @@ impl Import {
                     color,
                 });
                 self.fill_elements.push(named.clone());
+                self.fill_order.push((order, outline));
             }
         }
         if let Some(stroke) = path.stroke()
@@ -536,9 +674,7 @@ impl Import {
             if stroke.linecap() != usvg::LineCap::Round && subpaths.iter().any(|(_, closed)| !closed) {
                 self.lose(&named, "caps that are not round, drawn round");
             }
-            // A transform that scales the shape scales its stroke's width by the square root of its area ratio.
-            let area = f64::from((transform.sx * transform.sy - transform.kx * transform.ky).abs());
-            let width = f64::from(stroke.width().get()) * area.sqrt() * self.placement.scale;
+            let width = width_of(stroke);
             for (points, closed) in &subpaths {
                 let min = if *closed { 3 } else { 2 };
                 if points.len() < min {
@@ -551,8 +687,47 @@ impl Import {
                     color,
                 });
                 self.stroke_elements.push(named.clone());
+                self.stroke_order.push(order);
             }
         }
+    }
+
+    /// Each element whose fill lies over the ink of earlier elements, with theirs: the SVG paints it
+    /// over them, a drawing puts every fill under every stroke. Only ink that runs into the paint deeper
+    /// than the flattening's tolerance and the element's own outline (which covers its paint's edge in
+    /// either order) counts; boxes are compared first, so that shapes apart cost little.
+    fn covered_ink(&self) -> Vec<(String, Vec<String>)> {
+        let strokes = &self.drawing.strokes;
+        let lines: Vec<Bounds> = strokes.iter().map(|s| Bounds::of(&s.points)).collect();
+        let mut out: Vec<(String, Vec<String>)> = Vec::new();
+        for (f, fill) in self.drawing.fills.iter().enumerate() {
+            let (order, outline) = self.fill_order[f];
+            if fill.color.a <= 0.0 {
+                continue;
+            }
+            let paint = Bounds::of(&fill.points);
+            let margin = self.placement.tolerance + outline;
+            let later = &self.fill_elements[f];
+            for (s, stroke) in strokes.iter().enumerate() {
+                // Strokes are in document order: the rest are the element's own or later.
+                if self.stroke_order[s] >= order {
+                    break;
+                }
+                if !lines[s].meets(&paint) {
+                    continue;
+                }
+                let earlier = &self.stroke_elements[s];
+                let known = out.iter().any(|(n, list)| n == later && list.contains(earlier));
+                if known || overlap::depth(&stroke.points, stroke.closed, &fill.points) <= margin {
+                    continue;
+                }
+                match out.iter_mut().find(|(n, _)| n == later) {
+                    Some((_, list)) => list.push(earlier.clone()),
+                    None => out.push((later.clone(), vec![earlier.clone()])),
+                }
+            }
+        }
+        out
     }
 
     /// A flat colour for a paint, with its opacity as alpha; gradients by their first stop's colour,
