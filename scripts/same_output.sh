@@ -13,7 +13,7 @@ run() { # bin out-dir
   mkdir -p "$out"
   for scene in scenes/*.dope; do
     name=$(basename "$scene" .dope)
-    frames=$("$bin" check "$scene" | sed -E 's/.* ([0-9]+) frames at .*/\1/')
+    frames=$("$bin" check "$scene" | sed -E 's/.* ([0-9]+) frames? at .*/\1/')
     step=1
     [ "$frames" -gt 60 ] && step=7
     for ((f = 0; f < frames; f += step)); do
@@ -32,6 +32,9 @@ run() { # bin out-dir
 }
 run "$old" "$work/old"
 run "$new" "$work/new"
+# A manifest's scene digest is a fingerprint of the build's digest format, not output: compare the
+# manifests without it (a change of what it covers changes every digest).
+find "$work/old" "$work/new" -name '*.manifest.json' -exec sed -i '/"scene": /d' {} +
 if diff -r "$work/old" "$work/new" >"$work/diff"; then
   echo "same output: $(find "$work/old" -type f | wc -l) files identical"
 else
