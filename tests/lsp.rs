@@ -108,6 +108,24 @@ drawing arm_down { use arm_up translate (0, 5) }
 cel arm level 2 { key 0 arm_up ease-in-out key 24 arm_down }
 ";
 
+impl Server {
+    /// Replaces the document's text (as version `version`) and asks what completes right after
+    /// `needle` in it: the labels offered.
+    fn complete_after_edit(&mut self, uri: &str, version: u32, text: &str, needle: &str) -> Vec<String> {
+        self.notify(
+            "textDocument/didChange",
+            json!({"textDocument": {"uri": uri, "version": version}, "contentChanges": [{"text": text}]}),
+        );
+        let position = position(text, needle, needle.len());
+        let items = self.request(
+            "textDocument/completion",
+            json!({"textDocument": {"uri": uri}, "position": position}),
+        );
+        let labels = items.as_array().unwrap().iter();
+        labels.map(|i| i["label"].as_str().unwrap().to_string()).collect()
+    }
+}
+
 fn position(text: &str, needle: &str, plus: usize) -> Value {
     let at = text.find(needle).expect("needle") + plus;
     let line = text[..at].matches('\n').count();
@@ -204,17 +222,7 @@ fn a_scripted_session() {
 
     // Completion after `key N`: the drawings.
     let edited = FIXED.replace("key 24 arm_down }", "key 24 arm_down key 28  }");
-    s.notify(
-        "textDocument/didChange",
-        json!({"textDocument": {"uri": URI, "version": 3}, "contentChanges": [{"text": edited}]}),
-    );
-    let items = s.request("textDocument/completion", at(&edited, "key 28 ", 7));
-    let labels: Vec<&str> = items
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|i| i["label"].as_str().unwrap())
-        .collect();
+    let labels = s.complete_after_edit(URI, 3, &edited, "key 28 ");
     assert_eq!(labels, ["arm_up", "arm_down"]);
     s.notify(
         "textDocument/didChange",
@@ -400,18 +408,11 @@ fn svg_drawings_are_known() {
     assert_eq!(refs.as_array().unwrap().len(), 2, "the key and the `from` line: {refs}");
 
     let edited = POSES.replace("key 10 layer2 }", "key 10 layer2 key 15  }");
-    s.notify(
-        "textDocument/didChange",
-        json!({"textDocument": {"uri": uri, "version": 2}, "contentChanges": [{"text": edited}]}),
+    let labels = s.complete_after_edit(&uri, 2, &edited, "key 15 ");
+    assert!(
+        labels.iter().any(|l| l == "pose") && labels.iter().any(|l| l == "layer2"),
+        "{labels:?}"
     );
-    let items = s.request("textDocument/completion", at(&edited, "key 15 ", 7));
-    let labels: Vec<&str> = items
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|i| i["label"].as_str().unwrap())
-        .collect();
-    assert!(labels.contains(&"pose") && labels.contains(&"layer2"), "{labels:?}");
 
     // An error elsewhere: no sheet, but the SVG's drawing is still defined where it was.
     let broken = POSES.replace("key 0 pose", "key 0 pose key 5 nowhere");
