@@ -312,6 +312,42 @@ fn output_paths_are_respected() {
 }
 
 #[test]
+fn json_logs_a_line_per_frame_and_a_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let pattern = format!("{}/f_####.png", dir.path().display());
+    let o = run(&[
+        "render",
+        &reference(),
+        "-o",
+        &pattern,
+        "--frames",
+        "0,10..13",
+        "--log-format",
+        "json",
+        "--shard",
+        "0/1",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let lines: Vec<serde_json::Value> = String::from_utf8(o.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("one JSON object per line"))
+        .collect();
+    assert_eq!(lines.len(), 5);
+    let mut logged: Vec<u64> = lines[..4].iter().map(|l| l["frame"].as_u64().unwrap()).collect();
+    logged.sort_unstable();
+    assert_eq!(logged, [0, 10, 11, 12]);
+    for l in &lines[..4] {
+        assert_eq!(l["event"], "frame");
+        assert!(l["bytes"].as_u64().unwrap() > 0 && l["milliseconds"].as_f64().is_some());
+        assert_eq!(l["shard"], "0/1");
+        assert!(Path::new(l["path"].as_str().unwrap()).exists());
+    }
+    assert_eq!(lines[4]["event"], "done");
+    assert_eq!(lines[4]["frames"], 4);
+}
+
+#[test]
 fn frame_lists_and_their_messages_match_verify() {
     let dir = tempfile::tempdir().unwrap();
     let pattern = format!("{}/f_####.png", dir.path().display());
@@ -446,6 +482,50 @@ fn a_socket_or_a_folder_as_an_output_is_refused_suggesting_standard_output() {
         1,
         "nothing written beside it"
     );
+}
+
+#[test]
+fn a_later_render_removes_the_temporary_files_of_dead_writers_only() {
+    use inbetween::export::PartOwner;
+    let dir = tempfile::tempdir().unwrap();
+    let pattern = format!("{}/f_####.png", dir.path().display());
+    // A writer gone, as after a SIGKILL; one still running; this test itself.
+    let mut gone = Command::new("sleep").arg("0.1").spawn().unwrap();
+    let dead = PartOwner::of(gone.id()).expect("`/proc` says who runs");
+    gone.wait().unwrap();
+    let mut sleeper = Command::new("sleep").arg("60").spawn().unwrap();
+    let asleep = PartOwner::of(sleeper.id()).unwrap();
+    let me = PartOwner::of(std::process::id()).unwrap();
+    let stale = [dead.part_name("f_0001.png", 0), dead.part_name("f_0500.png", 3)];
+    let mut kept = vec![
+        asleep.part_name("f_0002.png", 0),
+        me.part_name("f_0003.png", 1),
+        dead.part_name("g_0001.png", 0), // another pattern's
+    ];
+    for name in stale.iter().chain(&kept) {
+        std::fs::write(dir.path().join(name), b"torn").unwrap();
+    }
+    let o = run(&[
+        "render",
+        &reference(),
+        "-q",
+        "-o",
+        &pattern,
+        "--frames",
+        "0..2",
+        "--resume",
+    ]);
+    let _ = sleeper.kill();
+    let _ = sleeper.wait();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let mut left = temporaries(dir.path());
+    left.sort();
+    kept.sort();
+    assert_eq!(
+        left, kept,
+        "the dead writer's parts of this pattern are gone, the rest kept"
+    );
+    assert_eq!(frames(dir.path()).len(), 2);
 }
 
 /// The command run with its standard output a pipe whose reader is gone (as `| head` leaves it).
