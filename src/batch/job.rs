@@ -87,6 +87,13 @@ impl fmt::Display for Error {
     }
 }
 
+impl Error {
+    /// Whether the frames went to standard output (`-`) and its reader closed it.
+    pub fn stdout_closed(&self) -> bool {
+        matches!(self, Error::Export(e) if e.stdout_closed())
+    }
+}
+
 impl From<ExportError> for Error {
     fn from(e: ExportError) -> Self {
         Error::Export(e)

@@ -143,10 +143,7 @@ impl<'j> Run<'j> {
         let t = timers.add(1, t);
         format
             .encode((job.sheet, &frame, job.look.pass), &images, &self.settings, bytes)
-            .map_err(|message| ExportError {
-                path: path.clone(),
-                message,
-            })?;
+            .map_err(|message| ExportError::new(&path, message))?;
         if let export::Rendered::Pixels(pixmap) = images {
             paint::recycle(pixmap);
         }

@@ -4,7 +4,7 @@
 
 use super::args::{Frames, SceneFrames};
 use codespan_reporting::term::termcolor::{BufferWriter, ColorChoice};
-use inbetween::batch::FrameSet;
+use inbetween::batch::{self, FrameSet};
 use inbetween::export::ExportError;
 use inbetween::model::Sheet;
 use inbetween::{Checked, FileLoader, diag};
@@ -118,27 +118,37 @@ pub fn usage(message: &str) -> ExitCode {
     ExitCode::from(EXIT_USAGE)
 }
 
-/// Reports output that could not be written; quietly [`EXIT_CLOSED`] for standard output (`-`) that
-/// its reader closed.
-pub fn output_failed(message: &dyn std::fmt::Display) -> ExitCode {
-    if closed_stdout().is_some_and(|closed| closed == message.to_string()) {
-        return ExitCode::from(EXIT_CLOSED);
+/// Output that could not be written, as the command line reports it.
+pub trait Failure: std::fmt::Display {
+    /// Whether it is standard output (`-`) that its reader closed: not worth a message.
+    fn stdout_closed(&self) -> bool {
+        false
     }
-    stderr!("error: {message}");
-    ExitCode::from(EXIT_OUTPUT)
 }
 
-/// What the library says when the reader of standard output (`-`) has closed it: an [`ExportError`]
-/// keeps the text of the system's error, found here by its kind.
-fn closed_stdout() -> Option<String> {
-    let broken = (1..=255)
-        .map(std::io::Error::from_raw_os_error)
-        .find(|e| e.kind() == ErrorKind::BrokenPipe)?;
-    let error = ExportError {
-        path: PathBuf::from("-"),
-        message: broken.to_string(),
-    };
-    Some(error.to_string())
+impl Failure for ExportError {
+    fn stdout_closed(&self) -> bool {
+        ExportError::stdout_closed(self)
+    }
+}
+
+impl Failure for batch::Error {
+    fn stdout_closed(&self) -> bool {
+        batch::Error::stdout_closed(self)
+    }
+}
+
+impl Failure for String {}
+impl Failure for std::io::Error {}
+
+/// Reports output that could not be written; quietly [`EXIT_CLOSED`] for standard output (`-`) that
+/// its reader closed.
+pub fn output_failed(failure: &dyn Failure) -> ExitCode {
+    if failure.stdout_closed() {
+        return ExitCode::from(EXIT_CLOSED);
+    }
+    stderr!("error: {failure}");
+    ExitCode::from(EXIT_OUTPUT)
 }
 
 /// Writes `text` and a newline on standard output, or says why it cannot (`println!` would panic).

@@ -75,10 +75,7 @@ fn destination(path: &Path) -> Result<Destination, ExportError> {
             Ok(m) => return special(path, current, m.file_type()),
         }
     }
-    Err(ExportError {
-        path: path.to_path_buf(),
-        message: "it is a loop of symbolic links".into(),
-    })
+    Err(ExportError::new(path, "it is a loop of symbolic links"))
 }
 
 /// A path that is neither a regular file nor a link: a character device or a pipe is written directly,
@@ -103,10 +100,7 @@ fn special(path: &Path, current: PathBuf, kind: fs::FileType) -> Result<Destinat
              and replaces nothing else (write `-` for standard output)"
         )
     };
-    Err(ExportError {
-        path: path.to_path_buf(),
-        message,
-    })
+    Err(ExportError::new(path, message))
 }
 
 /// A temporary file reserved for a destination: renamed onto it by [`Staged::commit`], removed if
@@ -134,10 +128,7 @@ impl Staged {
         };
         let name = target
             .file_name()
-            .ok_or_else(|| ExportError {
-                path: path.to_path_buf(),
-                message: "it names no file".into(),
-            })?
+            .ok_or_else(|| ExportError::new(path, "it names no file"))?
             .to_string_lossy()
             .into_owned();
         let dir = target.parent().filter(|d| !d.as_os_str().is_empty());
@@ -329,10 +320,7 @@ pub fn write_file_creating(path: &Path, bytes: &[u8]) -> Result<(), ExportError>
 /// Writes one image as PNG with the smallest encoding (sheets are looked at and kept, not streamed).
 pub fn write_image(path: &Path, pixmap: &Pixmap) -> Result<(), ExportError> {
     let mut bytes = Vec::new();
-    encode_png(pixmap, PngCompression::Best, &mut bytes).map_err(|e| ExportError {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    })?;
+    encode_png(pixmap, PngCompression::Best, &mut bytes).map_err(|e| ExportError::new(path, e.to_string()))?;
     write_file_creating(path, &bytes)
 }
 

@@ -323,11 +323,27 @@ pub fn rational_rate(rate: f64) -> (u64, u64) {
 }
 
 impl ExportError {
-    pub(crate) fn at(path: &Path, e: std::io::Error) -> ExportError {
+    /// Why `path` could not be written.
+    pub fn new(path: &Path, message: impl Into<String>) -> ExportError {
         ExportError {
             path: path.to_path_buf(),
-            message: e.to_string(),
+            message: message.into(),
+            stdout_closed: false,
         }
+    }
+
+    /// The system's error writing `path`.
+    pub(crate) fn at(path: &Path, e: std::io::Error) -> ExportError {
+        ExportError {
+            stdout_closed: path == Path::new("-") && e.kind() == std::io::ErrorKind::BrokenPipe,
+            ..ExportError::new(path, e.to_string())
+        }
+    }
+
+    /// Whether this is standard output (`-`) that its reader closed (`| head`): the end of the
+    /// reader's interest, not a failure worth a message.
+    pub fn stdout_closed(&self) -> bool {
+        self.stdout_closed
     }
 }
 
@@ -336,6 +352,7 @@ impl ExportError {
 pub struct ExportError {
     pub path: PathBuf,
     pub message: String,
+    stdout_closed: bool,
 }
 
 impl fmt::Display for ExportError {

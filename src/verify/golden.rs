@@ -72,10 +72,8 @@ pub fn check_frame(job: &VerifyJob<'_>, frame: u32, pixmap: &Pixmap) -> Result<F
             Picture::Straight(img) => png_bytes(img),
             Picture::Linear(_) => {
                 let layers = [ExrLayer::of("", pixmap)];
-                export::encode_exr(&layers, job.sheet.film.rate, frame, false).map_err(|message| ExportError {
-                    path: golden.clone(),
-                    message,
-                })?
+                export::encode_exr(&layers, job.sheet.film.rate, frame, false)
+                    .map_err(|message| ExportError::new(&golden, message))?
             }
         };
         export::write_file_creating(&golden, &bytes)
