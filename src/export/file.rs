@@ -122,7 +122,12 @@ impl Staged {
     /// say who this process is) beside the destination of `path` (created empty and exclusively),
     /// and opens it for writing. A descriptor, device or pipe is opened itself, and written in place.
     pub fn create(path: &Path, fsync: bool) -> Result<(Staged, File), ExportError> {
-        let target = match destination(path)? {
+        Staged::create_at(path, destination(path)?, fsync)
+    }
+
+    /// [`Staged::create`] for the destination `path` was found to stand for.
+    fn create_at(path: &Path, destination: Destination, fsync: bool) -> Result<(Staged, File), ExportError> {
+        let target = match destination {
             Destination::File(target) => target,
             Destination::Descriptor(_, opens) | Destination::Direct(opens) => return Staged::direct(path, opens),
         };
@@ -232,13 +237,17 @@ impl PartFile {
     /// Starts writing `path`, synced to disk before it is renamed into place when `fsync`.
     /// `-` and a name of descriptor 1 (`/dev/stdout`) write standard output itself.
     pub fn create_with(path: &Path, fsync: bool) -> Result<PartFile, ExportError> {
-        let stdout = path == Path::new("-") || matches!(destination(path), Ok(Destination::Descriptor(1, _)));
-        if stdout {
-            return Ok(PartFile {
-                out: Out::Stdout(io::stdout(), path.to_path_buf()),
-            });
+        let stdout = || PartFile {
+            out: Out::Stdout(io::stdout(), path.to_path_buf()),
+        };
+        if path == Path::new("-") {
+            return Ok(stdout());
         }
-        let (staged, file) = Staged::create(path, fsync)?;
+        let destination = destination(path)?;
+        if matches!(destination, Destination::Descriptor(1, _)) {
+            return Ok(stdout());
+        }
+        let (staged, file) = Staged::create_at(path, destination, fsync)?;
         Ok(PartFile {
             out: Out::File(staged, io::BufWriter::new(file)),
         })
