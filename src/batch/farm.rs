@@ -188,11 +188,12 @@ pub struct Farm<'a> {
     /// The shard this render is (for the manifest's name and the logs); its frames are already in
     /// `Job::frames`.
     pub shard: Option<Shard>,
-    /// The scene's digest ([`crate::export::manifest::scene_digest`] of its texts and of every file it
-    /// read, SVG artwork included): with it, a manifest of the frames written is kept beside them.
-    pub scene: Option<&'a str>,
-    /// Skip frames the manifests record as whole for this scene and these options.
-    pub resume: bool,
+    /// Keep a manifest of the frames written beside them (each frame's key and its file's SHA-256),
+    /// and skip the frames whose file a manifest records for the key the frame has now: the
+    /// incremental render. Off for standard output, which is no file to keep.
+    pub manifest: bool,
+    /// Render every frame, even those whose file is already what the render would write.
+    pub force: bool,
     /// Sync every file to disk before it is renamed into place (network file systems).
     pub fsync: bool,
     /// Asked before each frame starts: true stops the render (frames in flight finish).
@@ -203,8 +204,8 @@ impl std::fmt::Debug for Farm<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("Farm")
             .field("shard", &self.shard)
-            .field("scene", &self.scene)
-            .field("resume", &self.resume)
+            .field("manifest", &self.manifest)
+            .field("force", &self.force)
             .field("fsync", &self.fsync)
             .field("stop", &self.stop.is_some())
             .finish()

@@ -31,6 +31,11 @@ pub struct Written<'p> {
     pub frame: u32,
     pub path: &'p std::path::Path,
     pub bytes: usize,
+    /// The frame's key ([`export::frame_key`]).
+    pub key: export::FrameKey,
+    /// The frame whose drawing this file's bytes are: itself, or the first frame of the render with the
+    /// same key (a held frame, drawn once and written to each of its files).
+    pub drawn_as: u32,
     /// From the frame's start to its file in place.
     pub elapsed: Duration,
 }
@@ -38,6 +43,9 @@ pub struct Written<'p> {
 /// Time spent in each stage, summed over all workers.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct StageTimes {
+    /// Every frame's key, before the first is drawn (each frame composed and hashed, and the files
+    /// a manifest records hashed to see whether they are still whole).
+    pub keys: Duration,
     /// tween, camera and compose.
     pub evaluate: Duration,
     pub raster: Duration,
@@ -48,9 +56,12 @@ pub struct StageTimes {
 /// What a render did.
 #[derive(Debug, Clone, Copy)]
 pub struct Stats {
-    /// Frames rendered and written.
+    /// Frame files written.
     pub frames: u32,
-    /// Frames skipped because they were already whole (`--resume`).
+    /// Frames drawn (rasterised and encoded): fewer than `frames` when frames hold a drawing, whose
+    /// bytes are written to each of them.
+    pub drawn: u32,
+    /// Frames left as they were: the file a manifest records for the frame's key is there, whole.
     pub skipped: u32,
     pub elapsed: Duration,
     pub stages: StageTimes,

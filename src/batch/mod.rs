@@ -27,4 +27,4 @@ pub use memory::{MEMORY_ENV, fit_workers, memory_available, peak_memory};
 pub use preview::preview;
 pub use render::{frames_past_the_film, render};
 pub use tiny_skia::Pixmap;
-pub use verify::verify;
+pub use verify::{changed_since_goldens, verify};

@@ -1,32 +1,33 @@
-//! Rendering a job: frames in parallel, one worker per thread taking the next frame in order, each
-//! composed, rasterised, encoded into the worker's reused buffer and written; frames recorded in a
-//! manifest as they land (`--resume` skips those already whole), and timed by stage for `--perf`.
+//! Rendering a job incrementally. First every frame's key ([`export::frame_key`]: what determines its
+//! file's bytes) is computed, and the frames whose file a manifest records for that key, still whole,
+//! are left as they are. The others are grouped by key — a held frame has the key of the frame it
+//! holds — and each group is drawn once: one worker per thread takes the next group in the order of
+//! its first frame (so an interrupted render leaves nearly a prefix), composes, rasterises and encodes
+//! it into the worker's reused buffer, and writes those bytes to every frame file of the group. Frames
+//! are recorded in the manifest as they land and timed by stage for `--perf`.
 
 use super::job::{Error, Job, StageTimes, Stats, Written, check_frames, pool};
-use crate::export::manifest::{Entry, Manifest};
-use crate::export::{self, ExportError, Settings};
+use crate::export::manifest::{Entry, Manifest, file_sha256, sha256_hex};
+use crate::export::{self, ExportError, FrameKey, Output, Settings};
 use crate::paint;
 use rayon::prelude::*;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::PathBuf;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-/// Renders and writes every frame of the job; `on_frame` is called (from any worker) as each file lands.
-/// Frames start in order, one per free worker, so an interrupted render leaves (nearly) a prefix of the
-/// film. Stops at the first write error, or when [`Farm::stop`](super::Farm::stop) says so.
+/// Renders and writes every frame of the job that is not already whole; `on_frame` is called (from any
+/// worker) as each file lands. Stops at the first write error, or when
+/// [`Farm::stop`](super::Farm::stop) says so.
 pub fn render(job: &Job<'_>, on_frame: &(dyn Fn(&Written<'_>) + Sync)) -> Result<Stats, Error> {
     check_frames(&job.frames, job.sheet)?;
     let start = Instant::now();
     export::prepare(job.pattern)?;
     let pool = pool(job.threads)?;
-    let options = options_of(job);
-    let skip = match (job.farm.scene, job.farm.resume) {
-        (Some(scene), true) => whole_frames(job, scene, &options, &pool),
-        _ => Default::default(),
-    };
-    let run = Run::new(job, options, &skip);
+    let settings = settings_of(job);
+    let plan = pool.install(|| plan(job, &settings));
+    let run = Run::new(job, settings, plan);
     pool.broadcast(|_| {
         let mut bytes = Vec::new();
         if let Err(e) = run.work(&mut bytes, on_frame) {
@@ -34,11 +35,87 @@ pub fn render(job: &Job<'_>, on_frame: &(dyn Fn(&Written<'_>) + Sync)) -> Result
             f.get_or_insert(e);
         }
     });
-    let (stats, stopped) = run.finish(start, skip.len() as u32, pool.current_num_threads())?;
+    let (stats, stopped) = run.finish(start, pool.current_num_threads())?;
     if stopped {
         return Err(Error::Interrupted(stats));
     }
     Ok(stats)
+}
+
+/// The encoder settings of a job.
+fn settings_of(job: &Job<'_>) -> Settings {
+    Settings {
+        png: job.compression,
+        layers: job.look.layers,
+        float: job.look.float,
+        exr: job.look.exr_compression,
+        raster: job.look.raster,
+    }
+}
+
+/// What a render will do, decided before the first frame is drawn.
+struct Plan {
+    /// The frames whose file is already what the render would write, with the record that says so.
+    unchanged: BTreeMap<u32, Entry>,
+    /// The frames to write, grouped by key, in the order of each group's first frame.
+    groups: Vec<(FrameKey, Vec<u32>)>,
+    /// The time the keys and the recorded files' hashes took.
+    took: Duration,
+}
+
+/// Every frame's key, the frames left as they are (unless `--force`), and the others grouped by key.
+fn plan(job: &Job<'_>, settings: &Settings) -> Plan {
+    let began = Instant::now();
+    let frames = job.frames.frames();
+    let output = Output::File {
+        format: job.pattern.format,
+        pass: job.look.pass,
+        settings: *settings,
+    };
+    let keys: Vec<FrameKey> = frames
+        .par_iter()
+        .map(|&n| export::frame_key(job.sheet, &job.look.frame(job.sheet, n), output))
+        .collect();
+    let recorded = match job.farm.manifest && !job.farm.force {
+        true => Manifest::read_all(job.pattern),
+        false => BTreeMap::new(),
+    };
+    let unchanged: BTreeMap<u32, Entry> = frames
+        .par_iter()
+        .zip(&keys)
+        .filter_map(|(&n, key)| Some((n, whole(job, n, key, recorded.get(&n)?)?)))
+        .collect();
+    let mut groups: Vec<(FrameKey, Vec<u32>)> = Vec::new();
+    let mut group_of: HashMap<FrameKey, usize> = HashMap::new();
+    for (&n, key) in frames.iter().zip(&keys) {
+        if unchanged.contains_key(&n) {
+            continue;
+        }
+        let i = *group_of.entry(*key).or_insert_with(|| {
+            groups.push((*key, Vec::new()));
+            groups.len() - 1
+        });
+        groups[i].1.push(n);
+    }
+    Plan {
+        unchanged,
+        groups,
+        took: began.elapsed(),
+    }
+}
+
+/// The record of frame `n` that its file still matches: one with the frame's key now, naming the file,
+/// whose SHA-256 the file has (hashed, not decoded, and only when a record's key matches).
+fn whole(job: &Job<'_>, n: u32, key: &FrameKey, records: &[Entry]) -> Option<Entry> {
+    let path = job.pattern.path(n);
+    let name = path.file_name()?;
+    let mut candidates = records
+        .iter()
+        .filter(|e| e.key == *key && e.file.as_os_str() == name)
+        .peekable();
+    candidates.peek()?;
+    let hash = file_sha256(&path).ok()?;
+    candidates.find(|e| e.sha256 == hash).cloned()
 }
 
 #[derive(Default)]
@@ -60,14 +137,14 @@ impl Timers {
 struct Run<'j> {
     job: &'j Job<'j>,
     settings: Settings,
-    /// The frames to render, in order: the job's, less those already whole.
-    frames: Vec<u32>,
-    /// The manifest of the frames written, with when it was last written out (with a scene digest).
+    plan: Plan,
+    /// The manifest of the frames written, with when it was last written out.
     manifest: Option<Mutex<(Manifest, Instant)>>,
     manifest_path: PathBuf,
-    /// The index in `frames` of the next frame to start.
+    /// The index in `plan.groups` of the next group to start.
     next: AtomicUsize,
-    rendered: AtomicU64,
+    written: AtomicU64,
+    drawn: AtomicU64,
     stopped: AtomicBool,
     /// The first write that failed: no frame starts after it.
     failure: Mutex<Option<ExportError>>,
@@ -75,41 +152,28 @@ struct Run<'j> {
 }
 
 impl<'j> Run<'j> {
-    /// The render of `job`'s frames but those in `skip`, with the manifest's `options`.
-    fn new(job: &'j Job<'j>, options: String, skip: &BTreeMap<u32, Entry>) -> Run<'j> {
-        let settings = Settings {
-            png: job.compression,
-            layers: job.look.layers,
-            float: job.look.float,
-            exr: job.look.exr_compression,
-            raster: job.look.raster,
-        };
-        let frames: Vec<u32> = job
-            .frames
-            .frames()
-            .into_iter()
-            .filter(|f| !skip.contains_key(f))
-            .collect();
-        let manifest = job.farm.scene.map(|scene| {
-            let mut m = Manifest::new(scene.to_string(), options);
-            m.frames.extend(skip.clone());
+    fn new(job: &'j Job<'j>, settings: Settings, plan: Plan) -> Run<'j> {
+        let manifest = job.farm.manifest.then(|| {
+            let mut m = Manifest::default();
+            m.frames.extend(plan.unchanged.clone());
             Mutex::new((m, Instant::now()))
         });
         Run {
             job,
             settings,
-            frames,
+            plan,
             manifest,
             manifest_path: Manifest::path(job.pattern, job.farm.shard.map(|s| (s.index, s.count))),
             next: AtomicUsize::new(0),
-            rendered: AtomicU64::new(0),
+            written: AtomicU64::new(0),
+            drawn: AtomicU64::new(0),
             stopped: AtomicBool::new(false),
             failure: Mutex::new(None),
             timers: Timers::default(),
         }
     }
 
-    /// One worker: the next frame in order, again and again, until there is none, a write has failed
+    /// One worker: the next group in order, again and again, until there is none, a write has failed
     /// or [`Farm::stop`](super::Farm::stop) says so. `bytes` is its encode buffer.
     fn work(&self, bytes: &mut Vec<u8>, on_frame: &(dyn Fn(&Written<'_>) + Sync)) -> Result<(), ExportError> {
         loop {
@@ -120,57 +184,69 @@ impl<'j> Run<'j> {
                 self.stopped.store(true, Ordering::Relaxed);
                 return Ok(());
             }
-            let Some(&number) = self.frames.get(self.next.fetch_add(1, Ordering::Relaxed)) else {
+            let Some((key, frames)) = self.plan.groups.get(self.next.fetch_add(1, Ordering::Relaxed)) else {
                 return Ok(());
             };
-            self.frame(number, bytes, on_frame)?;
+            self.group(*key, frames, bytes, on_frame)?;
         }
     }
 
-    /// One frame: composed, rasterised, encoded into `bytes`, written, recorded and reported.
-    fn frame(
+    /// One drawing: the group's first frame composed, rasterised and encoded into `bytes`, then written
+    /// to the file of every frame of the group, each recorded and reported.
+    fn group(
         &self,
-        number: u32,
+        key: FrameKey,
+        frames: &[u32],
         bytes: &mut Vec<u8>,
         on_frame: &(dyn Fn(&Written<'_>) + Sync),
     ) -> Result<(), ExportError> {
         let (job, format, timers) = (self.job, self.job.pattern.format, &self.timers);
         let began = Instant::now();
-        let frame = job.look.frame(job.sheet, number);
+        let first = frames[0];
+        let frame = job.look.frame(job.sheet, first);
         let t = timers.add(0, began);
-        let path = job.pattern.path(number);
         let images = format.render(job.sheet, &frame, job.look.pass, &self.settings);
         let t = timers.add(1, t);
         format
             .encode((job.sheet, &frame, job.look.pass), &images, &self.settings, bytes)
-            .map_err(|message| ExportError::new(&path, message))?;
+            .map_err(|message| ExportError::new(&job.pattern.path(first), message))?;
         if let export::Rendered::Pixels(pixmap) = images {
             paint::recycle(pixmap);
         }
-        let t = timers.add(2, t);
-        // A placeholder may be in a folder name (`shot_##/frame.png`): each frame makes its own.
-        export::create_folder(&path)?;
-        export::write_file(&path, bytes, job.farm.fsync)?;
-        timers.add(3, t);
-        self.rendered.fetch_add(1, Ordering::Relaxed);
-        self.record(number, &path, bytes)?;
-        on_frame(&Written {
-            frame: number,
-            path: &path,
-            bytes: bytes.len(),
-            elapsed: began.elapsed(),
-        });
+        let mut t = timers.add(2, t);
+        self.drawn.fetch_add(1, Ordering::Relaxed);
+        let sha256 = self.manifest.is_some().then(|| sha256_hex(bytes));
+        for &number in frames {
+            let path = job.pattern.path(number);
+            // A placeholder may be in a folder name (`shot_##/frame.png`): each frame makes its own.
+            export::create_folder(&path)?;
+            export::write_file(&path, bytes, job.farm.fsync)?;
+            t = timers.add(3, t);
+            self.written.fetch_add(1, Ordering::Relaxed);
+            if let Some(sha256) = &sha256 {
+                self.record(number, &path, sha256, key)?;
+            }
+            on_frame(&Written {
+                frame: number,
+                path: &path,
+                bytes: bytes.len(),
+                key,
+                drawn_as: first,
+                elapsed: began.elapsed(),
+            });
+        }
         Ok(())
     }
 
-    /// Enters a frame's file in the manifest, if one is kept.
-    fn record(&self, number: u32, path: &std::path::Path, bytes: &[u8]) -> Result<(), ExportError> {
+    /// Enters a frame's file in the manifest.
+    fn record(&self, number: u32, path: &std::path::Path, sha256: &str, key: FrameKey) -> Result<(), ExportError> {
         let Some(manifest) = &self.manifest else {
             return Ok(());
         };
         let entry = Entry {
             file: path.file_name().map(PathBuf::from).unwrap_or_default(),
-            sha256: export::manifest::sha256_hex(bytes),
+            sha256: sha256.to_string(),
+            key,
         };
         let mut guard = manifest.lock().unwrap_or_else(|p| p.into_inner());
         guard.0.frames.insert(number, entry);
@@ -183,9 +259,8 @@ impl<'j> Run<'j> {
     }
 
     /// After the workers: the manifest written out a last time, then the first failure or what was
-    /// done (since `start`, by `threads` workers, `skipped` frames already whole) and whether the
-    /// render was stopped.
-    fn finish(self, start: Instant, skipped: u32, threads: usize) -> Result<(Stats, bool), Error> {
+    /// done (since `start`, by `threads` workers) and whether the render was stopped.
+    fn finish(self, start: Instant, threads: usize) -> Result<(Stats, bool), Error> {
         if let Some(manifest) = self.manifest {
             let (m, _) = manifest.into_inner().unwrap_or_else(|p| p.into_inner());
             let written = m.write(&self.manifest_path, self.job.farm.fsync);
@@ -199,10 +274,12 @@ impl<'j> Run<'j> {
         }
         let timers = &self.timers;
         let stats = Stats {
-            frames: self.rendered.load(Ordering::Relaxed) as u32,
-            skipped,
+            frames: self.written.load(Ordering::Relaxed) as u32,
+            drawn: self.drawn.load(Ordering::Relaxed) as u32,
+            skipped: self.plan.unchanged.len() as u32,
             elapsed: start.elapsed(),
             stages: StageTimes {
+                keys: self.plan.took,
                 evaluate: timers.get(0),
                 raster: timers.get(1),
                 encode: timers.get(2),
@@ -212,49 +289,6 @@ impl<'j> Run<'j> {
         };
         Ok((stats, self.stopped.load(Ordering::Relaxed)))
     }
-}
-
-/// Everything besides the scene that changes a frame's bytes, in words (a manifest's `options`).
-fn options_of(job: &Job<'_>) -> String {
-    let l = &job.look;
-    format!(
-        "format {:?}, pass {:?}, cels {:?}, occlusion {}, transparent {}, skeletons {}, layers {}, float {}, png {:?}, exr {:?}, raster {:?}",
-        job.pattern.format,
-        l.pass,
-        l.cels,
-        !l.no_occlusion,
-        l.transparent,
-        l.show_skeletons,
-        l.layers,
-        l.float,
-        job.compression,
-        l.exr_compression,
-        // Always said: the default changed from tiny-skia to vello, and frames recorded by manifests
-        // written before (which said nothing for tiny-skia) must not be kept as vello's.
-        l.raster
-    )
-}
-
-/// The frames to skip on resume: those the manifests record for this scene and options whose file is
-/// there with the recorded SHA-256 (hashed in parallel, not decoded).
-fn whole_frames(job: &Job<'_>, scene: &str, options: &str, pool: &rayon::ThreadPool) -> BTreeMap<u32, Entry> {
-    let recorded = Manifest::read_all(job.pattern, scene, options);
-    let wanted: Vec<(u32, Entry)> = job
-        .frames
-        .frames()
-        .into_iter()
-        .filter_map(|f| recorded.get(&f).map(|e| (f, e.clone())))
-        .collect();
-    pool.install(|| {
-        wanted
-            .into_par_iter()
-            .filter(|(f, e)| {
-                let path = job.pattern.path(*f);
-                path.file_name() == Some(e.file.as_os_str())
-                    && export::manifest::file_sha256(&path).is_ok_and(|h| h == e.sha256)
-            })
-            .collect()
-    })
 }
 
 /// Frame files of the job's pattern in its folder that lie past the end of the film (left by an older,

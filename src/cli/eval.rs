@@ -12,7 +12,8 @@ use std::process::ExitCode;
 #[command(
     long_about = "Evaluate one frame and print its geometry as JSON (the default, or --json): every cel in \
         plane order with its fills' and strokes' points in frame pixels after the camera, and the skeleton \
-        of skeleton-bound cels. The schema is in README.md. With --svg FILE the frame is written as SVG.",
+        of skeleton-bound cels, and the frame's key. The schema is in README.md. With --svg FILE the frame is \
+        written as SVG; with --key only the key is printed.",
     after_help = "Exit status: 0 success, 1 the scene has errors, 2 bad usage, 3 the SVG could not be written.\n\n\
         Examples:\n  inbetween eval scenes/limb_smooth.dope --frame 7 --json > frame7.json\n  \
         inbetween eval scenes/limb_smooth.dope --frame 7 --svg frame7.svg --show-skeletons"
@@ -26,6 +27,10 @@ pub struct Args {
     /// Print the geometry as JSON on standard output (the default)
     #[arg(long)]
     json: bool,
+    /// Print only the frame's key: the digest of what determines its file's bytes, as `render -o
+    /// f_####.png` with the default options keys it (the JSON carries it as `key`)
+    #[arg(long, conflicts_with_all = ["json", "svg"])]
+    key: bool,
     /// Write the frame as an SVG file
     #[arg(long, value_name = "FILE")]
     svg: Option<PathBuf>,
@@ -47,6 +52,14 @@ pub fn run(args: Args) -> ExitCode {
             sheet.film.frames
         ));
     }
+    let key = export::default_key(sheet, frame);
+    if args.key {
+        return match writeln!(std::io::stdout().lock(), "{key}") {
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::from(EXIT_CLOSED),
+            Err(e) => output_failed(&format!("cannot write the frame's key: {e}")),
+            Ok(()) => ExitCode::SUCCESS,
+        };
+    }
     if args.json || args.svg.is_none() {
         let options = frame::Options {
             cull: false,
@@ -56,7 +69,7 @@ pub fn run(args: Args) -> ExitCode {
         };
         let geometry = frame::frame_with(sheet, frame, options);
         let mut stdout = std::io::BufWriter::new(std::io::stdout().lock());
-        let written = export::write_frame_json(sheet, &geometry, &mut stdout).and_then(|()| stdout.flush());
+        let written = export::write_frame_json(sheet, &geometry, Some(&key), &mut stdout).and_then(|()| stdout.flush());
         match written {
             Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => return ExitCode::from(EXIT_CLOSED),
             Err(e) => return output_failed(&format!("cannot write the frame's JSON: {e}")),

@@ -1,9 +1,9 @@
 //! `inbetween render`: frames of a scene to numbered PNG, EXR or SVG files.
 
 use super::args::{Cels, Quiet, SceneFrames, Words, Workers};
-use super::scene::{Loaded, Log, open, output_failed, plural, progress, usage};
+use super::scene::{Log, open, output_failed, plural, progress, usage};
 use inbetween::batch::{self, Farm, Shard, ShardSpec, Written};
-use inbetween::export::{self, ExrCompression, Format, FramePattern, PngCompression};
+use inbetween::export::{ExrCompression, Format, FramePattern, PngCompression};
 use inbetween::paint::Pass;
 use indicatif::ProgressBar;
 use std::borrow::Cow;
@@ -33,7 +33,7 @@ pub struct Args {
     /// PNG encoder effort
     #[arg(long, value_parser = PNG_COMPRESSIONS, default_value = PNG_COMPRESSIONS.word(PngCompression::Fast))]
     png_compression: PngCompression,
-    /// Print the time spent in each stage (evaluate, raster, encode, write) and the peak memory
+    /// Print the time spent in each stage (keys, evaluate, raster, encode, write) and the peak memory
     #[arg(long)]
     perf: bool,
     /// Draw the skeletons of skeleton-bound cels (core, nodes and boundaries) over the frames
@@ -65,9 +65,14 @@ pub struct Args {
     /// one frame), or `auto` / `auto/N` from a Slurm job array or Kubernetes Indexed Job (docs/farm.md)
     #[arg(long, value_name = "I/N|auto")]
     shard: Option<ShardSpec>,
-    /// Skip frames already written whole by this scene with these options (checked against the
-    /// manifest beside the frames, by SHA-256), and render the rest
+    /// Render every frame, even one whose file is already what this render would write (by default
+    /// a frame is left as it is when the manifest beside the frames records its file for the frame's
+    /// key, and the file still has the SHA-256 recorded)
     #[arg(long)]
+    force: bool,
+    /// What every render does now: frames already whole are left as they are (kept for scripts that
+    /// finish an interrupted render with it)
+    #[arg(long, hide = true, conflicts_with = "force")]
     resume: bool,
     /// Sync every file to disk before it is renamed into place (for network file systems)
     #[arg(long)]
@@ -124,7 +129,6 @@ fn render(args: &Args) -> Result<ExitCode, ExitCode> {
     let cels = args.cels.of(&scene.sheet).map_err(|message| usage(&message))?;
     let (json, to_stdout) = (args.log_format == LogFormat::Json, writes_stdout(args));
     let bar = progress(frames.len() as u64, quiet || json || to_stdout);
-    let digest = digest(&scene);
     let signal = Arc::new(AtomicUsize::new(0));
     if let Err(e) = watch_signals(&signal) {
         return Err(usage(&format!("cannot watch for interruptions: {e}")));
@@ -140,8 +144,8 @@ fn render(args: &Args) -> Result<ExitCode, ExitCode> {
         look: look(args, cels),
         farm: Farm {
             shard,
-            scene: (!to_stdout).then_some(digest.as_str()),
-            resume: args.resume,
+            manifest: !to_stdout,
+            force: args.force,
             fsync: args.fsync,
             stop: Some(&stop),
         },
@@ -211,10 +215,8 @@ fn frames_fit(args: &Args, pattern: &FramePattern, count: usize, sharded: bool) 
             "`-o -` writes one frame to standard output, and {count} frames are chosen; pick one with `--frames N`"
         )));
     }
-    if to_stdout && (args.resume || sharded) {
-        return Err(usage(
-            "--resume and --shard write frame files; `-o -` writes standard output",
-        ));
+    if to_stdout && sharded {
+        return Err(usage("--shard writes frame files; `-o -` writes standard output"));
     }
     if count > 1 && !pattern.is_sequence() {
         return Err(usage(&format!(
@@ -224,12 +226,6 @@ fn frames_fit(args: &Args, pattern: &FramePattern, count: usize, sharded: bool) 
         )));
     }
     Ok(())
-}
-
-/// The scene's digest, which the manifest beside the frames keeps: its texts and every file it read
-/// (SVG artwork too), hashed.
-fn digest(scene: &Loaded) -> String {
-    export::manifest::scene_digest(scene.sources.texts(), &scene.files)
 }
 
 /// The look the options ask for, with the chosen cels.
@@ -288,37 +284,50 @@ fn report(args: &Args, job: &batch::Job<'_>, stats: &batch::Stats, shard_text: &
         stderr!("shard {} has no frames to render", shard_text.as_deref().unwrap_or(""));
     }
     if !quiet && !json && !writes_stdout(args) {
-        stderr!(
-            "wrote {} in {:.2} s ({:.1} frames/s, {}) to {}",
-            plural(stats.frames as usize, "frame"),
-            stats.elapsed.as_secs_f64(),
-            stats.frames_per_second(),
-            plural(stats.threads, "thread"),
-            args.output
-        );
+        stderr!("{}", summary_text(stats, &args.output));
     }
-    if stats.skipped > 0 && !quiet && !json {
-        stderr!(
-            "skipped {} already whole (--resume)",
-            plural(stats.skipped as usize, "frame")
-        );
-    }
-    if args.perf && stats.frames > 0 {
+    if args.perf {
         print_perf(stats);
     }
 }
 
+/// `rendered 3 frames (2 drawn, the others holding them), unchanged 237, in 0.05 s (60.0 frames/s, 2
+/// threads) to out/f_####.png`: each part only when it says something.
+fn summary_text(stats: &batch::Stats, output: &str) -> String {
+    let mut text = format!("rendered {}", plural(stats.frames as usize, "frame"));
+    if stats.drawn < stats.frames {
+        text.push_str(&format!(" ({} drawn, the others holding them)", stats.drawn));
+    }
+    if stats.skipped > 0 {
+        text.push_str(&format!(", unchanged {},", stats.skipped));
+    }
+    text.push_str(&format!(" in {:.2} s (", stats.elapsed.as_secs_f64()));
+    if stats.frames > 0 {
+        text.push_str(&format!("{:.1} frames/s, ", stats.frames_per_second()));
+    }
+    text.push_str(&format!("{}) to {output}", plural(stats.threads, "thread")));
+    text
+}
+
 /// `--perf`: each stage's time per frame on one thread, and the process's peak memory.
 fn print_perf(stats: &batch::Stats) {
-    let per = |d: std::time::Duration| d.as_secs_f64() * 1000.0 / f64::from(stats.frames);
+    let per = |d: std::time::Duration, n: u32| d.as_secs_f64() * 1000.0 / f64::from(n.max(1));
     let s = stats.stages;
     stderr!(
-        "per frame, one thread: evaluate {:.2} ms, raster {:.2} ms, encode {:.2} ms, write {:.2} ms",
-        per(s.evaluate),
-        per(s.raster),
-        per(s.encode),
-        per(s.write)
+        "keys of {}: {:.2} ms ({:.1} % of the render)",
+        plural((stats.frames + stats.skipped) as usize, "frame"),
+        s.keys.as_secs_f64() * 1000.0,
+        100.0 * s.keys.as_secs_f64() / stats.elapsed.as_secs_f64().max(1e-9)
     );
+    if stats.drawn > 0 {
+        stderr!(
+            "per frame drawn, one thread: evaluate {:.2} ms, raster {:.2} ms, encode {:.2} ms; per file written: write {:.2} ms",
+            per(s.evaluate, stats.drawn),
+            per(s.raster, stats.drawn),
+            per(s.encode, stats.drawn),
+            per(s.write, stats.frames)
+        );
+    }
     if let Some(peak) = batch::peak_memory() {
         stderr!("peak memory {:.1} MiB", peak as f64 / f64::from(1 << 20));
     }
@@ -331,6 +340,8 @@ fn frame_line(w: &Written<'_>, shard: &Option<String>) {
         "frame": w.frame,
         "path": w.path.display().to_string(),
         "bytes": w.bytes,
+        "key": w.key.to_string(),
+        "drawn_as": w.drawn_as,
         "milliseconds": (w.elapsed.as_secs_f64() * 1000.0 * 1000.0).round() / 1000.0,
         "shard": shard,
     });
@@ -366,7 +377,7 @@ fn interrupted(stats: &batch::Stats, signal: usize, json: bool, shard: Option<Sh
         summary_line(stats, &shard.map(|s| s.to_string()), "interrupted");
     }
     stderr!(
-        "interrupted by {name}: {} written ({} already whole); finish with:\n  {}",
+        "interrupted by {name}: {} written ({} unchanged); finish with:\n  {}",
         plural(stats.frames as usize, "frame"),
         stats.skipped,
         argv.join(" ")
@@ -374,8 +385,9 @@ fn interrupted(stats: &batch::Stats, signal: usize, json: bool, shard: Option<Sh
     ExitCode::from((128 + signal.min(127)) as u8)
 }
 
-/// The command that finishes an interrupted render: the same words with `--resume`, and `--shard` as it
-/// resolved (`--shard auto` reads a scheduler the shell that runs this command may not be in).
+/// The command that finishes an interrupted render: the same words (every render leaves the frames
+/// already whole as they are) without `--force`, and `--shard` as it resolved (`--shard auto` reads a
+/// scheduler the shell that runs this command may not be in).
 fn resume_argv(mut argv: Vec<String>, shard: Option<Shard>) -> Vec<String> {
     if let Some(shard) = shard {
         let mut i = 0;
@@ -389,9 +401,7 @@ fn resume_argv(mut argv: Vec<String>, shard: Option<Shard>) -> Vec<String> {
             i += 1;
         }
     }
-    if !argv.iter().any(|a| a == "--resume") {
-        argv.push("--resume".into());
-    }
+    argv.retain(|a| a != "--force");
     argv
 }
 
@@ -400,6 +410,7 @@ fn summary_line(stats: &batch::Stats, shard: &Option<String>, event: &str) {
     let line = serde_json::json!({
         "event": event,
         "frames": stats.frames,
+        "drawn": stats.drawn,
         "skipped": stats.skipped,
         "seconds": (stats.elapsed.as_secs_f64() * 1000.0).round() / 1000.0,
         "frames_per_second": (stats.frames_per_second() * 10.0).round() / 10.0,

@@ -41,8 +41,6 @@ pub fn allowed() -> &'static [PathBuf] {
 /// A scene that checked (its diagnostics printed): its sheet, and what it was read from.
 pub struct Loaded {
     pub sheet: Sheet,
-    /// The texts of its files (what a render's manifest digests).
-    pub sources: diag::Sources,
     /// The files read, the scene first: what `watch` watches.
     pub files: Vec<PathBuf>,
 }
@@ -76,7 +74,6 @@ pub fn load_status(path: &Path, quiet: bool, consequence: &str) -> Result<Loaded
     })?;
     print_diagnostics(&checked, quiet);
     let Checked {
-        sources,
         diagnostics,
         sheet,
         files,
@@ -87,7 +84,7 @@ pub fn load_status(path: &Path, quiet: bool, consequence: &str) -> Result<Loaded
         stderr!("{}: {}{consequence}", path.display(), plural(errors, "error"));
         return Err(EXIT_SCENE);
     };
-    Ok(Loaded { sheet, sources, files })
+    Ok(Loaded { sheet, files })
 }
 
 pub fn print_diagnostics(checked: &Checked, quiet: bool) {

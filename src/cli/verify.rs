@@ -17,11 +17,14 @@ use std::process::ExitCode;
         `GOLDEN/<scene>/<frame>.png` (4-digit frame numbers). Frames come from `--frames`, or from the \
         scene's own `verify` list, in which case any other golden of the scene is reported as stale. \
         Pixels are compared after un-premultiplying alpha; a failing frame writes expected | diff | actual \
-        to `--diff-dir`.",
+        to `--diff-dir`. `--update` also records each golden's frame key in `GOLDEN/<scene>/keys.json`, \
+        so that a failing frame is reported as a scene change (its key differs: re-bless if intended) or a \
+        renderer change (the same key, other pixels: a regression).",
     after_help = "Exit status: 0 every frame passes, 1 a frame differs or a golden is missing or stale, \
         2 bad usage, a scene with errors or a glob that matches none.\n\nExamples:\n  inbetween verify scenes/*.dope --golden golden\n  \
         inbetween verify scenes/ball.dope --golden golden --frames 0,12..16 --report report.html --junit junit.xml\n  \
-        inbetween verify scenes/*.dope --golden golden --update     # bless: write the references anew"
+        inbetween verify scenes/*.dope --golden golden --update     # bless: write the references anew\n  \
+        inbetween verify scenes/*.dope --golden golden --list-changed  # frames whose inputs changed"
 )]
 pub struct Args {
     #[command(flatten)]
@@ -52,6 +55,11 @@ pub struct Args {
     /// For EXR goldens: the largest difference of a linear-light sample that still counts as equal
     #[arg(long, value_name = "E", default_value_t = 0.002, value_parser = parse_unit)]
     epsilon: f64,
+    /// Print the frames whose inputs changed since the goldens were blessed (their key is not the one
+    /// recorded in `GOLDEN/<scene>/keys.json`, or none is), one line per scene: the scene and its
+    /// frames as `--frames` takes them; nothing is rendered or judged
+    #[arg(long, conflicts_with_all = ["update", "report", "junit"])]
+    list_changed: bool,
     /// Write missing and differing references (and remove stale ones) instead of failing
     #[arg(long, env = "INBETWEEN_BLESS", value_parser = clap::builder::FalseyValueParser::new())]
     update: bool,
@@ -108,7 +116,7 @@ pub fn run(args: Args) -> ExitCode {
             return output_failed(&e);
         }
     }
-    if !args.quiet.quiet {
+    if !args.quiet.quiet && !args.list_changed {
         LOG.line(format_args!("verify: {}", verify::summary(&results)));
     }
     if scene_errors > 0 {
@@ -201,6 +209,14 @@ fn verify_scene(
         threads: args.workers.threads(),
         raster: args.workers.raster,
     };
+    if args.list_changed {
+        let changed = batch::changed_since_goldens(&job).map_err(|e| Failed::Output(output_failed(&e)))?;
+        if !changed.is_empty() {
+            let frames: Vec<String> = changed.iter().map(u32::to_string).collect();
+            LOG.line(format_args!("{} {}", scene.display(), frames.join(",")));
+        }
+        return Ok(Vec::new());
+    }
     let results = batch::verify(&job).map_err(|e| Failed::Output(output_failed(&e)))?;
     for r in &results {
         if !args.quiet.quiet || !r.verdict.passed() {

@@ -18,6 +18,9 @@ use std::io;
 struct Document<'a> {
     film: FilmJson<'a>,
     frame: u32,
+    /// The frame's key as `render -o f_####.png` writes it with the default options.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    key: Option<String>,
     background: Option<String>,
     cels: Vec<CelJson<'a>>,
 }
@@ -84,13 +87,18 @@ struct PieceJson<'a> {
 /// The evaluated geometry of a frame as JSON, ending in a newline.
 pub fn frame_json(sheet: &Sheet, frame: &Frame) -> String {
     let mut out = Vec::new();
-    write_frame_json(sheet, frame, &mut out).expect("writing to memory cannot fail");
+    write_frame_json(sheet, frame, None, &mut out).expect("writing to memory cannot fail");
     String::from_utf8(out).expect("serde_json writes UTF-8")
 }
 
 /// [`frame_json`] written to `out` as it is serialised (what `eval` prints: no copy of the frame's
-/// points, no document in memory).
-pub fn write_frame_json(sheet: &Sheet, frame: &Frame, mut out: impl io::Write) -> io::Result<()> {
+/// points, no document in memory), with the frame's `key` when given.
+pub fn write_frame_json(
+    sheet: &Sheet,
+    frame: &Frame,
+    key: Option<&super::FrameKey>,
+    mut out: impl io::Write,
+) -> io::Result<()> {
     let f = &sheet.film;
     let hex = super::svg::hex;
     let document = Document {
@@ -102,6 +110,7 @@ pub fn write_frame_json(sheet: &Sheet, frame: &Frame, mut out: impl io::Write) -
             frames: f.frames,
         },
         frame: frame.number,
+        key: key.map(ToString::to_string),
         background: frame.background.map(hex),
         cels: frame
             .planes

@@ -1,11 +1,13 @@
-//! The manifest beside a render's frames: which frame files this scene and these options made, with
-//! each file's SHA-256, so `render --resume` knows which frames are whole and can be skipped.
+//! The manifest beside a render's frames: each frame file it wrote, with the frame's key (what made
+//! it) and the file's SHA-256 (what it holds), so the next render of the pattern skips a frame whose key
+//! is unchanged and whose file still hashes to the digest recorded, and draws only what changed.
 //!
 //! One manifest per render process (per shard), named after the pattern and the shard, so shards of one
-//! film on a shared folder never write the same manifest; resuming reads every manifest of the pattern.
-//! A manifest is written through the one write helper like any file: it is whole or absent.
+//! film on a shared folder never write the same manifest; a render reads every manifest of the pattern
+//! (each frame may be recorded by several: any record matching both the key and the file will do). A
+//! manifest is written through the one write helper like any file: it is whole or absent.
 
-use super::{ExportError, FramePattern, write_file};
+use super::{ExportError, FrameKey, FramePattern, OUTPUT_VERSION, write_file};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
@@ -15,28 +17,6 @@ use std::path::{Path, PathBuf};
 pub fn sha256_hex(bytes: &[u8]) -> String {
     let digest = Sha256::digest(bytes);
     digest.iter().map(|b| format!("{b:02x}")).collect()
-}
-
-/// The digest a manifest keeps of a scene: the texts it was parsed from (the scene, its includes and
-/// motion files) and the bytes of every file it read (`files`, as `Checked::files` lists them: SVG
-/// artwork is no text of the scene's, yet its drawings come from it), each part's length before it so
-/// that two scenes never run together into one. A file that can no longer be read counts as such.
-pub fn scene_digest<'a>(texts: impl IntoIterator<Item = &'a str>, files: &[PathBuf]) -> String {
-    fn part(hasher: &mut Sha256, bytes: &[u8]) {
-        hasher.update((bytes.len() as u64).to_le_bytes());
-        hasher.update(bytes);
-    }
-    let mut hasher = Sha256::new();
-    for text in texts {
-        part(&mut hasher, text.as_bytes());
-    }
-    for file in files {
-        match std::fs::read(file) {
-            Ok(bytes) => part(&mut hasher, &bytes),
-            Err(_) => hasher.update(u64::MAX.to_le_bytes()),
-        }
-    }
-    hasher.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// The SHA-256 of a file's contents, in hex.
@@ -52,32 +32,34 @@ pub fn file_sha256(path: &Path) -> std::io::Result<String> {
 pub struct Entry {
     pub file: PathBuf,
     pub sha256: String,
+    /// The frame's key: what determined the file's bytes.
+    pub key: FrameKey,
 }
 
 /// A render's record of the frames it wrote.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Manifest {
-    /// `1`; a manifest of another version is not read.
+    /// `2`; a manifest of another version (version 1 kept scene digests, not keys) is not read.
     pub version: u32,
-    /// The SHA-256 of the scene's text (and of every file it read).
-    pub scene: String,
-    /// Everything besides the scene that changes the bytes of a frame, in words.
-    pub options: String,
+    /// [`OUTPUT_VERSION`] when it was written. Keys hold it too; a manifest of another output version
+    /// is passed over whole rather than key by key.
+    pub output: u32,
     pub frames: BTreeMap<u32, Entry>,
 }
 
-const VERSION: u32 = 1;
+const VERSION: u32 = 2;
 
-impl Manifest {
-    pub fn new(scene: String, options: String) -> Manifest {
+impl Default for Manifest {
+    fn default() -> Manifest {
         Manifest {
             version: VERSION,
-            scene,
-            options,
+            output: OUTPUT_VERSION,
             frames: BTreeMap::new(),
         }
     }
+}
 
+impl Manifest {
     /// Where the manifest of `pattern` (and shard `index` of `count`) lives: beside the frames, named
     /// after the pattern.
     pub fn path(pattern: &FramePattern, shard: Option<(u32, u32)>) -> PathBuf {
@@ -89,10 +71,10 @@ impl Manifest {
         pattern.path(0).with_file_name(name)
     }
 
-    /// Every frame that manifests of `pattern` record for this scene and options (other manifests,
-    /// unreadable ones and ones of another version are passed over).
-    pub fn read_all(pattern: &FramePattern, scene: &str, options: &str) -> BTreeMap<u32, Entry> {
-        let mut out = BTreeMap::new();
+    /// Every record of a frame in the manifests of `pattern` (unreadable manifests and ones of another
+    /// version or output version are passed over), by frame, in the manifests' name order.
+    pub fn read_all(pattern: &FramePattern) -> BTreeMap<u32, Vec<Entry>> {
+        let mut out: BTreeMap<u32, Vec<Entry>> = BTreeMap::new();
         let first = pattern.path(0);
         let dir = match first.parent() {
             Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
@@ -119,8 +101,10 @@ impl Manifest {
             let Ok(m) = serde_json::from_str::<Manifest>(&text) else {
                 continue;
             };
-            if m.version == VERSION && m.scene == scene && m.options == options {
-                out.extend(m.frames);
+            if m.version == VERSION && m.output == OUTPUT_VERSION {
+                for (frame, entry) in m.frames {
+                    out.entry(frame).or_default().push(entry);
+                }
             }
         }
         out
@@ -130,6 +114,45 @@ impl Manifest {
     pub fn write(&self, path: &Path, fsync: bool) -> Result<(), ExportError> {
         let text = serde_json::to_string_pretty(self).expect("a manifest serialises");
         write_file(path, text.as_bytes(), fsync)
+    }
+}
+
+/// The keys a scene's goldens were blessed with, beside them (`GOLDEN/<scene>/keys.json`, written by
+/// `verify --update`): a frame that fails against its golden is a scene change when its key differs
+/// from the one recorded, and a renderer change when it is the same.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct GoldenKeys {
+    /// [`OUTPUT_VERSION`] when the goldens were blessed.
+    pub output: u32,
+    /// The rasteriser that drew them, by its word: keys of another one say nothing about them.
+    pub raster: String,
+    pub frames: BTreeMap<u32, FrameKey>,
+}
+
+impl GoldenKeys {
+    /// The file's name in a scene's golden folder.
+    pub const FILE: &'static str = "keys.json";
+
+    pub fn new(raster: &str) -> GoldenKeys {
+        GoldenKeys {
+            output: OUTPUT_VERSION,
+            raster: raster.to_string(),
+            frames: BTreeMap::new(),
+        }
+    }
+
+    /// The keys in `folder`; `None` when there is no file or it cannot be read as one (the goldens are
+    /// then judged without keys).
+    pub fn read(folder: &Path) -> Option<GoldenKeys> {
+        let text = std::fs::read_to_string(folder.join(Self::FILE)).ok()?;
+        serde_json::from_str(&text).ok()
+    }
+
+    /// Writes the keys into `folder` (created if need be), whole.
+    pub fn write(&self, folder: &Path) -> Result<(), ExportError> {
+        let mut text = serde_json::to_string_pretty(self).expect("keys serialise");
+        text.push('\n');
+        super::write_file_creating(&folder.join(Self::FILE), text.as_bytes())
     }
 }
 
@@ -143,23 +166,30 @@ mod tests {
     use super::*;
 
     #[test]
-    fn manifests_are_found_by_pattern_scene_and_options() {
+    fn records_are_found_by_pattern_and_version() {
         let dir = tempfile::tempdir().unwrap();
         let pattern = FramePattern::parse(&format!("{}/f_####.png", dir.path().display())).unwrap();
-        let mut m = Manifest::new("s".into(), "o".into());
-        m.frames.insert(
-            3,
-            Entry {
-                file: "f_0003.png".into(),
-                sha256: sha256_hex(b"x"),
-            },
-        );
+        let entry = |key: u8| Entry {
+            file: "f_0003.png".into(),
+            sha256: sha256_hex(b"x"),
+            key: FrameKey([key; 32]),
+        };
+        let mut m = Manifest::default();
+        m.frames.insert(3, entry(1));
         m.write(&Manifest::path(&pattern, Some((0, 2))), false).unwrap();
-        let mut other = Manifest::new("s".into(), "other options".into());
-        other.frames.insert(4, m.frames[&3].clone());
+        let mut other = Manifest::default();
+        other.frames.insert(3, entry(2));
         other.write(&Manifest::path(&pattern, Some((1, 2))), false).unwrap();
-        let found = Manifest::read_all(&pattern, "s", "o");
+        let mut old = Manifest {
+            output: OUTPUT_VERSION + 1,
+            ..Manifest::default()
+        };
+        old.frames.insert(4, entry(3));
+        old.write(&Manifest::path(&pattern, None), false).unwrap();
+        let found = Manifest::read_all(&pattern);
         assert_eq!(found.keys().copied().collect::<Vec<_>>(), [3]);
-        assert!(Manifest::read_all(&pattern, "another scene", "o").is_empty());
+        assert_eq!(found[&3], [entry(1), entry(2)]);
+        let other_pattern = FramePattern::parse(&format!("{}/g_####.png", dir.path().display())).unwrap();
+        assert!(Manifest::read_all(&other_pattern).is_empty());
     }
 }

@@ -10,6 +10,7 @@ mod exr;
 mod ffmpeg;
 mod file;
 mod json;
+mod key;
 pub mod manifest;
 mod part;
 mod pattern;
@@ -23,6 +24,7 @@ pub use exr::{ExrCompression, ExrLayer, encode_exr, encode_exr_with, linear_prem
 pub use ffmpeg::FFMPEG_ENV;
 pub use file::{PartFile, Staged, create_folder, prepare, remove_file, write_file, write_file_creating, write_image};
 pub use json::{FileStatus, diagnostic_json, file_json, frame_json, summary_json, write_frame_json};
+pub use key::{FrameKey, OUTPUT_VERSION, Output, default_key, frame_key};
 pub use part::PartOwner;
 pub use pattern::{FramePattern, PatternError};
 pub use png::{PngCompression, encode_png, encode_png_rgb, encode_rgba, straight_rgba};
@@ -169,6 +171,14 @@ impl Format {
             .iter()
             .filter_map(|r| Some((r.extension, r.still?, None)))
             .collect()
+    }
+
+    /// The extension of this still format's files (without its dot), as the table spells it.
+    pub fn extension(self) -> &'static str {
+        FORMATS
+            .iter()
+            .find(|r| r.still == Some(self))
+            .map_or("", |r| r.extension)
     }
 
     /// The still format of an extension (without its dot).

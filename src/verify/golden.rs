@@ -3,9 +3,10 @@
 //! rendered frame against it, and writes diff images or, with `update`, the golden anew.
 
 use super::judge::{Linear, Tolerance, Verdict, diff_image, judge, judge_linear, straight};
-use super::{FrameResult, png_bytes};
+use super::{Change, FrameResult, png_bytes};
 use crate::diag::edit_distance;
-use crate::export::{self, ExportError, ExrLayer};
+use crate::export::manifest::GoldenKeys;
+use crate::export::{self, ExportError, ExrLayer, FrameKey, OUTPUT_VERSION};
 use crate::model::Sheet;
 use image::RgbaImage;
 use std::path::{Path, PathBuf};
@@ -48,9 +49,27 @@ impl Picture {
     }
 }
 
-/// Judges one rendered frame against its golden. An existing PNG golden wins, then an EXR one; a new
-/// reference takes the job's format.
-pub fn check_frame(job: &VerifyJob<'_>, frame: u32, pixmap: &Pixmap) -> Result<FrameResult, ExportError> {
+/// Why frame `frame`, whose key is `key` now, may differ from its golden, from the keys the goldens
+/// were blessed with: `None` without keys, without this frame's, or with keys of another rasteriser
+/// (`raster`, by its word).
+pub fn change_of(recorded: Option<&GoldenKeys>, raster: &str, frame: u32, key: FrameKey) -> Option<Change> {
+    let recorded = recorded.filter(|r| r.raster == raster)?;
+    if recorded.output != OUTPUT_VERSION {
+        return Some(Change::Output { was: recorded.output });
+    }
+    let was = recorded.frames.get(&frame)?;
+    Some(if *was == key { Change::Renderer } else { Change::Scene })
+}
+
+/// Judges one rendered frame against its golden; `change` says why it would differ (see
+/// [`change_of`]). An existing PNG golden wins, then an EXR one; a new reference takes the job's
+/// format.
+pub fn check_frame(
+    job: &VerifyJob<'_>,
+    frame: u32,
+    change: Option<Change>,
+    pixmap: &Pixmap,
+) -> Result<FrameResult, ExportError> {
     let png_golden = golden_path(job.golden, job.scene, frame);
     let exr_golden = golden_exr_path(job.golden, job.scene, frame);
     let exr = !png_golden.exists() && (exr_golden.exists() || job.exr);
@@ -60,10 +79,14 @@ pub fn check_frame(job: &VerifyJob<'_>, frame: u32, pixmap: &Pixmap) -> Result<F
     } else {
         Picture::Straight(straight(pixmap))
     };
-    let result = |verdict, images| FrameResult {
+    let result = |verdict: Verdict, images| FrameResult {
         scene: job.scene.to_string(),
         frame: Some(frame),
         golden: golden.clone(),
+        change: match verdict {
+            Verdict::Fail { .. } | Verdict::SizeChanged { .. } | Verdict::Updated { was: Some(_) } => change,
+            _ => None,
+        },
         verdict,
         images,
     };
@@ -184,9 +207,10 @@ pub fn stale_goldens(dir: &Path, scene: &str, frames: &[u32]) -> Vec<PathBuf> {
         .flatten()
         .map(|e| e.path())
         .filter(|p| {
-            !frames
-                .iter()
-                .any(|&f| golden_path(dir, scene, f) == *p || golden_exr_path(dir, scene, f) == *p)
+            p.file_name().is_none_or(|n| n != GoldenKeys::FILE)
+                && !frames
+                    .iter()
+                    .any(|&f| golden_path(dir, scene, f) == *p || golden_exr_path(dir, scene, f) == *p)
         })
         .collect();
     stale.sort();

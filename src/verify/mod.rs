@@ -10,7 +10,9 @@ mod golden;
 mod judge;
 mod report;
 
-pub use golden::{VerifyJob, check_frame, golden_exr_path, golden_path, read_exr, similar_folder, stale_goldens};
+pub use golden::{
+    VerifyJob, change_of, check_frame, golden_exr_path, golden_path, read_exr, similar_folder, stale_goldens,
+};
 pub use judge::{
     Allowance, Difference, Linear, Tolerance, Verdict, diff_image, difference, judge, judge_linear, ssim, straight,
 };
@@ -20,6 +22,19 @@ use crate::export::{PngCompression, encode_rgba};
 use image::RgbaImage;
 use std::path::PathBuf;
 
+/// Why a frame differs from its golden, told by the key the golden was blessed with
+/// (`GOLDEN/<scene>/keys.json`); a golden without a recorded key is judged without one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Change {
+    /// The frame's key is not the golden's: what the frame shows changed (re-bless if intended).
+    Scene,
+    /// The same key as the golden's, other pixels: the renderer changed — a regression, unless
+    /// `export::OUTPUT_VERSION` is raised with the change.
+    Renderer,
+    /// The goldens were blessed by another output version of the renderer (`was`).
+    Output { was: u32 },
+}
+
 /// One frame's result.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrameResult {
@@ -28,6 +43,8 @@ pub struct FrameResult {
     pub frame: Option<u32>,
     pub golden: PathBuf,
     pub verdict: Verdict,
+    /// For a frame that differs from its golden: why, when the golden's key is recorded.
+    pub change: Option<Change>,
     /// The expected, diff and actual images as PNG, for reports (failing frames only).
     pub images: Option<[Vec<u8>; 3]>,
 }
@@ -108,6 +125,7 @@ mod tests {
             frame: Some(3),
             golden: PathBuf::from("golden/ball/0003.png"),
             verdict: Verdict::Missing,
+            change: None,
             images: None,
         };
         let pass = FrameResult {

@@ -1,12 +1,35 @@
 //! Verdicts → words: the line printed per frame, the summary, a self-contained HTML report and JUnit
 //! XML.
 
-use super::{FrameResult, Verdict};
+use super::{Change, FrameResult, Verdict};
 use base64::Engine;
 use std::fmt::Write;
 
-/// The line printed for a result.
+/// The line printed for a result, with why the frame changed when the golden's key tells.
 pub fn describe(r: &FrameResult) -> String {
+    let mut line = verdict_line(r);
+    if let Some(change) = r.change {
+        line.push_str(" — ");
+        line.push_str(&change_words(change));
+    }
+    line
+}
+
+/// Why a frame differs from its golden, in words.
+pub fn change_words(change: Change) -> String {
+    match change {
+        Change::Scene => {
+            "scene changed: the frame's inputs are not the golden's (re-bless with --update if intended)".into()
+        }
+        Change::Renderer => "renderer changed: the same inputs as the golden, other pixels (a regression)".into(),
+        Change::Output { was } => format!(
+            "renderer's output version changed: the goldens were blessed by version {was}, this is version {} (re-bless with --update if intended)",
+            crate::export::OUTPUT_VERSION
+        ),
+    }
+}
+
+fn verdict_line(r: &FrameResult) -> String {
     let at = match r.frame {
         Some(f) => format!("{} frame {f}", r.scene),
         None => r.scene.clone(),
@@ -166,9 +189,15 @@ pub fn junit(results: &[FrameResult]) -> String {
             if r.verdict.passed() {
                 x.push_str("/>\n");
             } else {
+                let kind = match r.change {
+                    Some(Change::Scene) => " type=\"scene-changed\"",
+                    Some(Change::Renderer) => " type=\"renderer-changed\"",
+                    Some(Change::Output { .. }) => " type=\"output-version-changed\"",
+                    None => "",
+                };
                 let _ = writeln!(
                     x,
-                    ">\n      <failure message=\"{}\"/>\n    </testcase>",
+                    ">\n      <failure{kind} message=\"{}\"/>\n    </testcase>",
                     escape(&describe(r))
                 );
             }
