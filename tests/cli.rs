@@ -82,7 +82,7 @@ fn render_writes_each_frame_and_a_summary() {
     assert_eq!(names[0], "f_0000.png");
     assert_eq!(names[11], "f_0011.png");
     let err = stderr(&o);
-    assert!(err.contains("wrote 12 frames in") && err.contains("frames/s"), "{err}");
+    assert!(err.contains("rendered 12 frames in") && err.contains("frames/s"), "{err}");
     let png = std::fs::read(out.join("f_0005.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
 }
@@ -520,7 +520,7 @@ fn fmt_and_motion_export_say_what_they_did_in_the_singular_for_one() {
     let o = run(&["render", &one, "-o", &format!("{folder}/f.png"), "-j", "1"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(
-        stderr(&o).contains("wrote 1 frame in ") && stderr(&o).contains("/s, 1 thread) to "),
+        stderr(&o).contains("rendered 1 frame in ") && stderr(&o).contains("/s, 1 thread) to "),
         "{}",
         stderr(&o)
     );

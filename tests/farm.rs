@@ -178,15 +178,12 @@ fn a_render_killed_again_and_again_resumes_to_the_same_film() {
     if let Some(name) = written.keys().next() {
         std::fs::write(dir.path().join(name), b"torn").unwrap();
     }
-    let o = run(&["render", &reference(), "-q", "-o", &pattern, "--resume"]);
+    let o = run(&["render", &reference(), "-q", "-o", &pattern]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert_eq!(&frames(dir.path()), whole_film());
+    // `--resume`, which finished an interrupted render before every render was incremental, still does.
     let o = run(&["render", &reference(), "-o", &pattern, "--resume"]);
-    assert!(
-        stderr(&o).contains("skipped 240 frames already whole"),
-        "{}",
-        stderr(&o)
-    );
+    assert!(stderr(&o).contains("rendered 0 frames, unchanged 240,"), "{}", stderr(&o));
 }
 
 #[test]
@@ -211,9 +208,13 @@ fn sigint_and_sigterm_stop_cleanly_and_say_how_to_resume() {
         assert_eq!(o.status.code(), Some(code), "SIG{signal}: {}", stderr(&o));
         let text = stderr(&o);
         assert!(text.contains(&format!("interrupted by SIG{signal}")), "{text}");
-        assert!(text.contains("--resume"), "the command that finishes the film: {text}");
+        let command = text.lines().last().unwrap().trim();
+        assert!(
+            command.contains(" render ") && command.ends_with(" -j 2") && !command.contains("--force"),
+            "the command that finishes the film: {text}"
+        );
         assert!(temporaries(dir.path()).is_empty(), "{:?}", temporaries(dir.path()));
-        let o = run(&["render", &reference(), "-q", "-o", &pattern, "--resume"]);
+        let o = run(&["render", &reference(), "-q", "-o", &pattern]);
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
         assert_eq!(&frames(dir.path()), whole_film());
     }
@@ -578,8 +579,8 @@ fn a_frame_to_a_closed_stdout_exits_quietly() {
     assert_eq!(stderr(&o), "", "no `Broken pipe` message");
 }
 
-/// `--resume` skips a frame only while every file the scene reads is unchanged: an SVG it draws from (no
-/// text of the scene's) as much as the scene and its includes.
+/// A render leaves a frame as it is only while what it shows is unchanged, wherever that comes from: an
+/// SVG the scene draws from (no text of the scene's) as much as the scene and its includes.
 #[test]
 fn resume_renders_again_after_an_svg_the_scene_draws_from_changes() {
     let dir = tempfile::tempdir().unwrap();
@@ -607,31 +608,31 @@ fn resume_renders_again_after_an_svg_the_scene_draws_from_changes() {
     let out = dir.path().join("out");
     let pattern = format!("{}/f_####.png", out.display());
     let render = || {
-        let o = run(&["render", &scene.display().to_string(), "-o", &pattern, "--resume"]);
+        let o = run(&["render", &scene.display().to_string(), "-o", &pattern]);
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
         stderr(&o)
     };
     render();
     let first = frames(&out);
     assert_eq!(first.len(), 4);
-    assert!(render().contains("skipped 4 frames already whole"), "nothing changed");
+    assert!(render().contains("rendered 0 frames, unchanged 4,"), "nothing changed");
     // The moon moves in the SVG: every frame is stale.
     std::fs::write(dir.path().join("art/moon.svg"), svg(40)).unwrap();
     let text = render();
-    assert!(!text.contains("already whole"), "stale frames kept: {text}");
+    assert!(!text.contains("unchanged"), "stale frames kept: {text}");
     let moved = frames(&out);
     assert!(
         first.keys().all(|k| first[k] != moved[k]),
         "every frame shows the moved moon"
     );
-    assert!(render().contains("skipped 4 frames already whole"));
+    assert!(render().contains("unchanged 4,"));
     // An included file changes: stale too.
     std::fs::write(
         dir.path().join("part.dope"),
         "drawing dot {\n  stroke (2, 2) (9, 6)\n}\n",
     )
     .unwrap();
-    assert!(!render().contains("already whole"));
+    assert!(!render().contains("unchanged"));
 }
 
 /// `sbatch --array=0,3,7`: every task refuses the sparse array at once, saying why and what to write.
@@ -704,7 +705,7 @@ fn an_interrupted_shard_names_itself_and_resumes_without_the_scheduler() {
     assert_eq!(last["shard"], "1/3", "{stdout}");
     let command = text.lines().last().unwrap().trim();
     assert!(
-        command.contains(" --shard 1/3 ") && command.ends_with("--resume"),
+        command.ends_with(" --shard 1/3") && !command.contains("--resume"),
         "{text}"
     );
     assert!(!command.contains("--shard auto"), "{text}");

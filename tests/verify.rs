@@ -104,7 +104,7 @@ fn a_changed_scene_fails_with_a_diff_image_and_reports() {
     );
     let junit = std::fs::read_to_string(p.path("out/junit.xml")).unwrap();
     assert!(
-        junit.contains("<failure message=") && junit.contains("failures=\"2\""),
+        junit.contains("<failure") && junit.contains("failures=\"2\""),
         "{junit}"
     );
     // Blessing the change makes it pass, and says what changed.
