@@ -82,7 +82,10 @@ fn render_writes_each_frame_and_a_summary() {
     assert_eq!(names[0], "f_0000.png");
     assert_eq!(names[11], "f_0011.png");
     let err = stderr(&o);
-    assert!(err.contains("rendered 12 frames in") && err.contains("frames/s"), "{err}");
+    assert!(
+        err.contains("rendered 12 frames in") && err.contains("frames/s"),
+        "{err}"
+    );
     let png = std::fs::read(out.join("f_0005.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
 }

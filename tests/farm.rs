@@ -183,7 +183,11 @@ fn a_render_killed_again_and_again_resumes_to_the_same_film() {
     assert_eq!(&frames(dir.path()), whole_film());
     // `--resume`, which finished an interrupted render before every render was incremental, still does.
     let o = run(&["render", &reference(), "-o", &pattern, "--resume"]);
-    assert!(stderr(&o).contains("rendered 0 frames, unchanged 240,"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("rendered 0 frames, unchanged 240,"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]

@@ -227,7 +227,13 @@ fn each_outside_crate_stays_in_its_stage() {
     );
     assert_eq!(
         users("serde"),
-        ["cli/lsp.rs", "cli/render.rs", "export/json.rs", "export/key.rs", "export/manifest.rs"],
+        [
+            "cli/lsp.rs",
+            "cli/render.rs",
+            "export/json.rs",
+            "export/key.rs",
+            "export/manifest.rs"
+        ],
         "serde in the CLI is the LSP transport and render's JSON log lines"
     );
     assert_eq!(

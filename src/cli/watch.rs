@@ -133,6 +133,7 @@ fn build(args: &Args, pattern: Option<&FramePattern>, scene: &Loaded, stamp: Ins
             &args.workers,
             &ProgressBar::hidden(),
         )
+        .map(|()| None)
         .map_err(|(_, m)| m),
         Some(pattern) if count > 1 && !pattern.is_sequence() => {
             Err(format!("`{output}` has no frame number placeholder"))
@@ -148,17 +149,29 @@ fn build(args: &Args, pattern: Option<&FramePattern>, scene: &Loaded, stamp: Ins
                     raster: args.workers.raster,
                     ..Default::default()
                 },
-                farm: batch::Farm::default(),
+                // The manifest beside the frames keeps each frame's key: a rebuild draws only the
+                // frames whose key changed (and any file someone else changed).
+                farm: batch::Farm {
+                    manifest: true,
+                    ..Default::default()
+                },
             };
-            batch::render(&job, &|_| {}).map(|_| ()).map_err(|e| e.to_string())
+            batch::render(&job, &|_| {})
+                .map(|stats| Some(stats.skipped))
+                .map_err(|e| e.to_string())
         }
     };
     match outcome {
-        Ok(()) => {
+        Ok(unchanged) => {
             if !args.quiet.quiet {
+                let unchanged = unchanged.unwrap_or(0) as usize;
+                let kept = match unchanged {
+                    0 => String::new(),
+                    n => format!(", unchanged {n},"),
+                };
                 stderr!(
-                    "rendered {} in {:.2} s to {output}",
-                    plural(count, "frame"),
+                    "rendered {}{kept} in {:.2} s to {output}",
+                    plural(count - unchanged, "frame"),
                     stamp.elapsed().as_secs_f64()
                 );
             }
