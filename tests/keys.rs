@@ -271,6 +271,19 @@ fn a_frame_file_changed_by_someone_else_is_rendered_again_and_force_renders_all(
 }
 
 #[test]
+fn a_render_of_part_of_the_film_keeps_the_records_of_the_rest() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = root().join("scenes/bouncing_ball.dope");
+    let pattern = format!("{}/b_####.png", dir.path().display());
+    render_json(&scene, &pattern, &[]);
+    let (written, _) = render_json(&scene, &pattern, &["--frames", "30,5", "--force"]);
+    assert_eq!(written, BTreeSet::from([5, 30]));
+    let (written, summary) = render_json(&scene, &pattern, &[]);
+    assert!(written.is_empty(), "{written:?}");
+    assert_eq!(summary["skipped"], 60);
+}
+
+#[test]
 fn a_manifest_of_another_version_is_passed_over() {
     let dir = tempfile::tempdir().unwrap();
     let scene = root().join("scenes/two_cels.dope");

@@ -11,7 +11,7 @@ use crate::export::manifest::{Entry, Manifest, file_sha256, sha256_hex};
 use crate::export::{self, ExportError, FrameKey, Output, Settings};
 use crate::paint;
 use rayon::prelude::*;
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::PathBuf;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
@@ -153,8 +153,13 @@ struct Run<'j> {
 
 impl<'j> Run<'j> {
     fn new(job: &'j Job<'j>, settings: Settings, plan: Plan) -> Run<'j> {
+        let manifest_path = Manifest::path(job.pattern, job.farm.shard.map(|s| (s.index, s.count)));
         let manifest = job.farm.manifest.then(|| {
-            let mut m = Manifest::default();
+            // This manifest's records of frames the job does not render stay (`--frames` renders a
+            // part of the film): the next render of the whole film checks them as it checks all.
+            let mut m = Manifest::read(&manifest_path).unwrap_or_default();
+            let asked: HashSet<u32> = job.frames.frames().into_iter().collect();
+            m.frames.retain(|f, _| !asked.contains(f));
             m.frames.extend(plan.unchanged.clone());
             Mutex::new((m, Instant::now()))
         });
@@ -163,7 +168,7 @@ impl<'j> Run<'j> {
             settings,
             plan,
             manifest,
-            manifest_path: Manifest::path(job.pattern, job.farm.shard.map(|s| (s.index, s.count))),
+            manifest_path,
             next: AtomicUsize::new(0),
             written: AtomicU64::new(0),
             drawn: AtomicU64::new(0),

@@ -94,20 +94,20 @@ impl Manifest {
             })
             .collect();
         names.sort();
-        for path in names {
-            let Ok(text) = std::fs::read_to_string(&path) else {
-                continue;
-            };
-            let Ok(m) = serde_json::from_str::<Manifest>(&text) else {
-                continue;
-            };
-            if m.version == VERSION && m.output == OUTPUT_VERSION {
-                for (frame, entry) in m.frames {
-                    out.entry(frame).or_default().push(entry);
-                }
+        for m in names.iter().filter_map(|path| Manifest::read(path)) {
+            for (frame, entry) in m.frames {
+                out.entry(frame).or_default().push(entry);
             }
         }
         out
+    }
+
+    /// The manifest at `path`, if it is one of this version and output version.
+    pub fn read(path: &Path) -> Option<Manifest> {
+        let text = std::fs::read_to_string(path).ok()?;
+        serde_json::from_str::<Manifest>(&text)
+            .ok()
+            .filter(|m| m.version == VERSION && m.output == OUTPUT_VERSION)
     }
 
     /// Writes the manifest whole (synced first when `fsync`).
