@@ -1,7 +1,8 @@
 //! The skeleton of a frame: a control sequence's pose (moved by its camera), or the in-between of a
 //! bound cel's reference skeletons.
 
-use crate::model::{Cel, Control, Key, Skeleton};
+use crate::geom::joints::pose_joints;
+use crate::model::{Cel, Control, ControlKey, Joints, Key, Skeleton};
 
 impl Control {
     /// The skeleton at a frame: the first pose before the first control frame, the last after the
@@ -22,6 +23,9 @@ impl Control {
         }
         let i = self.keys.partition_point(|k| f64::from(k.frame) <= frame) - 1;
         let (a, b) = (&self.keys[i], &self.keys[i + 1]);
+        if let Some(joints) = &self.joints {
+            return by_joints(joints, i, frame, [a, b]);
+        }
         if let Some(Some(curves)) = self.smooth.get(i) {
             let coords: Vec<f64> = curves.iter().map(|c| c.eval(frame)).collect();
             return a.pose.with_coords(&coords);
@@ -29,6 +33,21 @@ impl Control {
         let u = (frame - f64::from(a.frame)) / f64::from(b.frame - a.frame);
         a.pose.lerp(&b.pose, a.taper.weight(u))
     }
+}
+
+/// The pose by joints between control frames `a` and `b` (interval `i`): each exactly on its own frame
+/// and where the law's weight is 0 or 1 (a `hold`).
+fn by_joints(joints: &Joints, i: usize, frame: f64, [a, b]: [&ControlKey; 2]) -> Skeleton {
+    let u = (frame - f64::from(a.frame)) / f64::from(b.frame - a.frame);
+    let s = a.taper.weight(u);
+    let smooth = matches!(joints.smooth.get(i), Some(Some(_)));
+    if u == 0.0 || (!smooth && s == 0.0) {
+        return (*a.pose).clone();
+    }
+    if !smooth && s == 1.0 {
+        return (*b.pose).clone();
+    }
+    pose_joints(&joints.shape, &joints.values(i, frame, s))
 }
 
 /// The skeleton a bound cel is shown on at a frame: its control sequence's pose, or else the in-between
@@ -52,7 +71,13 @@ pub fn skeleton_at(cel: &Cel, frame: f64) -> Option<Skeleton> {
     let iv = &cel.intervals[i];
     let u = (frame - f64::from(iv.start)) / f64::from(iv.end - iv.start);
     let (a, b) = iv.bound.as_ref()?;
-    Some(a.reference.lerp(&b.reference, iv.taper.weight(u)))
+    let s = iv.taper.weight(u);
+    match &cel.joints {
+        Some(_) if s == 0.0 => Some((*a.reference).clone()),
+        Some(_) if s == 1.0 => Some((*b.reference).clone()),
+        Some(joints) => Some(pose_joints(&joints.shape, &joints.values(i, frame, s))),
+        None => Some(a.reference.lerp(&b.reference, s)),
+    }
 }
 
 #[cfg(test)]

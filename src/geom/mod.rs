@@ -1,9 +1,10 @@
 //! Geometry computed once per scene by `resolve` and read per frame: stroke correspondence and
 //! densifying (`correspond`), the rubber-sheet coordinates of skeleton control (`rubber`: the
-//! [`rubber::RubberSheet`] trait, which a user imports by name) and motions (`motion`). Pure functions
+//! [`rubber::RubberSheet`] trait, which a user imports by name) motions (`motion`) and skeletons in-betweened by joints (`joints`). Pure functions
 //! of model types; no user errors (a mismatch is a value that `resolve` words).
 
 mod correspond;
+pub mod joints;
 pub mod motion;
 pub mod rubber;
 

@@ -37,17 +37,17 @@ pub fn size(rest: &Skeleton) -> f64 {
 }
 
 /// The bone whose frame node `j`'s boundary offsets are measured in: bone 0 for nodes 0 and 1.
-fn bone_of(j: usize) -> usize {
+pub(super) fn bone_of(j: usize) -> usize {
     j.saturating_sub(1)
 }
 
 /// Angle in radians to the x axis, in the scene's coordinates (y down: positive is clockwise on screen).
-fn angle(v: DVec2) -> f64 {
+pub(super) fn angle(v: DVec2) -> f64 {
     v.y.atan2(v.x)
 }
 
 /// `a` wrapped to (−π, π].
-fn wrap(a: f64) -> f64 {
+pub(super) fn wrap(a: f64) -> f64 {
     let t = std::f64::consts::TAU;
     let r = a.rem_euclid(t);
     if r > std::f64::consts::PI { r - t } else { r }
@@ -68,7 +68,7 @@ fn lengths(core: &[DVec2]) -> Vec<f64> {
 }
 
 /// The bone directions (unit) of a piece's core; a bone of zero length takes the previous one's (or x).
-fn directions(core: &[DVec2]) -> Vec<DVec2> {
+pub(super) fn directions(core: &[DVec2]) -> Vec<DVec2> {
     let mut prev = DVec2::X;
     core.windows(2)
         .map(|w| {
@@ -83,12 +83,12 @@ fn directions(core: &[DVec2]) -> Vec<DVec2> {
 }
 
 /// `v` in the frame of a bone with direction `u`: (along, across).
-fn local(v: DVec2, u: DVec2) -> DVec2 {
+pub(super) fn local(v: DVec2, u: DVec2) -> DVec2 {
     DVec2::new(v.dot(u), v.dot(u.perp()))
 }
 
 /// The inverse of [`local`].
-fn global(v: DVec2, u: DVec2) -> DVec2 {
+pub(super) fn global(v: DVec2, u: DVec2) -> DVec2 {
     u * v.x + u.perp() * v.y
 }
 

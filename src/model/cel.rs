@@ -79,4 +79,7 @@ pub struct Cel {
     pub control: Option<Arc<Control>>,
     /// Whether the cel is bound to a skeleton (then every key has `bound`).
     pub rigged: bool,
+    /// `joints` on a bound cel without a control sequence: its keys' reference skeletons as joint
+    /// values (one per key), in-betweened so; `None` in-betweens them node by node (`positions`).
+    pub joints: Option<Arc<super::Joints>>,
 }

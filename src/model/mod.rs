@@ -28,7 +28,7 @@ pub use cel::{Bound, Cel, Interval, Key, Pose, SmoothRun};
 pub use color::Rgba;
 pub use drawing::{Drawing, Fill, Stroke};
 pub use motion::{BoneMotion, Motion, MotionKey, PieceMotion};
-pub use rig::{Attach, Control, ControlCamera, ControlKey, Piece, PieceShape, Rel, Skeleton};
+pub use rig::{Attach, Control, ControlCamera, ControlKey, Interpolation, Joints, Piece, PieceShape, Rel, Skeleton};
 pub use taper::{Akima, Taper};
 
 /// The largest side of a frame, in pixels.

@@ -153,6 +153,71 @@ pub struct ControlKey {
     pub span: Span,
 }
 
+/// How skeleton poses in-between (`positions` or `joints`, written after a control sequence's name or
+/// among a cel's options).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Interpolation {
+    /// The paper's: every node (core and boundaries) in a straight line, x and y with the law.
+    #[default]
+    Positions,
+    /// As a skeleton: each bone turns about its joint (the shorter way from pose to pose) and keeps its
+    /// length times its in-betweened stretch (see [`Joints`]).
+    Joints,
+}
+
+/// Poses in-betweened by joints, in the terms of a motion (`geom::joints` computes them once in
+/// `resolve`; a frame only evaluates and poses them). Per pose, per piece of `n` core nodes, `6n`
+/// values: its root (`x`, `y`: the first core node; an attached piece's follows its parent node), per
+/// bone its angle relative to its parent bone (radians; for bone 1 the parent piece's bone into the
+/// node it is attached to, or the film's x axis) and its length, per core node the offset of its `plus`
+/// and of its `minus` node in its bone's frame (nodes 0 and 1 in bone 1's), as a length and an angle.
+/// Each angle is unwrapped from pose to pose: it goes the shorter way (less than half a turn) from one
+/// pose to the next, and the steps add up, so poses a third of a turn apart make a full turn.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Joints {
+    /// The connection of bones the values are laid out by.
+    pub shape: Vec<PieceShape>,
+    /// Per pose, the values.
+    pub keys: Vec<Vec<f64>>,
+    /// Per interval: Akima curves of every value through its run of three or more `smooth` poses.
+    pub smooth: Vec<Option<Arc<Vec<Akima>>>>,
+}
+
+impl Joints {
+    /// Joint values of poses at `frames`, with the laws from each to the next (smooth runs built).
+    pub fn new(shape: Vec<PieceShape>, keys: Vec<Vec<f64>>, frames: &[u32], tapers: &[Taper]) -> Joints {
+        let smooth = smooth_curves(frames, tapers, &keys);
+        Joints { shape, keys, smooth }
+    }
+
+    /// The values at `frame` in interval `i` (from pose `i` to `i + 1`), `s` the law's weight there.
+    pub fn values(&self, i: usize, frame: f64, s: f64) -> Vec<f64> {
+        if let Some(Some(curves)) = self.smooth.get(i) {
+            return curves.iter().map(|c| c.eval(frame)).collect();
+        }
+        let (a, b) = (&self.keys[i], &self.keys[i + 1]);
+        a.iter().zip(b).map(|(x, y)| x + (y - x) * s).collect()
+    }
+}
+
+/// Per interval of keys at `frames` with the laws `tapers` (interval `i` from key `i` to `i + 1`): the
+/// Akima curves of every value through its run of three or more `smooth` keys, if it is in one.
+fn smooth_curves(frames: &[u32], tapers: &[Taper], values: &[Vec<f64>]) -> Vec<Option<Arc<Vec<Akima>>>> {
+    let mut smooth = vec![None; tapers.len()];
+    for (i, j) in super::taper::smooth_runs(tapers) {
+        let x: Vec<f64> = frames[i..=j].iter().map(|f| f64::from(*f)).collect();
+        let run = &values[i..=j];
+        let curves: Vec<Akima> = (0..run[0].len())
+            .map(|c| Akima::new(&x, &run.iter().map(|k| k[c]).collect::<Vec<_>>()))
+            .collect();
+        let curves = Arc::new(curves);
+        for slot in &mut smooth[i..j] {
+            *slot = Some(curves.clone());
+        }
+    }
+    smooth
+}
+
 /// A control sequence: skeleton poses at control frames, checked to share one shape.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Control {
@@ -164,6 +229,8 @@ pub struct Control {
     /// Camera moves applied to the skeleton (the paper's proposed extension): the poses are moved,
     /// so every image bound to the sequence follows without its drawings being touched.
     pub camera: Option<ControlCamera>,
+    /// `joints`: the poses as joint values, in-betweened so; `None` for `positions` (node by node).
+    pub joints: Option<Arc<Joints>>,
 }
 
 /// A camera on a control sequence: its keys, and the pivot its zoom and rotation turn about.
@@ -174,27 +241,23 @@ pub struct ControlCamera {
 }
 
 impl Control {
-    /// Builds the smooth runs (see [`super::taper::smooth_runs`]).
+    /// Builds the smooth runs (see [`super::taper::smooth_runs`]); in-betweened by `positions`.
     pub fn new(name: String, keys: Vec<ControlKey>) -> Control {
         let tapers: Vec<Taper> = keys.iter().skip(1).zip(&keys).map(|(_, a)| a.taper).collect();
-        let mut smooth = vec![None; tapers.len()];
-        for (i, j) in super::taper::smooth_runs(&tapers) {
-            let run = &keys[i..=j];
-            let x: Vec<f64> = run.iter().map(|k| f64::from(k.frame)).collect();
-            let coords: Vec<Vec<f64>> = run.iter().map(|k| k.pose.flatten()).collect();
-            let curves: Vec<Akima> = (0..coords[0].len())
-                .map(|c| Akima::new(&x, &coords.iter().map(|k| k[c]).collect::<Vec<_>>()))
-                .collect();
-            let curves = Arc::new(curves);
-            for slot in &mut smooth[i..j] {
-                *slot = Some(curves.clone());
-            }
-        }
+        let frames: Vec<u32> = keys.iter().map(|k| k.frame).collect();
+        let coords: Vec<Vec<f64>> = keys.iter().map(|k| k.pose.flatten()).collect();
+        let smooth = smooth_curves(&frames, &tapers, &coords);
         Control {
             name,
             keys,
             smooth,
             camera: None,
+            joints: None,
         }
+    }
+
+    /// The laws of the intervals (interval `i` from control frame `i` to `i + 1`).
+    pub fn tapers(&self) -> Vec<Taper> {
+        self.keys.iter().skip(1).zip(&self.keys).map(|(_, a)| a.taper).collect()
     }
 }

@@ -10,9 +10,10 @@ use super::shared::{Pair, identity};
 use super::timeline::{Event, Expanded};
 use crate::diag::Diagnostic;
 use crate::diag::Span;
+use crate::geom::joints::joint_values;
 use crate::geom::rubber::relative;
 use crate::geom::{Mismatch, correspond, densify_pair, smooth_run};
-use crate::model::{Bound, Cel, Drawing, Interval, Key, Pose, Taper};
+use crate::model::{Bound, Cel, Drawing, Interpolation, Interval, Joints, Key, Pose, Skeleton, Taper};
 use crate::syntax::CelAst;
 use glam::DVec2;
 use std::collections::hash_map::Entry;
@@ -42,6 +43,7 @@ impl Resolver {
         } else {
             self.smooth_runs(&keys, &mut intervals);
         }
+        let joints = self.cel_joints(cel, &binding, &keys);
         let control = match binding {
             Binding::Controlled(control) => Some(control),
             Binding::Unbound | Binding::Skeletons => None,
@@ -54,7 +56,63 @@ impl Resolver {
             intervals,
             control,
             rigged,
+            joints,
         })
+    }
+
+    /// `joints` on a cel shown on its keys' reference skeletons: their joint values, one per key.
+    /// `joints` or `positions` on a cel without reference skeletons or driven by a control sequence
+    /// (which says how it in-betweens) is an error.
+    fn cel_joints(&mut self, cel: &CelAst, binding: &Binding, keys: &[Key]) -> Option<Arc<Joints>> {
+        let asked = self
+            .single(&cel.interpolations, "the cel's in-between of skeletons")?
+            .clone();
+        let word = match asked.value {
+            Interpolation::Joints => "joints",
+            Interpolation::Positions => "positions",
+        };
+        match binding {
+            Binding::Unbound => {
+                self.error(
+                    asked.span,
+                    format!("the cel `{}` is bound to no skeleton", cel.name.value),
+                )
+                .label(format!("`{word}` says how a cel's reference skeletons in-between"))
+                .hint("bind it: `cel NAME skeleton REST joints { … }`, or leave the word out");
+                None
+            }
+            Binding::Controlled(control) => {
+                self.error(
+                    asked.span,
+                    format!(
+                        "the cel `{}` is driven by the control sequence `{}`, which says how it in-betweens",
+                        cel.name.value, control.name
+                    ),
+                )
+                .label(format!("`{word}` here has no effect"))
+                .hint(format!(
+                    "write it on the control sequence: `control {} {word} {{ … }}`",
+                    control.name
+                ));
+                None
+            }
+            Binding::Skeletons if asked.value == Interpolation::Positions => None,
+            Binding::Skeletons => {
+                let poses: Vec<&Skeleton> = keys
+                    .iter()
+                    .filter_map(|k| k.bound.as_ref())
+                    .map(|b| &*b.reference)
+                    .collect();
+                let first = poses.first()?.shape();
+                let values = joint_values(&poses);
+                let smooth = vec![None; values.len().saturating_sub(1)];
+                Some(Arc::new(Joints {
+                    shape: first,
+                    keys: values,
+                    smooth,
+                }))
+            }
+        }
     }
 
     /// A cel's keys: each inside the film, its drawing resolved, with its pivot. `None` when there are

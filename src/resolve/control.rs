@@ -4,10 +4,11 @@
 use super::Resolver;
 use super::camera::CameraKeys;
 use super::motion::Motions;
-use super::skeleton::{Pose, Skeletons, describe_shape};
+use super::skeleton::{Pose, Skeletons, describe_shape, shape_difference};
 use super::timeline::{Expanded, KeyKind, Wording};
 use crate::diag::Span;
-use crate::model::{CameraKey, Control, ControlCamera, ControlKey, PieceShape};
+use crate::geom::joints::joint_values;
+use crate::model::{CameraKey, Control, ControlCamera, ControlKey, Interpolation, Joints, PieceShape};
 use crate::syntax::{ControlAst, ControlKeyAst, PoseAst, Spanned};
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -18,6 +19,8 @@ pub(super) struct ControlKeys<'a> {
     pub skeletons: &'a Skeletons,
     /// The first good pose's shape and where it was written.
     pub first: Option<(Vec<PieceShape>, Span)>,
+    /// Where `joints` is written, if it is.
+    pub joints: Option<Span>,
 }
 
 impl KeyKind for ControlKeys<'_> {
@@ -49,17 +52,7 @@ impl KeyKind for ControlKeys<'_> {
         let Some(sk) = skeleton else { return (None, false) };
         match &self.first {
             Some((shape, first)) if *shape != sk.shape() => {
-                r.error(
-                    k.span,
-                    format!(
-                        "this pose has {} but the first pose of `{}` has {}",
-                        describe_shape(&sk.shape()),
-                        self.name,
-                        describe_shape(shape)
-                    ),
-                )
-                .label("poses of a control sequence must match node for node")
-                .related_to(*first, "the first pose");
+                self.mismatch(r, k, &sk.shape(), shape, *first);
                 (Some(sk), false)
             }
             Some(_) => (Some(sk), true),
@@ -73,6 +66,50 @@ impl KeyKind for ControlKeys<'_> {
     /// Unreachable from the grammar, which has no `play` in control sequences.
     fn play(&mut self, _: &mut Resolver, _: &Spanned<String>) -> Option<Expanded<Pose>> {
         None
+    }
+}
+
+impl ControlKeys<'_> {
+    /// A pose of another shape than the first pose's: an error naming the pose where `joints` asks to
+    /// turn bone by bone.
+    fn mismatch(&self, r: &mut Resolver, k: &ControlKeyAst, have: &[PieceShape], want: &[PieceShape], first: Span) {
+        let Some(joints) = self.joints else {
+            r.error(
+                k.span,
+                format!(
+                    "this pose has {} but the first pose of `{}` has {}",
+                    describe_shape(have),
+                    self.name,
+                    describe_shape(want)
+                ),
+            )
+            .label("poses of a control sequence must match node for node")
+            .related_to(first, "the first pose");
+            return;
+        };
+        let pose = match &k.pose {
+            PoseAst::Named(name) => format!("the pose `{}`", name.value),
+            PoseAst::Inline { .. } => String::from("the pose written here"),
+        };
+        r.error(
+            k.span,
+            format!(
+                "{pose} has {} but the first pose of `{}` has {}",
+                describe_shape(have),
+                self.name,
+                describe_shape(want)
+            ),
+        )
+        .label(format!(
+            "a different connection of bones: {}",
+            shape_difference(have, want, "the first pose")
+        ))
+        .related_to(first, "the first pose")
+        .related_to(
+            joints,
+            "`joints` turns bone by bone: every pose needs one connection of bones",
+        )
+        .hint("give every pose the same pieces, node counts and attachments, or in-between by `positions`");
     }
 }
 
@@ -101,6 +138,11 @@ impl Resolver {
                 name: &c.name.value,
                 skeletons,
                 first: None,
+                joints: c
+                    .interpolation
+                    .as_ref()
+                    .filter(|i| i.value == Interpolation::Joints)
+                    .map(|i| i.span),
             };
             let events = match &c.motion {
                 Some(m) => self.motion_events(&c.name.value, m, motions, skeletons),
@@ -160,6 +202,26 @@ impl Resolver {
             });
         }
         let mut control = Control::new(c.name.value.clone(), keys);
+        // A control sequence made from a motion in-betweens as the motion is written, by joints.
+        let interpolation = c.interpolation.as_ref().map_or(
+            if c.motion.is_some() {
+                Interpolation::Joints
+            } else {
+                Interpolation::Positions
+            },
+            |i| i.value,
+        );
+        if interpolation == Interpolation::Joints {
+            let poses: Vec<&crate::model::Skeleton> = control.keys.iter().map(|k| &*k.pose).collect();
+            let frames: Vec<u32> = control.keys.iter().map(|k| k.frame).collect();
+            let joints = Joints::new(
+                control.keys[0].pose.shape(),
+                joint_values(&poses),
+                &frames,
+                &control.tapers(),
+            );
+            control.joints = Some(Arc::new(joints));
+        }
         if let (Some(cam), Some(events)) = (c.cameras.first(), camera) {
             let camera = self.camera(events, frames, frames_span);
             let pivot = cam

@@ -2,8 +2,8 @@
 //! stroke) are kept as lists; `resolve` decides what is an error.
 
 use crate::diag::Span;
-use crate::model::Taper;
 use crate::model::taper::{LAWS, LawForm};
+use crate::model::{Interpolation, Taper};
 use glam::DVec2;
 
 /// A value and where it was written.
@@ -219,6 +219,8 @@ pub struct CelAst {
     pub levels: Vec<Spanned<u64>>,
     pub skeletons: Vec<Spanned<String>>,
     pub controls: Vec<Spanned<String>>,
+    /// `joints` or `positions`: how the cel's reference skeletons in-between.
+    pub interpolations: Vec<Spanned<Interpolation>>,
     pub stmts: Vec<TimelineStmt>,
 }
 
@@ -269,6 +271,8 @@ pub type ControlStmt = TimelineStmt<ControlKeyAst>;
 pub struct ControlAst {
     pub span: Span,
     pub name: Spanned<String>,
+    /// `joints` or `positions` after the name.
+    pub interpolation: Option<Spanned<Interpolation>>,
     pub stmts: Vec<ControlStmt>,
     /// Camera blocks on the skeleton (one is allowed; `sheet` reports more).
     pub cameras: Vec<CameraAst>,

@@ -4,6 +4,7 @@ use super::ast::*;
 use super::describe::abbreviate;
 use super::{MAX_NUMBER, Rule};
 use crate::diag::{Diagnostic, FileId, Span};
+use crate::model::Interpolation;
 use crate::model::taper::law;
 use glam::DVec2;
 use pest::iterators::Pair;
@@ -435,10 +436,18 @@ impl Builder<'_> {
         let mut inner = block(pair).skip(1).peekable();
         let name = self.ident(inner.next().expect("cel has a name"));
         let (mut levels, mut skeletons, mut controls) = (Vec::new(), Vec::new(), Vec::new());
-        while let Some(opt) =
-            inner.next_if(|p| matches!(p.as_rule(), Rule::cel_level | Rule::cel_skeleton | Rule::cel_control))
-        {
+        let mut interpolations = Vec::new();
+        while let Some(opt) = inner.next_if(|p| {
+            matches!(
+                p.as_rule(),
+                Rule::cel_level | Rule::cel_skeleton | Rule::cel_control | Rule::interpolation
+            )
+        }) {
             let rule = opt.as_rule();
+            if rule == Rule::interpolation {
+                interpolations.push(self.interpolation(opt));
+                continue;
+            }
             let value = opt.into_inner().nth(1).expect("cel option has a value");
             match rule {
                 Rule::cel_level => levels.push(self.integer(value)),
@@ -453,8 +462,21 @@ impl Builder<'_> {
             levels,
             skeletons,
             controls,
+            interpolations,
             stmts,
         }
+    }
+
+    /// `joints` or `positions`.
+    fn interpolation(&mut self, pair: Pair<'_, Rule>) -> Spanned<Interpolation> {
+        let span = self.span(&pair);
+        let word = pair.into_inner().next().map(|p| p.as_rule());
+        let value = if word == Some(Rule::kw_joints) {
+            Interpolation::Joints
+        } else {
+            Interpolation::Positions
+        };
+        Spanned { span, value }
     }
 
     fn piece(&mut self, pair: Pair<'_, Rule>) -> PieceAst {
@@ -636,9 +658,11 @@ impl Builder<'_> {
         let mut stmts = Vec::new();
         let mut cameras = Vec::new();
         let mut motion = None;
+        let mut interpolation = None;
         for stmt in inner {
             let stmt_span = self.span(&stmt);
             match stmt.as_rule() {
+                Rule::interpolation => interpolation = Some(self.interpolation(stmt)),
                 Rule::control_motion => motion = Some(self.motion_use(stmt)),
                 Rule::control_camera => cameras.push(self.camera(stmt)),
                 Rule::control_key => {
@@ -674,6 +698,7 @@ impl Builder<'_> {
         ControlAst {
             span,
             name,
+            interpolation,
             stmts,
             cameras,
             motion,

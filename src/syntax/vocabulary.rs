@@ -127,7 +127,7 @@ use Class::{Declares, Item, Other, Timeline};
 /// Every keyword, in the order completion offers them: top-level items first, then each item's
 /// statements. `plus` and `minus` have two rules (a skeleton piece's own lines, and a motion's
 /// boundary ratios on their bone's line), so two rows each.
-pub const KEYWORDS: [Keyword; 58] = [
+pub const KEYWORDS: [Keyword; 60] = [
     Keyword::new("film", Rule::kw_film, Item).item(&[Rule::film]),
     Keyword::new("include", Rule::kw_include, Item).item(&[Rule::include]),
     Keyword::new("drawings", Rule::kw_drawings, Item).item(&[Rule::drawings_from]),
@@ -194,6 +194,8 @@ pub const KEYWORDS: [Keyword; 58] = [
     Keyword::new("bone", Rule::kw_bone, Other).starting(&[Rule::motion_bone]),
     Keyword::new("turn", Rule::kw_turn, Other),
     Keyword::new("stretch", Rule::kw_stretch, Other),
+    Keyword::new("joints", Rule::kw_joints, Other),
+    Keyword::new("positions", Rule::kw_positions, Other),
     Keyword::new("plus", Rule::kw_side_plus, Other),
     Keyword::new("minus", Rule::kw_side_minus, Other),
 ];

@@ -12,6 +12,7 @@ syn keyword dopeTimeline  length level key play at times on speed amplitude mirr
 syn keyword dopeKeyword   size x rate frames background none transparent verify from tolerance scale
 syn keyword dopeKeyword   pen stroke closed fill width color colour use translate core plus minus
 syn keyword dopeKeyword   attach rotate about pan tilt zoom off blend nodes root bone turn stretch
+syn keyword dopeKeyword   joints positions
 syn match   dopeHold      "\<\(hold\)\>\ze\s\+\d"
 syn match   dopeLaw       "\<\(ease-in-out\|ease-out\|constant\|ease-in\|linear\|smooth\|ease\)\>-\@!"
 syn match   dopeLaw       "\<\(hold\)\>\(\s\+\d\)\@!"
