@@ -3,11 +3,15 @@
 //! skeleton of other proportions, a motion keeps that skeleton's lengths and widths and the source's
 //! joint angles; `mirror` twice is the identity; amplitude 0 is the rest pose at every frame; `blend a
 //! a t` is `a`; `root off` keeps the roots at rest. Random skeletons are trees: a piece may be attached
-//! to a node of an earlier one.
+//! to a node of an earlier one. In-betweening by `joints`: every bone at every frame is its rest
+//! length times its stretch in-betweened with the law (Akima's curve for `smooth`), its joint angle
+//! the control frames' in-betweened the shorter way; a motion retargeted to other proportions keeps
+//! the source's joint angles and stretches at every frame; `positions` is the paper's in-between, bit
+//! for bit.
 
 use glam::DVec2;
 use inbetween::geom::motion::{Apply, apply, blend, first_bone, mirrored, normalize, size};
-use inbetween::model::{Attach, Motion, Piece, Skeleton, Taper};
+use inbetween::model::{Akima, Attach, Motion, Piece, Skeleton, Taper};
 
 /// A small deterministic generator (SplitMix64).
 struct Rng(u64);
@@ -432,6 +436,303 @@ fn blends_and_root_off_work_from_a_scene() {
                     "a free root moved with `root off`"
                 );
             }
+        }
+    }
+}
+
+// ------------------------------------------------------------------ in-betweening by joints
+
+/// `a` wrapped to (−π, π].
+fn wrapped(a: f64) -> f64 {
+    let r = a.rem_euclid(std::f64::consts::TAU);
+    if r > std::f64::consts::PI {
+        r - std::f64::consts::TAU
+    } else {
+        r
+    }
+}
+
+/// A law's weight, as the README's table gives it (the oracle's own, not the library's).
+fn weight(law: &str, u: f64) -> f64 {
+    match law {
+        "linear" => u,
+        "ease-in" => u * u,
+        "ease-out" => 1.0 - (1.0 - u) * (1.0 - u),
+        "ease-in-out" => 3.0 * u * u - 2.0 * u * u * u,
+        _ => unreachable!("{law}"),
+    }
+}
+
+/// A scene with the skeletons `rest` and, as control sequence `NAME WORD`, inline poses at `frames`
+/// with their laws (`word`: `joints`, `positions` or nothing).
+fn control_text(name: &str, word: &str, poses: &[(u32, &str, &Skeleton)]) -> String {
+    let keys: Vec<String> = poses
+        .iter()
+        .map(|(f, law, p)| {
+            let body = skeleton_text("x", p);
+            let body = body.trim().trim_start_matches("skeleton x ");
+            format!("  key {f} {body} {law}")
+        })
+        .collect();
+    format!("control {name} {word} {{\n{}\n}}\n", keys.join("\n"))
+}
+
+fn sheet_of(text: &str) -> inbetween::model::Sheet {
+    let checked = inbetween::check("test.dope", text);
+    let errors = checked.sources.render(&checked.diagnostics, false);
+    checked.sheet.unwrap_or_else(|| panic!("{errors}\n{text}"))
+}
+
+fn control<'s>(sheet: &'s inbetween::model::Sheet, name: &str) -> &'s inbetween::model::Control {
+    sheet
+        .controls
+        .iter()
+        .find(|c| c.name == name)
+        .expect("the control sequence")
+}
+
+/// Each key's value unwrapped: every step from one key to the next less than half a turn.
+fn unwrapped(raw: &[f64]) -> Vec<f64> {
+    let mut out = vec![raw[0]];
+    for r in &raw[1..] {
+        let prev = *out.last().unwrap();
+        out.push(prev + wrapped(r - prev));
+    }
+    out
+}
+
+/// Bone `k`'s length in piece `i`.
+fn bone(s: &Skeleton, i: usize, k: usize) -> f64 {
+    s.pieces[i].core[k].distance(s.pieces[i].core[k + 1])
+}
+
+#[test]
+fn by_joints_every_bone_keeps_its_rest_length_times_the_in_betweened_stretch_and_its_joint_angle() {
+    let laws = ["linear", "ease-in", "ease-out", "ease-in-out"];
+    let mut rng = Rng(26);
+    for case in 0..40 {
+        let shape = shape(&mut rng);
+        let (rest, _) = skeletons(&mut rng, &shape);
+        let frames = [2u32, 8, 13, 24];
+        let poses: Vec<Skeleton> = (0..frames.len()).map(|_| pose(&mut rng, &rest)).collect();
+        let keyed: Vec<(u32, &str, &Skeleton)> = frames
+            .iter()
+            .zip(&poses)
+            .map(|(f, p)| (*f, laws[(rng.next() * 4.0) as usize % 4], p))
+            .collect();
+        let text = format!(
+            "film \"t\" {{ size 320 x 240  frames 30 }}\n{}",
+            control_text("c", "joints", &keyed)
+        );
+        let sheet = sheet_of(&text);
+        let c = control(&sheet, "c");
+        let scale = size(&rest);
+        for f in frames[0]..=frames[3] {
+            let got = c.pose_at(f64::from(f));
+            let iv = frames.iter().rposition(|k| *k <= f).unwrap().min(2);
+            let u = f64::from(f - frames[iv]) / f64::from(frames[iv + 1] - frames[iv]);
+            let w = weight(keyed[iv].1, u);
+            for (i, p) in rest.pieces.iter().enumerate() {
+                for k in 0..p.core.len() - 1 {
+                    // The rest length (the first pose's) times the stretch, in-betweened with the law.
+                    let rest_length = bone(&poses[0], i, k);
+                    let stretch = |j: usize| bone(&poses[j], i, k) / rest_length;
+                    let want = rest_length * (stretch(iv) + (stretch(iv + 1) - stretch(iv)) * w);
+                    let length = bone(&got, i, k);
+                    assert!(
+                        (length - want).abs() <= 1e-9 * scale,
+                        "case {case} frame {f} piece {i} bone {k}: length {length} ≠ {want}"
+                    );
+                    let turns = unwrapped(&poses.iter().map(|p| joint(p, i, k)).collect::<Vec<_>>());
+                    let want = turns[iv] + (turns[iv + 1] - turns[iv]) * w;
+                    let gap = wrapped(joint(&got, i, k) - want).abs();
+                    assert!(
+                        gap <= 1e-9,
+                        "case {case} frame {f} piece {i} bone {k}: joint off by {gap} rad"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn by_joints_smooth_control_frames_follow_akima_curves_of_lengths_and_angles() {
+    let mut rng = Rng(1970);
+    for case in 0..20 {
+        let shape = shape(&mut rng);
+        let (rest, _) = skeletons(&mut rng, &shape);
+        let frames = [0u32, 5, 12, 16, 27];
+        let poses: Vec<Skeleton> = (0..frames.len()).map(|_| pose(&mut rng, &rest)).collect();
+        let keyed: Vec<(u32, &str, &Skeleton)> = frames.iter().zip(&poses).map(|(f, p)| (*f, "smooth", p)).collect();
+        let text = format!(
+            "film \"t\" {{ size 320 x 240  frames 30 }}\n{}",
+            control_text("c", "joints", &keyed)
+        );
+        let sheet = sheet_of(&text);
+        let c = control(&sheet, "c");
+        let x: Vec<f64> = frames.iter().map(|f| f64::from(*f)).collect();
+        let scale = size(&rest);
+        for (i, p) in rest.pieces.iter().enumerate() {
+            for k in 0..p.core.len() - 1 {
+                let lengths = Akima::new(&x, &poses.iter().map(|p| bone(p, i, k)).collect::<Vec<_>>());
+                let turns = Akima::new(
+                    &x,
+                    &unwrapped(&poses.iter().map(|p| joint(p, i, k)).collect::<Vec<_>>()),
+                );
+                for f in 0..=27 {
+                    let got = c.pose_at(f64::from(f));
+                    let gap = (bone(&got, i, k) - lengths.eval(f64::from(f))).abs();
+                    assert!(
+                        gap <= 1e-9 * scale,
+                        "case {case} frame {f} piece {i} bone {k}: length off by {gap}"
+                    );
+                    let gap = wrapped(joint(&got, i, k) - turns.eval(f64::from(f))).abs();
+                    assert!(
+                        gap <= 1e-9,
+                        "case {case} frame {f} piece {i} bone {k}: joint off by {gap} rad"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn a_retargeted_motion_keeps_the_source_joint_angles_and_stretches_at_every_frame() {
+    let mut rng = Rng(1976_26);
+    for case in 0..40 {
+        let shape = shape(&mut rng);
+        let (rest_a, rest_b) = skeletons(&mut rng, &shape);
+        let frames = [0u32, 7, 12, 20];
+        let laws = [Taper::EaseInOut, Taper::Smooth, Taper::Smooth, Taper::Linear];
+        let words = ["ease-in-out", "smooth", "smooth", "linear"];
+        let poses: Vec<Skeleton> = (0..frames.len()).map(|_| pose(&mut rng, &rest_a)).collect();
+        let keyed: Vec<(u32, Taper, &Skeleton)> = (0..4).map(|j| (frames[j], laws[j], &poses[j])).collect();
+        let motion = normalize(&keyed, &rest_a);
+        let source: Vec<(u32, &str, &Skeleton)> = (0..4).map(|j| (frames[j], words[j], &poses[j])).collect();
+        // The source by joints, and the motion on the other proportions (by joints, as `from motion`).
+        let text = format!(
+            "film \"t\" {{ size 320 x 240  frames 30 }}\n{}{}{}control c from motion m on rest_b\n",
+            control_text("s", "joints", &source),
+            skeleton_text("rest_b", &rest_b),
+            motion.to_text("m", "a test")
+        );
+        let sheet = sheet_of(&text);
+        let (s, c) = (control(&sheet, "s"), control(&sheet, "c"));
+        let scale = size(&rest_b);
+        for f in 0..=20 {
+            let (src, dst) = (s.pose_at(f64::from(f)), c.pose_at(f64::from(f)));
+            for (i, p) in rest_a.pieces.iter().enumerate() {
+                for k in 0..p.core.len() - 1 {
+                    let gap = wrapped(joint(&src, i, k) - joint(&dst, i, k)).abs();
+                    assert!(
+                        gap <= 1e-9,
+                        "case {case} frame {f} piece {i} bone {k}: joint off by {gap} rad"
+                    );
+                    let stretch = bone(&src, i, k) / bone(&rest_a, i, k);
+                    let want = bone(&rest_b, i, k) * stretch;
+                    let gap = (bone(&dst, i, k) - want).abs();
+                    assert!(
+                        gap <= 1e-9 * scale,
+                        "case {case} frame {f} piece {i} bone {k}: length off by {gap}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// One bone of 100 px from (160, 120), turned `degrees` counter-clockwise on screen from pointing right.
+fn one_bone(degrees: f64) -> Skeleton {
+    let (sin, cos) = degrees.to_radians().sin_cos();
+    // Counter-clockwise on screen is negative in the film's y-down coordinates.
+    let u = DVec2::new(cos, -sin);
+    let c = DVec2::new(160.0, 120.0);
+    Skeleton {
+        pieces: vec![Piece {
+            core: vec![c, c + u * 100.0],
+            plus: vec![c + u.perp() * 10.0, c + u * 100.0 + u.perp() * 10.0],
+            minus: vec![c - u.perp() * 10.0, c + u * 100.0 - u.perp() * 10.0],
+            attach: None,
+        }],
+    }
+}
+
+/// The bone's angle, counter-clockwise on screen from pointing right, in degrees.
+fn screen_angle(s: &Skeleton) -> f64 {
+    let d = s.pieces[0].core[1] - s.pieces[0].core[0];
+    (-d.y).atan2(d.x).to_degrees()
+}
+
+#[test]
+fn a_turn_of_179_degrees_goes_the_short_way_and_minus_181_the_other_and_a_full_turn_is_written_in_steps() {
+    let poses = |turns: &[f64]| -> Vec<Skeleton> { turns.iter().map(|t| one_bone(*t)).collect() };
+    let film = "film \"t\" { size 320 x 240  frames 40 }\n";
+    for (turn, mid) in [(179.0, 89.5), (-181.0, 89.5), (-179.0, -89.5), (181.0, -89.5)] {
+        let p = poses(&[0.0, turn]);
+        let text = format!(
+            "{film}{}",
+            control_text("c", "joints", &[(0, "linear", &p[0]), (10, "linear", &p[1])])
+        );
+        let sheet = sheet_of(&text);
+        let at = control(&sheet, "c").pose_at(5.0);
+        assert!(
+            (screen_angle(&at) - mid).abs() < 1e-9,
+            "a turn of {turn}° is at {}° half-way, not {mid}°",
+            screen_angle(&at)
+        );
+        assert!((bone(&at, 0, 0) - 100.0).abs() < 1e-9);
+    }
+    // A full turn counter-clockwise: control frames a third of a turn apart, the steps adding up.
+    let p = poses(&[0.0, 120.0, 240.0, 360.0]);
+    let keys: Vec<(u32, &str, &Skeleton)> = (0..4).map(|j| (j as u32 * 12, "linear", &p[j])).collect();
+    let sheet = sheet_of(&format!("{film}{}", control_text("c", "joints", &keys)));
+    let c = control(&sheet, "c");
+    let mut total = 0.0;
+    let mut last = screen_angle(&c.pose_at(0.0));
+    for f in 1..=36 {
+        let now = screen_angle(&c.pose_at(f64::from(f)));
+        let step = wrapped((now - last).to_radians()).to_degrees();
+        assert!((step - 10.0).abs() < 1e-9, "frame {f}: a step of {step}°");
+        total += step;
+        last = now;
+    }
+    assert!((total - 360.0).abs() < 1e-6, "the bone went {total}° round");
+}
+
+#[test]
+fn positions_is_the_default_and_is_the_papers_node_by_node_in_between_bit_for_bit() {
+    let mut rng = Rng(1976);
+    for case in 0..20 {
+        let shape = shape(&mut rng);
+        let (rest, _) = skeletons(&mut rng, &shape);
+        let (a, b) = (pose(&mut rng, &rest), pose(&mut rng, &rest));
+        let keys = [(0, "ease-in", &a), (12, "linear", &b)];
+        let text = format!(
+            "film \"t\" {{ size 320 x 240  frames 30 }}\n{}{}",
+            control_text("plain", "", &keys),
+            control_text("written", "positions", &keys)
+        );
+        let sheet = sheet_of(&text);
+        let (plain, written) = (control(&sheet, "plain"), control(&sheet, "written"));
+        assert!(plain.joints.is_none() && written.joints.is_none());
+        for f in 0..=12 {
+            let w = weight("ease-in", f64::from(f) / 12.0);
+            // Each coordinate `x·(1 − s) + y·s`, as the paper's in-between has always been computed.
+            let paper: Vec<f64> = a
+                .flatten()
+                .iter()
+                .zip(b.flatten())
+                .map(|(x, y)| x * (1.0 - w) + y * w)
+                .collect();
+            let (p, q) = (
+                plain.pose_at(f64::from(f)).flatten(),
+                written.pose_at(f64::from(f)).flatten(),
+            );
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&p), bits(&q), "case {case} frame {f}");
+            assert_eq!(bits(&p), bits(&paper), "case {case} frame {f}");
         }
     }
 }
