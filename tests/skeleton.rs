@@ -2,7 +2,9 @@
 //! `frame::skeleton_at` / `frame::cel_at` and `frame::frame`, against properties the paper's
 //! rubber-sheet coordinates must have (identity, translation, rigid rotation, points outside the
 //! skeleton, holds driven through a motion, linear against smooth control, reuse of one control
-//! sequence), and every frame of the `scenes/limb_*.dope` films composed without garbage.
+//! sequence; by `joints`, a turning pose turns the bound points rigidly at every frame, on a control
+//! sequence and on a cel's reference skeletons), and every frame of the `scenes/limb_*.dope` films
+//! composed without garbage.
 //!
 //! The drawings are generated with points at most 5 px apart: shorter than the ⅛ of the shortest bone
 //! (50 px) that binding splits segments to, so binding adds no point and a bound cel's points can be
@@ -330,6 +332,77 @@ fn a_rigidly_rotated_pose_rotates_the_bound_points_rigidly() {
                 assert!((a - b).abs() < 1e-6, "frame {f}: |p{i} p{j}| {a} became {b}");
             }
         }
+    }
+}
+
+/// `ease-in-out`'s weight, the test's own: `3u² − 2u³`.
+fn ease_in_out(u: f64) -> f64 {
+    3.0 * u * u - 2.0 * u * u * u
+}
+
+#[test]
+fn by_joints_a_turning_pose_turns_the_bound_points_rigidly_between_control_frames_too() {
+    let centre = v(40.0, 100.0);
+    let turned = |deg: f64| map_nodes(&rest(), |p| rotate_about(p, centre, deg));
+    let text = |word: &str| {
+        scene(&format!(
+            "{}control turn {word} {{ key 0 rest ease-in-out  key 12 {} }}
+             cel c skeleton rest control turn {{ key 0 a }}",
+            limb("a", 5.0, false),
+            inline(&turned(150.0)),
+        ))
+    };
+    let (joints, positions) = (sheet(&text("joints")), sheet(&text("positions")));
+    let drawn = points(&joints.cels[0].keys[0].pose.drawing);
+    let mut shrunk: f64 = 0.0;
+    for f in 0..=12 {
+        // The oracle: the drawing turned about the shoulder by the law's share of 150°.
+        let deg = 150.0 * ease_in_out(f64::from(f) / 12.0);
+        let expected: Vec<DVec2> = drawn.iter().map(|p| rotate_about(*p, centre, deg)).collect();
+        let e = max_distance(&points(&cel_at(&joints.cels[0], f64::from(f))), &expected);
+        assert!(e < 1e-6, "frame {f} ({deg}°): off by {e}");
+        let sk = frame::skeleton_at(&joints.cels[0], f64::from(f)).unwrap();
+        let e = skeleton_distance(&sk, &nodes_skeleton(&turned(deg)));
+        assert!(e < 1e-9, "frame {f}: the skeleton is off by {e}");
+        shrunk = shrunk.max(max_distance(
+            &points(&cel_at(&positions.cels[0], f64::from(f))),
+            &expected,
+        ));
+    }
+    assert!(
+        shrunk > 20.0,
+        "by positions the limb cuts the corner (off by {shrunk} px at most)"
+    );
+}
+
+#[test]
+fn by_joints_a_cel_on_its_keys_reference_skeletons_turns_them() {
+    let centre = v(40.0, 100.0);
+    let turned = |deg: f64| map_nodes(&rest(), |p| rotate_about(p, centre, deg));
+    let text = |word: &str| {
+        scene(&format!(
+            "{}skeleton up {{ {} }}
+             cel c skeleton rest {word} {{ key 0 a ease-in-out  key 12 a skeleton up }}",
+            limb("a", 5.0, false),
+            piece(&turned(-120.0)),
+        ))
+    };
+    let (joints, positions) = (sheet(&text("joints")), sheet(&text("")));
+    assert!(joints.cels[0].joints.is_some() && positions.cels[0].joints.is_none());
+    for f in 0..=12 {
+        let deg = -120.0 * ease_in_out(f64::from(f) / 12.0);
+        let sk = frame::skeleton_at(&joints.cels[0], f64::from(f)).unwrap();
+        let e = skeleton_distance(&sk, &nodes_skeleton(&turned(deg)));
+        assert!(e < 1e-9, "frame {f}: the skeleton is off by {e}");
+        let w = ease_in_out(f64::from(f) / 12.0);
+        let paper = nodes_skeleton(&rest()).lerp(&nodes_skeleton(&turned(-120.0)), w);
+        let by_positions = frame::skeleton_at(&positions.cels[0], f64::from(f)).unwrap();
+        // (The scene's text holds the nodes to 10 decimals.)
+        let e = skeleton_distance(&by_positions, &paper);
+        assert!(
+            e < 1e-8,
+            "frame {f}: without `joints` the paper's in-between, off by {e}"
+        );
     }
 }
 
