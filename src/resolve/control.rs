@@ -109,7 +109,7 @@ impl ControlKeys<'_> {
             joints,
             "`joints` turns bone by bone: every pose needs one connection of bones",
         )
-        .hint("give every pose the same pieces, node counts and attachments, or in-between by `positions`");
+        .hint("give every pose the same pieces, node counts and attachments as the first");
     }
 }
 
