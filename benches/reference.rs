@@ -2,7 +2,8 @@
 //! frames per second: the whole film to PNG files (with and without skeleton control, with each
 //! rasteriser: vello, the default, and tiny-skia), and each stage alone on one thread: raster per
 //! backend on the sparse reference frames (27 strokes) and on a dense frame (the reference geometry
-//! repeated 75 times: 2,025 strokes), EXR encoding per compression.
+//! repeated 75 times: 2,025 strokes), EXR encoding per compression; a frame's evaluation and the
+//! skeleton's pose alone with the tube's control sequence by `positions` and by `joints`.
 //!
 //! `cargo bench` — throughput lines read "items/s" = frames/s.
 
@@ -137,6 +138,49 @@ fn evaluate_one_thread(bencher: Bencher) {
     bencher.counter(ItemsCount::new(frames)).bench_local(|| {
         for n in 0..frames {
             black_box(frame::frame(&sheet, n));
+        }
+    });
+}
+
+/// The reference film with its tube's control sequence in-betweened by `word` (`positions`, the
+/// film's own, or `joints`).
+fn reference_by(word: &str) -> Sheet {
+    let text = reference_text().replace("\ncontrol tube_motion {", &format!("\ncontrol tube_motion {word} {{"));
+    assert!(
+        text.contains(&format!("control tube_motion {word}")),
+        "the word was written"
+    );
+    inbetween::check("scenes/reference.dope", &text)
+        .sheet
+        .expect("the film is valid either way")
+}
+
+/// Stage 1 alone (tween, skeleton, camera, compose) of every frame, one thread, the tube's control
+/// sequence in-betweened by positions and by joints: what `joints` costs a frame's evaluation.
+#[divan::bench(sample_count = 5, sample_size = 1, args = ["positions", "joints"])]
+fn evaluate_one_thread_by(bencher: Bencher, word: &str) {
+    let sheet = reference_by(word);
+    let frames = sheet.film.frames;
+    bencher.counter(ItemsCount::new(frames)).bench_local(|| {
+        for n in 0..frames {
+            black_box(frame::frame(&sheet, n));
+        }
+    });
+}
+
+/// The tube's skeleton alone at every frame (its control sequence's pose), by positions and by joints.
+#[divan::bench(sample_count = 20, args = ["positions", "joints"])]
+fn control_pose_by(bencher: Bencher, word: &str) {
+    let sheet = reference_by(word);
+    let control = sheet
+        .controls
+        .iter()
+        .find(|c| c.name == "tube_motion")
+        .expect("the tube's control sequence");
+    let frames = sheet.film.frames;
+    bencher.counter(ItemsCount::new(frames)).bench_local(|| {
+        for n in 0..frames {
+            black_box(control.pose_at(f64::from(n)));
         }
     });
 }
