@@ -506,50 +506,58 @@ fn bone(s: &Skeleton, i: usize, k: usize) -> f64 {
     s.pieces[i].core[k].distance(s.pieces[i].core[k + 1])
 }
 
+/// A random skeleton, random poses of it at `frames` with the laws `law` picks, and a scene whose
+/// control sequence `c` in-betweens them by joints.
+fn random_joints(
+    rng: &mut Rng,
+    frames: &[u32],
+    mut law: impl FnMut(&mut Rng) -> &'static str,
+) -> (Skeleton, Vec<Skeleton>, Vec<&'static str>, inbetween::model::Sheet) {
+    let shape = shape(rng);
+    let (rest, _) = skeletons(rng, &shape);
+    let poses: Vec<Skeleton> = frames.iter().map(|_| pose(rng, &rest)).collect();
+    let laws: Vec<&'static str> = frames.iter().map(|_| law(rng)).collect();
+    let keyed: Vec<(u32, &str, &Skeleton)> = (0..frames.len()).map(|j| (frames[j], laws[j], &poses[j])).collect();
+    let text = format!(
+        "film \"t\" {{ size 320 x 240  frames 30 }}\n{}",
+        control_text("c", "joints", &keyed)
+    );
+    let sheet = sheet_of(&text);
+    (rest, poses, laws, sheet)
+}
+
+/// Bone `k` of piece `i` of `got` is `length` long (to 1e-9 × `scale`) at the joint angle `turn` (to
+/// 1e-9 rad, a whole number of turns aside).
+fn assert_bone(got: &Skeleton, (i, k): (usize, usize), (length, turn): (f64, f64), scale: f64, what: &str) {
+    let gap = (bone(got, i, k) - length).abs();
+    assert!(gap <= 1e-9 * scale, "{what} piece {i} bone {k}: length off by {gap}");
+    let gap = wrapped(joint(got, i, k) - turn).abs();
+    assert!(gap <= 1e-9, "{what} piece {i} bone {k}: joint off by {gap} rad");
+}
+
 #[test]
 fn by_joints_every_bone_keeps_its_rest_length_times_the_in_betweened_stretch_and_its_joint_angle() {
     let laws = ["linear", "ease-in", "ease-out", "ease-in-out"];
     let mut rng = Rng(26);
     for case in 0..40 {
-        let shape = shape(&mut rng);
-        let (rest, _) = skeletons(&mut rng, &shape);
         let frames = [2u32, 8, 13, 24];
-        let poses: Vec<Skeleton> = (0..frames.len()).map(|_| pose(&mut rng, &rest)).collect();
-        let keyed: Vec<(u32, &str, &Skeleton)> = frames
-            .iter()
-            .zip(&poses)
-            .map(|(f, p)| (*f, laws[(rng.next() * 4.0) as usize % 4], p))
-            .collect();
-        let text = format!(
-            "film \"t\" {{ size 320 x 240  frames 30 }}\n{}",
-            control_text("c", "joints", &keyed)
-        );
-        let sheet = sheet_of(&text);
+        let (rest, poses, keyed, sheet) = random_joints(&mut rng, &frames, |r| laws[(r.next() * 4.0) as usize % 4]);
         let c = control(&sheet, "c");
         let scale = size(&rest);
         for f in frames[0]..=frames[3] {
             let got = c.pose_at(f64::from(f));
             let iv = frames.iter().rposition(|k| *k <= f).unwrap().min(2);
             let u = f64::from(f - frames[iv]) / f64::from(frames[iv + 1] - frames[iv]);
-            let w = weight(keyed[iv].1, u);
+            let w = weight(keyed[iv], u);
             for (i, p) in rest.pieces.iter().enumerate() {
                 for k in 0..p.core.len() - 1 {
                     // The rest length (the first pose's) times the stretch, in-betweened with the law.
                     let rest_length = bone(&poses[0], i, k);
                     let stretch = |j: usize| bone(&poses[j], i, k) / rest_length;
                     let want = rest_length * (stretch(iv) + (stretch(iv + 1) - stretch(iv)) * w);
-                    let length = bone(&got, i, k);
-                    assert!(
-                        (length - want).abs() <= 1e-9 * scale,
-                        "case {case} frame {f} piece {i} bone {k}: length {length} ≠ {want}"
-                    );
                     let turns = unwrapped(&poses.iter().map(|p| joint(p, i, k)).collect::<Vec<_>>());
-                    let want = turns[iv] + (turns[iv + 1] - turns[iv]) * w;
-                    let gap = wrapped(joint(&got, i, k) - want).abs();
-                    assert!(
-                        gap <= 1e-9,
-                        "case {case} frame {f} piece {i} bone {k}: joint off by {gap} rad"
-                    );
+                    let turn = turns[iv] + (turns[iv + 1] - turns[iv]) * w;
+                    assert_bone(&got, (i, k), (want, turn), scale, &format!("case {case} frame {f}"));
                 }
             }
         }
@@ -560,16 +568,8 @@ fn by_joints_every_bone_keeps_its_rest_length_times_the_in_betweened_stretch_and
 fn by_joints_smooth_control_frames_follow_akima_curves_of_lengths_and_angles() {
     let mut rng = Rng(1970);
     for case in 0..20 {
-        let shape = shape(&mut rng);
-        let (rest, _) = skeletons(&mut rng, &shape);
         let frames = [0u32, 5, 12, 16, 27];
-        let poses: Vec<Skeleton> = (0..frames.len()).map(|_| pose(&mut rng, &rest)).collect();
-        let keyed: Vec<(u32, &str, &Skeleton)> = frames.iter().zip(&poses).map(|(f, p)| (*f, "smooth", p)).collect();
-        let text = format!(
-            "film \"t\" {{ size 320 x 240  frames 30 }}\n{}",
-            control_text("c", "joints", &keyed)
-        );
-        let sheet = sheet_of(&text);
+        let (rest, poses, _, sheet) = random_joints(&mut rng, &frames, |_| "smooth");
         let c = control(&sheet, "c");
         let x: Vec<f64> = frames.iter().map(|f| f64::from(*f)).collect();
         let scale = size(&rest);
@@ -581,17 +581,9 @@ fn by_joints_smooth_control_frames_follow_akima_curves_of_lengths_and_angles() {
                     &unwrapped(&poses.iter().map(|p| joint(p, i, k)).collect::<Vec<_>>()),
                 );
                 for f in 0..=27 {
-                    let got = c.pose_at(f64::from(f));
-                    let gap = (bone(&got, i, k) - lengths.eval(f64::from(f))).abs();
-                    assert!(
-                        gap <= 1e-9 * scale,
-                        "case {case} frame {f} piece {i} bone {k}: length off by {gap}"
-                    );
-                    let gap = wrapped(joint(&got, i, k) - turns.eval(f64::from(f))).abs();
-                    assert!(
-                        gap <= 1e-9,
-                        "case {case} frame {f} piece {i} bone {k}: joint off by {gap} rad"
-                    );
+                    let (got, x) = (c.pose_at(f64::from(f)), f64::from(f));
+                    let want = (lengths.eval(x), turns.eval(x));
+                    assert_bone(&got, (i, k), want, scale, &format!("case {case} frame {f}"));
                 }
             }
         }
@@ -600,7 +592,7 @@ fn by_joints_smooth_control_frames_follow_akima_curves_of_lengths_and_angles() {
 
 #[test]
 fn a_retargeted_motion_keeps_the_source_joint_angles_and_stretches_at_every_frame() {
-    let mut rng = Rng(1976_26);
+    let mut rng = Rng(197_626);
     for case in 0..40 {
         let shape = shape(&mut rng);
         let (rest_a, rest_b) = skeletons(&mut rng, &shape);
@@ -625,18 +617,9 @@ fn a_retargeted_motion_keeps_the_source_joint_angles_and_stretches_at_every_fram
             let (src, dst) = (s.pose_at(f64::from(f)), c.pose_at(f64::from(f)));
             for (i, p) in rest_a.pieces.iter().enumerate() {
                 for k in 0..p.core.len() - 1 {
-                    let gap = wrapped(joint(&src, i, k) - joint(&dst, i, k)).abs();
-                    assert!(
-                        gap <= 1e-9,
-                        "case {case} frame {f} piece {i} bone {k}: joint off by {gap} rad"
-                    );
                     let stretch = bone(&src, i, k) / bone(&rest_a, i, k);
-                    let want = bone(&rest_b, i, k) * stretch;
-                    let gap = (bone(&dst, i, k) - want).abs();
-                    assert!(
-                        gap <= 1e-9 * scale,
-                        "case {case} frame {f} piece {i} bone {k}: length off by {gap}"
-                    );
+                    let want = (bone(&rest_b, i, k) * stretch, joint(&src, i, k));
+                    assert_bone(&dst, (i, k), want, scale, &format!("case {case} frame {f}"));
                 }
             }
         }

@@ -377,8 +377,7 @@ fn by_joints_a_turning_pose_turns_the_bound_points_rigidly_between_control_frame
 
 #[test]
 fn by_joints_a_cel_on_its_keys_reference_skeletons_turns_them() {
-    let centre = v(40.0, 100.0);
-    let turned = |deg: f64| map_nodes(&rest(), |p| rotate_about(p, centre, deg));
+    let turned = |deg: f64| map_nodes(&rest(), |p| rotate_about(p, v(40.0, 100.0), deg));
     let text = |word: &str| {
         scene(&format!(
             "{}skeleton up {{ {} }}
