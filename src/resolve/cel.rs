@@ -65,7 +65,7 @@ impl Resolver {
     /// (which says how it in-betweens) is an error.
     fn cel_joints(&mut self, cel: &CelAst, binding: &Binding, keys: &[Key]) -> Option<Arc<Joints>> {
         let asked = self
-            .single(&cel.interpolations, "the cel's in-between of skeletons")?
+            .single(&cel.interpolations, "the cel's `joints` or `positions`")?
             .clone();
         let word = match asked.value {
             Interpolation::Joints => "joints",

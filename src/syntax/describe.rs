@@ -264,7 +264,7 @@ fn describe(rule: Rule) -> Cow<'static, str> {
         Rule::cel_level => "`level N`",
         Rule::cel_skeleton => "`skeleton name`",
         Rule::cel_control => "`control name`",
-        Rule::interpolation => "how skeletons in-between: `joints` or `positions`",
+        Rule::interpolation => "`joints` or `positions`",
         Rule::control_camera => "a `camera { key ... }` on the skeleton",
         Rule::piece_attach => "`attach P.N` (node CN of piece P)",
         Rule::node_ref => "a node like `1.2` (piece 1, node C2)",
