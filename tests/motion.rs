@@ -719,3 +719,20 @@ fn positions_is_the_default_and_is_the_papers_node_by_node_in_between_bit_for_bi
         }
     }
 }
+
+#[test]
+fn a_control_sequence_from_a_motion_in_betweens_by_joints_unless_positions_is_written() {
+    let (rest, motion) = random_motion(&mut Rng(12));
+    let text = format!(
+        "film \"t\" {{ size 320 x 240  frames 30 }}\n{}{}control a from motion m on rest\ncontrol b joints from motion m on rest\ncontrol c positions from motion m on rest\n",
+        skeleton_text("rest", &rest),
+        motion.to_text("m", "a test")
+    );
+    let sheet = sheet_of(&text);
+    assert!(
+        control(&sheet, "a").joints.is_some(),
+        "by joints unless asked otherwise"
+    );
+    assert_eq!(control(&sheet, "a").joints, control(&sheet, "b").joints);
+    assert!(control(&sheet, "c").joints.is_none(), "`positions` asked for");
+}
