@@ -38,6 +38,12 @@ pub struct Checked {
     pub ast: syntax::SceneAst,
     /// The files read, the scene first: what `watch` watches.
     pub files: Vec<PathBuf>,
+    /// The drawings taken from SVG files, with where the scene names them and where they lie in their
+    /// file (the language server's definitions), whether or not the scene checks.
+    pub artwork: Vec<resolve::ArtworkDrawing>,
+    /// Whether the file was checked as a fragment (no `film` header: see [`check_file_or_fragment`]);
+    /// a fragment has no sheet.
+    pub fragment: bool,
 }
 
 /// Reads a scene through `loader` and checks it; `Err` names the file that could not be read and why.
@@ -50,13 +56,24 @@ pub fn check_file(loader: &dyn Loader, path: &Path) -> Result<Checked, String> {
 /// [`check_file`], where the files the scene names (`include`, SVG artwork) may also lie in the
 /// folders `allow` (`--allow-path`), not only in the scene's own folder tree.
 pub fn check_file_allowing(loader: &dyn Loader, path: &Path, allow: &[PathBuf]) -> Result<Checked, String> {
+    check_path(loader, path, allow, false)
+}
+
+/// [`check_file_allowing`], where a file without a `film` header is a fragment that scenes `include`
+/// (a set, a motion file): checked on its own, its names defined in it, with no header asked for and
+/// nothing unused reported ([`Checked::fragment`]).
+pub fn check_file_or_fragment(loader: &dyn Loader, path: &Path, allow: &[PathBuf]) -> Result<Checked, String> {
+    check_path(loader, path, allow, true)
+}
+
+fn check_path(loader: &dyn Loader, path: &Path, allow: &[PathBuf], fragments: bool) -> Result<Checked, String> {
     let bytes = loader
         .load(path)
         .map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
     let name = path.display().to_string();
     let bytes = bytes.strip_prefix("\u{feff}".as_bytes()).unwrap_or(&bytes);
     let mut checked = match std::str::from_utf8(bytes) {
-        Ok(text) => check_source(loader, path, text, allow)?,
+        Ok(text) => check_text(loader, path, text, allow, fragments)?,
         Err(e) => not_utf8(&name, bytes, e),
     };
     if !checked.files.contains(&path.to_path_buf()) {
@@ -82,6 +99,8 @@ fn not_utf8(name: &str, bytes: &[u8], e: std::str::Utf8Error) -> Checked {
         sheet: None,
         ast: syntax::SceneAst::default(),
         files: Vec::new(),
+        artwork: Vec::new(),
+        fragment: false,
     }
 }
 
@@ -95,16 +114,40 @@ pub fn check(name: &str, text: &str) -> Checked {
 /// Parses scene text read from `path`, brings in what it includes and imports through `loader`, and
 /// resolves it; `Err` when a folder in `allow` cannot be found. Never panics, whatever the text.
 pub fn check_source(loader: &dyn Loader, path: &Path, text: &str, allow: &[PathBuf]) -> Result<Checked, String> {
+    check_text(loader, path, text, allow, false)
+}
+
+/// [`check_source`], where text without a `film` header is checked as a fragment, as
+/// [`check_file_or_fragment`] checks a file (for an editor showing an included file).
+pub fn check_source_or_fragment(
+    loader: &dyn Loader,
+    path: &Path,
+    text: &str,
+    allow: &[PathBuf],
+) -> Result<Checked, String> {
+    check_text(loader, path, text, allow, true)
+}
+
+fn check_text(
+    loader: &dyn Loader,
+    path: &Path,
+    text: &str,
+    allow: &[PathBuf],
+    fragments: bool,
+) -> Result<Checked, String> {
     let mut project = resolve::files::Project::new(loader, path, allow)?;
     let mut sources = Sources::new();
     let file = sources.add(path.display().to_string(), text);
     project.add_source(file, path);
     let (ast, mut diagnostics) = syntax::parse_partial(file, text);
+    let fragment = fragments && !ast.items.iter().any(|i| matches!(i, syntax::Item::Film(_)));
     let mut sheet = None;
+    let mut artwork = Vec::new();
     if diagnostics.is_empty() {
-        let resolved = resolve::resolve_project(&mut project, &mut sources, ast.clone());
+        let resolved = resolve::resolve_file(&mut project, &mut sources, ast.clone(), fragment);
         diagnostics = resolved.diagnostics;
         sheet = resolved.sheet;
+        artwork = resolved.artwork;
     }
     Ok(Checked {
         sources,
@@ -112,5 +155,7 @@ pub fn check_source(loader: &dyn Loader, path: &Path, text: &str, allow: &[PathB
         sheet,
         ast,
         files: project.files,
+        artwork,
+        fragment,
     })
 }

@@ -111,6 +111,26 @@ cel arm level 2 { key 0 arm_up ease-in-out key 24 arm_down }
 impl Server {
     /// Replaces the document's text (as version `version`) and asks what completes right after
     /// `needle` in it: the labels offered.
+    /// A server started and initialized, with `scene.dope` open in a new folder that holds `files`
+    /// beside it: the folder (kept while it is used), the scene's URI and the server.
+    fn open_in_folder(files: &[(&str, &str)], scene: &str) -> (tempfile::TempDir, String, Server) {
+        let dir = tempfile::tempdir().unwrap();
+        for (name, text) in files {
+            std::fs::write(dir.path().join(name), text).unwrap();
+        }
+        let path = dir.path().join("scene.dope");
+        std::fs::write(&path, scene).unwrap();
+        let uri = format!("file://{}", path.display());
+        let mut s = Server::start();
+        s.request("initialize", json!({"capabilities": {}}));
+        s.notify("initialized", json!({}));
+        s.notify(
+            "textDocument/didOpen",
+            json!({"textDocument": {"uri": uri, "languageId": "dope", "version": 1, "text": scene}}),
+        );
+        (dir, uri, s)
+    }
+
     fn complete_after_edit(&mut self, uri: &str, version: u32, text: &str, needle: &str) -> Vec<String> {
         self.notify(
             "textDocument/didChange",
@@ -356,24 +376,79 @@ drawing pose from \"poses.svg#layer1\"
 cel c { key 0 pose key 10 layer2 }
 ";
 
+const MORE_SVG: &str = r##"<svg xmlns="http://www.w3.org/2000/svg" width="200" height="100">
+  <g id="spare"><path d="M 0 0 L 10 10" stroke="#000" fill="none"/></g>
+  <g id="layer3"><path d="M 0 5 L 10 15" stroke="#000" fill="none"/></g>
+</svg>
+"##;
+
+const TWO_FILES: &str = "film \"t\" { size 200 x 100 frames 20 }
+drawings from \"poses.svg\"
+drawings from \"more.svg\"
+cel c { key 0 layer1 key 10 layer2 }
+cel d { key 0 layer3 }
+";
+
+/// The rest of issue 28's bug 3: each `drawings from` defines its own layers at its own line, a layer
+/// no cel uses is known too (completion, hover), and go-to-definition also reaches the layer's start
+/// tag in the SVG file.
+#[test]
+fn svg_layers_are_defined_at_their_own_file_and_in_it() {
+    let (dir, uri, mut s) = Server::open_in_folder(&[("poses.svg", POSES_SVG), ("more.svg", MORE_SVG)], TWO_FILES);
+    let at = |text: &str, needle: &str, plus: usize| json!({"textDocument": {"uri": uri}, "position": position(text, needle, plus)});
+    let d = s.diagnostics();
+    assert!(!d["diagnostics"].to_string().contains("\"severity\":1"), "{d}");
+
+    let def = s.request("textDocument/definition", at(TWO_FILES, "layer3 }", 2));
+    assert_eq!(
+        def[0]["range"]["start"],
+        position(TWO_FILES, "\"more.svg\"", 0),
+        "{def}"
+    );
+    let svg = format!("file://{}", dir.path().join("more.svg").display());
+    assert_eq!(def[1]["uri"], svg.as_str(), "{def}");
+    assert_eq!(def[1]["range"]["start"], json!({"line": 2, "character": 2}), "{def}");
+    let def = s.request("textDocument/definition", at(TWO_FILES, "layer2 }", 2));
+    assert_eq!(
+        def[0]["range"]["start"],
+        position(TWO_FILES, "\"poses.svg\"", 0),
+        "{def}"
+    );
+    assert_eq!(def[1]["range"]["start"], json!({"line": 8, "character": 2}), "{def}");
+
+    let edited = TWO_FILES.replace("key 0 layer3 }", "key 0 layer3 key 5  }");
+    let labels = s.complete_after_edit(&uri, 2, &edited, "key 5 ");
+    assert!(labels.iter().any(|l| l == "spare"), "the unused layer: {labels:?}");
+    let h = s.request("textDocument/hover", at(&edited, "\"more.svg\"", 2));
+    let text = h["contents"]["value"].as_str().unwrap_or_default();
+    assert!(
+        text.contains("`spare`") && text.contains("1 stroke, 0 fills; from `more.svg#spare` (line 2)"),
+        "{text}"
+    );
+
+    // An error elsewhere: resolve still says what the files define.
+    let broken = TWO_FILES.replace("key 0 layer3", "key 0 layer3 key 5 nowhere");
+    s.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": uri, "version": 3}, "contentChanges": [{"text": broken}]}),
+    );
+    let d = s.diagnostics();
+    assert!(d["diagnostics"].to_string().contains("nowhere"), "{d}");
+    let def = s.request("textDocument/definition", at(&broken, "layer3 key", 2));
+    assert_eq!(def[0]["range"]["start"], position(&broken, "\"more.svg\"", 0), "{def}");
+
+    assert_eq!(s.request("shutdown", Value::Null), Value::Null);
+    s.notify("exit", Value::Null);
+    assert!(s.child.wait().unwrap().success());
+}
+
 /// Drawings from SVG (issue 28, bug 3): `drawing pose from "…#layer1"` hovers with the layer's counts,
 /// and a name made by `drawings from` is defined at that line, referenced, completed and hovered —
 /// also after an edit that breaks the scene, with what the last check knew.
 #[test]
 fn svg_drawings_are_known() {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("poses.svg"), POSES_SVG).unwrap();
-    let path = dir.path().join("scene.dope");
-    std::fs::write(&path, POSES).unwrap();
-    let uri = format!("file://{}", path.display());
+    let (_dir, uri, mut s) = Server::open_in_folder(&[("poses.svg", POSES_SVG)], POSES);
     let at = |text: &str, needle: &str, plus: usize| json!({"textDocument": {"uri": uri}, "position": position(text, needle, plus)});
-    let mut s = Server::start();
-    s.request("initialize", json!({"capabilities": {}}));
-    s.notify("initialized", json!({}));
-    s.notify(
-        "textDocument/didOpen",
-        json!({"textDocument": {"uri": uri, "languageId": "dope", "version": 1, "text": POSES}}),
-    );
     let d = s.diagnostics();
     let errors: Vec<&Value> = d["diagnostics"]
         .as_array()
@@ -401,7 +476,7 @@ fn svg_drawings_are_known() {
 
     let from = position(POSES, "\"poses.svg\"", 0);
     let def = s.request("textDocument/definition", at(POSES, "layer2 }", 2));
-    assert_eq!(def["range"]["start"], from, "{def}");
+    assert_eq!(def[0]["range"]["start"], from, "{def}");
     let mut params = at(POSES, "layer2 }", 2);
     params["context"] = json!({"includeDeclaration": true});
     let refs = s.request("textDocument/references", params);
@@ -423,7 +498,7 @@ fn svg_drawings_are_known() {
     let d = s.diagnostics();
     assert!(d["diagnostics"].to_string().contains("nowhere"), "{d}");
     let def = s.request("textDocument/definition", at(&broken, "layer2 }", 2));
-    assert_eq!(def["range"]["start"], from, "{def}");
+    assert_eq!(def[0]["range"]["start"], from, "{def}");
     let text = hover(&mut s, &broken, "layer2 }", 2);
     assert!(text.contains("4 strokes, 2 fills"), "{text}");
 

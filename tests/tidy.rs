@@ -238,12 +238,12 @@ fn each_outside_crate_stays_in_its_stage() {
     assert_eq!(stages_using("glob::"), set(&["cli"]), "globs are a command-line matter");
     assert_eq!(
         users("usvg::"),
-        ["resolve/artwork.rs"],
+        ["resolve/artwork.rs", "resolve/svg.rs"],
         "SVG artwork is read where the scene's other files are, in resolve"
     );
     assert_eq!(
         users("roxmltree::"),
-        ["resolve/artwork.rs"],
+        ["resolve/svg.rs"],
         "the SVG's XML, for layers and labels"
     );
     assert_eq!(stages_using("sha2::"), set(&["export"]), "export hashes what it writes");

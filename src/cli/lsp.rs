@@ -102,7 +102,7 @@ impl Doc {
     fn check(&mut self) -> lsp::PublishDiagnosticsParams {
         // A document saved as a file reads what it includes and imports from beside it.
         let checked = match self.uri.as_str().strip_prefix("file://").filter(|p| !p.contains('%')) {
-            Some(path) => inbetween::check_source(
+            Some(path) => inbetween::check_source_or_fragment(
                 &inbetween::FileLoader,
                 std::path::Path::new(path),
                 &self.text,
@@ -111,7 +111,7 @@ impl Doc {
             .unwrap_or_else(|_| inbetween::check(self.uri.as_str(), &self.text)),
             None => inbetween::check(self.uri.as_str(), &self.text),
         };
-        let mut analysis = Analysis::new(&checked.ast, checked.sheet.as_ref());
+        let mut analysis = Analysis::with_artwork(&checked.ast, checked.sheet.as_ref(), &checked.artwork);
         // While the scene does not check, its SVG drawings are those the last check found.
         analysis.remember(&self.analysis);
         self.analysis = analysis;
@@ -332,8 +332,17 @@ impl Server<'_> {
                 let p: lsp::GotoDefinitionParams = params(req)?;
                 let at = &p.text_document_position_params;
                 let doc = self.doc(&at.text_document.uri)?;
-                let found = doc.analysis.definition(doc.offset(at.position));
-                json(found.map(|span| lsp::GotoDefinitionResponse::Scalar(doc.location(span))))
+                let offset = doc.offset(at.position);
+                let found = doc.analysis.definition(offset).map(|span| doc.location(span));
+                // A drawing taken from SVG is defined twice: at its `from` line, then its element in the file.
+                let element = doc
+                    .analysis
+                    .artwork_element(offset)
+                    .and_then(|(file, at)| element(file, at));
+                json(found.map(|scene| match element {
+                    Some(svg) => lsp::GotoDefinitionResponse::Array(vec![scene, svg]),
+                    None => lsp::GotoDefinitionResponse::Scalar(scene),
+                }))
             }
             lsp::request::References::METHOD => {
                 let p: lsp::ReferenceParams = params(req)?;
@@ -407,6 +416,22 @@ impl Server<'_> {
             other => Err((ErrorCode::MethodNotFound, format!("`{other}` is not supported"))),
         }
     }
+}
+
+/// The location of an element's start tag at `(line, column)` (from 1) of an SVG file; `None` for a
+/// path that is not absolute UTF-8.
+fn element(file: &std::path::Path, (line, column): (u32, u32)) -> Option<lsp::Location> {
+    let path = file.to_str().filter(|p| p.starts_with('/'))?;
+    let mut uri = String::from("file://");
+    for byte in path.bytes() {
+        if byte.is_ascii_alphanumeric() || b"/-._~".contains(&byte) {
+            uri.push(char::from(byte));
+        } else {
+            uri.push_str(&format!("%{byte:02X}"));
+        }
+    }
+    let at = lsp::Position::new(line.saturating_sub(1), column.saturating_sub(1));
+    Some(lsp::Location::new(uri.parse().ok()?, lsp::Range::new(at, at)))
 }
 
 fn completion_kind(kind: NameKind) -> lsp::CompletionItemKind {

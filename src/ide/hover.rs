@@ -4,6 +4,7 @@
 use super::{Name, NameKind};
 use crate::diag::plural;
 use crate::model::{Cel, Control, Drawing, Sheet};
+use crate::resolve::ArtworkDrawing;
 use crate::syntax::{
     CelAst, ControlAst, ControlStmt, DrawingAst, DrawingStmt, Item, LawAst, MotionAst, PieceAst, SceneAst, SequenceAst,
     SkeletonAst, Time, TimelineStmt,
@@ -113,27 +114,35 @@ impl<'a> Scene<'a> {
         format!("**{title}**\n\n{body}")
     }
 
-    /// Markdown for a drawing that a `drawings from` item defines, `path` as written there.
-    pub(super) fn describe_imported(&self, def: &Name, path: &str) -> String {
-        format!(
-            "**{} `{}`**\n\n{}",
-            def.kind.word(),
-            def.name,
-            self.artwork(&def.name, &format!("a layer of `{path}`"))
-        )
-    }
-
-    /// An SVG drawing's strokes and fills, from the sheet (the AST holds only its path).
+    /// An SVG drawing's strokes and fills, from the sheet, when `resolve` did not list it (an
+    /// included file's).
     fn artwork(&self, name: &str, from: &str) -> String {
         match self.sheet_drawings.get(name) {
-            Some(d) => format!(
-                "{}, {}; {from}\n\nconsecutive key drawings need the same stroke and fill counts",
-                plural(d.strokes.len(), "stroke"),
-                plural(d.fills.len(), "fill")
-            ),
+            Some(d) => counted((d.strokes.len(), d.fills.len()), from),
             None => format!("{from}: its strokes and fills are counted once the scene checks and a cel keys it"),
         }
     }
+}
+
+/// Markdown for a drawing taken from an SVG file, from what `resolve` imported.
+pub(super) fn artwork(def: &Name, art: &ArtworkDrawing) -> String {
+    let mut from = format!("from `{}`", art.source);
+    if let Some((line, _)) = art.at {
+        from.push_str(&format!(" (line {line})"));
+    }
+    let body = match art.counts {
+        Some(counts) => counted(counts, &from),
+        None => format!("{from}: not imported (see the diagnostics)"),
+    };
+    format!("**{} `{}`**\n\n{body}", def.kind.word(), def.name)
+}
+
+fn counted((strokes, fills): (usize, usize), from: &str) -> String {
+    format!(
+        "{}, {}; {from}\n\nconsecutive key drawings need the same stroke and fill counts",
+        plural(strokes, "stroke"),
+        plural(fills, "fill")
+    )
 }
 
 /// Markdown for a law: its formula (`model::Taper::hover`).

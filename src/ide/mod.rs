@@ -11,6 +11,7 @@ mod hover;
 use crate::diag::Span;
 use crate::model::Sheet;
 use crate::model::taper::LAWS;
+use crate::resolve::ArtworkDrawing;
 use crate::syntax::vocabulary;
 use crate::syntax::{
     CameraAst, CelAst, ControlStmt, DrawingStmt, Item, LawAst, PoseAst, SceneAst, Spanned, Time, TimelineStmt,
@@ -100,14 +101,20 @@ pub struct Analysis {
     /// Each `drawings from` item: its path as written and the span of that path (where its drawings
     /// are defined).
     imports: Vec<(String, Span)>,
-    /// The drawings known to come from a `drawings from` item: the index of the definition in `defs`
-    /// and the path of its file, as written.
-    imported: Vec<(usize, String)>,
+    /// The drawings taken from SVG files: the index of each one's definition in `defs`, and what
+    /// `resolve` said of it (its file, its element's line there, its counts).
+    artwork: Vec<(usize, ArtworkDrawing)>,
 }
 
 impl Analysis {
     /// Indexes a scene: `ast` as parsed (possibly partial), `sheet` when it checked without errors.
     pub fn new(ast: &SceneAst, sheet: Option<&Sheet>) -> Self {
+        Analysis::with_artwork(ast, sheet, &[])
+    }
+
+    /// [`Analysis::new`], knowing the drawings the scene takes from SVG files (`Checked::artwork`):
+    /// each layer of a `drawings from` is defined at its `from` path, used by a cel or not.
+    pub fn with_artwork(ast: &SceneAst, sheet: Option<&Sheet>, artwork: &[ArtworkDrawing]) -> Self {
         let mut a = Analysis::default();
         for item in &ast.items {
             match item {
@@ -200,65 +207,69 @@ impl Analysis {
                 }
             }
         }
-        if sheet.is_some() {
-            a.define_imported();
-        }
+        a.define_artwork(artwork);
         let scene = hover::Scene::new(ast, sheet);
         a.hovers = a.defs.iter().map(|d| scene.describe(d)).collect();
-        for (i, path) in &a.imported {
-            a.hovers[*i] = scene.describe_imported(&a.defs[*i], path);
+        for (i, art) in &a.artwork {
+            a.hovers[*i] = hover::artwork(&a.defs[*i], art);
         }
         a
     }
 
-    /// The drawings of the `drawings from` items that a checked scene uses: every drawing used and not
-    /// defined by a `drawing` item resolved, so it is a layer of an SVG (or defined by an included
-    /// file, when there is no `drawings from`). Each is defined at the first `drawings from` item's
-    /// path: the AST does not say which of several files holds which layer.
-    fn define_imported(&mut self) {
-        let Some((path, span)) = self.imports.first().cloned() else {
-            return;
-        };
-        let mut known: std::collections::HashSet<String> = self
-            .defs
-            .iter()
-            .filter(|d| d.kind == NameKind::Drawing)
-            .map(|d| d.name.clone())
-            .collect();
-        let uses: Vec<String> = self
-            .uses
-            .iter()
-            .filter(|u| u.kind == NameKind::Drawing)
-            .map(|u| u.name.clone())
-            .collect();
-        for name in uses {
-            if known.insert(name.clone()) {
-                self.imported.push((self.defs.len(), path.clone()));
+    /// The drawings the scene takes from SVG (those of this document, not of an included file): a
+    /// layer of a `drawings from` is defined at that item's path, each at its own item's; a `drawing
+    /// NAME from` is already defined at its name.
+    fn define_artwork(&mut self, artwork: &[ArtworkDrawing]) {
+        for art in artwork.iter().filter(|art| art.span.file.0 == 0) {
+            let index = if art.layer {
                 self.defs.push(Name {
                     kind: NameKind::Drawing,
-                    name,
-                    span,
+                    name: art.name.clone(),
+                    span: art.span,
                 });
-            }
+                self.defs.len() - 1
+            } else {
+                match self
+                    .defs
+                    .iter()
+                    .position(|d| d.kind == NameKind::Drawing && d.span == art.span)
+                {
+                    Some(i) => i,
+                    None => continue,
+                }
+            };
+            self.artwork.push((index, art.clone()));
         }
     }
 
-    /// Keeps what an earlier analysis of the same document knew of its SVG drawings, while the scene
-    /// does not check (no sheet says which names its files define): a drawing defined by no item here
-    /// that `previous` found in a file this scene still imports with `drawings from` stays defined
-    /// there, with its hover text (also while the items using it do not parse, for completion).
+    /// Keeps what an earlier analysis of the same document knew of its SVG drawings while the scene
+    /// is not resolved (a syntax error: no item says which names its files define): a drawing defined
+    /// by no item here that `previous` found in a file this scene still imports with `drawings from`
+    /// stays defined there, with its hover text (also while the items using it do not parse, for
+    /// completion).
     pub fn remember(&mut self, previous: &Analysis) {
-        for (i, path) in &previous.imported {
+        for (i, art) in &previous.artwork {
             let def = &previous.defs[*i];
-            let Some(&(_, span)) = self.imports.iter().find(|(p, _)| p == path) else {
+            let written = art.source.split_once('#').map_or(art.source.as_str(), |(file, _)| file);
+            let Some(&(_, span)) = self.imports.iter().find(|(p, _)| p == written) else {
                 continue;
             };
-            if !self.defs.iter().any(|d| d.kind == def.kind && d.name == def.name) {
-                self.imported.push((self.defs.len(), path.clone()));
+            if art.layer && !self.defs.iter().any(|d| d.kind == def.kind && d.name == def.name) {
+                self.artwork
+                    .push((self.defs.len(), ArtworkDrawing { span, ..art.clone() }));
                 self.defs.push(Name { span, ..def.clone() });
                 self.hovers.push(previous.hovers[*i].clone());
             }
         }
+    }
+
+    /// Where the drawing at `offset` lies in its SVG file, when it is taken from one: the file and the
+    /// line and column (from 1) of its element (a second definition, after the scene's).
+    pub fn artwork_element(&self, offset: usize) -> Option<(&std::path::Path, (u32, u32))> {
+        let at = self.name_at(offset)?;
+        let first = self.defs.iter().position(|d| d.kind == at.kind && d.name == at.name)?;
+        let (_, art) = self.artwork.iter().find(|(i, _)| *i == first)?;
+        Some((art.file.as_path(), art.at?))
     }
 
     fn define(&mut self, kind: NameKind, name: &Spanned<String>, span: Span, children: Vec<Symbol>) {

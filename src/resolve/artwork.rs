@@ -14,6 +14,7 @@
 
 use super::files::Project;
 use super::overlap::{self, Bounds};
+use super::svg::{Document, Invalid, parse};
 use crate::diag::{Diagnostic, Span};
 use crate::model::{Drawing, Fill, Rgba, Stroke};
 use crate::syntax::{ArtworkAst, DrawingAst, Item, SceneAst, Spanned};
@@ -40,29 +41,46 @@ pub struct Imported {
 /// The key an imported drawing is found by: its item's span and, for `drawings from`, its layer's id.
 pub type ImportKey = (Span, String);
 
-/// An SVG file, parsed once however many drawings take from it.
-struct Document {
-    tree: usvg::Tree,
-    /// The ids of the root's `<g>` children (Inkscape's layers), in document order, with their labels.
-    layers: Vec<(String, Option<String>)>,
-    /// `inkscape:label` → id, for `#label`.
-    labels: HashMap<String, String>,
-    /// What usvg drops without a trace (`<text>`, `<image>`, `<foreignObject>`): the element as named
-    /// in messages, and the ids of the elements that contain it.
-    dropped: Vec<(String, &'static str, Vec<String>)>,
+/// A drawing an SVG file defines, for the language server: where the scene names it and where its
+/// element lies in the SVG. Listed for every layer of a `drawings from` (used by a cel or not) and
+/// every `drawing NAME from`, whether or not the scene checks.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArtworkDrawing {
+    pub name: String,
+    /// Where the scene defines the name: the path of `drawings from`, or the name of `drawing NAME from`.
+    pub span: Span,
+    /// Whether a `drawings from` made the name from a layer (else a `drawing` item wrote it).
+    pub layer: bool,
+    /// `art/arm.svg#arm_up`, as messages name the source.
+    pub source: String,
+    /// The SVG file as read (symbolic links resolved).
+    pub file: PathBuf,
+    /// The line and column (from 1) of the element's start tag in the SVG, when it is one element.
+    pub at: Option<(u32, u32)>,
+    /// Its strokes and fills, when it was imported (not after an error in its artwork).
+    pub counts: Option<(usize, usize)>,
 }
 
-const INKSCAPE: &str = "http://www.inkscape.org/namespaces/inkscape";
+/// What [`import_all`] made: the scene with each `drawings from` replaced, the imports by key, the
+/// drawings for the language server, and the diagnostics.
+pub struct Artwork {
+    pub ast: SceneAst,
+    pub imports: HashMap<ImportKey, Option<Imported>>,
+    pub drawings: Vec<ArtworkDrawing>,
+    pub diags: Vec<Diagnostic>,
+    /// Whether a `drawings from` file could not be read or parsed (reported): the drawings it would
+    /// have made are unknown, and a use of one is no further error.
+    pub lost: bool,
+}
 
 /// Replaces each `drawings from` by one drawing per layer and imports every drawing's artwork; the
 /// imports are keyed by [`ImportKey`] (`None`: reported as an error).
-pub fn import_all(
-    project: &mut Project,
-    ast: SceneAst,
-) -> (SceneAst, HashMap<ImportKey, Option<Imported>>, Vec<Diagnostic>) {
+pub fn import_all(project: &mut Project, ast: SceneAst) -> Artwork {
     let mut docs: HashMap<PathBuf, Option<Arc<Document>>> = HashMap::new();
     let mut imports = HashMap::new();
+    let mut drawings = Vec::new();
     let mut diags = Vec::new();
+    let mut lost = false;
     let mut items = Vec::with_capacity(ast.items.len());
     let comments = ast.comments;
     for item in ast.items {
@@ -81,6 +99,7 @@ pub fn import_all(
                     continue;
                 }
                 let Some(doc) = document(project, &mut docs, &art, file, &mut diags) else {
+                    lost = true;
                     continue;
                 };
                 if doc.layers.is_empty() {
@@ -103,6 +122,15 @@ pub fn import_all(
                     layer_art.layer = Some(id.clone());
                     let key = (art.span, id.clone());
                     let result = import(&doc, file, Some(id), &layer_art, &mut diags);
+                    drawings.push(ArtworkDrawing {
+                        name: name.clone(),
+                        span: art.path.span,
+                        layer: true,
+                        source: format!("{file}#{id}"),
+                        file: doc.path.clone(),
+                        at: doc.positions.get(id).copied(),
+                        counts: result.as_ref().map(Imported::counts),
+                    });
                     imports.insert(key, result);
                     items.push(Item::Drawing(DrawingAst {
                         span: art.span,
@@ -123,7 +151,20 @@ pub fn import_all(
                         None => None,
                         Some(f) => Some(element_id(&doc, f, art, file, &mut diags)?),
                     };
-                    import(&doc, file, element.as_deref(), art, &mut diags)
+                    drawings.push(ArtworkDrawing {
+                        name: d.name.value.clone(),
+                        span: d.name.span,
+                        layer: false,
+                        source: art.path.value.clone(),
+                        file: doc.path.clone(),
+                        at: element.as_ref().and_then(|id| doc.positions.get(id).copied()),
+                        counts: None,
+                    });
+                    let imported = import(&doc, file, element.as_deref(), art, &mut diags);
+                    if let (Some(last), Some(i)) = (drawings.last_mut(), &imported) {
+                        last.counts = Some(i.counts());
+                    }
+                    imported
                 });
                 imports.insert((d.span, String::new()), result);
                 items.push(Item::Drawing(d));
@@ -131,7 +172,19 @@ pub fn import_all(
             other => items.push(other),
         }
     }
-    (SceneAst { items, comments }, imports, diags)
+    Artwork {
+        ast: SceneAst { items, comments },
+        imports,
+        drawings,
+        diags,
+        lost,
+    }
+}
+
+impl Imported {
+    fn counts(&self) -> (usize, usize) {
+        (self.drawing.strokes.len(), self.drawing.fills.len())
+    }
 }
 
 /// `art/arm.svg#arm_up` → (`art/arm.svg`, `arm_up`).
@@ -179,7 +232,7 @@ fn document(
         return doc.clone();
     }
     let doc = match project.read(art.path.span, &located) {
-        Ok(bytes) => parse(&bytes).map_err(|Invalid { at, why }| {
+        Ok(bytes) => parse(&bytes, &located.resolved).map_err(|Invalid { at, why }| {
             let at = at.map_or(String::new(), |(row, col)| format!(":{row}:{col}"));
             Diagnostic::error(
                 art.path.span,
@@ -198,150 +251,6 @@ fn document(
     };
     docs.insert(located.resolved, doc.clone());
     doc
-}
-
-/// Why a file is not SVG, and where in it (line, column) when the XML says.
-struct Invalid {
-    at: Option<(u32, u32)>,
-    why: String,
-}
-
-impl From<String> for Invalid {
-    fn from(why: String) -> Invalid {
-        Invalid { at: None, why }
-    }
-}
-
-impl From<roxmltree::Error> for Invalid {
-    fn from(e: roxmltree::Error) -> Invalid {
-        let pos = e.pos();
-        let text = e.to_string();
-        // roxmltree ends its message with ` at LINE:COLUMN`, which the path says instead.
-        let why = text.strip_suffix(&format!(" at {pos}")).unwrap_or(&text).to_string();
-        Invalid {
-            at: Some((pos.row, pos.col)),
-            why,
-        }
-    }
-}
-
-fn parse(bytes: &[u8]) -> Result<Document, Invalid> {
-    let text = std::str::from_utf8(bytes).map_err(|e| format!("byte {} is not UTF-8", e.valid_up_to()))?;
-    let xml_options = roxmltree::ParsingOptions {
-        allow_dtd: true,
-        ..Default::default()
-    };
-    let xml = roxmltree::Document::parse_with_options(text, xml_options)?;
-    // usvg leaves out what `display:none` hides, but a hidden layer is a key drawing kept out of the
-    // animator's way: the layers are shown, in a copy of the text of the same length (positions kept).
-    let shown;
-    let xml = match unhidden(&xml, text) {
-        Some(copy) => {
-            shown = copy;
-            roxmltree::Document::parse_with_options(&shown, xml_options)?
-        }
-        None => xml,
-    };
-    let root = xml.root_element();
-    if root.tag_name().name() != "svg" {
-        return Err(format!("its root element is `<{}>`, not `<svg>`", root.tag_name().name()).into());
-    }
-    let mut layers = Vec::new();
-    let mut labels = HashMap::new();
-    let mut dropped = Vec::new();
-    for node in root.descendants().filter(roxmltree::Node::is_element) {
-        let id = node.attribute("id");
-        if let (Some(id), Some(label)) = (id, node.attribute((INKSCAPE, "label"))) {
-            labels.entry(label.to_string()).or_insert_with(|| id.to_string());
-        }
-        let tag = node.tag_name().name();
-        if node.parent() == Some(root)
-            && tag == "g"
-            && let Some(id) = id
-        {
-            layers.push((id.to_string(), node.attribute((INKSCAPE, "label")).map(str::to_string)));
-        }
-        let what = match tag {
-            "text" => "text (convert it to paths: Inkscape's Path > Object to Path)",
-            "image" => "a raster image",
-            "foreignObject" => "a foreign object",
-            _ => continue,
-        };
-        let pos = xml.text_pos_at(node.range().start);
-        let named = match id {
-            Some(id) => format!("`{id}` (line {})", pos.row),
-            None => format!("the `<{tag}>` at line {}, column {}", pos.row, pos.col),
-        };
-        let ancestors = node
-            .ancestors()
-            .filter_map(|a| a.attribute("id").map(str::to_string))
-            .collect();
-        dropped.push((named, what, ancestors));
-    }
-    // No file is read on the SVG's behalf (see the module docs); embedded images are dropped too.
-    let options = usvg::Options {
-        image_href_resolver: usvg::ImageHrefResolver {
-            resolve_data: Box::new(|_, _, _| None),
-            resolve_string: Box::new(|_, _| None),
-        },
-        ..usvg::Options::default()
-    };
-    let tree = usvg::Tree::from_xmltree(&xml, &options).map_err(|e| e.to_string())?;
-    Ok(Document {
-        tree,
-        layers,
-        labels,
-        dropped,
-    })
-}
-
-/// The text with every layer shown, or `None` when none is hidden: a layer is a `<g>` under the root
-/// or one Inkscape calls a layer (`inkscape:groupmode="layer"`), hidden by `display="none"` or by
-/// `display:none` in its `style`. Each of those is overwritten with spaces, so every line and column
-/// stays where it was.
-fn unhidden(xml: &roxmltree::Document, text: &str) -> Option<String> {
-    let root = xml.root_element();
-    let mut blanks: Vec<std::ops::Range<usize>> = Vec::new();
-    let layers = root.descendants().filter(|n| {
-        n.is_element()
-            && n.tag_name().name() == "g"
-            && (n.parent() == Some(root) || n.attribute((INKSCAPE, "groupmode")) == Some("layer"))
-    });
-    for layer in layers {
-        for attribute in layer.attributes() {
-            let range = attribute.range_value();
-            let Some(raw) = text.get(range.clone()) else { continue };
-            match attribute.name() {
-                "display" if attribute.namespace().is_none() && raw.trim() == "none" => {
-                    blanks.push(attribute.range());
-                }
-                "style" if attribute.namespace().is_none() => {
-                    let mut at = range.start;
-                    for declaration in raw.split_inclusive(';') {
-                        let end = at + declaration.len();
-                        let body = declaration.trim_end_matches(';');
-                        if let Some((property, value)) = body.split_once(':')
-                            && property.trim() == "display"
-                            && value.split_whitespace().next() == Some("none")
-                        {
-                            blanks.push(at..at + body.len());
-                        }
-                        at = end;
-                    }
-                }
-                _ => {}
-            }
-        }
-    }
-    if blanks.is_empty() {
-        return None;
-    }
-    let mut shown = text.to_string();
-    for range in blanks {
-        let spaces = " ".repeat(range.len());
-        shown.replace_range(range, &spaces);
-    }
-    Some(shown)
 }
 
 /// The id of the element `#fragment` names (by id, else by Inkscape label); `None` after reporting.

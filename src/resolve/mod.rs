@@ -6,7 +6,7 @@
 //! file of its own, and a file uses only the files before it in this list: `names` (definitions,
 //! unknown and unused names), `film` (the header and shared checks), `timeline` (the one expander of
 //! keys, holds and plays), `files` (the [`files::Loader`] seam and the scene's other files), `include`,
-//! `artwork`, `drawing`, `camera`, `sequence` (cel and sequence timelines), `skeleton`, `motion`,
+//! `svg` (an SVG file parsed once), `artwork`, `drawing`, `camera`, `sequence` (cel and sequence timelines), `skeleton`, `motion`,
 //! `control` (control sequences), `shared` (what cels share, computed once), `bind` (cels bound to
 //! skeletons) and `cel`.
 
@@ -25,6 +25,7 @@ mod overlap;
 mod sequence;
 mod shared;
 mod skeleton;
+mod svg;
 mod timeline;
 
 use crate::diag::{Diagnostic, Span};
@@ -40,10 +41,14 @@ use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
 use timeline::Expanded;
 
-/// What resolving produced: the sheet (when there are no errors) and every diagnostic, warnings included.
+pub use artwork::ArtworkDrawing;
+
+/// What resolving produced: the sheet (when there are no errors), every diagnostic, warnings
+/// included, and the drawings taken from SVG files (for the language server, also with errors).
 pub struct Resolved {
     pub sheet: Option<Sheet>,
     pub diagnostics: Vec<Diagnostic>,
+    pub artwork: Vec<ArtworkDrawing>,
 }
 
 /// Resolves and validates a parsed scene that reads no other file, collecting every error.
@@ -57,24 +62,55 @@ pub fn resolve(ast: &SceneAst) -> Resolved {
 /// file would define would only be reported as unknown); an SVG that cannot be imported leaves its
 /// drawings undefined without further errors.
 pub fn resolve_project(project: &mut files::Project, sources: &mut crate::diag::Sources, ast: SceneAst) -> Resolved {
+    resolve_file(project, sources, ast, false)
+}
+
+/// [`resolve_project`] for a file that is a scene, or (`fragment`) one without a `film` header that
+/// scenes `include`: checked on its own — its items, the names it uses defined in it — with no
+/// header asked for and no warning for what it defines and does not use (the scenes including it
+/// may); it has no sheet.
+pub fn resolve_file(
+    project: &mut files::Project,
+    sources: &mut crate::diag::Sources,
+    ast: SceneAst,
+    fragment: bool,
+) -> Resolved {
     let (ast, mut diags) = include::expand(project, sources, ast);
-    if diags.iter().any(Diagnostic::is_error) {
-        // The artwork's errors are independent of the includes': report them too.
-        diags.extend(artwork::import_all(project, ast).2);
-        diags.sort_by_key(|d| (d.span.file.0, d.span.start));
-        return Resolved {
-            sheet: None,
-            diagnostics: diags,
-        };
-    }
-    let (ast, imports, artwork_diags) = artwork::import_all(project, ast);
-    diags.extend(artwork_diags);
+    // The rest of the scene is resolved whatever failed: only what a missing file would have defined
+    // goes unreported (an unknown name, a missing header, what only it would have used).
+    let included_all = !diags.iter().any(Diagnostic::is_error);
+    let art = artwork::import_all(project, ast);
+    diags.extend(art.diags);
     let r = Resolver {
         diags,
-        imports,
+        imports: art.imports,
+        fragment,
+        lost: Lost {
+            names: !included_all,
+            drawings: art.lost,
+        },
         ..Resolver::default()
     };
-    finish(r, &ast)
+    let mut resolved = finish(r, &art.ast);
+    resolved.artwork = art.drawings;
+    resolved
+}
+
+/// What files that could not be read (reported) would have defined: a name unknown for that reason is
+/// not reported again, so one missing file is one error, not one more per use of what it held.
+#[derive(Default, Clone, Copy)]
+struct Lost {
+    /// An `include` failed: any name, the `film` header, and the uses of what the scene defines.
+    names: bool,
+    /// A `drawings from` failed: any drawing's name.
+    drawings: bool,
+}
+
+impl Lost {
+    /// Whether an unknown name of the kind `what` (`drawing`, `skeleton`, …) may be a lost one.
+    fn hides(self, what: &str) -> bool {
+        self.names || (self.drawings && what == "drawing")
+    }
 }
 
 fn finish(mut r: Resolver, ast: &SceneAst) -> Resolved {
@@ -85,6 +121,7 @@ fn finish(mut r: Resolver, ast: &SceneAst) -> Resolved {
     Resolved {
         sheet: if has_errors { None } else { sheet },
         diagnostics: r.diags,
+        artwork: Vec::new(),
     }
 }
 
@@ -103,6 +140,10 @@ struct Resolver {
     keys_made: usize,
     /// Whether the key limit was reported (once).
     keys_exceeded: bool,
+    /// Whether this is a fragment (no `film` header asked for, nothing unused reported).
+    fragment: bool,
+    /// What files that could not be read would have defined.
+    lost: Lost,
     /// Work shared between cels: each key drawing bound to a reference skeleton, and each corresponded
     /// pair of drawings, computed once however many cels use it (forty cels of one character bound to
     /// one skeleton hold one copy of its densified drawings and relative coordinates).
@@ -198,9 +239,11 @@ impl Resolver {
             _ => Camera::default(),
         };
 
-        self.unused(&items.drawings, &items.sequences, &items.cels, &defs);
-        self.unused_rigs(&items.skeletons, &items.controls, &items.cels, &items.sequences);
-        self.unused_motions(&items.motions, &items.controls);
+        if !self.fragment && !self.lost.names {
+            self.unused(&items.drawings, &items.sequences, &items.cels, &defs);
+            self.unused_rigs(&items.skeletons, &items.controls, &items.cels, &items.sequences);
+            self.unused_motions(&items.motions, &items.controls);
+        }
         if !header_ok {
             return None;
         }
@@ -217,6 +260,7 @@ impl Resolver {
     fn film_item<'a>(&mut self, items: &Items<'a>) -> Option<&'a FilmAst> {
         let (films, cameras) = (&items.films, &items.cameras);
         let film_ast = match films.as_slice() {
+            [] if self.fragment || self.lost.names => None,
             [] => {
                 self.error(Span::default(), "the scene has no `film` header")
                     .label("expected `film \"title\" { size W x H ... }` in this file")

@@ -109,6 +109,10 @@ impl Resolver {
     }
 
     pub(super) fn unknown<'n>(&mut self, name: &Spanned<String>, what: &str, known: impl Iterator<Item = &'n str>) {
+        if self.lost.hides(what) {
+            // A file that could not be read (reported) may have defined it.
+            return;
+        }
         let mut known: Vec<&str> = known.collect();
         known.sort();
         let close = known
