@@ -125,6 +125,24 @@ pub struct Quiet {
     pub quiet: bool,
 }
 
+/// Warnings as errors, for CI: `--deny-warnings`, or `-D warnings` as rustc and clippy write it.
+#[derive(Args)]
+pub struct Deny {
+    /// Fail (exit 1) on a scene with warnings as on one with errors; its warnings are shown even with
+    /// --quiet
+    #[arg(long)]
+    pub deny_warnings: bool,
+    /// `-D warnings`: the same as --deny-warnings (the only LINT is `warnings`)
+    #[arg(short = 'D', value_name = "LINT", value_parser = ["warnings"])]
+    pub deny: Option<String>,
+}
+
+impl Deny {
+    pub fn denies(&self) -> bool {
+        self.deny_warnings || self.deny.is_some()
+    }
+}
+
 /// A subset of cels.
 #[derive(Args)]
 pub struct Cels {

@@ -18,15 +18,17 @@ pub struct CompletionsArgs {
     shell: clap_complete::Shell,
 }
 
-/// Print the man page (roff) on stdout: of `inbetween`, or of one command
+/// Print the man page (roff) on stdout: of `inbetween`, or of one command (`motion export` too)
 #[derive(clap::Args)]
 #[command(after_help = "Install, for example:\n  \
     inbetween man > ~/.local/share/man/man1/inbetween.1\n  \
-    inbetween man render > ~/.local/share/man/man1/inbetween-render.1   (then `man inbetween-render`)")]
+    inbetween man render > ~/.local/share/man/man1/inbetween-render.1   (then `man inbetween-render`)\n  \
+    inbetween man motion export > ~/.local/share/man/man1/inbetween-motion-export.1")]
 pub struct ManArgs {
-    /// A command (`render`, `check`, …): its own page, `inbetween-COMMAND(1)`
+    /// A command (`render`, `check`, …), or a command and its subcommand (`motion export`): its own
+    /// page, `inbetween-COMMAND(1)` (`inbetween-motion-export(1)`)
     #[arg(value_name = "COMMAND")]
-    command: Option<String>,
+    command: Vec<String>,
 }
 
 pub fn completions(args: CompletionsArgs) -> ExitCode {
@@ -38,22 +40,34 @@ pub fn completions(args: CompletionsArgs) -> ExitCode {
 }
 
 pub fn man(args: ManArgs) -> ExitCode {
-    let top = super::Cli::command();
-    let command = match &args.command {
-        None => top,
-        Some(name) => {
-            let Some(sub) = top.find_subcommand(name) else {
-                let names: Vec<String> = top.get_subcommands().map(|c| format!("`{}`", c.get_name())).collect();
-                return super::scene::usage(&format!(
-                    "there is no command `{name}`; the commands are {}",
+    let mut command = super::Cli::command();
+    let mut path: Vec<&str> = Vec::new();
+    for name in &args.command {
+        let Some(sub) = command.find_subcommand(name).cloned() else {
+            let names: Vec<String> = command
+                .get_subcommands()
+                .filter(|c| c.get_name() != "help")
+                .map(|c| format!("`{}`", c.get_name()))
+                .collect();
+            let message = match path.as_slice() {
+                [] => format!("there is no command `{name}`; the commands are {}", names.join(", ")),
+                _ if names.is_empty() => format!("`inbetween {}` has no subcommands", path.join(" ")),
+                _ => format!(
+                    "`inbetween {}` has no subcommand `{name}`; its subcommands are {}",
+                    path.join(" "),
                     names.join(", ")
-                ));
+                ),
             };
-            // The page is `inbetween-NAME`, its synopsis `inbetween NAME …`.
-            let page: &'static str = format!("inbetween-{name}").leak();
-            sub.clone().name(page).bin_name(format!("inbetween {name}"))
-        }
-    };
+            return super::scene::usage(&message);
+        };
+        path.push(name);
+        command = sub;
+    }
+    if !path.is_empty() {
+        // The page is `inbetween-NAME[-SUB]`, its synopsis `inbetween NAME [SUB] …`.
+        let page: &'static str = format!("inbetween-{}", path.join("-")).leak();
+        command = command.name(page).bin_name(format!("inbetween {}", path.join(" ")));
+    }
     let mut page = Vec::new();
     if let Err(e) = clap_mangen::Man::new(command).render(&mut page) {
         return super::scene::output_failed(&e);

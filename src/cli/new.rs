@@ -34,11 +34,9 @@ pub fn run(args: Args) -> ExitCode {
     match inbetween::export::write_file_creating(&path, text.as_bytes()) {
         Ok(()) => {
             if !args.quiet.quiet {
-                stderr!(
-                    "wrote {}: try `inbetween render {} -o out/{title}_####.png`",
-                    path.display(),
-                    path.display()
-                );
+                let scene = shell_word(&path.display().to_string());
+                let output = shell_word(&format!("out/{title}_####.png"));
+                stderr!("wrote {}: try `inbetween render {scene} -o {output}`", path.display());
             }
             ExitCode::SUCCESS
         }
@@ -46,5 +44,30 @@ pub fn run(args: Args) -> ExitCode {
             stderr!("error: {e}");
             ExitCode::from(EXIT_OUTPUT)
         }
+    }
+}
+
+/// `word` as a POSIX shell reads it back as one word: as it is when it holds only characters no shell
+/// treats specially, else in single quotes (a `'` inside written `'\''`).
+fn shell_word(word: &str) -> String {
+    let plain = |c: char| c.is_ascii_alphanumeric() || "_-./+=:,@%#".contains(c);
+    if !word.is_empty() && word.chars().all(plain) && !word.starts_with('#') {
+        return word.to_string();
+    }
+    format!("'{}'", word.replace('\'', "'\\''"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::shell_word;
+
+    #[test]
+    fn a_word_with_spaces_or_quotes_is_quoted_for_the_shell() {
+        assert_eq!(shell_word("shots/a_1.dope"), "shots/a_1.dope");
+        assert_eq!(shell_word("out/a_####.png"), "out/a_####.png");
+        assert_eq!(shell_word("my shot.dope"), "'my shot.dope'");
+        assert_eq!(shell_word("it's.dope"), "'it'\\''s.dope'");
+        assert_eq!(shell_word("$HOME"), "'$HOME'");
+        assert_eq!(shell_word(""), "''");
     }
 }

@@ -1,6 +1,6 @@
 //! `inbetween render`: frames of a scene to numbered PNG, EXR or SVG files.
 
-use super::args::{Cels, Quiet, SceneFrames, Words, Workers};
+use super::args::{Cels, Deny, Quiet, SceneFrames, Words, Workers};
 use super::scene::{Loaded, Log, open, output_failed, plural, progress, usage};
 use inbetween::batch::{self, Farm, Shard, ShardSpec, Written};
 use inbetween::export::{self, ExrCompression, Format, FramePattern, PngCompression};
@@ -14,7 +14,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 /// Render frames of a scene to numbered image files
 #[derive(clap::Args)]
 #[command(
-    after_help = "Exit status: 0 success, 1 the scene has errors, 2 bad usage, 3 frames could not be written, \
+    after_help = "Exit status: 0 success, 1 the scene has errors (or warnings, with --deny-warnings), 2 bad usage, 3 frames could not be written, \
     141 with `-o -` the reader of standard output closed it (`| head`; nothing is said).\n\n\
     With --log-format json, a reader that closes standard output ends the log lines, not the render."
 )]
@@ -30,6 +30,8 @@ pub struct Args {
     workers: Workers,
     #[command(flatten)]
     quiet: Quiet,
+    #[command(flatten)]
+    deny: Deny,
     /// PNG encoder effort
     #[arg(long, value_parser = PNG_COMPRESSIONS, default_value = PNG_COMPRESSIONS.word(PngCompression::Fast))]
     png_compression: PngCompression,
@@ -110,6 +112,7 @@ fn render(args: &Args) -> Result<ExitCode, ExitCode> {
     let pattern = pattern(args)?;
     exr_options_fit(args, &pattern)?;
     let quiet = args.quiet.quiet;
+    super::scene::deny_warnings(&args.deny);
     let (scene, frames) = open(&args.scene, quiet, "; no frames written")?;
     let shard = args
         .shard

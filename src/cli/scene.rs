@@ -2,7 +2,7 @@
 //! (and, for a command that renders frames, resolve the frames asked for: [`open`]); standard output,
 //! which its reader may close ([`say`], [`Log`]); progress bars and plurals.
 
-use super::args::{Frames, SceneFrames};
+use super::args::{Deny, Frames, SceneFrames};
 use codespan_reporting::term::termcolor::{BufferWriter, ColorChoice};
 use inbetween::batch::{self, FrameSet};
 use inbetween::export::ExportError;
@@ -13,7 +13,7 @@ use std::io::{ErrorKind, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::OnceLock;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// Exit status for a scene with errors.
 pub const EXIT_SCENE: u8 = 1;
@@ -36,6 +36,26 @@ pub fn allow_paths(dirs: Vec<PathBuf>) {
 /// The `--allow-path` folders.
 pub fn allowed() -> &'static [PathBuf] {
     ALLOWED.get().map_or(&[], Vec::as_slice)
+}
+
+/// Whether warnings fail the command (`--deny-warnings`, `-D warnings`), and how many scenes they
+/// failed so far.
+static DENY: AtomicBool = AtomicBool::new(false);
+static DENIED: AtomicUsize = AtomicUsize::new(0);
+
+/// Makes warnings fail every scene loaded from now on, when `deny` says so.
+pub fn deny_warnings(deny: &Deny) {
+    DENY.store(deny.denies(), Ordering::Relaxed);
+}
+
+/// Whether warnings fail scenes.
+pub fn denies_warnings() -> bool {
+    DENY.load(Ordering::Relaxed)
+}
+
+/// How many scenes loaded so far failed only for their warnings.
+pub fn denied() -> usize {
+    DENIED.load(Ordering::Relaxed)
 }
 
 /// A scene that checked (its diagnostics printed): its sheet, and what it was read from.
@@ -74,20 +94,34 @@ pub fn load_status(path: &Path, quiet: bool, consequence: &str) -> Result<Loaded
         stderr!("error: {e}");
         EXIT_USAGE
     })?;
-    print_diagnostics(&checked, quiet);
+    judge(path, &checked, quiet, consequence)?;
     let Checked {
-        sources,
-        diagnostics,
-        sheet,
-        files,
-        ..
+        sources, sheet, files, ..
     } = checked;
-    let Some(sheet) = sheet else {
-        let errors = diag::error_count(&diagnostics);
+    // A scene judged without errors has its sheet.
+    let sheet = sheet.ok_or(EXIT_SCENE)?;
+    Ok(Loaded { sheet, sources, files })
+}
+
+/// Prints a checked file's diagnostics (only errors when `quiet`, unless warnings are denied) and,
+/// when it has errors (a scene: or no sheet) or denied warnings, says so with `consequence` after it:
+/// `Err(EXIT_SCENE)`.
+pub fn judge(path: &Path, checked: &Checked, quiet: bool, consequence: &str) -> Result<(), u8> {
+    // Denied warnings are shown even when quiet: they are why the command fails.
+    print_diagnostics(checked, quiet && !denies_warnings());
+    let diagnostics = &checked.diagnostics;
+    let errors = diag::error_count(diagnostics);
+    if errors > 0 || (checked.sheet.is_none() && !checked.fragment) {
         stderr!("{}: {}{consequence}", path.display(), plural(errors, "error"));
         return Err(EXIT_SCENE);
-    };
-    Ok(Loaded { sheet, sources, files })
+    }
+    if denies_warnings() && !diagnostics.is_empty() {
+        DENIED.fetch_add(1, Ordering::Relaxed);
+        let warnings = plural(diagnostics.len(), "warning");
+        stderr!("{}: {warnings}, denied by --deny-warnings{consequence}", path.display());
+        return Err(EXIT_SCENE);
+    }
+    Ok(())
 }
 
 pub fn print_diagnostics(checked: &Checked, quiet: bool) {

@@ -1,6 +1,6 @@
 //! `inbetween verify`: chosen frames against golden references, with HTML and JUnit reports.
 
-use super::args::{Quiet, Scenes, Workers, parse_unit};
+use super::args::{Deny, Quiet, Scenes, Workers, parse_unit};
 use super::scene::{EXIT_SCENE, EXIT_USAGE, Log, load, output_failed, usage};
 use inbetween::batch::{self, FrameSet, FrameSpec, Shard, ShardSpec, VerifyJob};
 use inbetween::model::Sheet;
@@ -18,7 +18,8 @@ use std::process::ExitCode;
         scene's own `verify` list, in which case any other golden of the scene is reported as stale. \
         Pixels are compared after un-premultiplying alpha; a failing frame writes expected | diff | actual \
         to `--diff-dir`.",
-    after_help = "Exit status: 0 every frame passes, 1 a frame differs or a golden is missing or stale, \
+    after_help = "Exit status: 0 every frame passes, 1 a frame differs or a golden is missing or stale (or a \
+        scene has warnings, with --deny-warnings), \
         2 bad usage, a scene with errors or a glob that matches none.\n\nExamples:\n  inbetween verify scenes/*.dope --golden golden\n  \
         inbetween verify scenes/ball.dope --golden golden --frames 0,12..16 --report report.html --junit junit.xml\n  \
         inbetween verify scenes/*.dope --golden golden --update     # bless: write the references anew"
@@ -68,6 +69,8 @@ pub struct Args {
     workers: Workers,
     #[command(flatten)]
     quiet: Quiet,
+    #[command(flatten)]
+    deny: Deny,
 }
 
 /// The results and the summary, on standard output; a reader that closes it ends them, not the run.
@@ -78,6 +81,7 @@ pub fn run(args: Args) -> ExitCode {
         Ok(s) => s,
         Err(e) => return usage(&e),
     };
+    super::scene::deny_warnings(&args.deny);
     let mut scene_errors = 0;
     let mut scenes = Vec::new();
     for file in args.scenes.files() {
@@ -111,9 +115,11 @@ pub fn run(args: Args) -> ExitCode {
     if !args.quiet.quiet {
         LOG.line(format_args!("verify: {}", verify::summary(&results)));
     }
-    if scene_errors > 0 {
+    // A scene refused only for its warnings (--deny-warnings) fails the run as a differing frame does.
+    let denied = super::scene::denied();
+    if scene_errors > denied {
         ExitCode::from(EXIT_USAGE)
-    } else if results.iter().all(|r| r.verdict.passed()) {
+    } else if denied == 0 && results.iter().all(|r| r.verdict.passed()) {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(EXIT_SCENE)

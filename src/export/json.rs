@@ -303,6 +303,8 @@ pub enum FileStatus {
     Ok,
     /// The scene has errors.
     Errors,
+    /// No errors, but warnings, which `--deny-warnings` makes fail.
+    Denied,
     /// The file could not be read.
     Unreadable,
 }
@@ -317,10 +319,32 @@ struct FileJson<'a> {
     warnings: usize,
     #[serde(skip_serializing_if = "Option::is_none")]
     message: Option<&'a str>,
+    /// A file without a `film` header, checked on its own.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    fragment: bool,
+    /// For a fragment: the scenes of the same run that include it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    included_by: Option<&'a [String]>,
 }
 
 /// The line of JSON that ends one file's diagnostics.
 pub fn file_json(file: &str, status: FileStatus, errors: usize, warnings: usize, message: Option<&str>) -> String {
+    file_line(file, status, (errors, warnings), message, None)
+}
+
+/// [`file_json`] for a fragment (a file without a `film` header): `"fragment": true` and the scenes
+/// of the run that include it, `"included_by"` (perhaps none).
+pub fn fragment_json(file: &str, status: FileStatus, errors: usize, warnings: usize, included_by: &[String]) -> String {
+    file_line(file, status, (errors, warnings), None, Some(included_by))
+}
+
+fn file_line(
+    file: &str,
+    status: FileStatus,
+    (errors, warnings): (usize, usize),
+    message: Option<&str>,
+    included_by: Option<&[String]>,
+) -> String {
     let json = FileJson {
         kind: "file",
         file,
@@ -328,6 +352,8 @@ pub fn file_json(file: &str, status: FileStatus, errors: usize, warnings: usize,
         errors,
         warnings,
         message,
+        fragment: included_by.is_some(),
+        included_by,
     };
     serde_json::to_string(&json).expect("plain data serialises")
 }

@@ -22,7 +22,7 @@ pub use animation::{GIF_SPEED, Preview};
 pub use exr::{ExrCompression, ExrLayer, encode_exr, encode_exr_with, linear_premultiplied};
 pub use ffmpeg::FFMPEG_ENV;
 pub use file::{PartFile, Staged, create_folder, prepare, remove_file, write_file, write_file_creating, write_image};
-pub use json::{FileStatus, diagnostic_json, file_json, frame_json, summary_json, write_frame_json};
+pub use json::{FileStatus, diagnostic_json, file_json, fragment_json, frame_json, summary_json, write_frame_json};
 pub use part::PartOwner;
 pub use pattern::{FramePattern, PatternError};
 pub use png::{PngCompression, encode_png, encode_png_rgb, encode_rgba, straight_rgba};

@@ -1,0 +1,185 @@
+//! Issue 28's frictions, end to end through the binary: fragments under `check`, `--deny-warnings`,
+//! `new`'s suggestion, the project's `--allow-path` file.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+/// A scene that checks with one warning (a drawing no cel uses).
+const WARNED: &str = r#"film "t" { size 64 x 48 frames 12 background #fff }
+drawing a { stroke (4,4) (30,20) width 3 color #222 }
+drawing spare { stroke (10,30) (20,40) }
+cel c { key 0 a }
+"#;
+
+fn bin(dir: &Path) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_inbetween"));
+    c.current_dir(dir);
+    c
+}
+
+fn run(dir: &Path, args: &[&str]) -> Output {
+    bin(dir).args(args).output().expect("run inbetween")
+}
+
+fn write(dir: &Path, name: &str, text: &str) {
+    let p = dir.join(name);
+    std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+    std::fs::write(&p, text).unwrap();
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// `inbetween check 'scenes/**/*.dope'` on this repository: the included set and the motion file are
+/// fragments, each said to be included by the scene that reads it, and the run passes.
+#[test]
+fn the_whole_project_checks_with_its_fragments() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let o = run(root, &["check", "-q", "scenes/**/*.dope", "scenes/motions/wave.motion"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let o = run(root, &["check", "scenes/**/*.dope", "scenes/motions/wave.motion"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let fragments: Vec<String> = text(&o.stdout)
+        .lines()
+        .filter(|l| l.contains("fragment"))
+        .map(str::to_string)
+        .collect();
+    insta::assert_snapshot!("fragments_of_the_project", fragments.join("\n"));
+    let o = run(
+        root,
+        &[
+            "check",
+            "--message-format",
+            "json",
+            "scenes/shared/garden.dope",
+            "scenes/motion_retarget.dope",
+            "scenes/motions/wave.motion",
+        ],
+    );
+    let files: Vec<String> = text(&o.stdout)
+        .lines()
+        .filter(|l| !l.contains("\"diagnostic\""))
+        .map(str::to_string)
+        .collect();
+    insta::assert_snapshot!("fragments_of_the_project_json", files.join("\n"));
+}
+
+/// A fragment nobody in the run includes is still checked on its own: the names it uses must be its
+/// own, and what it defines unused is no warning; a command that renders still wants a `film` header.
+#[test]
+fn a_fragment_is_checked_on_its_own() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write(d, "sets/lonely.dope", "drawing tree { stroke (0,0) (1,1) }\n");
+    write(
+        d,
+        "sets/broken.dope",
+        "drawing tree { stroke (0,0) (1,1) }\ncel c { key 0 nowhere }\n",
+    );
+    let o = run(d, &["check", "sets/lonely.dope", "sets/broken.dope"]);
+    assert_eq!(o.status.code(), Some(1));
+    insta::assert_snapshot!(
+        "fragment_on_its_own",
+        format!("{}\n{}", text(&o.stdout), text(&o.stderr))
+    );
+    let o = run(d, &["render", "sets/lonely.dope", "-o", "f_####.png"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o.stderr).contains("no `film` header"), "{}", text(&o.stderr));
+}
+
+/// `--deny-warnings` (and `-D warnings`) on `check`, `render` and `verify`: a scene with warnings
+/// fails with status 1, its warnings shown even with `-q`, and nothing is written.
+#[test]
+fn denied_warnings_fail_check_render_and_verify() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write(d, "warned.dope", WARNED);
+    for deny in [["--deny-warnings", "-q"], ["-D", "warnings"]] {
+        let mut check = vec!["check", "warned.dope"];
+        check.extend(deny);
+        let o = run(d, &check);
+        assert_eq!(o.status.code(), Some(1), "{check:?}");
+        assert!(text(&o.stderr).contains("never used"), "{}", text(&o.stderr));
+        let mut render = vec!["render", "warned.dope", "-o", "f_####.png"];
+        render.extend(deny);
+        assert_eq!(run(d, &render).status.code(), Some(1), "{render:?}");
+        let mut verify = vec!["verify", "warned.dope", "--golden", "golden", "--update"];
+        verify.extend(deny);
+        assert_eq!(run(d, &verify).status.code(), Some(1), "{verify:?}");
+    }
+    assert!(!d.join("f_0000.png").exists() && !d.join("golden").exists());
+    let o = run(d, &["check", "warned.dope", "-D", "warnings"]);
+    insta::assert_snapshot!("denied_warnings", text(&o.stderr));
+    let o = run(
+        d,
+        &["check", "--message-format", "json", "warned.dope", "--deny-warnings"],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    let file = text(&o.stdout)
+        .lines()
+        .find(|l| l.contains("\"type\":\"file\""))
+        .unwrap_or_default()
+        .to_string();
+    insta::assert_snapshot!("denied_warnings_json", file);
+    let o = run(d, &["check", "warned.dope", "-D", "unused"]);
+    assert_eq!(o.status.code(), Some(2), "only `warnings` can be denied");
+    // Without the flag, warnings pass.
+    assert_eq!(run(d, &["check", "warned.dope"]).status.code(), Some(0));
+    assert_eq!(
+        run(d, &["render", "-q", "warned.dope", "-o", "f_####.png"])
+            .status
+            .code(),
+        Some(0)
+    );
+}
+
+/// `new "my shot"` suggests a command a shell reads back: the scene and the pattern quoted.
+#[test]
+fn new_suggests_a_command_quoted_for_the_shell() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = run(dir.path(), &["new", "my shot"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    insta::assert_snapshot!("new_with_a_space", text(&o.stderr));
+    assert!(dir.path().join("my shot.dope").exists());
+}
+
+/// README's Install makes every command's man page, and `man motion export` the subcommand's; a
+/// subcommand that does not exist is said with the ones that do.
+#[test]
+fn every_command_has_a_man_page_and_the_readme_installs_each() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let help = text(&run(root, &["--help"]).stdout);
+    let commands: Vec<&str> = help
+        .lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        // A wrapped description continues under the first one's column.
+        .filter(|l| !l.starts_with("   "))
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|c| *c != "help")
+        .collect();
+    assert!(commands.len() > 10, "{help}");
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let listed = readme
+        .lines()
+        .find_map(|l| l.strip_prefix("for c in ").and_then(|l| l.strip_suffix("; do")))
+        .expect("README's loop over the man pages");
+    let listed: Vec<&str> = listed.split_whitespace().collect();
+    for c in &commands {
+        assert!(listed.contains(c), "README's Install does not make `{c}`'s man page");
+        let o = run(root, &["man", c]);
+        assert_eq!(o.status.code(), Some(0), "man {c}");
+    }
+    assert!(readme.contains("mkdir -p ~/.local/share/bash-completion/completions ~/.zfunc ~/.config/fish/completions"));
+    let o = run(root, &["man", "motion", "export"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stdout).contains("inbetween\\-motion\\-export") || text(&o.stdout).contains("inbetween-motion-export")
+    );
+    assert!(readme.contains("inbetween man motion export > "));
+    let o = run(root, &["man", "motion", "import"]);
+    assert_eq!(o.status.code(), Some(2));
+    insta::assert_snapshot!("man_of_an_unknown_subcommand", text(&o.stderr));
+}
