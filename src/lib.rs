@@ -135,10 +135,25 @@ fn check_text(
     allow: &[PathBuf],
     fragments: bool,
 ) -> Result<Checked, String> {
-    let mut project = resolve::files::Project::new(loader, path, allow)?;
     let mut sources = Sources::new();
     let file = sources.add(path.display().to_string(), text);
+    // The project's settings file (`inbetween.project`) adds the folders it allows to `allow`.
+    let settings = resolve::settings::find(loader, path).map(|found| {
+        let bytes = loader.load(&found).unwrap_or_default();
+        let text = String::from_utf8_lossy(&bytes).into_owned();
+        let id = sources.add(found.display().to_string(), text.as_str());
+        let (dirs, diags) = resolve::settings::allowed(loader, id, &found, &text);
+        (found, id, dirs, diags)
+    });
+    let mut allowed = allow.to_vec();
+    allowed.extend(settings.iter().flat_map(|(_, _, dirs, _)| dirs.iter().cloned()));
+    let mut project = resolve::files::Project::new(loader, path, &allowed)?;
     project.add_source(file, path);
+    let mut settings_errors = Vec::new();
+    if let Some((found, id, _, diags)) = settings {
+        project.add_source(id, &found);
+        settings_errors = diags;
+    }
     let (ast, mut diagnostics) = syntax::parse_partial(file, text);
     let fragment = fragments && !ast.items.iter().any(|i| matches!(i, syntax::Item::Film(_)));
     let mut sheet = None;
@@ -148,6 +163,10 @@ fn check_text(
         diagnostics = resolved.diagnostics;
         sheet = resolved.sheet;
         artwork = resolved.artwork;
+    }
+    if !settings_errors.is_empty() {
+        sheet = None;
+        diagnostics.splice(0..0, settings_errors);
     }
     Ok(Checked {
         sources,

@@ -183,3 +183,47 @@ fn every_command_has_a_man_page_and_the_readme_installs_each() {
     assert_eq!(o.status.code(), Some(2));
     insta::assert_snapshot!("man_of_an_unknown_subcommand", text(&o.stderr));
 }
+
+/// The project's settings file, `inbetween.project`: the folders it allows are `--allow-path`s for
+/// every scene below it (found by walking up from the scene's folder, stopping at a repository's
+/// root); a scene outside the project, or above the repository root, is not governed by it; a bad line
+/// is a located error.
+#[test]
+fn the_project_settings_file_allows_folders_for_its_scenes() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let scene = "film \"t\" { size 64 x 48 frames 2 }\ninclude \"../../library/set.dope\"\n";
+    write(
+        d,
+        "library/set.dope",
+        "drawing a { stroke (0,0) (9,9) }\ncel c { key 0 a }\n",
+    );
+    write(d, "p/shots/a.dope", scene);
+    let refused = run(d, &["check", "p/shots/a.dope"]);
+    assert_eq!(refused.status.code(), Some(1), "refused without the setting");
+    write(
+        d,
+        "p/inbetween.project",
+        "# the studio's shared sets\nallow-path ../library\n",
+    );
+    let o = run(d, &["check", "p/shots/a.dope"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    // From the scene's own folder too, and with --allow-path added.
+    let o = run(&d.join("p/shots"), &["check", "a.dope", "--allow-path", "."]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    // A repository root between the scene and the file: the file is another project's.
+    write(d, "p/shots/.git/HEAD", "ref: refs/heads/main\n");
+    assert_eq!(run(d, &["check", "p/shots/a.dope"]).status.code(), Some(1));
+    std::fs::remove_dir_all(d.join("p/shots/.git")).unwrap();
+    write(
+        d,
+        "p/inbetween.project",
+        "allow-path ../library\nallow-path ../nowhere\nallow ../x\n",
+    );
+    let o = run(d, &["check", "p/shots/a.dope"]);
+    assert_eq!(o.status.code(), Some(1));
+    insta::assert_snapshot!(
+        "project_settings_errors",
+        text(&o.stderr).replace(&d.display().to_string(), "[DIR]")
+    );
+}

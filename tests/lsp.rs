@@ -111,15 +111,16 @@ cel arm level 2 { key 0 arm_up ease-in-out key 24 arm_down }
 impl Server {
     /// Replaces the document's text (as version `version`) and asks what completes right after
     /// `needle` in it: the labels offered.
-    /// A server started and initialized, with `scene.dope` open in a new folder that holds `files`
-    /// beside it: the folder (kept while it is used), the scene's URI and the server.
-    fn open_in_folder(files: &[(&str, &str)], scene: &str) -> (tempfile::TempDir, String, Server) {
+    /// A server started and initialized, with the scene `name` open in a new folder that holds `files`
+    /// (paths in it): the folder (kept while it is used), the scene's URI and the server.
+    fn open_in_folder(files: &[(&str, &str)], name: &str, scene: &str) -> (tempfile::TempDir, String, Server) {
         let dir = tempfile::tempdir().unwrap();
-        for (name, text) in files {
-            std::fs::write(dir.path().join(name), text).unwrap();
+        for (file, text) in files.iter().chain([&(name, scene)]) {
+            let path = dir.path().join(file);
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            std::fs::write(path, text).unwrap();
         }
-        let path = dir.path().join("scene.dope");
-        std::fs::write(&path, scene).unwrap();
+        let path = dir.path().join(name);
         let uri = format!("file://{}", path.display());
         let mut s = Server::start();
         s.request("initialize", json!({"capabilities": {}}));
@@ -394,7 +395,11 @@ cel d { key 0 layer3 }
 /// tag in the SVG file.
 #[test]
 fn svg_layers_are_defined_at_their_own_file_and_in_it() {
-    let (dir, uri, mut s) = Server::open_in_folder(&[("poses.svg", POSES_SVG), ("more.svg", MORE_SVG)], TWO_FILES);
+    let (dir, uri, mut s) = Server::open_in_folder(
+        &[("poses.svg", POSES_SVG), ("more.svg", MORE_SVG)],
+        "scene.dope",
+        TWO_FILES,
+    );
     let at = |text: &str, needle: &str, plus: usize| json!({"textDocument": {"uri": uri}, "position": position(text, needle, plus)});
     let d = s.diagnostics();
     assert!(!d["diagnostics"].to_string().contains("\"severity\":1"), "{d}");
@@ -447,7 +452,7 @@ fn svg_layers_are_defined_at_their_own_file_and_in_it() {
 /// also after an edit that breaks the scene, with what the last check knew.
 #[test]
 fn svg_drawings_are_known() {
-    let (_dir, uri, mut s) = Server::open_in_folder(&[("poses.svg", POSES_SVG)], POSES);
+    let (_dir, uri, mut s) = Server::open_in_folder(&[("poses.svg", POSES_SVG)], "scene.dope", POSES);
     let at = |text: &str, needle: &str, plus: usize| json!({"textDocument": {"uri": uri}, "position": position(text, needle, plus)});
     let d = s.diagnostics();
     let errors: Vec<&Value> = d["diagnostics"]
@@ -505,4 +510,28 @@ fn svg_drawings_are_known() {
     assert_eq!(s.request("shutdown", Value::Null), Value::Null);
     s.notify("exit", Value::Null);
     assert!(s.child.wait().unwrap().success());
+}
+
+/// The language server takes no command line: the project's settings file (`inbetween.project`) lets a
+/// scene read a folder besides its own, as `--allow-path` does for the commands.
+#[test]
+fn the_language_server_reads_the_project_settings_file() {
+    let scene = "film \"t\" { size 64 x 48 frames 2 }\ninclude \"../library/set.dope\"\n";
+    let set = "drawing a { stroke (0,0) (9,9) }\ncel c { key 0 a }\n";
+    let (_dir, _, mut s) = Server::open_in_folder(
+        &[
+            ("library/set.dope", set),
+            ("p/inbetween.project", "allow-path ../library\n"),
+        ],
+        "p/scene.dope",
+        scene,
+    );
+    let d = s.diagnostics();
+    assert_eq!(d["diagnostics"], json!([]), "{d}");
+    let (_dir, _, mut s) = Server::open_in_folder(&[("library/set.dope", set)], "p/scene.dope", scene);
+    let d = s.diagnostics();
+    assert!(
+        d["diagnostics"].to_string().contains("leaves the scene"),
+        "refused without it: {d}"
+    );
 }

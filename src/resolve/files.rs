@@ -121,7 +121,7 @@ fn inside(path: &Path, root: &Path) -> bool {
 
 /// The folder as the loader resolves it (the empty folder is the current one), or as written when it
 /// cannot be resolved.
-fn resolve_dir(loader: &dyn Loader, dir: &Path) -> PathBuf {
+pub(super) fn resolve_dir(loader: &dyn Loader, dir: &Path) -> PathBuf {
     let for_loader = if dir.as_os_str().is_empty() {
         Path::new(".")
     } else {

@@ -5,10 +5,11 @@
 //! error, so one run reports every independent error. This file is the phase order; each phase has a
 //! file of its own, and a file uses only the files before it in this list: `names` (definitions,
 //! unknown and unused names), `film` (the header and shared checks), `timeline` (the one expander of
-//! keys, holds and plays), `files` (the [`files::Loader`] seam and the scene's other files), `include`,
-//! `svg` (an SVG file parsed once), `artwork`, `drawing`, `camera`, `sequence` (cel and sequence timelines), `skeleton`, `motion`,
-//! `control` (control sequences), `shared` (what cels share, computed once), `bind` (cels bound to
-//! skeletons) and `cel`.
+//! keys, holds and plays), `files` (the [`files::Loader`] seam and the scene's other files),
+//! `settings` (the project's settings file, `inbetween.project`), `include`, `svg` (an SVG file
+//! parsed once), `artwork`, `drawing`, `camera`, `sequence` (cel and sequence timelines), `skeleton`,
+//! `motion`, `control` (control sequences), `shared` (what cels share, computed once), `bind` (cels
+//! bound to skeletons) and `cel`.
 
 mod artwork;
 mod bind;
@@ -23,6 +24,7 @@ mod motion;
 mod names;
 mod overlap;
 mod sequence;
+pub mod settings;
 mod shared;
 mod skeleton;
 mod svg;
