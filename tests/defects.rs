@@ -65,6 +65,24 @@ fn the_whole_project_checks_with_its_fragments() {
     insta::assert_snapshot!("fragments_of_the_project_json", files.join("\n"));
 }
 
+/// The example scenes are examples to copy: none raises a warning (`scenes/svg_flower.dope` raised four
+/// true "paint under ink" ones, its stems running into its flower heads, until its art was fixed).
+#[test]
+fn the_example_scenes_check_without_warnings() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let o = run(
+        root,
+        &[
+            "check",
+            "-q",
+            "--deny-warnings",
+            "scenes/**/*.dope",
+            "scenes/motions/wave.motion",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+}
+
 /// A fragment nobody in the run includes is still checked on its own: the names it uses must be its
 /// own, and what it defines unused is no warning; a command that renders still wants a `film` header.
 #[test]
