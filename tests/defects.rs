@@ -245,3 +245,28 @@ fn the_project_settings_file_allows_folders_for_its_scenes() {
         text(&o.stderr).replace(&d.display().to_string(), "[DIR]")
     );
 }
+
+/// `onion` and `sheet` thin frames one way, `--every N` with the key frames kept (`sheet --every`
+/// dropped them); `--skip`, onion's old name, still works and draws the same sheet.
+#[test]
+fn onion_and_sheet_take_every_nth_frame_and_the_keys_alike() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/bouncing_ball.dope");
+    let scene = scene.to_str().unwrap();
+    for (flag, out) in [("--every", "every.png"), ("--skip", "skip.png")] {
+        let o = run(d, &["onion", "-q", scene, flag, "5", "-o", out]);
+        assert_eq!(o.status.code(), Some(0), "{flag}: {}", text(&o.stderr));
+    }
+    assert_eq!(
+        std::fs::read(d.join("every.png")).unwrap(),
+        std::fs::read(d.join("skip.png")).unwrap()
+    );
+    let o = run(d, &["sheet", scene, "--every", "5", "-o", "sheet.png"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    // Frames 0, 5, … 55, the ball's key frames off that step and the last: 23 thumbnails (12 before).
+    insta::assert_snapshot!(
+        "sheet_every_keeps_the_keys",
+        text(&o.stderr).replace(d.to_str().unwrap(), "[DIR]")
+    );
+}

@@ -74,7 +74,7 @@ fn onion_sheets_show_linear_and_smooth_motion() {
         &[
             "onion",
             &scene("bouncing_ball.dope"),
-            "--skip",
+            "--every",
             "2",
             "--offset",
             "3,0",

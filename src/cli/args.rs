@@ -46,6 +46,42 @@ pub struct SceneFrames {
     pub frames: Frames,
 }
 
+/// Every Nth frame of those asked for, with the key frames always: `onion` and `sheet` thin frames
+/// this one way (`--skip`, onion's old name, is still read).
+#[derive(Args)]
+pub struct Every {
+    /// Every Nth frame of the range; key and control frames (and the range's last) always
+    #[arg(long, alias = "skip", value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    pub every: u32,
+}
+
+impl Every {
+    /// Every Nth of `frames` (in order), the key and control frames of the cels `chosen` (all when
+    /// `None`) and the last frame kept whatever N is.
+    pub fn of(&self, sheet: &inbetween::model::Sheet, frames: &[u32], chosen: Option<&[usize]>) -> Vec<u32> {
+        let keys: std::collections::BTreeSet<u32> = sheet
+            .cels
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| chosen.is_none_or(|c| c.contains(i)))
+            .flat_map(|(_, c)| {
+                c.keys
+                    .iter()
+                    .map(|k| k.frame)
+                    .chain(c.control.iter().flat_map(|ctl| ctl.keys.iter().map(|k| k.frame)))
+            })
+            .collect();
+        let (Some(&first), Some(&last)) = (frames.first(), frames.last()) else {
+            return Vec::new();
+        };
+        frames
+            .iter()
+            .copied()
+            .filter(|f| (f - first) % self.every == 0 || keys.contains(f) || *f == last)
+            .collect()
+    }
+}
+
 /// The workers that draw frames: how many, and with which rasteriser.
 #[derive(Args)]
 pub struct Workers {

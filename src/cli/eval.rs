@@ -23,7 +23,8 @@ pub struct Args {
     /// The frame to evaluate
     #[arg(long, value_name = "N")]
     frame: u32,
-    /// Print the geometry as JSON on standard output (the default)
+    /// Print the geometry as JSON on standard output: what eval does without --svg; with --svg, print
+    /// it as well as writing the SVG
     #[arg(long)]
     json: bool,
     /// Write the frame as an SVG file

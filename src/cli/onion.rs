@@ -1,6 +1,6 @@
 //! `inbetween onion`: the paper's INBETWEEN display, frames superimposed on one image.
 
-use super::args::{Cels, Quiet, SceneFrames, parse_offset};
+use super::args::{Cels, Every, Quiet, SceneFrames, parse_offset};
 use super::scene::{open, output_failed, plural, usage};
 use inbetween::{export, paint};
 use std::path::PathBuf;
@@ -29,9 +29,8 @@ pub struct Args {
     /// Also draw skeleton boundaries
     #[arg(long)]
     boundaries: bool,
-    /// Draw every Nth frame (key and control frames always)
-    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
-    skip: u32,
+    #[command(flatten)]
+    every: Every,
     /// Shift each successive frame by DX,DY pixels, to untangle motion on the spot
     #[arg(long, value_name = "DX,DY", value_parser = parse_offset, allow_hyphen_values = true)]
     offset: Option<(f64, f64)>,
@@ -61,23 +60,7 @@ pub fn run(args: Args) -> ExitCode {
         Err(e) => return usage(&e),
     };
     // Every Nth frame, and always the key and control frames of the cels shown.
-    let keys: Vec<u32> = sheet
-        .cels
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| chosen.as_ref().is_none_or(|c| c.contains(i)))
-        .flat_map(|(_, c)| {
-            c.keys
-                .iter()
-                .map(|k| k.frame)
-                .chain(c.control.iter().flat_map(|ctl| ctl.keys.iter().map(|k| k.frame)))
-        })
-        .collect();
-    let (first, last) = (frames[0], frames[frames.len() - 1]);
-    let list: Vec<u32> = frames
-        .into_iter()
-        .filter(|f| (f - first) % args.skip == 0 || keys.contains(f) || *f == last)
-        .collect();
+    let list = args.every.of(sheet, &frames, chosen.as_deref());
     let options = paint::OnionOptions {
         frames: list,
         cels: chosen,

@@ -1,6 +1,6 @@
 //! `inbetween sheet`: a contact sheet of numbered thumbnails.
 
-use super::args::{Quiet, SceneFrames, parse_scale};
+use super::args::{Every, Quiet, SceneFrames, parse_scale};
 use super::scene::{open, output_failed, plural, usage};
 use inbetween::{export, paint};
 use std::path::PathBuf;
@@ -18,9 +18,8 @@ pub struct Args {
     output: PathBuf,
     #[command(flatten)]
     scene: SceneFrames,
-    /// Show every Nth frame of the range
-    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
-    every: u32,
+    #[command(flatten)]
+    every: Every,
     /// Thumbnails per row
     #[arg(long, value_name = "N", default_value_t = 6, value_parser = clap::value_parser!(u32).range(1..=64))]
     columns: u32,
@@ -36,7 +35,7 @@ pub fn run(args: Args) -> ExitCode {
         Ok(opened) => opened,
         Err(code) => return code,
     };
-    let list: Vec<u32> = frames.frames().into_iter().step_by(args.every as usize).collect();
+    let list = args.every.of(&scene.sheet, &frames.frames(), None);
     if list.len() > 10_000 {
         return usage(&format!(
             "{} thumbnails are too many for one sheet; use --every",
