@@ -38,6 +38,9 @@ pub struct Checked {
     pub ast: syntax::SceneAst,
     /// The files read, the scene first: what `watch` watches.
     pub files: Vec<PathBuf>,
+    /// The bytes of the files read besides the scene's texts (SVG artwork, includes, motion files),
+    /// as they were read and checked: what a render's manifest digests.
+    pub contents: Vec<(PathBuf, Vec<u8>)>,
     /// The drawings taken from SVG files, with where the scene names them and where they lie in their
     /// file (the language server's definitions), whether or not the scene checks.
     pub artwork: Vec<resolve::ArtworkDrawing>,
@@ -99,6 +102,7 @@ fn not_utf8(name: &str, bytes: &[u8], e: std::str::Utf8Error) -> Checked {
         sheet: None,
         ast: syntax::SceneAst::default(),
         files: Vec::new(),
+        contents: Vec::new(),
         artwork: Vec::new(),
         fragment: false,
     }
@@ -174,6 +178,7 @@ fn check_text(
         sheet,
         ast,
         files: project.files,
+        contents: project.contents,
         artwork,
         fragment,
     })

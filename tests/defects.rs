@@ -270,3 +270,37 @@ fn onion_and_sheet_take_every_nth_frame_and_the_keys_alike() {
         text(&o.stderr).replace(d.to_str().unwrap(), "[DIR]")
     );
 }
+
+/// The manifest's scene digest hashes the bytes the check read (`Checked::contents`), not the files
+/// read again afterwards: an SVG edited between the check and the digest cannot be hashed as what was
+/// checked and rendered (the digest used to read every file again).
+#[test]
+fn the_scene_digest_hashes_the_bytes_that_were_checked() {
+    use inbetween::export::manifest::scene_digest;
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let moon = |x: u32| {
+        format!(
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"64\" height=\"48\"><path id=\"moon\" d=\"M {x} 10 L 30 30\" stroke=\"#000\" fill=\"none\"/></svg>\n"
+        )
+    };
+    write(d, "art/moon.svg", &moon(10));
+    write(
+        d,
+        "scene.dope",
+        "film \"t\" { size 64 x 48 frames 2 }\ndrawing moon from \"art/moon.svg\"\ncel c { key 0 moon }\n",
+    );
+    let digest = |c: &inbetween::Checked| scene_digest(c.sources.texts(), c.contents.iter().map(|(_, b)| b.as_slice()));
+    let checked = inbetween::check_file(&inbetween::FileLoader, &d.join("scene.dope")).unwrap();
+    assert!(checked.sheet.is_some());
+    assert_eq!(checked.contents.len(), 1, "the SVG's bytes, kept");
+    let before = digest(&checked);
+    write(d, "art/moon.svg", &moon(20));
+    assert_eq!(
+        digest(&checked),
+        before,
+        "the edit after the check is not what was checked"
+    );
+    let again = inbetween::check_file(&inbetween::FileLoader, &d.join("scene.dope")).unwrap();
+    assert_ne!(digest(&again), before, "checked again, the edit counts");
+}

@@ -232,7 +232,10 @@ fn frames_fit(args: &Args, pattern: &FramePattern, count: usize, sharded: bool) 
 /// The scene's digest, which the manifest beside the frames keeps: its texts and every file it read
 /// (SVG artwork too), hashed.
 fn digest(scene: &Loaded) -> String {
-    export::manifest::scene_digest(scene.sources.texts(), &scene.files)
+    export::manifest::scene_digest(
+        scene.sources.texts(),
+        scene.contents.iter().map(|(_, bytes)| bytes.as_slice()),
+    )
 }
 
 /// The look the options ask for, with the chosen cels.

@@ -65,6 +65,8 @@ pub struct Loaded {
     pub sources: diag::Sources,
     /// The files read, the scene first: what `watch` watches.
     pub files: Vec<PathBuf>,
+    /// The bytes of the other files it read, as checked (what a render's manifest digests).
+    pub contents: Vec<(PathBuf, Vec<u8>)>,
 }
 
 impl Loaded {
@@ -96,11 +98,20 @@ pub fn load_status(path: &Path, quiet: bool, consequence: &str) -> Result<Loaded
     })?;
     judge(path, &checked, quiet, consequence)?;
     let Checked {
-        sources, sheet, files, ..
+        sources,
+        sheet,
+        files,
+        contents,
+        ..
     } = checked;
     // A scene judged without errors has its sheet.
     let sheet = sheet.ok_or(EXIT_SCENE)?;
-    Ok(Loaded { sheet, sources, files })
+    Ok(Loaded {
+        sheet,
+        sources,
+        files,
+        contents,
+    })
 }
 
 /// Prints a checked file's diagnostics (only errors when `quiet`, unless warnings are denied) and,

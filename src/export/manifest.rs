@@ -18,10 +18,13 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
 }
 
 /// The digest a manifest keeps of a scene: the texts it was parsed from (the scene, its includes and
-/// motion files) and the bytes of every file it read (`files`, as `Checked::files` lists them: SVG
-/// artwork is no text of the scene's, yet its drawings come from it), each part's length before it so
-/// that two scenes never run together into one. A file that can no longer be read counts as such.
-pub fn scene_digest<'a>(texts: impl IntoIterator<Item = &'a str>, files: &[PathBuf]) -> String {
+/// motion files) and the bytes of every other file it read (`contents`, as `Checked::contents` keeps
+/// them, read once when the scene was checked: SVG artwork is no text of the scene's, yet its drawings
+/// come from it), each part's length before it so that two scenes never run together into one.
+pub fn scene_digest<'a>(
+    texts: impl IntoIterator<Item = &'a str>,
+    contents: impl IntoIterator<Item = &'a [u8]>,
+) -> String {
     fn part(hasher: &mut Sha256, bytes: &[u8]) {
         hasher.update((bytes.len() as u64).to_le_bytes());
         hasher.update(bytes);
@@ -30,11 +33,8 @@ pub fn scene_digest<'a>(texts: impl IntoIterator<Item = &'a str>, files: &[PathB
     for text in texts {
         part(&mut hasher, text.as_bytes());
     }
-    for file in files {
-        match std::fs::read(file) {
-            Ok(bytes) => part(&mut hasher, &bytes),
-            Err(_) => hasher.update(u64::MAX.to_le_bytes()),
-        }
+    for bytes in contents {
+        part(&mut hasher, bytes);
     }
     hasher.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }

@@ -82,6 +82,10 @@ pub struct Project<'l> {
     resolved_dirs: HashMap<FileId, PathBuf>,
     /// Every file read, the scene first, each once (by its path as shown).
     pub files: Vec<PathBuf>,
+    /// The bytes of each file read through [`Project::read`] (includes, motion files, SVG artwork),
+    /// once a file, as they were read: what a render's manifest digests, so that an edit between the
+    /// check and the digest cannot be hashed as what was checked.
+    pub contents: Vec<(PathBuf, Vec<u8>)>,
     /// The scene file itself, resolved: where an include cycle closes.
     pub scene: PathBuf,
 }
@@ -151,6 +155,7 @@ impl<'l> Project<'l> {
             dirs: HashMap::new(),
             resolved_dirs: HashMap::new(),
             files: Vec::new(),
+            contents: Vec::new(),
         })
     }
 
@@ -205,9 +210,14 @@ impl<'l> Project<'l> {
     /// that `watch` sees it appear).
     pub fn read(&mut self, span: Span, at: &Located) -> Result<Vec<u8>, Diagnostic> {
         self.note(&at.shown);
-        self.loader
+        let bytes = self
+            .loader
             .load(&at.shown)
-            .map_err(|e| cannot_read(span, &at.shown, &e))
+            .map_err(|e| cannot_read(span, &at.shown, &e))?;
+        if !self.contents.iter().any(|(f, _)| *f == at.shown) {
+            self.contents.push((at.shown.clone(), bytes.clone()));
+        }
+        Ok(bytes)
     }
 
     fn outside(&self, span: Span, written: &str, absolute: bool, by_link: bool) -> Diagnostic {
