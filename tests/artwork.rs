@@ -309,16 +309,17 @@ fn hidden_layers_are_drawings_like_any_other() {
         &format!(
             "{HEADER}drawings from \"art/poses.svg\"\ndrawing third from \"art/poses.svg#layer3\"\n\
              drawing b from \"art/poses.svg#pose_b\"\n\
-             cel c {{\n  key 0 layer1\n  key 1 layer2\n  key 2 third\n  key 3 layer4\n}}\n\
-             cel d {{\n  key 0 b\n  key 2 layer3\n}}\n"
+             cel c {{\n  key 0 pose_a\n  key 1 pose_b\n  key 2 third\n  key 3 layer4\n}}\n\
+             cel d {{\n  key 0 b\n  key 2 pose_c\n}}\n"
         ),
     );
     let c = check(&scene);
-    // The empty hidden layer `layer5` is a warning, as an empty shown one is; nothing else is said.
+    // The empty hidden layer `layer5` (labelled `spare`) is a warning, as an empty shown one is; nothing
+    // else is said. A layer's drawing is named by its label when that is a name (`layer4` has none).
     let text = rendered(&c);
     assert_eq!(c.diagnostics.len(), 2, "{text}");
     assert!(text.contains("`art/poses.svg#layer5` has nothing to draw"), "{text}");
-    assert!(text.contains("`layer5` is never used"), "{text}");
+    assert!(text.contains("`spare` is never used"), "{text}");
     let ends: Vec<(f64, f64)> = (0..4)
         .map(|k| {
             let p = drawing(&c, "c", k).strokes[0].points[1];

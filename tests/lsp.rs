@@ -374,7 +374,7 @@ const POSES_SVG: &str = r##"<svg xmlns="http://www.w3.org/2000/svg" xmlns:inksca
 const POSES: &str = "film \"t\" { size 200 x 100 frames 20 }
 drawings from \"poses.svg\"
 drawing pose from \"poses.svg#layer1\"
-cel c { key 0 pose key 10 layer2 }
+cel c { key 0 pose key 10 down }
 ";
 
 const MORE_SVG: &str = r##"<svg xmlns="http://www.w3.org/2000/svg" width="200" height="100">
@@ -386,7 +386,7 @@ const MORE_SVG: &str = r##"<svg xmlns="http://www.w3.org/2000/svg" width="200" h
 const TWO_FILES: &str = "film \"t\" { size 200 x 100 frames 20 }
 drawings from \"poses.svg\"
 drawings from \"more.svg\"
-cel c { key 0 layer1 key 10 layer2 }
+cel c { key 0 up key 10 down }
 cel d { key 0 layer3 }
 ";
 
@@ -413,7 +413,7 @@ fn svg_layers_are_defined_at_their_own_file_and_in_it() {
     let svg = format!("file://{}", dir.path().join("more.svg").display());
     assert_eq!(def[1]["uri"], svg.as_str(), "{def}");
     assert_eq!(def[1]["range"]["start"], json!({"line": 2, "character": 2}), "{def}");
-    let def = s.request("textDocument/definition", at(TWO_FILES, "layer2 }", 2));
+    let def = s.request("textDocument/definition", at(TWO_FILES, "down }", 2));
     assert_eq!(
         def[0]["range"]["start"],
         position(TWO_FILES, "\"poses.svg\"", 0),
@@ -472,7 +472,7 @@ fn svg_drawings_are_known() {
         text.contains("4 strokes, 2 fills") && text.contains("poses.svg#layer1"),
         "{text}"
     );
-    let text = hover(&mut s, POSES, "layer2 }", 2);
+    let text = hover(&mut s, POSES, "down }", 2);
     assert!(
         text.contains("4 strokes, 2 fills") && text.contains("poses.svg"),
         "{text}"
@@ -480,17 +480,17 @@ fn svg_drawings_are_known() {
     assert!(!text.contains("not defined"), "{text}");
 
     let from = position(POSES, "\"poses.svg\"", 0);
-    let def = s.request("textDocument/definition", at(POSES, "layer2 }", 2));
+    let def = s.request("textDocument/definition", at(POSES, "down }", 2));
     assert_eq!(def[0]["range"]["start"], from, "{def}");
-    let mut params = at(POSES, "layer2 }", 2);
+    let mut params = at(POSES, "down }", 2);
     params["context"] = json!({"includeDeclaration": true});
     let refs = s.request("textDocument/references", params);
     assert_eq!(refs.as_array().unwrap().len(), 2, "the key and the `from` line: {refs}");
 
-    let edited = POSES.replace("key 10 layer2 }", "key 10 layer2 key 15  }");
+    let edited = POSES.replace("key 10 down }", "key 10 down key 15  }");
     let labels = s.complete_after_edit(&uri, 2, &edited, "key 15 ");
     assert!(
-        labels.iter().any(|l| l == "pose") && labels.iter().any(|l| l == "layer2"),
+        labels.iter().any(|l| l == "pose") && labels.iter().any(|l| l == "down"),
         "{labels:?}"
     );
 
@@ -502,9 +502,9 @@ fn svg_drawings_are_known() {
     );
     let d = s.diagnostics();
     assert!(d["diagnostics"].to_string().contains("nowhere"), "{d}");
-    let def = s.request("textDocument/definition", at(&broken, "layer2 }", 2));
+    let def = s.request("textDocument/definition", at(&broken, "down }", 2));
     assert_eq!(def[0]["range"]["start"], from, "{def}");
-    let text = hover(&mut s, &broken, "layer2 }", 2);
+    let text = hover(&mut s, &broken, "down }", 2);
     assert!(text.contains("4 strokes, 2 fills"), "{text}");
 
     assert_eq!(s.request("shutdown", Value::Null), Value::Null);

@@ -1,8 +1,10 @@
 //! Key drawings drawn in an SVG editor (Inkscape, Illustrator, Krita, Affinity): `drawing arm_up from
 //! "art/arm.svg#arm_up"` takes one element (a layer or group, by `id` or `inkscape:label`) or the whole
-//! document, `drawings from "art/arm.svg"` one drawing per top-level layer or group. usvg does the SVG
-//! (styles, `use`, shapes to paths, units, transforms); this module only turns its paths into the
-//! paper's strokes and fills, in document order, which is the order in-betweening pairs them.
+//! document, `drawings from "art/arm.svg"` one drawing per top-level layer or group, named by its
+//! Inkscape label when that is a name not taken by an earlier layer, else by its id (what lies outside
+//! the layers is said, in no drawing). usvg does the SVG (styles, `use`, shapes to paths, units,
+//! transforms); this module only turns its paths into the paper's strokes and fills, in document
+//! order, which is the order in-betweening pairs them.
 //!
 //! Curves are flattened after every transform (the viewBox, nested groups, the scene's `scale` and
 //! `translate`), so `tolerance` is in the scene's pixels. What a stroke-and-fill drawing cannot say
@@ -71,6 +73,8 @@ pub struct Artwork {
     /// Whether a `drawings from` file could not be read or parsed (reported): the drawings it would
     /// have made are unknown, and a use of one is no further error.
     pub lost: bool,
+    /// Each layer named by its label, not its id: (id, name), for the hint at a use of the id.
+    pub renamed: Vec<(String, String)>,
 }
 
 /// Replaces each `drawings from` by one drawing per layer and imports every drawing's artwork; the
@@ -81,6 +85,7 @@ pub fn import_all(project: &mut Project, ast: SceneAst) -> Artwork {
     let mut drawings = Vec::new();
     let mut diags = Vec::new();
     let mut lost = false;
+    let mut renamed = Vec::new();
     let mut items = Vec::with_capacity(ast.items.len());
     let comments = ast.comments;
     for item in ast.items {
@@ -109,13 +114,21 @@ pub fn import_all(project: &mut Project, ast: SceneAst) -> Artwork {
                             .with_hint("put each key drawing in its own layer (a `<g>` with an id under `<svg>`)"),
                     );
                 }
-                for (id, _) in &doc.layers {
-                    let (name, changed) = identifier(id);
+                outside_layers(&doc, file, &art, &mut diags);
+                let mut taken = std::collections::HashSet::new();
+                for (id, label) in &doc.layers {
+                    // The animator's label when it is a name (and not an earlier layer's), else the id.
+                    let label = label.as_deref().filter(|l| !identifier(l).1 && !taken.contains(*l));
+                    let (name, changed) = label.map_or_else(|| identifier(id), |l| (l.to_string(), false));
+                    taken.insert(name.clone());
+                    if name != *id && label.is_some() {
+                        renamed.push((id.clone(), name.clone()));
+                    }
                     if changed {
                         diags.push(
                             Diagnostic::warning(art.path.span, format!("the layer `{id}` is the drawing `{name}`"))
                                 .with_label("from this file")
-                                .with_hint("a drawing's name is its layer's id, with every character that cannot be in a name replaced by `_` (and `_` before a leading digit); give the layer an id like `arm_up` to choose the name"),
+                                .with_hint("a drawing's name is its layer's Inkscape label when that is a name (letters, digits and `_`, not starting with a digit), else its id, with every character that cannot be in a name replaced by `_` (and `_` before a leading digit); label the layer `arm_up` to choose the name"),
                         );
                     }
                     let mut layer_art = art.clone();
@@ -178,12 +191,38 @@ pub fn import_all(project: &mut Project, ast: SceneAst) -> Artwork {
         drawings,
         diags,
         lost,
+        renamed,
     }
 }
 
 impl Imported {
     fn counts(&self) -> (usize, usize) {
         (self.drawing.strokes.len(), self.drawing.fills.len())
+    }
+}
+
+/// Warns of what lies under `<svg>` outside every layer `drawings from` takes: shapes, layers without
+/// an id. Each is in no drawing.
+fn outside_layers(doc: &Document, file: &str, art: &ArtworkAst, diags: &mut Vec<Diagnostic>) {
+    for (named, layer) in &doc.outside {
+        let (message, hint) = if *layer {
+            (
+                format!("`{file}`: the layer {} has no id: it is in no drawing", named.trim_start_matches("the `<g>` ")),
+                "`drawings from` makes a drawing of each top-level layer or group with an id: give it one (Inkscape: Object > Object Properties)".to_string(),
+            )
+        } else {
+            (
+                format!("`{file}`: {named} lies outside every layer: it is in no drawing"),
+                format!(
+                    "`drawings from` makes a drawing of each top-level layer or group: move it into a layer, or take it alone with `drawing NAME from \"{file}#ID\"`"
+                ),
+            )
+        };
+        diags.push(
+            Diagnostic::warning(art.path.span, message)
+                .with_label("from this file")
+                .with_hint(hint),
+        );
     }
 }
 
@@ -397,7 +436,7 @@ fn import(
     }
     for (named, what, ancestors) in &doc.dropped {
         if element.is_none_or(|id| ancestors.iter().any(|a| a == id)) {
-            im.lost.push((named.clone(), format!("{what}, dropped")));
+            im.lost.push((named.clone(), what.clone()));
         }
     }
     for (i, (named, what)) in im.lost.iter().enumerate() {

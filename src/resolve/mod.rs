@@ -86,6 +86,7 @@ pub fn resolve_file(
     let r = Resolver {
         diags,
         imports: art.imports,
+        renamed: art.renamed.into_iter().collect(),
         fragment,
         lost: Lost {
             names: !included_all,
@@ -146,6 +147,9 @@ struct Resolver {
     fragment: bool,
     /// What files that could not be read would have defined.
     lost: Lost,
+    /// The id of each layer that `drawings from` named by its label → that name (a hint at a use of
+    /// the id).
+    renamed: HashMap<String, String>,
     /// Work shared between cels: each key drawing bound to a reference skeleton, and each corresponded
     /// pair of drawings, computed once however many cels use it (forty cels of one character bound to
     /// one skeleton hold one copy of its densified drawings and relative coordinates).

@@ -120,10 +120,16 @@ impl Resolver {
             .copied()
             .filter(|k| edit_distance(k, &name.value) <= 2)
             .min_by_key(|k| edit_distance(k, &name.value));
+        let renamed = self.renamed.get(&name.value).filter(|_| what == "drawing").cloned();
         let d = self
             .error(name.span, format!("there is no {what} named `{}`", name.value))
             .label(format!("unknown {what}"));
-        if let Some(c) = close {
+        if let Some(label) = renamed {
+            d.hints.push(format!(
+                "`{}` is the id of the SVG layer labelled `{label}`, and a layer's drawing takes its label's name: write `{label}`",
+                name.value
+            ));
+        } else if let Some(c) = close {
             d.hints.push(format!("did you mean `{c}`?"));
         } else if known.is_empty() {
             d.hints.push(format!("the scene defines no {what}s"));

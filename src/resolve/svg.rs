@@ -16,9 +16,35 @@ pub(super) struct Document {
     pub(super) positions: HashMap<String, (u32, u32)>,
     /// The file as read.
     pub(super) path: PathBuf,
-    /// What usvg drops without a trace (`<text>`, `<image>`, `<foreignObject>`): the element as named
-    /// in messages, and the ids of the elements that contain it.
-    pub(super) dropped: Vec<(String, &'static str, Vec<String>)>,
+    /// What usvg drops without a trace (`<text>`, `<image>`, `<foreignObject>`) or what is ignored
+    /// (`vector-effect: non-scaling-stroke`): the element as named in messages, what happens to it,
+    /// and the ids of the elements that contain it.
+    pub(super) dropped: Vec<(String, String, Vec<String>)>,
+    /// What lies directly under `<svg>` but in no layer `drawings from` takes: a shape outside the
+    /// layers, a layer without an id (as named in messages, and whether it is a layer).
+    pub(super) outside: Vec<(String, bool)>,
+}
+
+/// The elements that draw something (or hold what does), as `<svg>`'s children: outside the layers,
+/// `drawings from` would leave them out.
+const DRAWN: [&str; 11] = [
+    "path", "rect", "circle", "ellipse", "line", "polyline", "polygon", "use", "text", "image", "g",
+];
+
+/// Whether an element's stroke keeps its width on screen (`vector-effect="non-scaling-stroke"`, as an
+/// attribute or in its `style`), which a drawing's strokes cannot say.
+fn non_scaling(node: roxmltree::Node) -> bool {
+    let in_style = node.attribute("style").is_some_and(|style| {
+        style.split(';').any(|declaration| {
+            declaration
+                .split_once(':')
+                .is_some_and(|(p, v)| p.trim() == "vector-effect" && v.trim() == "non-scaling-stroke")
+        })
+    });
+    in_style
+        || node
+            .attribute("vector-effect")
+            .is_some_and(|v| v.trim() == "non-scaling-stroke")
 }
 
 const INKSCAPE: &str = "http://www.inkscape.org/namespaces/inkscape";
@@ -73,6 +99,7 @@ pub(super) fn parse(bytes: &[u8], path: &std::path::Path) -> Result<Document, In
     let mut labels = HashMap::new();
     let mut positions = HashMap::new();
     let mut dropped = Vec::new();
+    let mut outside = Vec::new();
     for node in root.descendants().filter(roxmltree::Node::is_element) {
         let id = node.attribute("id");
         if let Some(id) = id {
@@ -83,28 +110,35 @@ pub(super) fn parse(bytes: &[u8], path: &std::path::Path) -> Result<Document, In
             labels.entry(label.to_string()).or_insert_with(|| id.to_string());
         }
         let tag = node.tag_name().name();
-        if node.parent() == Some(root)
-            && tag == "g"
-            && let Some(id) = id
-        {
-            layers.push((id.to_string(), node.attribute((INKSCAPE, "label")).map(str::to_string)));
-        }
-        let what = match tag {
-            "text" => "text (convert it to paths: Inkscape's Path > Object to Path)",
-            "image" => "a raster image",
-            "foreignObject" => "a foreign object",
-            _ => continue,
-        };
         let pos = xml.text_pos_at(node.range().start);
         let named = match id {
             Some(id) => format!("`{id}` (line {})", pos.row),
             None => format!("the `<{tag}>` at line {}, column {}", pos.row, pos.col),
         };
+        if node.parent() == Some(root) {
+            match (tag, id) {
+                ("g", Some(id)) => {
+                    layers.push((id.to_string(), node.attribute((INKSCAPE, "label")).map(str::to_string)));
+                }
+                ("g", None) => outside.push((named.clone(), true)),
+                (tag, _) if DRAWN.contains(&tag) => outside.push((named.clone(), false)),
+                _ => {}
+            }
+        }
+        let what = match tag {
+            "text" => "text (convert it to paths: Inkscape's Path > Object to Path), dropped",
+            "image" => "a raster image, dropped",
+            "foreignObject" => "a foreign object, dropped",
+            _ if non_scaling(node) => {
+                "`vector-effect: non-scaling-stroke`, ignored (its width scales with the drawing)"
+            }
+            _ => continue,
+        };
         let ancestors = node
             .ancestors()
             .filter_map(|a| a.attribute("id").map(str::to_string))
             .collect();
-        dropped.push((named, what, ancestors));
+        dropped.push((named, what.to_string(), ancestors));
     }
     // No file is read on the SVG's behalf (see the module docs); embedded images are dropped too.
     let options = usvg::Options {
@@ -122,6 +156,7 @@ pub(super) fn parse(bytes: &[u8], path: &std::path::Path) -> Result<Document, In
         positions,
         path: path.to_path_buf(),
         dropped,
+        outside,
     })
 }
 
