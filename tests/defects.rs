@@ -304,3 +304,30 @@ fn the_scene_digest_hashes_the_bytes_that_were_checked() {
     let again = inbetween::check_file(&inbetween::FileLoader, &d.join("scene.dope")).unwrap();
     assert_ne!(digest(&again), before, "checked again, the edit counts");
 }
+
+/// `--allow-path` is offered by the commands that read a scene, and by no other: `new`, `fmt`,
+/// `completions` and `man` refuse it as an unknown option, and their help does not list it.
+#[test]
+fn allow_path_is_an_option_of_the_commands_that_read_a_scene() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for command in [&["render"][..], &["check"], &["lsp"], &["motion", "export"]] {
+        let mut args = command.to_vec();
+        args.push("--help");
+        let help = text(&run(root, &args).stdout);
+        assert!(help.contains("--allow-path <DIR>"), "{command:?}");
+    }
+    for command in [&["new"][..], &["fmt"], &["completions"], &["man"]] {
+        let mut args = command.to_vec();
+        args.push("--help");
+        assert!(!text(&run(root, &args).stdout).contains("--allow-path"), "{command:?}");
+    }
+    let o = run(root, &["new", "x", "--allow-path", "."]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr).contains("unexpected argument '--allow-path'"),
+        "{}",
+        text(&o.stderr)
+    );
+    let o = run(root, &["check", "-q", "scenes/two_cels.dope", "--allow-path", "scenes"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+}

@@ -2,7 +2,6 @@
 //! man page (clap_mangen), both generated from the same clap definitions as `--help`, so they never
 //! fall behind the commands.
 
-use clap::CommandFactory;
 use std::io::Write;
 use std::process::ExitCode;
 
@@ -32,7 +31,7 @@ pub struct ManArgs {
 }
 
 pub fn completions(args: CompletionsArgs) -> ExitCode {
-    let mut command = super::Cli::command();
+    let mut command = super::command();
     // Made whole first: clap_complete panics where its writer fails (a reader that closed stdout).
     let mut script = Vec::new();
     clap_complete::generate(args.shell, &mut command, "inbetween", &mut script);
@@ -40,7 +39,7 @@ pub fn completions(args: CompletionsArgs) -> ExitCode {
 }
 
 pub fn man(args: ManArgs) -> ExitCode {
-    let mut command = super::Cli::command();
+    let mut command = super::command();
     let mut path: Vec<&str> = Vec::new();
     for name in &args.command {
         let Some(sub) = command.find_subcommand(name).cloned() else {

@@ -26,7 +26,7 @@ mod sheet;
 mod verify;
 mod watch;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -46,10 +46,66 @@ use std::process::ExitCode;
 pub struct Cli {
     #[command(subcommand)]
     command: Command,
-    /// Let the scene's `include` and `from` paths reach files in DIR too (repeatable); by default a
-    /// scene reads only files in its own folder and below
-    #[arg(long, global = true, value_name = "DIR")]
-    allow_path: Vec<std::path::PathBuf>,
+}
+
+/// The commands that read a scene (a path: `motion export` is a subcommand), which alone take
+/// `--allow-path`.
+const READ_SCENES: [&[&str]; 10] = [
+    &["render"],
+    &["verify"],
+    &["eval"],
+    &["onion"],
+    &["preview"],
+    &["sheet"],
+    &["watch"],
+    &["check"],
+    &["lsp"],
+    &["motion", "export"],
+];
+
+/// The command line: the derived commands, with `--allow-path` on those that read a scene (what
+/// `--help`, the man pages and the completions show).
+pub fn command() -> clap::Command {
+    fn allow_path(command: clap::Command, path: &[&str]) -> clap::Command {
+        match path {
+            [] => command.arg(
+                clap::Arg::new("allow_path")
+                    .long("allow-path")
+                    .value_name("DIR")
+                    .action(clap::ArgAction::Append)
+                    .value_parser(clap::value_parser!(std::path::PathBuf))
+                    .help(
+                        "Let the scene's `include` and `from` paths reach files in DIR too (repeatable; \
+                        a project says it once in `inbetween.project`); by default a scene reads only files \
+                        in its own folder and below",
+                    ),
+            ),
+            [first, rest @ ..] => command.mut_subcommand(*first, |sub| allow_path(sub, rest)),
+        }
+    }
+    READ_SCENES
+        .iter()
+        .fold(Cli::command(), |command, path| allow_path(command, path))
+}
+
+/// Parses the arguments and runs the command.
+pub fn main() -> ExitCode {
+    let matches = command().get_matches();
+    let mut allowed = Vec::new();
+    let mut level = &matches;
+    while let Some((_, sub)) = level.subcommand() {
+        if let Ok(Some(dirs)) = sub.try_get_many::<std::path::PathBuf>("allow_path") {
+            allowed.extend(dirs.cloned());
+        }
+        level = sub;
+    }
+    match Cli::from_arg_matches(&matches) {
+        Ok(cli) => {
+            scene::allow_paths(allowed);
+            cli.run()
+        }
+        Err(e) => e.exit(),
+    }
 }
 
 #[derive(Subcommand)]
@@ -73,7 +129,6 @@ enum Command {
 impl Cli {
     /// Runs the command.
     pub fn run(self) -> ExitCode {
-        scene::allow_paths(self.allow_path);
         match self.command {
             Command::Render(a) => render::run(a),
             Command::Verify(a) => verify::run(a),
