@@ -111,6 +111,27 @@ cel arm level 2 { key 0 arm_up ease-in-out key 24 arm_down }
 impl Server {
     /// Replaces the document's text (as version `version`) and asks what completes right after
     /// `needle` in it: the labels offered.
+    /// A server started and initialized, with the scene `name` open in a new folder that holds `files`
+    /// (paths in it): the folder (kept while it is used), the scene's URI and the server.
+    fn open_in_folder(files: &[(&str, &str)], name: &str, scene: &str) -> (tempfile::TempDir, String, Server) {
+        let dir = tempfile::tempdir().unwrap();
+        for (file, text) in files.iter().chain([&(name, scene)]) {
+            let path = dir.path().join(file);
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            std::fs::write(path, text).unwrap();
+        }
+        let path = dir.path().join(name);
+        let uri = format!("file://{}", path.display());
+        let mut s = Server::start();
+        s.request("initialize", json!({"capabilities": {}}));
+        s.notify("initialized", json!({}));
+        s.notify(
+            "textDocument/didOpen",
+            json!({"textDocument": {"uri": uri, "languageId": "dope", "version": 1, "text": scene}}),
+        );
+        (dir, uri, s)
+    }
+
     fn complete_after_edit(&mut self, uri: &str, version: u32, text: &str, needle: &str) -> Vec<String> {
         self.notify(
             "textDocument/didChange",
@@ -353,27 +374,86 @@ const POSES_SVG: &str = r##"<svg xmlns="http://www.w3.org/2000/svg" xmlns:inksca
 const POSES: &str = "film \"t\" { size 200 x 100 frames 20 }
 drawings from \"poses.svg\"
 drawing pose from \"poses.svg#layer1\"
-cel c { key 0 pose key 10 layer2 }
+cel c { key 0 pose key 10 down }
 ";
+
+const MORE_SVG: &str = r##"<svg xmlns="http://www.w3.org/2000/svg" width="200" height="100">
+  <g id="spare"><path d="M 0 0 L 10 10" stroke="#000" fill="none"/></g>
+  <g id="layer3"><path d="M 0 5 L 10 15" stroke="#000" fill="none"/></g>
+</svg>
+"##;
+
+const TWO_FILES: &str = "film \"t\" { size 200 x 100 frames 20 }
+drawings from \"poses.svg\"
+drawings from \"more.svg\"
+cel c { key 0 up key 10 down }
+cel d { key 0 layer3 }
+";
+
+/// The rest of issue 28's bug 3: each `drawings from` defines its own layers at its own line, a layer
+/// no cel uses is known too (completion, hover), and go-to-definition also reaches the layer's start
+/// tag in the SVG file.
+#[test]
+fn svg_layers_are_defined_at_their_own_file_and_in_it() {
+    let (dir, uri, mut s) = Server::open_in_folder(
+        &[("poses.svg", POSES_SVG), ("more.svg", MORE_SVG)],
+        "scene.dope",
+        TWO_FILES,
+    );
+    let at = |text: &str, needle: &str, plus: usize| json!({"textDocument": {"uri": uri}, "position": position(text, needle, plus)});
+    let d = s.diagnostics();
+    assert!(!d["diagnostics"].to_string().contains("\"severity\":1"), "{d}");
+
+    let def = s.request("textDocument/definition", at(TWO_FILES, "layer3 }", 2));
+    assert_eq!(
+        def[0]["range"]["start"],
+        position(TWO_FILES, "\"more.svg\"", 0),
+        "{def}"
+    );
+    let svg = format!("file://{}", dir.path().join("more.svg").display());
+    assert_eq!(def[1]["uri"], svg.as_str(), "{def}");
+    assert_eq!(def[1]["range"]["start"], json!({"line": 2, "character": 2}), "{def}");
+    let def = s.request("textDocument/definition", at(TWO_FILES, "down }", 2));
+    assert_eq!(
+        def[0]["range"]["start"],
+        position(TWO_FILES, "\"poses.svg\"", 0),
+        "{def}"
+    );
+    assert_eq!(def[1]["range"]["start"], json!({"line": 8, "character": 2}), "{def}");
+
+    let edited = TWO_FILES.replace("key 0 layer3 }", "key 0 layer3 key 5  }");
+    let labels = s.complete_after_edit(&uri, 2, &edited, "key 5 ");
+    assert!(labels.iter().any(|l| l == "spare"), "the unused layer: {labels:?}");
+    let h = s.request("textDocument/hover", at(&edited, "\"more.svg\"", 2));
+    let text = h["contents"]["value"].as_str().unwrap_or_default();
+    assert!(
+        text.contains("`spare`") && text.contains("1 stroke, 0 fills; from `more.svg#spare` (line 2)"),
+        "{text}"
+    );
+
+    // An error elsewhere: resolve still says what the files define.
+    let broken = TWO_FILES.replace("key 0 layer3", "key 0 layer3 key 5 nowhere");
+    s.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": uri, "version": 3}, "contentChanges": [{"text": broken}]}),
+    );
+    let d = s.diagnostics();
+    assert!(d["diagnostics"].to_string().contains("nowhere"), "{d}");
+    let def = s.request("textDocument/definition", at(&broken, "layer3 key", 2));
+    assert_eq!(def[0]["range"]["start"], position(&broken, "\"more.svg\"", 0), "{def}");
+
+    assert_eq!(s.request("shutdown", Value::Null), Value::Null);
+    s.notify("exit", Value::Null);
+    assert!(s.child.wait().unwrap().success());
+}
 
 /// Drawings from SVG (issue 28, bug 3): `drawing pose from "…#layer1"` hovers with the layer's counts,
 /// and a name made by `drawings from` is defined at that line, referenced, completed and hovered —
 /// also after an edit that breaks the scene, with what the last check knew.
 #[test]
 fn svg_drawings_are_known() {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("poses.svg"), POSES_SVG).unwrap();
-    let path = dir.path().join("scene.dope");
-    std::fs::write(&path, POSES).unwrap();
-    let uri = format!("file://{}", path.display());
+    let (_dir, uri, mut s) = Server::open_in_folder(&[("poses.svg", POSES_SVG)], "scene.dope", POSES);
     let at = |text: &str, needle: &str, plus: usize| json!({"textDocument": {"uri": uri}, "position": position(text, needle, plus)});
-    let mut s = Server::start();
-    s.request("initialize", json!({"capabilities": {}}));
-    s.notify("initialized", json!({}));
-    s.notify(
-        "textDocument/didOpen",
-        json!({"textDocument": {"uri": uri, "languageId": "dope", "version": 1, "text": POSES}}),
-    );
     let d = s.diagnostics();
     let errors: Vec<&Value> = d["diagnostics"]
         .as_array()
@@ -392,7 +472,7 @@ fn svg_drawings_are_known() {
         text.contains("4 strokes, 2 fills") && text.contains("poses.svg#layer1"),
         "{text}"
     );
-    let text = hover(&mut s, POSES, "layer2 }", 2);
+    let text = hover(&mut s, POSES, "down }", 2);
     assert!(
         text.contains("4 strokes, 2 fills") && text.contains("poses.svg"),
         "{text}"
@@ -400,17 +480,17 @@ fn svg_drawings_are_known() {
     assert!(!text.contains("not defined"), "{text}");
 
     let from = position(POSES, "\"poses.svg\"", 0);
-    let def = s.request("textDocument/definition", at(POSES, "layer2 }", 2));
-    assert_eq!(def["range"]["start"], from, "{def}");
-    let mut params = at(POSES, "layer2 }", 2);
+    let def = s.request("textDocument/definition", at(POSES, "down }", 2));
+    assert_eq!(def[0]["range"]["start"], from, "{def}");
+    let mut params = at(POSES, "down }", 2);
     params["context"] = json!({"includeDeclaration": true});
     let refs = s.request("textDocument/references", params);
     assert_eq!(refs.as_array().unwrap().len(), 2, "the key and the `from` line: {refs}");
 
-    let edited = POSES.replace("key 10 layer2 }", "key 10 layer2 key 15  }");
+    let edited = POSES.replace("key 10 down }", "key 10 down key 15  }");
     let labels = s.complete_after_edit(&uri, 2, &edited, "key 15 ");
     assert!(
-        labels.iter().any(|l| l == "pose") && labels.iter().any(|l| l == "layer2"),
+        labels.iter().any(|l| l == "pose") && labels.iter().any(|l| l == "down"),
         "{labels:?}"
     );
 
@@ -422,12 +502,36 @@ fn svg_drawings_are_known() {
     );
     let d = s.diagnostics();
     assert!(d["diagnostics"].to_string().contains("nowhere"), "{d}");
-    let def = s.request("textDocument/definition", at(&broken, "layer2 }", 2));
-    assert_eq!(def["range"]["start"], from, "{def}");
-    let text = hover(&mut s, &broken, "layer2 }", 2);
+    let def = s.request("textDocument/definition", at(&broken, "down }", 2));
+    assert_eq!(def[0]["range"]["start"], from, "{def}");
+    let text = hover(&mut s, &broken, "down }", 2);
     assert!(text.contains("4 strokes, 2 fills"), "{text}");
 
     assert_eq!(s.request("shutdown", Value::Null), Value::Null);
     s.notify("exit", Value::Null);
     assert!(s.child.wait().unwrap().success());
+}
+
+/// The language server takes no command line: the project's settings file (`inbetween.project`) lets a
+/// scene read a folder besides its own, as `--allow-path` does for the commands.
+#[test]
+fn the_language_server_reads_the_project_settings_file() {
+    let scene = "film \"t\" { size 64 x 48 frames 2 }\ninclude \"../library/set.dope\"\n";
+    let set = "drawing a { stroke (0,0) (9,9) }\ncel c { key 0 a }\n";
+    let (_dir, _, mut s) = Server::open_in_folder(
+        &[
+            ("library/set.dope", set),
+            ("p/inbetween.project", "allow-path ../library\n"),
+        ],
+        "p/scene.dope",
+        scene,
+    );
+    let d = s.diagnostics();
+    assert_eq!(d["diagnostics"], json!([]), "{d}");
+    let (_dir, _, mut s) = Server::open_in_folder(&[("library/set.dope", set)], "p/scene.dope", scene);
+    let d = s.diagnostics();
+    assert!(
+        d["diagnostics"].to_string().contains("leaves the scene"),
+        "refused without it: {d}"
+    );
 }

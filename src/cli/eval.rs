@@ -24,7 +24,8 @@ pub struct Args {
     /// The frame to evaluate
     #[arg(long, value_name = "N")]
     frame: u32,
-    /// Print the geometry as JSON on standard output (the default)
+    /// Print the geometry as JSON on standard output: what eval does without --svg; with --svg, print
+    /// it as well as writing the SVG
     #[arg(long)]
     json: bool,
     /// Print only the frame's key: the digest of what determines its file's bytes, as `render -o

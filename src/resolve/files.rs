@@ -121,7 +121,7 @@ fn inside(path: &Path, root: &Path) -> bool {
 
 /// The folder as the loader resolves it (the empty folder is the current one), or as written when it
 /// cannot be resolved.
-fn resolve_dir(loader: &dyn Loader, dir: &Path) -> PathBuf {
+pub(super) fn resolve_dir(loader: &dyn Loader, dir: &Path) -> PathBuf {
     let for_loader = if dir.as_os_str().is_empty() {
         Path::new(".")
     } else {
@@ -205,9 +205,11 @@ impl<'l> Project<'l> {
     /// that `watch` sees it appear).
     pub fn read(&mut self, span: Span, at: &Located) -> Result<Vec<u8>, Diagnostic> {
         self.note(&at.shown);
-        self.loader
+        let bytes = self
+            .loader
             .load(&at.shown)
-            .map_err(|e| cannot_read(span, &at.shown, &e))
+            .map_err(|e| cannot_read(span, &at.shown, &e))?;
+        Ok(bytes)
     }
 
     fn outside(&self, span: Span, written: &str, absolute: bool, by_link: bool) -> Diagnostic {
