@@ -222,13 +222,24 @@ fn each_outside_crate_stays_in_its_stage() {
     );
     assert_eq!(
         stages_using("serde"),
-        set(&["cli", "export"]),
-        "JSON is an export format (eval, manifests), the CLI's logs and the language server's wire format (cli/lsp.rs)"
+        set(&["cli", "export", "resolve"]),
+        "JSON is an export format (eval, manifests), the CLI's logs, the language server's wire format (cli/lsp.rs) and Rhubarb's lip-sync files"
     );
     assert_eq!(
         users("serde"),
-        ["cli/lsp.rs", "cli/render.rs", "export/json.rs", "export/manifest.rs"],
-        "serde in the CLI is the LSP transport and render's JSON log lines"
+        [
+            "cli/lsp.rs",
+            "cli/render.rs",
+            "export/json.rs",
+            "export/manifest.rs",
+            "resolve/lipsync.rs"
+        ],
+        "serde in the CLI is the LSP transport and render's JSON log lines; in resolve, Rhubarb's JSON"
+    );
+    assert_eq!(
+        users("symphonia::"),
+        ["resolve/sound.rs"],
+        "sound files are decoded where the scene's other files are read, in resolve"
     );
     assert_eq!(
         users("lsp_"),

@@ -75,8 +75,12 @@ pub fn write(
         ((f64::from(sheet.film.width) * scale).round() as u32).max(1),
         ((f64::from(sheet.film.height) * scale).round() as u32).max(1),
     );
+    let first = frames.frames().first().copied().unwrap_or(0);
     let mut preview =
-        Preview::create(format, output, w, h, sheet.film.rate, frames.len() as u32).map_err(|e| (EXIT_OUTPUT, e))?;
+        Preview::create(format, output, (w, h), sheet, (first, frames.len() as u32)).map_err(|e| (EXIT_OUTPUT, e))?;
+    for warning in preview.warnings() {
+        stderr!("warning: {warning}");
+    }
     let (threads, raster) = (workers.threads(), workers.raster);
     batch::preview(sheet, frames, scale, threads, raster, &mut preview, &|_| bar.inc(1))
         .map_err(|e| (EXIT_OUTPUT, e))?;

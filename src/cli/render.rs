@@ -78,6 +78,10 @@ pub struct Args {
     /// The format of a frame written to standard output (`-o -`)
     #[arg(long, value_name = "FORMAT", value_parser = stdout_formats())]
     format: Option<Format>,
+    /// Also write the film's sound, every `sound` mixed, to this `.wav` file (16-bit stereo at the
+    /// film's `audio` rate; frame F starts at sample round(F x rate / fps)), whatever `--frames` says
+    #[arg(long, value_name = "FILE.wav")]
+    sound: Option<std::path::PathBuf>,
 }
 
 /// `--png-compression`.
@@ -109,6 +113,15 @@ pub fn run(args: Args) -> ExitCode {
 fn render(args: &Args) -> Result<ExitCode, ExitCode> {
     let pattern = pattern(args)?;
     exr_options_fit(args, &pattern)?;
+    if let Some(path) = &args.sound
+        && !export::names_sound(path)
+    {
+        return Err(usage(&format!(
+            "--sound writes a `.{}` file; `{}` is not one",
+            export::SOUND_EXTENSION,
+            path.display()
+        )));
+    }
     let quiet = args.quiet.quiet;
     let (scene, frames) = open(&args.scene, quiet, "; no frames written")?;
     let shard = args
@@ -162,6 +175,12 @@ fn render(args: &Args) -> Result<ExitCode, ExitCode> {
         }
         Err(e) => return Err(output_failed(&e)),
     };
+    if let Some(path) = &args.sound {
+        export::write_sound(path, &scene.sheet).map_err(|e| output_failed(&e))?;
+        if !quiet && !json {
+            stderr!("wrote the film's sound to {}", path.display());
+        }
+    }
     report(args, &job, &stats, &shard_text);
     Ok(ExitCode::SUCCESS)
 }

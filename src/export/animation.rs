@@ -13,12 +13,17 @@
 //! - **APNG** (`.apng`, or an animated `.png`) loops forever; each frame lasts exactly one frame at the
 //!   rate (`1/24`, or `1001/24000` for 23.976), straight 8-bit RGBA, lossless.
 //! - **MP4 / MOV** pipe raw frames to an `ffmpeg` process (the program can be overridden with the
-//!   `INBETWEEN_FFMPEG` environment variable) that encodes `yuv420p`, padding odd sizes to even. Video
-//!   has no alpha, so frames are sent as their premultiplied colours (the frame over black).
+//!   `INBETWEEN_FFMPEG` environment variable) that encodes `yuv420p`. Video has no alpha, so frames are
+//!   flattened over white (only a transparent background changes: `background none` shows white), and
+//!   an odd side is padded to even with the film's background (white for `none`); both say so in
+//!   [`Preview::warnings`]. The film's sound goes with them (see `ffmpeg`): the samples of the frames
+//!   shown, from `round(first × audio rate / fps)`, so sound and picture start together. GIF and APNG
+//!   carry no sound.
 
-use super::ffmpeg::{self, Ffmpeg};
+use super::ffmpeg::{self, Ffmpeg, Video};
 use super::png::straight_rgba;
 use super::{PreviewFormat, Staged};
+use crate::model::{Rgba, Sheet};
 use std::io::{self, Write};
 use std::path::Path;
 use std::sync::{Arc, Mutex};
@@ -38,6 +43,12 @@ pub struct Preview {
     encoder: Option<Encoder>,
     /// For a preview written to a file ([`Preview::create`]): its temporary file.
     file: Option<Staged>,
+    /// The sound given to ffmpeg: a temporary WAV file, removed when the preview is dropped.
+    sound: Option<Staged>,
+    /// What the preview changed of the film, said once (padding, flattening, sound left out).
+    warnings: Vec<String>,
+    /// A frame flattened over white, for ffmpeg (reused).
+    flat: Vec<u8>,
 }
 
 /// The film a preview shows: its frames' size, their rate, and how many were promised at the start.
@@ -120,33 +131,100 @@ impl Encoder {
 }
 
 impl Preview {
-    /// Starts a preview of `frames` frames of `width` x `height` at `rate` frames per second, written to
-    /// `path` through a temporary file (ffmpeg's output too), renamed into place when
-    /// [`Preview::finish`] succeeds and removed otherwise, so a failed preview leaves nothing. MP4 and
-    /// MOV are encoded by the program [`ffmpeg::FFMPEG_ENV`] names (`ffmpeg` by default).
+    /// Starts a preview of `count` frames of `sheet` from frame `first`, each `width` x `height`, at the
+    /// film's rate, written to `path` through a temporary file (ffmpeg's output too), renamed into place
+    /// when [`Preview::finish`] succeeds and removed otherwise, so a failed preview leaves nothing. MP4
+    /// and MOV are encoded by the program [`ffmpeg::FFMPEG_ENV`] names (`ffmpeg` by default), with the
+    /// film's sound from the first frame's sample to the sample after the last's.
     pub fn create(
         format: PreviewFormat,
         path: &Path,
-        width: u32,
-        height: u32,
-        rate: f64,
-        frames: u32,
+        (width, height): (u32, u32),
+        sheet: &Sheet,
+        (first, count): (u32, u32),
     ) -> Result<Preview, String> {
         super::create_folder(path).map_err(|e| e.to_string())?;
+        let reel = Reel {
+            width,
+            height,
+            rate: sheet.film.rate,
+            frames: count,
+        };
+        let mut warnings = Vec::new();
+        let mut sound = None;
+        let video = match format {
+            PreviewFormat::Ffmpeg { container, audio } => {
+                let background = sheet.film.background;
+                let pad = over_white(background.unwrap_or(Rgba { a: 0.0, ..Rgba::WHITE }));
+                if background.is_none_or(|b| b.a < 1.0) {
+                    warnings.push(format!(
+                        "a `.{container}` has no transparency: the film's transparent background is shown white"
+                    ));
+                }
+                if width % 2 == 1 || height % 2 == 1 {
+                    warnings.push(format!(
+                        "a `.{container}` has even sides: the {width}x{height} frames are padded to {}x{} with the film's background",
+                        width.div_ceil(2) * 2,
+                        height.div_ceil(2) * 2
+                    ));
+                }
+                if sheet.sound.is_some() {
+                    sound = Some(sound_file(path, sheet, (first, count))?);
+                }
+                Some((container, audio, pad))
+            }
+            _ => {
+                if sheet.sound.is_some() {
+                    warnings.push("a GIF or APNG has no sound: the film's sound is left out".to_string());
+                }
+                None
+            }
+        };
         let (staged, file) = Staged::create(path, false).map_err(|e| e.to_string())?;
         let out: Box<dyn Write + Send> = match format {
             PreviewFormat::Ffmpeg { .. } => Box::new(io::sink()),
             _ => Box::new(io::BufWriter::new(file)),
         };
-        let reel = Reel {
-            width,
-            height,
-            rate,
-            frames,
+        let mut preview = match video {
+            Some((container, audio_codec, pad)) => {
+                let video = Video {
+                    container,
+                    audio_codec,
+                    width,
+                    height,
+                    rate: reel.rate,
+                    pad,
+                    audio: sound.as_ref().map(Staged::part),
+                };
+                reel.check()?;
+                Preview::with(
+                    reel,
+                    Encoder::Ffmpeg(Ffmpeg::spawn(&ffmpeg::program(), staged.part(), &video)?),
+                )
+            }
+            None => Preview::start(format, out, staged.part(), reel, &ffmpeg::program())?,
         };
-        let mut preview = Preview::start(format, out, staged.part(), reel, &ffmpeg::program())?;
         preview.file = Some(staged);
+        preview.sound = sound;
+        preview.warnings = warnings;
         Ok(preview)
+    }
+
+    fn with(reel: Reel, encoder: Encoder) -> Preview {
+        Preview {
+            reel,
+            pushed: 0,
+            encoder: Some(encoder),
+            file: None,
+            sound: None,
+            warnings: Vec::new(),
+            flat: Vec::new(),
+        }
+    }
+
+    /// What the preview changed of the film, to be said to the user.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
     }
 
     /// Starts a preview of `reel`, its GIF or APNG bytes streamed to `out` (a `BufWriter` is advisable),
@@ -162,17 +240,20 @@ impl Preview {
         let encoder = match format {
             PreviewFormat::Gif => Encoder::gif(out, reel)?,
             PreviewFormat::Apng => Encoder::apng(out, reel)?,
-            PreviewFormat::Ffmpeg { container } => {
-                let (width, height, rate) = (reel.width, reel.height, reel.rate);
-                Encoder::Ffmpeg(Ffmpeg::spawn(program, container, path, width, height, rate)?)
+            PreviewFormat::Ffmpeg { container, audio } => {
+                let video = Video {
+                    container,
+                    audio_codec: audio,
+                    width: reel.width,
+                    height: reel.height,
+                    rate: reel.rate,
+                    pad: [255; 3],
+                    audio: None,
+                };
+                Encoder::Ffmpeg(Ffmpeg::spawn(program, path, &video)?)
             }
         };
-        Ok(Preview {
-            reel,
-            pushed: 0,
-            encoder: Some(encoder),
-            file: None,
-        })
+        Ok(Preview::with(reel, encoder))
     }
 
     /// Encodes the next frame: `width` x `height`, premultiplied (as tiny-skia renders).
@@ -207,7 +288,20 @@ impl Preview {
                 straight_rgba(frame, rgba);
                 writer.write_image_data(rgba).map_err(|e| e.to_string())?;
             }
-            Encoder::Ffmpeg(ffmpeg) => ffmpeg.write(frame.data())?,
+            Encoder::Ffmpeg(ffmpeg) => {
+                // Premultiplied colour over white: c + (255 − alpha), exact.
+                self.flat.clear();
+                self.flat.extend(frame.data().chunks_exact(4).flat_map(|p| {
+                    let under = 255 - p[3];
+                    [
+                        p[0].saturating_add(under),
+                        p[1].saturating_add(under),
+                        p[2].saturating_add(under),
+                        255,
+                    ]
+                }));
+                ffmpeg.write(&self.flat)?
+            }
         }
         self.pushed += 1;
         Ok(())
@@ -258,6 +352,26 @@ impl Preview {
             }
         }
     }
+}
+
+/// A colour over white, as 8-bit RGB.
+fn over_white(c: Rgba) -> [u8; 3] {
+    let a = c.a.clamp(0.0, 1.0);
+    [c.r, c.g, c.b].map(|v| ((v.clamp(0.0, 1.0) * a + (1.0 - a)) * 255.0).round() as u8)
+}
+
+/// The film's sound for frames `first..first + count`, written to a temporary WAV file beside `path`
+/// (through the one write helper; removed when dropped).
+fn sound_file(path: &Path, sheet: &Sheet, (first, count): (u32, u32)) -> Result<Staged, String> {
+    let mut name = path.as_os_str().to_owned();
+    name.push(".");
+    name.push(super::SOUND_EXTENSION);
+    let (staged, file) = Staged::create(Path::new(&name), false).map_err(|e| e.to_string())?;
+    let mut out = io::BufWriter::new(file);
+    let range = super::frame_samples(&sheet.film, first, first + count);
+    super::write_wav_to(&mut out, sheet, range).map_err(|e| e.to_string())?;
+    out.flush().map_err(|e| e.to_string())?;
+    Ok(staged)
 }
 
 /// The duration of GIF frame `index` in centiseconds: exact accumulation of `100/rate`, so frame `i`
@@ -526,7 +640,10 @@ mod tests {
 
     #[test]
     fn missing_ffmpeg_says_so() {
-        let format = PreviewFormat::Ffmpeg { container: "mp4" };
+        let format = PreviewFormat::Ffmpeg {
+            container: "mp4",
+            audio: "aac",
+        };
         let program = "inbetween-no-such-ffmpeg-program";
         let err = Preview::start(
             format,
@@ -550,7 +667,10 @@ mod tests {
     fn ffmpeg_failure_is_reported() {
         // `false` stands in for an ffmpeg that fails: whether the frame is refused or finish sees the
         // status, the error names the program and its exit status.
-        let format = PreviewFormat::Ffmpeg { container: "mp4" };
+        let format = PreviewFormat::Ffmpeg {
+            container: "mp4",
+            audio: "aac",
+        };
         let frames = film(1);
         let result = Preview::start(
             format,

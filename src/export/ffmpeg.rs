@@ -1,6 +1,9 @@
 //! MP4 and MOV previews: raw frames piped to an `ffmpeg` process (the program can be overridden with the
-//! `INBETWEEN_FFMPEG` environment variable) that encodes `yuv420p`, padding odd sizes to even. Video has
-//! no alpha, so frames are sent as their premultiplied colours (the frame over black).
+//! `INBETWEEN_FFMPEG` environment variable) that encodes `yuv420p`. Video has no alpha, so frames are
+//! flattened over white (a film with `background none`; an opaque background is unchanged), and an odd
+//! side is padded to even with the film's background (white for `none`). The film's sound, when it has
+//! one, comes as a second input, a WAV file starting at the first frame's sample, so both streams start
+//! at 0: AAC in MP4, 16-bit PCM in MOV.
 
 use std::io::{self, Write};
 use std::path::Path;
@@ -15,6 +18,20 @@ pub(super) fn program() -> String {
     std::env::var(FFMPEG_ENV).unwrap_or_else(|_| "ffmpeg".to_string())
 }
 
+/// What ffmpeg is asked to make.
+pub(super) struct Video<'a> {
+    /// `mp4` or `mov`, and the ffmpeg encoder of its sound.
+    pub container: &'a str,
+    pub audio_codec: &'a str,
+    pub width: u32,
+    pub height: u32,
+    pub rate: f64,
+    /// The colour an odd side is padded with (RGB).
+    pub pad: [u8; 3],
+    /// The sound, as a WAV file, if the film has one.
+    pub audio: Option<&'a Path>,
+}
+
 pub(super) struct Ffmpeg {
     program: String,
     child: Child,
@@ -25,24 +42,41 @@ pub(super) struct Ffmpeg {
 }
 
 impl Ffmpeg {
-    pub(super) fn spawn(
-        program: &str,
-        container: &str,
-        path: &Path,
-        width: u32,
-        height: u32,
-        rate: f64,
-    ) -> Result<Ffmpeg, String> {
-        let (num, den) = super::rational_rate(rate);
+    pub(super) fn spawn(program: &str, path: &Path, video: &Video) -> Result<Ffmpeg, String> {
+        let (num, den) = super::rational_rate(video.rate);
+        let [r, g, b] = video.pad;
+        let container = video.container;
         let mut command = Command::new(program);
         command
             .args(["-y", "-loglevel", "error", "-f", "rawvideo"])
-            // Premultiplied RGB is the frame over black; the fourth byte (alpha) is ignored.
+            // Frames come flattened over white; the fourth byte (alpha) is ignored.
             .args(["-pix_fmt", "rgb0"])
-            .args(["-s", &format!("{width}x{height}")])
+            .args(["-s", &format!("{}x{}", video.width, video.height)])
             .args(["-r", &format!("{num}/{den}")])
-            .args(["-i", "-", "-an"])
-            .args(["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"])
+            .args(["-i", "-"]);
+        match video.audio {
+            Some(wav) => {
+                command.args(["-f", "wav", "-i"]).arg(wav);
+                command.args([
+                    "-map",
+                    "0:v:0",
+                    "-map",
+                    "1:a:0",
+                    "-c:a",
+                    video.audio_codec,
+                    "-b:a",
+                    "192k",
+                ]);
+            }
+            None => {
+                command.arg("-an");
+            }
+        }
+        command
+            .args([
+                "-vf",
+                &format!("pad=ceil(iw/2)*2:ceil(ih/2)*2:color=0x{r:02x}{g:02x}{b:02x}"),
+            ])
             .args(["-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", container])
             .arg(path)
             .stdin(Stdio::piped())

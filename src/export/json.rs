@@ -19,7 +19,22 @@ struct Document<'a> {
     film: FilmJson<'a>,
     frame: u32,
     background: Option<String>,
+    /// The scene's `sound`s (left out when it has none).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    sounds: Vec<SoundJson<'a>>,
     cels: Vec<CelJson<'a>>,
+}
+
+#[derive(Serialize)]
+struct SoundJson<'a> {
+    name: &'a str,
+    file: &'a str,
+    at: u32,
+    gain: f64,
+    /// Seconds of the file kept: from, to (`null`: its end).
+    trim: (f64, Option<f64>),
+    /// Where it lies in the film's mix, in samples at the film's audio rate: from, to.
+    samples: (u64, u64),
 }
 
 /// Points as `[[x, y], …]`, serialised straight from the frame (a frame of millions of points is not
@@ -50,6 +65,9 @@ struct FilmJson<'a> {
 struct CelJson<'a> {
     name: &'a str,
     level: u32,
+    /// A lip-synced cel's phoneme at this frame (left out for other cels).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    phoneme: Option<&'a str>,
     fills: Vec<FillJson<'a>>,
     strokes: Vec<StrokeJson<'a>>,
     skeleton: Option<SkeletonJson<'a>>,
@@ -103,6 +121,19 @@ pub fn write_frame_json(sheet: &Sheet, frame: &Frame, mut out: impl io::Write) -
         },
         frame: frame.number,
         background: frame.background.map(hex),
+        sounds: sheet
+            .sound
+            .iter()
+            .flat_map(|t| &t.sounds)
+            .map(|s| SoundJson {
+                name: &s.name,
+                file: &s.file,
+                at: s.at,
+                gain: s.gain,
+                trim: s.trim,
+                samples: s.span,
+            })
+            .collect(),
         cels: frame
             .planes
             .iter()
@@ -111,6 +142,11 @@ pub fn write_frame_json(sheet: &Sheet, frame: &Frame, mut out: impl io::Write) -
                 CelJson {
                     name: &cel.name,
                     level: cel.level,
+                    phoneme: sheet
+                        .lipsync
+                        .iter()
+                        .find(|l| l.cel == cel.name)
+                        .and_then(|l| l.phoneme_at(frame.number)),
                     fills: plane
                         .fills
                         .iter()

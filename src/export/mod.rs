@@ -16,6 +16,7 @@ mod pattern;
 mod png;
 mod runs;
 mod svg;
+mod wav;
 mod zlib_runs;
 
 pub use animation::{GIF_SPEED, Preview};
@@ -28,6 +29,7 @@ pub use pattern::{FramePattern, PatternError};
 pub use png::{PngCompression, encode_png, encode_png_rgb, encode_rgba, straight_rgba};
 pub use runs::Runs;
 pub use svg::{frame_svg, frame_svg_pass};
+pub use wav::{SOUND_EXTENSION, frame_samples, names_sound, quantise, write_sound, write_wav_to};
 
 use crate::frame::{self, Frame, Options};
 use crate::model::Sheet;
@@ -51,9 +53,11 @@ pub enum PreviewFormat {
     Gif,
     /// Animated PNG.
     Apng,
-    /// Encoded by an `ffmpeg` process into `container` (`mp4` or `mov`).
+    /// Encoded by an `ffmpeg` process into `container` (`mp4` or `mov`), the sound (if any) with the
+    /// ffmpeg encoder `audio` (AAC in MP4, PCM in MOV).
     Ffmpeg {
         container: &'static str,
+        audio: &'static str,
     },
 }
 
@@ -101,13 +105,19 @@ const FORMATS: [Row; 8] = [
     Row {
         extension: "mp4",
         still: None,
-        animation: Some(PreviewFormat::Ffmpeg { container: "mp4" }),
+        animation: Some(PreviewFormat::Ffmpeg {
+            container: "mp4",
+            audio: "aac",
+        }),
         refused: None,
     },
     Row {
         extension: "mov",
         still: None,
-        animation: Some(PreviewFormat::Ffmpeg { container: "mov" }),
+        animation: Some(PreviewFormat::Ffmpeg {
+            container: "mov",
+            audio: "pcm_s16le",
+        }),
         refused: None,
     },
     Row {

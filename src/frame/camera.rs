@@ -100,6 +100,7 @@ mod tests {
             frames: 10,
             background: None,
             verify: vec![],
+            audio: 48_000,
         }
     }
 

@@ -80,7 +80,7 @@ impl<'a> Scene<'a> {
                 Item::Motion(m) => {
                     scene.motions.entry(&m.name.value).or_insert(m);
                 }
-                Item::Include(_) | Item::Drawings(_) | Item::Film(_) | Item::Camera(_) => {}
+                Item::Include(_) | Item::Sound(_) | Item::Drawings(_) | Item::Film(_) | Item::Camera(_) => {}
             }
         }
         for cel in sheet.map_or(&[][..], |s| &s.cels) {

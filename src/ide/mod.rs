@@ -113,7 +113,7 @@ impl Analysis {
             match item {
                 // What an included file defines is known once the scene is checked; an SVG's drawings
                 // are found below, from the uses the checked sheet resolved.
-                Item::Include(_) => {}
+                Item::Include(_) | Item::Sound(_) => {}
                 Item::Drawings(art) => a.imports.push((art.path.value.clone(), art.path.span)),
                 Item::Film(f) => a.symbols.push(Symbol {
                     name: format!("film \"{}\"", f.title.value),

@@ -11,7 +11,9 @@
 //!   frame is a plain weighted sum;
 //! - a skeleton-bound cel's keys carry their points' relative coordinates ([`Bound`]), in the order of
 //!   [`Drawing::points`];
-//! - all numbers are finite, widths positive, zooms positive, laws' parameters valid.
+//! - all numbers are finite, widths positive, zooms positive, laws' parameters valid;
+//! - every sound starts inside the film and its mix ends with the film ([`Soundtrack`]); a lip-synced
+//!   cel's phoneme changes are keys of it, inside the film.
 //!
 //! Units are pixels (y down) and frames; angles are degrees, positive counter-clockwise on screen.
 
@@ -21,6 +23,7 @@ mod color;
 mod drawing;
 mod motion;
 mod rig;
+pub mod sound;
 pub mod taper;
 
 pub use camera::{Camera, CameraKey};
@@ -29,6 +32,7 @@ pub use color::Rgba;
 pub use drawing::{Drawing, Fill, Stroke};
 pub use motion::{BoneMotion, Motion, MotionKey, PieceMotion};
 pub use rig::{Attach, Control, ControlCamera, ControlKey, Piece, PieceShape, Rel, Skeleton};
+pub use sound::{LipSync, SoundInfo, Soundtrack};
 pub use taper::{Akima, Taper};
 
 /// The largest side of a frame, in pixels.
@@ -68,6 +72,8 @@ pub struct Film {
     pub background: Option<Rgba>,
     /// Frames that golden tests compare (`verify`).
     pub verify: Vec<u32>,
+    /// The sound's sample rate, in hertz (`audio`, default [`sound::DEFAULT_AUDIO_RATE`]).
+    pub audio: u32,
 }
 
 /// The resolved scene: the contract between checking and rendering.
@@ -81,6 +87,10 @@ pub struct Sheet {
     pub controls: Vec<std::sync::Arc<Control>>,
     /// Every skeleton that resolved, by name (for `motion export --rest`).
     pub skeletons: Vec<(String, std::sync::Arc<Skeleton>)>,
+    /// The mix of the scene's `sound`s (`None`: it has none, and is silent).
+    pub sound: Option<std::sync::Arc<Soundtrack>>,
+    /// The phonemes of each lip-synced cel, in the order of the cels.
+    pub lipsync: Vec<LipSync>,
 }
 
 impl Sheet {

@@ -67,6 +67,9 @@ impl Resolver {
         (frames, frames_span): (u32, Option<Span>),
     ) -> Option<Vec<Key>> {
         if timeline.keys.is_empty() {
+            if self.lipsync_failed.contains(&cel.span) {
+                return None;
+            }
             self.error(cel.name.span, format!("the cel `{}` has no key frames", cel.name.value))
                 .label("nothing to show")
                 .hints

@@ -21,7 +21,18 @@ pub trait Loader {
     /// The path with every symbolic link resolved (`..` folded), or why it cannot be found: what tells
     /// whether a path a scene names stays inside its folder, and two names of one file apart.
     fn canonical(&self, path: &Path) -> Result<PathBuf, String>;
+    /// The file opened to be read in pieces (a sound, decoded a packet at a time, so a long one is
+    /// never held whole), with its length in bytes when known. By default, [`Loader::load`]'s bytes.
+    fn open(&self, path: &Path) -> Result<(Box<dyn ReadSeek>, Option<u64>), String> {
+        let bytes = self.load(path)?;
+        let len = bytes.len() as u64;
+        Ok((Box::new(std::io::Cursor::new(bytes)), Some(len)))
+    }
 }
+
+/// A file being read in pieces: what [`Loader::open`] gives.
+pub trait ReadSeek: std::io::Read + std::io::Seek + Send + Sync {}
+impl<T: std::io::Read + std::io::Seek + Send + Sync> ReadSeek for T {}
 
 /// Reads scene files from disk.
 #[derive(Debug, Clone, Copy, Default)]
@@ -34,6 +45,12 @@ impl Loader for FileLoader {
 
     fn canonical(&self, path: &Path) -> Result<PathBuf, String> {
         std::fs::canonicalize(path).map_err(|e| e.to_string())
+    }
+
+    fn open(&self, path: &Path) -> Result<(Box<dyn ReadSeek>, Option<u64>), String> {
+        let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+        let len = file.metadata().ok().map(|m| m.len());
+        Ok((Box::new(file), len))
     }
 }
 
@@ -207,6 +224,15 @@ impl<'l> Project<'l> {
         self.note(&at.shown);
         self.loader
             .load(&at.shown)
+            .map_err(|e| cannot_read(span, &at.shown, &e))
+    }
+
+    /// Opens a located file through the loader to be read in pieces, listing it in `files` like
+    /// [`Project::read`].
+    pub fn open(&mut self, span: Span, at: &Located) -> Result<(Box<dyn ReadSeek>, Option<u64>), Diagnostic> {
+        self.note(&at.shown);
+        self.loader
+            .open(&at.shown)
             .map_err(|e| cannot_read(span, &at.shown, &e))
     }
 

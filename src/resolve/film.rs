@@ -3,6 +3,7 @@
 
 use super::Resolver;
 use crate::diag::Span;
+use crate::model::sound::{DEFAULT_AUDIO_RATE, MAX_AUDIO_RATE, MIN_AUDIO_RATE};
 use crate::model::{Film, MAX_FRAMES, MAX_OVERSHOOT, MAX_PIXELS, MAX_SIDE, MAX_WIDTH, Rgba, Taper};
 use crate::syntax::{FilmAst, FilmStmt, LawAst, Spanned};
 use std::collections::HashMap;
@@ -72,6 +73,7 @@ impl Resolver {
         let mut rate = 24.0;
         let mut background = Some(Rgba::WHITE);
         let mut verify = Vec::new();
+        let mut audio = DEFAULT_AUDIO_RATE;
         let mut ok = true;
         for stmt in &f.stmts {
             let (what, span) = match stmt {
@@ -80,6 +82,7 @@ impl Resolver {
                 FilmStmt::Frames(n) => ("frames", n.span),
                 FilmStmt::Background(b) => ("background", b.span),
                 FilmStmt::Verify { span, .. } => ("verify", *span),
+                FilmStmt::Audio(a) => ("audio", a.span),
             };
             if let Some(prev) = seen.get(what) {
                 let prev = *prev;
@@ -141,6 +144,18 @@ impl Resolver {
                         }),
                     };
                 }
+                FilmStmt::Audio(a) => {
+                    if (MIN_AUDIO_RATE..=MAX_AUDIO_RATE).contains(&a.value) {
+                        audio = a.value as u32;
+                    } else {
+                        self.error(a.span, format!("a sample rate of {} Hz is out of range", a.value))
+                            .label(format!(
+                                "expected {MIN_AUDIO_RATE} to {MAX_AUDIO_RATE} samples a second"
+                            ))
+                            .hint("48000 is video's rate, 44100 a CD's");
+                        ok = false;
+                    }
+                }
                 FilmStmt::Verify { frames, .. } => {
                     for (i, f) in frames.iter().enumerate() {
                         if let Some(first) = frames[..i].iter().find(|g| g.value == f.value) {
@@ -169,6 +184,7 @@ impl Resolver {
             frames: 1,
             background,
             verify,
+            audio,
         })
     }
 

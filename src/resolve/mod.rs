@@ -19,18 +19,20 @@ mod drawing;
 pub mod files;
 mod film;
 mod include;
+mod lipsync;
 mod motion;
 mod names;
 mod overlap;
 mod sequence;
 mod shared;
 mod skeleton;
+mod sound;
 mod timeline;
 
 use crate::diag::{Diagnostic, Span};
-use crate::model::{Camera, Control, Film, Sheet};
+use crate::model::{Camera, Control, Film, LipSync, Sheet};
 use crate::syntax::{
-    CameraAst, CelAst, ControlAst, DrawingAst, FilmAst, Item, MotionAst, SceneAst, SequenceAst, SkeletonAst,
+    CameraAst, CelAst, ControlAst, DrawingAst, FilmAst, Item, MotionAst, SceneAst, SequenceAst, SkeletonAst, SoundAst,
 };
 use bind::Rigs;
 use camera::CameraKeys;
@@ -67,11 +69,18 @@ pub fn resolve_project(project: &mut files::Project, sources: &mut crate::diag::
             diagnostics: diags,
         };
     }
+    let (ast, synced, lipsync_diags) = lipsync::expand(project, sources, ast);
+    diags.extend(lipsync_diags);
+    let (sound_files, sound_diags) = sound::open_all(project, &ast);
+    diags.extend(sound_diags);
     let (ast, imports, artwork_diags) = artwork::import_all(project, ast);
     diags.extend(artwork_diags);
     let r = Resolver {
         diags,
         imports,
+        sound_files,
+        lipsync: synced.cels,
+        lipsync_failed: synced.failed,
         ..Resolver::default()
     };
     finish(r, &ast)
@@ -103,6 +112,12 @@ struct Resolver {
     keys_made: usize,
     /// Whether the key limit was reported (once).
     keys_exceeded: bool,
+    /// The file of each `sound`, opened (by the statement's span), until it is mixed.
+    sound_files: HashMap<Span, sound::Opened>,
+    /// The phonemes of each lip-synced cel, read before names were resolved.
+    lipsync: Vec<LipSync>,
+    /// Cels whose `lipsync` failed (reported), by span.
+    lipsync_failed: HashSet<Span>,
     /// Work shared between cels: each key drawing bound to a reference skeleton, and each corresponded
     /// pair of drawings, computed once however many cels use it (forty cels of one character bound to
     /// one skeleton hold one copy of its densified drawings and relative coordinates).
@@ -157,6 +172,7 @@ impl Resolver {
             frames: 1,
             background: None,
             verify: Vec::new(),
+            audio: crate::model::sound::DEFAULT_AUDIO_RATE,
         });
         let extents = cel_timelines
             .iter()
@@ -168,6 +184,11 @@ impl Resolver {
                 events.as_ref().map(Expanded::extent).into_iter().chain(camera)
             }));
         let frames_span = self.film_length(film_ast, &mut film, extents);
+        let sound = if header_ok {
+            self.soundtrack(&items.sounds, &film, frames_span)
+        } else {
+            None
+        };
 
         let film_frames = (film.frames, frames_span);
         let mut controls: HashMap<String, Option<Arc<Control>>> = HashMap::new();
@@ -204,12 +225,16 @@ impl Resolver {
         if !header_ok {
             return None;
         }
+        let mut lipsync = std::mem::take(&mut self.lipsync);
+        lipsync.retain(|l| cels.iter().any(|c| c.name == l.cel));
         Some(Sheet {
             film,
             cels,
             camera,
             controls: rig_controls,
             skeletons: rig_skeletons,
+            sound: sound.map(Arc::new),
+            lipsync,
         })
     }
 
@@ -291,6 +316,7 @@ struct Items<'a> {
     skeletons: Vec<&'a SkeletonAst>,
     controls: Vec<&'a ControlAst>,
     motions: Vec<&'a MotionAst>,
+    sounds: Vec<&'a SoundAst>,
 }
 
 impl<'a> Items<'a> {
@@ -304,6 +330,7 @@ impl<'a> Items<'a> {
             skeletons: Vec::new(),
             controls: Vec::new(),
             motions: Vec::new(),
+            sounds: Vec::new(),
         };
         for item in &ast.items {
             match item {
@@ -315,6 +342,7 @@ impl<'a> Items<'a> {
                 Item::Skeleton(k) => items.skeletons.push(k),
                 Item::Control(c) => items.controls.push(c),
                 Item::Motion(m) => items.motions.push(m),
+                Item::Sound(s) => items.sounds.push(s),
                 // Replaced before resolving (`include`, `artwork`).
                 Item::Include(_) | Item::Drawings(_) => {}
             }

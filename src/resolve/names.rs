@@ -79,6 +79,8 @@ impl Resolver {
         };
         for c in cels {
             note_timeline(&c.stmts, &mut used_drawings, &mut used_sequences);
+            let mapped = c.lipsyncs.iter().flat_map(|l| &l.map).map(|(_, d)| d.value.clone());
+            used_drawings.extend(mapped);
         }
         for s in sequences {
             note_timeline(&s.stmts, &mut used_drawings, &mut used_sequences);

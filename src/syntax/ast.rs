@@ -28,6 +28,8 @@ pub enum Item {
     Film(FilmAst),
     /// `include "path"`: replaced by the included file's items before names are resolved.
     Include(IncludeAst),
+    /// `sound NAME from "file.wav" at F …`: a sound placed on the film.
+    Sound(SoundAst),
     /// `drawings from "art.svg"`: one drawing per top-level layer, defined when the file is read.
     Drawings(ArtworkAst),
     Drawing(DrawingAst),
@@ -63,12 +65,44 @@ pub enum FilmStmt {
         span: Span,
         frames: Vec<Spanned<u64>>,
     },
+    /// `audio 48000`: the sample rate of the film's sound.
+    Audio(Spanned<u64>),
 }
 
 #[derive(Debug, Clone)]
 pub struct IncludeAst {
     pub span: Span,
     pub path: Spanned<String>,
+}
+
+/// `sound NAME from "file.wav" at F [gain G] [trim A..B]`, options repeated as written.
+#[derive(Debug, Clone)]
+pub struct SoundAst {
+    pub span: Span,
+    pub name: Spanned<String>,
+    pub path: Spanned<String>,
+    pub at: Spanned<u64>,
+    pub gains: Vec<Spanned<f64>>,
+    pub trims: Vec<Spanned<Trim>>,
+}
+
+/// `trim A..B`: the seconds of a file kept, from `start` to `end` (to the file's end without one).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Trim {
+    pub start: f64,
+    pub end: Option<f64>,
+}
+
+/// `lipsync "line1.dat" at F { PHONEME drawing … }` in a cel: keys at the file's phoneme changes.
+#[derive(Debug, Clone)]
+pub struct LipsyncAst {
+    pub span: Span,
+    pub path: Spanned<String>,
+    pub at: Spanned<u64>,
+    /// Each phoneme (or mouth shape) and the drawing it shows, as written.
+    pub map: Vec<(Spanned<String>, Spanned<String>)>,
+    /// How many of the cel's timeline statements come before it: where its keys go.
+    pub index: usize,
 }
 
 #[derive(Debug, Clone)]
@@ -220,6 +254,8 @@ pub struct CelAst {
     pub skeletons: Vec<Spanned<String>>,
     pub controls: Vec<Spanned<String>>,
     pub stmts: Vec<TimelineStmt>,
+    /// `lipsync` statements, replaced by keys in `stmts` before names are resolved.
+    pub lipsyncs: Vec<LipsyncAst>,
 }
 
 /// One `core … plus … minus …` triple of a skeleton.

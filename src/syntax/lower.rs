@@ -144,6 +144,7 @@ impl Builder<'_> {
             Rule::film => Item::Film(self.film(pair)),
             Rule::drawing => Item::Drawing(self.drawing(pair)),
             Rule::include => Item::Include(self.include(pair)),
+            Rule::sound => Item::Sound(self.sound(pair)),
             Rule::drawings_from => {
                 let art = pair.into_inner().nth(1).expect("drawings from has its artwork");
                 Item::Drawings(self.artwork(art))
@@ -189,6 +190,7 @@ impl Builder<'_> {
                     let value = (v.as_rule() == Rule::color).then(|| v.as_str().to_string());
                     FilmStmt::Background(self.spanned(&v, value))
                 }
+                Rule::audio_stmt => FilmStmt::Audio(self.integer(parts.next().expect("audio has a rate"))),
                 Rule::verify_stmt => {
                     let frames = parts.map(|p| self.integer(p)).collect();
                     FilmStmt::Verify {
@@ -314,6 +316,77 @@ impl Builder<'_> {
         let span = self.span(&pair);
         let path = self.path(pair.into_inner().nth(1).expect("include has a path"));
         IncludeAst { span, path }
+    }
+
+    fn sound(&mut self, pair: Pair<'_, Rule>) -> SoundAst {
+        let span = self.span(&pair);
+        let mut parts = pair.into_inner().skip(1);
+        let name = self.ident(parts.next().expect("sound has a name"));
+        let path = self.path(parts.nth(1).expect("sound has a path"));
+        let at = self.integer(parts.nth(1).expect("sound has a frame"));
+        let mut sound = SoundAst {
+            span,
+            name,
+            path,
+            at,
+            gains: Vec::new(),
+            trims: Vec::new(),
+        };
+        for opt in parts {
+            let rule = opt.as_rule();
+            let value = opt.into_inner().nth(1).expect("an option has a value");
+            match rule {
+                Rule::sound_gain => sound.gains.push(self.number(value)),
+                _ => {
+                    let trim_span = self.span(&value);
+                    let (start, end) = value.as_str().split_once("..").expect("a trim has `..`");
+                    let start = self.seconds(start, trim_span);
+                    let end = (!end.is_empty()).then(|| self.seconds(end, trim_span));
+                    let trim = Trim { start, end };
+                    sound.trims.push(Spanned {
+                        value: trim,
+                        span: trim_span,
+                    });
+                }
+            }
+        }
+        sound
+    }
+
+    /// A count of seconds (digits, so never negative) written at `span`; too large an error, and 0.
+    fn seconds(&mut self, text: &str, span: Span) -> f64 {
+        match text.parse::<f64>() {
+            Ok(v) if v <= MAX_NUMBER => v,
+            _ => {
+                self.errors.push(
+                    Diagnostic::error(span, format!("the number `{}` is out of range", abbreviate(text)))
+                        .with_label(format!("numbers are at most {MAX_NUMBER} in size")),
+                );
+                0.0
+            }
+        }
+    }
+
+    fn lipsync(&mut self, pair: Pair<'_, Rule>, index: usize) -> LipsyncAst {
+        let span = self.span(&pair);
+        let mut parts = block(pair).skip(1);
+        let path = self.path(parts.next().expect("lipsync has a path"));
+        let at = self.integer(parts.nth(1).expect("lipsync has a frame"));
+        let map = parts
+            .map(|entry| {
+                let mut names = entry.into_inner();
+                let phoneme = self.ident(names.next().expect("a phoneme"));
+                let drawing = self.ident(names.next().expect("its drawing"));
+                (phoneme, drawing)
+            })
+            .collect();
+        LipsyncAst {
+            span,
+            path,
+            at,
+            map,
+            index,
+        }
     }
 
     fn attr(&mut self, attr: Pair<'_, Rule>, widths: &mut Vec<Spanned<f64>>, colors: &mut Vec<Spanned<String>>) {
@@ -446,7 +519,14 @@ impl Builder<'_> {
                 _ => controls.push(self.ident(value)),
             }
         }
-        let stmts = inner.map(|s| self.timeline(s)).collect();
+        let (mut stmts, mut lipsyncs) = (Vec::new(), Vec::new());
+        for s in inner {
+            if s.as_rule() == Rule::lipsync_stmt {
+                lipsyncs.push(self.lipsync(s, stmts.len()));
+            } else {
+                stmts.push(self.timeline(s));
+            }
+        }
         CelAst {
             span,
             name,
@@ -454,6 +534,7 @@ impl Builder<'_> {
             skeletons,
             controls,
             stmts,
+            lipsyncs,
         }
     }
 

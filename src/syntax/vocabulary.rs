@@ -41,6 +41,8 @@ pub enum OneLine {
     Artwork,
     /// `control NAME from motion MOTION on SKELETON`.
     Motion,
+    /// `sound NAME from "file.wav" at F`.
+    Sound,
 }
 
 impl OneLine {
@@ -49,6 +51,7 @@ impl OneLine {
         match self {
             OneLine::Artwork => "`drawing NAME from \"file.svg\"` (and `drawings from`)",
             OneLine::Motion => "`control NAME from motion MOTION on SKELETON`",
+            OneLine::Sound => "`sound NAME from \"file.wav\" at F`",
         }
     }
 }
@@ -127,9 +130,10 @@ use Class::{Declares, Item, Other, Timeline};
 /// Every keyword, in the order completion offers them: top-level items first, then each item's
 /// statements. `plus` and `minus` have two rules (a skeleton piece's own lines, and a motion's
 /// boundary ratios on their bone's line), so two rows each.
-pub const KEYWORDS: [Keyword; 58] = [
+pub const KEYWORDS: [Keyword; 63] = [
     Keyword::new("film", Rule::kw_film, Item).item(&[Rule::film]),
     Keyword::new("include", Rule::kw_include, Item).item(&[Rule::include]),
+    Keyword::new("sound", Rule::kw_sound, Declares).item(&[Rule::sound]),
     Keyword::new("drawings", Rule::kw_drawings, Item).item(&[Rule::drawings_from]),
     Keyword::new("drawing", Rule::kw_drawing, Declares).item(&[Rule::drawing]),
     Keyword::new("skeleton", Rule::kw_skeleton, Declares).item(&[Rule::skeleton]),
@@ -149,6 +153,9 @@ pub const KEYWORDS: [Keyword; 58] = [
     Keyword::new("none", Rule::kw_none, Other),
     Keyword::new("transparent", Rule::kw_transparent, Other),
     Keyword::new("verify", Rule::kw_verify, Other).starting(&[Rule::verify_stmt]),
+    Keyword::new("audio", Rule::kw_audio, Other).starting(&[Rule::audio_stmt]),
+    Keyword::new("gain", Rule::kw_gain, Other).option_of(OneLine::Sound, Rule::sound_gain),
+    Keyword::new("trim", Rule::kw_trim, Other).option_of(OneLine::Sound, Rule::sound_trim),
     Keyword::new("from", Rule::kw_from, Other),
     Keyword::new("tolerance", Rule::kw_tolerance, Other).option_of(OneLine::Artwork, Rule::tolerance_opt),
     Keyword::new("scale", Rule::kw_scale, Other).option_of(OneLine::Artwork, Rule::scale_opt),
@@ -176,6 +183,7 @@ pub const KEYWORDS: [Keyword; 58] = [
     Keyword::new("about", Rule::kw_about, Other),
     Keyword::new("hold", Rule::kw_hold, Timeline).starting(&[Rule::hold_stmt]),
     Keyword::new("play", Rule::kw_play, Timeline).starting(&[Rule::play_stmt]),
+    Keyword::new("lipsync", Rule::kw_lipsync, Timeline).starting(&[Rule::lipsync_stmt]),
     Keyword::new("at", Rule::kw_at, Timeline).option_of(OneLine::Motion, Rule::motion_at),
     Keyword::new("times", Rule::kw_times, Timeline).option_of(OneLine::Motion, Rule::motion_times),
     Keyword::new("pan", Rule::kw_pan, Other),

@@ -7,11 +7,13 @@ if exists("b:current_syntax")
 endif
 
 syn match   dopeName      "\<[A-Za-z_][A-Za-z0-9_]*\>"
-syn keyword dopeDecl      film include drawings drawing skeleton control motion sequence cel camera
-syn keyword dopeTimeline  length level key play at times on speed amplitude mirror
-syn keyword dopeKeyword   size x rate frames background none transparent verify from tolerance scale
-syn keyword dopeKeyword   pen stroke closed fill width color colour use translate core plus minus
-syn keyword dopeKeyword   attach rotate about pan tilt zoom off blend nodes root bone turn stretch
+syn keyword dopeDecl      film include sound drawings drawing skeleton control motion sequence cel
+syn keyword dopeDecl      camera
+syn keyword dopeTimeline  length level key play lipsync at times on speed amplitude mirror
+syn keyword dopeKeyword   size x rate frames background none transparent verify audio gain trim from
+syn keyword dopeKeyword   tolerance scale pen stroke closed fill width color colour use translate
+syn keyword dopeKeyword   core plus minus attach rotate about pan tilt zoom off blend nodes root
+syn keyword dopeKeyword   bone turn stretch
 syn match   dopeHold      "\<\(hold\)\>\ze\s\+\d"
 syn match   dopeLaw       "\<\(ease-in-out\|ease-out\|constant\|ease-in\|linear\|smooth\|ease\)\>-\@!"
 syn match   dopeLaw       "\<\(hold\)\>\(\s\+\d\)\@!"
