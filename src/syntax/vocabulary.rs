@@ -183,7 +183,7 @@ pub const KEYWORDS: [Keyword; 63] = [
     Keyword::new("about", Rule::kw_about, Other),
     Keyword::new("hold", Rule::kw_hold, Timeline).starting(&[Rule::hold_stmt]),
     Keyword::new("play", Rule::kw_play, Timeline).starting(&[Rule::play_stmt]),
-    Keyword::new("lipsync", Rule::kw_lipsync, Timeline).starting(&[Rule::lipsync_stmt]),
+    Keyword::new("lipsync", Rule::kw_lipsync, Timeline).starting(&[Rule::lipsync_stmt, Rule::phoneme_map]),
     Keyword::new("at", Rule::kw_at, Timeline).option_of(OneLine::Motion, Rule::motion_at),
     Keyword::new("times", Rule::kw_times, Timeline).option_of(OneLine::Motion, Rule::motion_times),
     Keyword::new("pan", Rule::kw_pan, Other),
