@@ -469,3 +469,53 @@ fn an_odd_sized_transparent_film_is_padded_and_flattened_white_with_a_warning() 
     }
     assert!(pixel(3, 3).iter().all(|&c| c < 30), "the fill is {:?}", pixel(3, 3));
 }
+
+#[test]
+fn the_exposure_sheet_shows_the_waveform_and_the_phonemes() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = dir.path().join("x.png");
+    let scene = root.join("scenes/lipsync.dope");
+    let o = inbetween(
+        dir.path(),
+        &[
+            "sheet",
+            scene.to_str().unwrap(),
+            "--xsheet",
+            "--frames",
+            "0..40",
+            "-o",
+            "x.png",
+        ],
+    );
+    ok(&o);
+    let image = image::open(&out).unwrap().to_rgba8();
+    // A header row and a row of 14 px per frame; frame, dialogue, one phoneme column and two cels.
+    assert_eq!(image.dimensions(), (40 + 96 + 56 + 2 * 88, 18 + 40 * 14));
+    let blue_in_row = |frame: u32| {
+        let y0 = 18 + frame * 14;
+        (y0 + 2..y0 + 12).any(|y| (40..136).any(|x| image.get_pixel(x, y).0 == [52, 92, 160, 255]))
+    };
+    let wide_in_row = |frame: u32| {
+        let y = 18 + frame * 14 + 5;
+        (40..136)
+            .filter(|&x| image.get_pixel(x, y).0 == [52, 92, 160, 255])
+            .count()
+    };
+    assert!(blue_in_row(8), "the line is spoken at frame 8");
+    assert!(wide_in_row(8) > 4 * wide_in_row(18).max(1), "and silent at frame 18");
+    // The phoneme column has ink (red) where the phoneme changes (frame 3: E) and none where it holds.
+    let red_in_row = |frame: u32| {
+        let y0 = 18 + frame * 14;
+        (y0 + 1..y0 + 13).any(|y| {
+            (136..192).any(|x| {
+                let p = image.get_pixel(x, y).0;
+                p[0] > 120 && p[1] < 110 && p[2] < 110
+            })
+        })
+    };
+    assert!(
+        red_in_row(3) && !red_in_row(4),
+        "the phoneme is written where it changes"
+    );
+}

@@ -12,11 +12,13 @@ pub mod resample;
 mod text;
 mod trail;
 pub mod vector;
+mod xsheet;
 
 pub use canvas::Canvas;
 pub use contact::contact_sheet;
 pub use onion::{OnionOptions, onion};
 pub use raster::{Pass, Placed, Raster, Skia, raster, raster_pass, raster_placed, raster_with, recycle};
+pub use xsheet::{XSHEET_MAX_FRAMES, exposure_sheet};
 
 use crate::model::Rgba;
 use glam::DVec2;
