@@ -3,7 +3,7 @@
 use super::args::{Cels, Deny, Quiet, SceneFrames, Words, Workers};
 use super::scene::{Log, open, output_failed, plural, progress, usage};
 use inbetween::batch::{self, Farm, Shard, ShardSpec, Written};
-use inbetween::export::{ExrCompression, Format, FramePattern, PngCompression};
+use inbetween::export::{self, ExrCompression, Format, FramePattern, PngCompression};
 use inbetween::paint::Pass;
 use indicatif::ProgressBar;
 use std::borrow::Cow;
@@ -85,6 +85,10 @@ pub struct Args {
     /// The format of a frame written to standard output (`-o -`)
     #[arg(long, value_name = "FORMAT", value_parser = stdout_formats())]
     format: Option<Format>,
+    /// Also write the film's sound, every `sound` mixed, to this `.wav` file (16-bit stereo at the
+    /// film's `audio` rate; frame F starts at sample round(F x rate / fps)), whatever `--frames` says
+    #[arg(long, value_name = "FILE.wav")]
+    sound: Option<std::path::PathBuf>,
 }
 
 /// `--png-compression`.
@@ -116,6 +120,15 @@ pub fn run(args: Args) -> ExitCode {
 fn render(args: &Args) -> Result<ExitCode, ExitCode> {
     let pattern = pattern(args)?;
     exr_options_fit(args, &pattern)?;
+    if let Some(path) = &args.sound
+        && !export::names_sound(path)
+    {
+        return Err(usage(&format!(
+            "--sound writes a `.{}` file; `{}` is not one",
+            export::SOUND_EXTENSION,
+            path.display()
+        )));
+    }
     let quiet = args.quiet.quiet;
     super::scene::deny_warnings(&args.deny);
     let (scene, frames) = open(&args.scene, quiet, "; no frames written")?;
@@ -169,6 +182,12 @@ fn render(args: &Args) -> Result<ExitCode, ExitCode> {
         }
         Err(e) => return Err(output_failed(&e)),
     };
+    if let Some(path) = &args.sound {
+        export::write_sound(path, &scene.sheet).map_err(|e| output_failed(&e))?;
+        if !quiet && !json {
+            stderr!("wrote the film's sound to {}", path.display());
+        }
+    }
     report(args, &job, &stats, &shard_text);
     Ok(ExitCode::SUCCESS)
 }

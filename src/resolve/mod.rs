@@ -20,6 +20,7 @@ mod drawing;
 pub mod files;
 mod film;
 mod include;
+mod lipsync;
 mod motion;
 mod names;
 mod overlap;
@@ -28,12 +29,13 @@ pub mod settings;
 mod shared;
 mod skeleton;
 mod svg;
+mod sound;
 mod timeline;
 
 use crate::diag::{Diagnostic, Span};
-use crate::model::{Camera, Control, Film, Sheet};
+use crate::model::{Camera, Control, Film, LipSync, Sheet};
 use crate::syntax::{
-    CameraAst, CelAst, ControlAst, DrawingAst, FilmAst, Item, MotionAst, SceneAst, SequenceAst, SkeletonAst,
+    CameraAst, CelAst, ControlAst, DrawingAst, FilmAst, Item, MotionAst, SceneAst, SequenceAst, SkeletonAst, SoundAst,
 };
 use bind::Rigs;
 use camera::CameraKeys;
@@ -81,6 +83,10 @@ pub fn resolve_file(
     // The rest of the scene is resolved whatever failed: only what a missing file would have defined
     // goes unreported (an unknown name, a missing header, what only it would have used).
     let included_all = !diags.iter().any(Diagnostic::is_error);
+    let (ast, synced, lipsync_diags) = lipsync::expand(project, sources, ast);
+    diags.extend(lipsync_diags);
+    let (sound_files, sound_diags) = sound::open_all(project, &ast);
+    diags.extend(sound_diags);
     let art = artwork::import_all(project, ast);
     diags.extend(art.diags);
     let r = Resolver {
@@ -92,6 +98,9 @@ pub fn resolve_file(
             names: !included_all,
             drawings: art.lost,
         },
+        sound_files,
+        lipsync: synced.cels,
+        lipsync_failed: synced.failed,
         ..Resolver::default()
     };
     let mut resolved = finish(r, &art.ast);
@@ -150,6 +159,12 @@ struct Resolver {
     /// The id of each layer that `drawings from` named by its label → that name (a hint at a use of
     /// the id).
     renamed: HashMap<String, String>,
+    /// The file of each `sound`, opened (by the statement's span), until it is mixed.
+    sound_files: HashMap<Span, sound::Opened>,
+    /// The phonemes of each lip-synced cel, read before names were resolved.
+    lipsync: Vec<LipSync>,
+    /// Cels whose `lipsync` failed (reported), by span.
+    lipsync_failed: HashSet<Span>,
     /// Work shared between cels: each key drawing bound to a reference skeleton, and each corresponded
     /// pair of drawings, computed once however many cels use it (forty cels of one character bound to
     /// one skeleton hold one copy of its densified drawings and relative coordinates).
@@ -204,6 +219,7 @@ impl Resolver {
             frames: 1,
             background: None,
             verify: Vec::new(),
+            audio: crate::model::sound::DEFAULT_AUDIO_RATE,
         });
         let extents = cel_timelines
             .iter()
@@ -215,6 +231,11 @@ impl Resolver {
                 events.as_ref().map(Expanded::extent).into_iter().chain(camera)
             }));
         let frames_span = self.film_length(film_ast, &mut film, extents);
+        let sound = if header_ok {
+            self.soundtrack(&items.sounds, &film, frames_span)
+        } else {
+            None
+        };
 
         let film_frames = (film.frames, frames_span);
         let mut controls: HashMap<String, Option<Arc<Control>>> = HashMap::new();
@@ -253,12 +274,16 @@ impl Resolver {
         if !header_ok {
             return None;
         }
+        let mut lipsync = std::mem::take(&mut self.lipsync);
+        lipsync.retain(|l| cels.iter().any(|c| c.name == l.cel));
         Some(Sheet {
             film,
             cels,
             camera,
             controls: rig_controls,
             skeletons: rig_skeletons,
+            sound: sound.map(Arc::new),
+            lipsync,
         })
     }
 
@@ -341,6 +366,7 @@ struct Items<'a> {
     skeletons: Vec<&'a SkeletonAst>,
     controls: Vec<&'a ControlAst>,
     motions: Vec<&'a MotionAst>,
+    sounds: Vec<&'a SoundAst>,
 }
 
 impl<'a> Items<'a> {
@@ -354,6 +380,7 @@ impl<'a> Items<'a> {
             skeletons: Vec::new(),
             controls: Vec::new(),
             motions: Vec::new(),
+            sounds: Vec::new(),
         };
         for item in &ast.items {
             match item {
@@ -365,6 +392,7 @@ impl<'a> Items<'a> {
                 Item::Skeleton(k) => items.skeletons.push(k),
                 Item::Control(c) => items.controls.push(c),
                 Item::Motion(m) => items.motions.push(m),
+                Item::Sound(s) => items.sounds.push(s),
                 // Replaced before resolving (`include`, `artwork`).
                 Item::Include(_) | Item::Drawings(_) => {}
             }
