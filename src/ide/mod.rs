@@ -569,16 +569,22 @@ mod tests {
         assert!(hover.contains("attached: piece 2 on node C1 of piece 1"), "{hover}");
     }
 
-    /// Indexing once cost a search of the scene per definition (8,000 cels: 5 times `check`); it is
-    /// linear now and far below `check` (benches/reference.rs `analysis_at_scale` measures both).
+    /// Indexing once cost a search of the scene per definition (8,000 cels: 5 times `check`, growing
+    /// with the square of the scene); it is linear now. Timing one size against `check` was at the
+    /// mercy of a loaded machine, so this compares indexing with itself at two sizes eight times
+    /// apart: linear work grows about 8 times, the old search 64 times; the bound, 24, tells them
+    /// apart with room for noise (benches/reference.rs `analysis_at_scale` measures the times).
     #[test]
-    fn indexing_a_big_scene_costs_less_than_checking_it() {
-        let mut text = "film \"t\" { size 64 x 64 frames 10 }\ndrawing a { stroke (0,0) (1,1) }\n".to_string();
-        for i in 0..8_000 {
-            text.push_str(&format!("cel c{i} {{ key 0 a }}\n"));
-        }
+    fn indexing_grows_linearly_with_the_scene() {
+        let scene = |cels: usize| {
+            let mut text = "film \"t\" { size 64 x 64 frames 10 }\ndrawing a { stroke (0,0) (1,1) }\n".to_string();
+            for i in 0..cels {
+                text.push_str(&format!("cel c{i} {{ key 0 a }}\n"));
+            }
+            text
+        };
         let fastest = |f: &dyn Fn()| {
-            (0..3)
+            (0..5)
                 .map(|_| {
                     let start = std::time::Instant::now();
                     f();
@@ -587,14 +593,21 @@ mod tests {
                 .min()
                 .unwrap_or_default()
         };
-        let checked = crate::check("many.dope", &text);
-        let check = fastest(&|| drop(crate::check("many.dope", &text)));
-        let index = fastest(&|| drop(Analysis::new(&checked.ast, checked.sheet.as_ref())));
-        assert!(index * 2 < check, "indexing {index:?}, checking {check:?}");
-        let a = Analysis::new(&checked.ast, checked.sheet.as_ref());
-        let (_, hover) = a.hover(text.find("c7999").unwrap()).unwrap();
+        let index_time = |text: &str| {
+            let checked = crate::check("many.dope", text);
+            fastest(&|| drop(Analysis::new(&checked.ast, checked.sheet.as_ref())))
+        };
+        let (small, large) = (scene(2_000), scene(16_000));
+        let (t_small, t_large) = (index_time(&small), index_time(&large));
         assert!(
-            hover.contains("level 7999") && hover.contains("key frames: 0 `a`"),
+            t_large < t_small * 24,
+            "indexing 16,000 cels took {t_large:?}, 2,000 cels {t_small:?}: more than linear"
+        );
+        let checked = crate::check("many.dope", &large);
+        let a = Analysis::new(&checked.ast, checked.sheet.as_ref());
+        let (_, hover) = a.hover(large.find("c15999").unwrap()).unwrap();
+        assert!(
+            hover.contains("level 15999") && hover.contains("key frames: 0 `a`"),
             "{hover}"
         );
     }

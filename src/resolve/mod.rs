@@ -28,8 +28,8 @@ mod sequence;
 pub mod settings;
 mod shared;
 mod skeleton;
-mod svg;
 mod sound;
+mod svg;
 mod timeline;
 
 use crate::diag::{Diagnostic, Span};
