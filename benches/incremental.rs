@@ -19,7 +19,9 @@ fn main() {
 
 fn sheet(name: &str, text: &str) -> Sheet {
     let checked = inbetween::check(name, text);
-    checked.sheet.unwrap_or_else(|| panic!("{name}: {:?}", checked.diagnostics))
+    checked
+        .sheet
+        .unwrap_or_else(|| panic!("{name}: {:?}", checked.diagnostics))
 }
 
 fn scene_text(name: &str) -> String {

@@ -230,11 +230,20 @@ fn each_outside_crate_stays_in_its_stage() {
         [
             "cli/lsp.rs",
             "cli/render.rs",
+            "cli/serve/cache.rs",
+            "cli/serve/http.rs",
+            "cli/serve/live.rs",
+            "cli/serve/xsheet.rs",
             "export/json.rs",
             "export/key.rs",
             "export/manifest.rs"
         ],
-        "serde in the CLI is the LSP transport and render's JSON log lines"
+        "serde in the CLI is the LSP transport, render's JSON log lines and what serve tells its page"
+    );
+    assert_eq!(
+        users("tiny_http"),
+        ["cli/serve/http.rs", "cli/serve/mod.rs"],
+        "HTTP is the server's: its answers and its listener"
     );
     assert_eq!(
         users("lsp_"),

@@ -1,8 +1,8 @@
 //! How frames look beyond the scene itself (`Look`: the pass, the cels, the background, overlays, the
 //! EXR options and the rasteriser), and one frame's pixels with a look.
 
-use crate::export;
-use crate::frame::{self, Options};
+use crate::export::{self, Format, FrameKey, Output, Settings};
+use crate::frame::{self, Frame, Options};
 use crate::model::Sheet;
 use crate::paint::{self, Pass};
 use tiny_skia::Pixmap;
@@ -54,4 +54,49 @@ pub fn frame_pixmap_with(sheet: &Sheet, number: u32, look: &Look) -> Pixmap {
 /// Renders one frame to pixels with a rasteriser, without writing anything.
 pub fn frame_pixmap(sheet: &Sheet, number: u32, raster: paint::Raster) -> Pixmap {
     paint::raster_with(&frame::frame(sheet, number), Pass::Composite, raster)
+}
+
+/// A frame composed with a look and keyed for a still format: what `render` would write for it, drawn
+/// only when asked ([`Still::draw`]), so that a cache of files by key (`serve`) draws a frame only when
+/// its key is new.
+pub struct Still {
+    pub frame: Frame,
+    pub key: FrameKey,
+    format: Format,
+    pass: Pass,
+    settings: Settings,
+}
+
+impl Look {
+    /// Frame `number` of `sheet` with this look, keyed as `render` keys it for `format` and `settings`.
+    pub fn still(&self, sheet: &Sheet, number: u32, format: Format, settings: Settings) -> Still {
+        let frame = self.frame(sheet, number);
+        let output = Output::File {
+            format,
+            pass: self.pass,
+            settings,
+        };
+        let key = export::frame_key(sheet, &frame, output);
+        Still {
+            frame,
+            key,
+            format,
+            pass: self.pass,
+            settings,
+        }
+    }
+}
+
+impl Still {
+    /// The file's bytes, into `out`: what `render` writes for this frame (the same two steps as its
+    /// workers', `Format::render` then `Format::encode`), the pixmap handed back for the next frame.
+    pub fn draw(&self, sheet: &Sheet, out: &mut Vec<u8>) -> Result<(), String> {
+        let (frame, pass, settings) = (&self.frame, self.pass, &self.settings);
+        let images = self.format.render(sheet, frame, pass, settings);
+        let encoded = self.format.encode((sheet, frame, pass), &images, settings, out);
+        if let export::Rendered::Pixels(pixmap) = images {
+            paint::recycle(pixmap);
+        }
+        encoded
+    }
 }

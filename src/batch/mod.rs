@@ -22,7 +22,7 @@ pub use crate::verify::VerifyJob;
 pub use farm::{Farm, SHARD_COUNT_ENV, Shard, ShardSpec};
 pub use frames::{FrameSet, FrameSpec};
 pub use job::{Error, Job, StageTimes, Stats, Written};
-pub use look::{Look, frame_pixmap, frame_pixmap_with};
+pub use look::{Look, Still, frame_pixmap, frame_pixmap_with};
 pub use memory::{MEMORY_ENV, fit_workers, memory_available, peak_memory};
 pub use preview::preview;
 pub use render::{frames_past_the_film, render};

@@ -22,6 +22,7 @@ mod onion;
 mod preview;
 mod render;
 mod scene;
+mod serve;
 mod sheet;
 mod verify;
 mod watch;
@@ -61,6 +62,7 @@ enum Command {
     Preview(preview::Args),
     Sheet(sheet::Args),
     Watch(watch::Args),
+    Serve(serve::Args),
     Check(check::Args),
     Fmt(fmt::Args),
     Lsp(lsp::Args),
@@ -82,6 +84,7 @@ impl Cli {
             Command::Preview(a) => preview::run(a),
             Command::Sheet(a) => sheet::run(a),
             Command::Watch(a) => watch::run(a),
+            Command::Serve(a) => serve::run(a),
             Command::Check(a) => check::run(a),
             Command::Fmt(a) => fmt::run(a),
             Command::Lsp(a) => lsp::run(a),

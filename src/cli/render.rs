@@ -348,9 +348,9 @@ fn frame_line(w: &Written<'_>, shard: &Option<String>) {
     LOG.line(format_args!("{line}"));
 }
 
-/// SIGINT and SIGTERM set `signal` (to the signal's number) so that no new frame starts; a second one
-/// ends the process at once.
-fn watch_signals(signal: &Arc<AtomicUsize>) -> std::io::Result<()> {
+/// SIGINT and SIGTERM set `signal` (to the signal's number) so that no new frame starts (or `serve`
+/// stops); a second one ends the process at once.
+pub(super) fn watch_signals(signal: &Arc<AtomicUsize>) -> std::io::Result<()> {
     use signal_hook::consts::{SIGINT, SIGTERM};
     let again = Arc::new(AtomicBool::new(false));
     for sig in [SIGINT, SIGTERM] {

@@ -40,7 +40,7 @@ pub struct Args {
 }
 
 /// The contents of the files a scene was read from, to tell when one changes.
-fn snapshot(files: &[PathBuf]) -> Vec<Option<Vec<u8>>> {
+pub(super) fn snapshot(files: &[PathBuf]) -> Vec<Option<Vec<u8>>> {
     files.iter().map(|f| std::fs::read(f).ok()).collect()
 }
 

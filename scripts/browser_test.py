@@ -1,0 +1,351 @@
+#!/usr/bin/env python3
+"""The page of `inbetween serve` in a real browser: headless Chromium driven by Selenium.
+
+Checks that the canvas holds exactly the pixels of `render`'s PNG of a frame (getImageData against
+the PNG decoded here), that the arrow keys, Home/End, a click on an exposure-sheet row and dragging
+the timeline land on the right frame, that the exposure sheet shows each cel's drawings, holds and
+plays at the right frames, that an edit to the scene reaches the page without a reload, and that a
+broken scene shows the diagnostics `check` prints over the last good frame and a fixed one clears
+them. Then it measures, on the reference film at 1920 x 1080, the time from a save to the new frame
+painted on the page (median and 95th percentile), and prints it.
+
+    python3 scripts/browser_test.py target/release/inbetween [--saves N] [--screenshot docs/serve.png]
+
+Needs Debian's chromium and chromium-driver and Selenium from pip (.ci/run installs them).
+"""
+
+import argparse
+import base64
+import os
+import shutil
+import statistics
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+import zlib
+
+from selenium import webdriver
+from selenium.webdriver.chrome.service import Service
+from selenium.webdriver.common.action_chains import ActionChains
+from selenium.webdriver.common.by import By
+from selenium.webdriver.common.keys import Keys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+
+SCENE = """film "t" {
+  size 64 x 48
+  rate 12
+  frames 24
+  background #f6f1e7
+}
+drawing a {
+  stroke (8, 8) (40, 30) width 3 color #102030
+}
+drawing b {
+  stroke (20, 8) (56, 40) width 3 color #102030
+}
+sequence bob length 4 {
+  key 0 a
+  key 2 b
+}
+cel c {
+  key 0 a ease-in
+  key 6 b
+  hold 4
+  key 14 a
+  play bob at 16 times 2
+}
+"""
+
+
+def decode_png(data):
+    """RGBA bytes of an 8-bit, non-interlaced RGB or RGBA PNG (what `render` writes)."""
+    assert data[:8] == b"\x89PNG\r\n\x1a\n", "not a PNG"
+    at, idat = 8, b""
+    while at < len(data):
+        (length,) = struct.unpack(">I", data[at : at + 4])
+        kind = data[at + 4 : at + 8]
+        body = data[at + 8 : at + 8 + length]
+        if kind == b"IHDR":
+            width, height, depth, color, _, _, interlace = struct.unpack(">IIBBBBB", body)
+            assert depth == 8 and color in (2, 6) and interlace == 0, (depth, color, interlace)
+        elif kind == b"IDAT":
+            idat += body
+        at += 12 + length
+    channels = 3 if color == 2 else 4
+    raw = zlib.decompress(idat)
+    stride = width * channels
+    rows, previous, at = [], bytearray(stride), 0
+    for _ in range(height):
+        kind, line = raw[at], bytearray(raw[at + 1 : at + 1 + stride])
+        at += 1 + stride
+        for i in range(stride):
+            a = line[i - channels] if i >= channels else 0
+            b = previous[i]
+            c = previous[i - channels] if i >= channels else 0
+            if kind == 1:
+                line[i] = (line[i] + a) & 255
+            elif kind == 2:
+                line[i] = (line[i] + b) & 255
+            elif kind == 3:
+                line[i] = (line[i] + (a + b) // 2) & 255
+            elif kind == 4:
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+        rows.append(bytes(line))
+        previous = line
+    pixels = b"".join(rows)
+    if channels == 3:
+        rgba = bytearray(width * height * 4)
+        rgba[0::4], rgba[1::4], rgba[2::4] = pixels[0::3], pixels[1::3], pixels[2::3]
+        rgba[3::4] = b"\xff" * (width * height)
+        pixels = bytes(rgba)
+    return width, height, pixels
+
+
+class Page:
+    def __init__(self, binary, folder, scene_text, name="scene.dope"):
+        self.binary, self.folder, self.name = binary, folder, name
+        self.scene = os.path.join(folder, name)
+        self.write(scene_text)
+        self.server = subprocess.Popen(
+            [binary, "serve", name, "--port", "0", "--quiet"],
+            cwd=folder,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.DEVNULL,
+            text=True,
+        )
+        self.url = self.server.stdout.readline().strip()
+        assert self.url.startswith("http://127.0.0.1:"), self.url
+        options = webdriver.ChromeOptions()
+        for flag in (
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--no-first-run",
+            "--disable-dev-shm-usage",
+            "--window-size=1400,900",
+            "--user-data-dir=" + tempfile.mkdtemp(prefix="chromium-"),
+        ):
+            options.add_argument(flag)
+        options.binary_location = shutil.which("chromium") or "/usr/bin/chromium"
+        service = Service(shutil.which("chromedriver") or "/usr/bin/chromedriver")
+        self.driver = webdriver.Chrome(service=service, options=options)
+        self.driver.set_script_timeout(60)
+        self.driver.get(self.url)
+        self.wait("window.inbetween && inbetween.frames > 0 && inbetween.painted === inbetween.frame")
+        self.js("window.__paints = []; inbetween.addEventListener('paint', e => __paints.push(e.detail));")
+
+    def write(self, text):
+        with open(self.scene, "w") as f:
+            f.write(text)
+
+    def js(self, script, *args):
+        return self.driver.execute_script(script, *args)
+
+    def wait(self, condition, timeout=30):
+        deadline = time.time() + timeout
+        while time.time() < deadline:
+            if self.js(f"return !!({condition});"):
+                return
+            time.sleep(0.005)
+        raise AssertionError(f"timed out waiting for {condition}; diagnostics: {self.js('return window.inbetween && inbetween.diagnostics')}")
+
+    def seek(self, n):
+        ok = self.driver.execute_async_script("inbetween.seek(arguments[0]).then(arguments[1]);", n)
+        self.wait(f"inbetween.painted === {n}")
+        return ok
+
+    def pixels(self):
+        data = self.js(
+            """const c = document.getElementById('frame');
+            const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+            let s = '';
+            for (let i = 0; i < d.length; i += 0x8000) s += String.fromCharCode.apply(null, d.subarray(i, i + 0x8000));
+            return [c.width, c.height, btoa(s)];"""
+        )
+        return data[0], data[1], base64.b64decode(data[2])
+
+    def rendered(self, n):
+        out = os.path.join(self.folder, f"rendered_{n}.png")
+        subprocess.run(
+            [self.binary, "render", self.name, "--frames", str(n), "-o", out, "--quiet"],
+            cwd=self.folder,
+            check=True,
+        )
+        with open(out, "rb") as f:
+            data = f.read()
+        os.remove(out)
+        return decode_png(data)
+
+    def assert_frame_is_render(self, n):
+        got, want = self.pixels(), self.rendered(n)
+        assert got[:2] == want[:2], f"frame {n}: canvas {got[:2]}, render {want[:2]}"
+        if got[2] != want[2]:
+            differ = sum(1 for i in range(0, len(got[2]), 4) if got[2][i : i + 4] != want[2][i : i + 4])
+            raise AssertionError(f"frame {n}: {differ} pixels of the canvas differ from render's PNG")
+
+    def key(self, key):
+        ActionChains(self.driver).send_keys(key).perform()
+
+    def close(self):
+        self.driver.quit()
+        self.server.terminate()
+        self.server.wait(10)
+
+
+def check_page(binary, folder):
+    page = Page(binary, folder, SCENE)
+    try:
+        assert page.js("return inbetween.frames") == 24
+        assert page.js("return [document.getElementById('frame').width, document.getElementById('frame').height]") == [64, 48]
+        for n in (0, 8, 15, 23):
+            page.seek(n)
+            page.assert_frame_is_render(n)
+        print("pixels: frames 0, 8, 15, 23 equal render's PNG")
+
+        page.seek(5)
+        page.driver.find_element(By.TAG_NAME, "body").click()
+        page.key(Keys.ARROW_RIGHT)
+        page.wait("inbetween.painted === 6 && inbetween.frame === 6")
+        page.key(Keys.ARROW_LEFT)
+        page.key(Keys.ARROW_LEFT)
+        page.wait("inbetween.painted === 4")
+        page.key(Keys.END)
+        page.wait("inbetween.painted === 23")
+        page.key(Keys.HOME)
+        page.wait("inbetween.painted === 0")
+        page.assert_frame_is_render(0)
+        timeline = page.driver.find_element(By.ID, "timeline")
+        width = timeline.size["width"]
+        ActionChains(page.driver).click_and_hold(timeline).move_by_offset(width // 2 - 2, 0).release().perform()
+        page.wait("inbetween.painted === 23 && inbetween.frame === 23")
+        ActionChains(page.driver).click_and_hold(timeline).move_by_offset(-width // 2 + 2, 0).release().perform()
+        page.wait("inbetween.painted === 0")
+        assert page.js("return Number(document.getElementById('timeline').value)") == 0
+        print("seeking: arrow keys, Home, End and dragging the timeline land on their frames")
+
+        cells = page.js(
+            """return [...document.querySelectorAll('#xsheet tbody tr')].map(r =>
+                [...r.cells].map(c => [c.className, c.textContent, c.dataset.drawing || '']));"""
+        )
+        assert len(cells) == 24, len(cells)
+        header = page.js("return [...document.querySelectorAll('#xsheet thead th')].map(t => t.textContent)")
+        assert header == ["frame", "c"], header
+        expect = {
+            0: ["key", "aease-in", "a"],
+            3: ["tween", "\u00b7", "a"],
+            6: ["key", "bhold", "b"],
+            8: ["hold", "\u2502", "b"],
+            10: ["hold", "\u2502linear", "b"],
+            14: ["key", "alinear", "a"],
+            16: ["key", "\u25b8alinear", "a"],
+            18: ["key", "\u25b8blinear", "b"],
+            22: ["key", "\u25b8b", "b"],
+            23: ["rest", "\u2502", "b"],
+        }
+        for n, cell in expect.items():
+            assert cells[n][1] == cell, f"row {n}: {cells[n][1]}, expected {cell}"
+        page.driver.find_elements(By.CSS_SELECTOR, "#xsheet tbody tr")[18].click()
+        page.wait("inbetween.painted === 18")
+        assert page.js("return document.querySelector('#xsheet tr.current').dataset.frame") == "18"
+        page.assert_frame_is_render(18)
+        print("exposure sheet: keys with laws, holds, plays and in-betweens at their frames; a row click seeks")
+
+        page.seek(14)
+        version = page.js("return inbetween.version")
+        page.write(SCENE.replace("key 14 a\n", "key 14 b rotate 20\n"))
+        page.wait(f"inbetween.version > {version} && __paints.some(p => p.sheet > {version} && p.frame === 14)")
+        page.assert_frame_is_render(14)
+        print("live: an edit repaints the frame, as render draws the edited scene")
+
+        before = page.pixels()
+        page.write(SCENE.replace("key 6 b\n", "key 6 nosuch\n"))
+        page.wait("inbetween.diagnostics !== ''")
+        shown = page.driver.find_element(By.ID, "diagnostics")
+        assert shown.is_displayed()
+        text = page.js("return document.getElementById('diagnostics').textContent")
+        check = subprocess.run([binary, "check", "scene.dope"], cwd=folder, capture_output=True, text=True)
+        assert check.stderr.startswith(text), f"check printed:\n{check.stderr}\nthe page shows:\n{text}"
+        assert "scene.dope:" in text and "key 6 nosuch" in text and "^" in text, text
+        assert page.pixels() == before, "the last good frame stays"
+        version = page.js("return inbetween.version")
+        page.write(SCENE)
+        page.wait("inbetween.diagnostics === '' && document.getElementById('diagnostics').hidden")
+        page.wait(f"__paints.some(p => p.sheet > {version} && p.frame === 14)")
+        page.assert_frame_is_render(14)
+        print("diagnostics: shown as check prints them over the last good frame, cleared when fixed")
+
+        page.js("inbetween.play()")
+        page.wait("inbetween.playing && inbetween.painted !== 14")
+        page.js("inbetween.pause()")
+        assert page.js("return inbetween.playing") is False
+        page.js("inbetween.zoom(2)")
+        assert abs(page.js("return inbetween.scale") - 2) < 0.01
+        page.js("inbetween.zoom('fit')")
+        print("play, pause and zoom")
+    finally:
+        page.close()
+
+
+def latency(binary, folder, saves, screenshot):
+    """Save to painted, on the reference film at 1080p: each save changes the background's colour, so
+    every save is a new frame to draw (no cache hit)."""
+    with open(os.path.join(ROOT, "scenes", "reference.dope")) as f:
+        text = f.read()
+    assert "color #cde6f9" in text
+    page = Page(binary, folder, text, name="reference.dope")
+    try:
+        page.seek(72)
+        times = []
+        for i in range(saves + 2):
+            version = page.js("return inbetween.version")
+            colour = "#%02x%02x%02x" % (0xC0 + i % 32, 0xE6 - i % 16, 0xF9)
+            edited = text.replace("color #cde6f9", "color " + colour, 1)
+            with open(page.scene, "w") as f:
+                f.write(edited)
+            saved = time.time() * 1000
+            page.wait(f"__paints.some(p => p.sheet > {version} && p.frame === 72)", timeout=60)
+            painted = page.js(f"return __paints.find(p => p.sheet > {version} && p.frame === 72).time")
+            if i >= 2:  # the first two warm the page and the server
+                times.append(painted - saved)
+            time.sleep(0.15)
+        page.assert_frame_is_render(72)
+        times.sort()
+        p95 = times[min(len(times) - 1, int(round(0.95 * (len(times) - 1))))]
+        print(
+            f"latency, save to new frame painted (reference film, 1920 x 1080, frame 72, {len(times)} saves): "
+            f"median {statistics.median(times):.1f} ms, p95 {p95:.1f} ms, min {times[0]:.1f} ms, max {times[-1]:.1f} ms"
+        )
+        if screenshot:
+            page.seek(100)
+            page.driver.save_screenshot(screenshot)
+            print(f"screenshot: {screenshot}")
+    finally:
+        page.close()
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("binary", help="the inbetween binary")
+    parser.add_argument("--saves", type=int, default=20, help="saves timed for the latency")
+    parser.add_argument("--screenshot", help="also save a screenshot of the page on the reference film here")
+    args = parser.parse_args()
+    binary = os.path.abspath(args.binary)
+    screenshot = os.path.abspath(args.screenshot) if args.screenshot else None
+    with tempfile.TemporaryDirectory() as folder:
+        check_page(binary, folder)
+    with tempfile.TemporaryDirectory() as folder:
+        latency(binary, folder, args.saves, screenshot)
+    print("browser test: all passed")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

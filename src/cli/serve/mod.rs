@@ -1,0 +1,169 @@
+//! `inbetween serve`: the film live in a browser. A page served on loopback (its files embedded:
+//! `page/`) draws each frame as `render` writes it, beside the exposure sheet, and follows every change
+//! to the scene and the files it reads. The files of this folder import one way: `xsheet` (the
+//! exposure sheet's data) ← `live` (the watched scene, published to the pages) and `cache` (frame files
+//! by key) ← `http` (the answers); this file binds the port, starts the threads and waits for a signal.
+
+mod cache;
+mod http;
+mod live;
+mod xsheet;
+
+use super::args::{Quiet, Scene};
+use super::render::watch_signals;
+use super::scene::{EXIT_USAGE, say, stdout_failed, usage};
+use std::net::{IpAddr, Ipv4Addr, SocketAddr, TcpListener};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Duration;
+
+/// Serve the film live in a browser: frames, timeline and exposure sheet, updated as the scene changes
+#[derive(clap::Args)]
+#[command(
+    long_about = "Serve a page that shows the film while the scene is written: the frame (fit, 1:1 or a zoom), a \
+        timeline (play, scrub, arrow keys, Home/End) and the exposure sheet. The scene and every file it reads \
+        are watched: a change shows on the page without reloading it, and a scene with errors keeps the last \
+        good frame under the diagnostics. Listens on loopback only unless --host says otherwise. Stop with \
+        Ctrl-C (exit status 130).",
+    after_help = "Exit status: 130 stopped by Ctrl-C (143 by SIGTERM), 2 bad usage or the port cannot be had.\n\n\
+        Examples:\n  inbetween serve scenes/bouncing_ball.dope\n  \
+        inbetween serve scenes/reference.dope --port 0 --open"
+)]
+pub struct Args {
+    #[command(flatten)]
+    scene: Scene,
+    /// The port to listen on; 0 picks a free one (the URL printed says which)
+    #[arg(long, value_name = "P", default_value_t = 7424)]
+    port: u16,
+    /// The address to listen on: loopback by default; any other address lets other machines see the
+    /// film (a warning says so)
+    #[arg(long, value_name = "ADDR", default_value_t = IpAddr::V4(Ipv4Addr::LOCALHOST))]
+    host: IpAddr,
+    /// Open the page in the default browser
+    #[arg(long)]
+    open: bool,
+    /// The most memory the rendered frames kept for reuse may take, in MiB
+    #[arg(long, value_name = "MIB", default_value_t = 256)]
+    cache: usize,
+    #[command(flatten)]
+    quiet: Quiet,
+}
+
+/// Threads answering requests (a frame being drawn holds one; event streams have their own).
+const REQUEST_THREADS: usize = 6;
+
+pub fn run(args: Args) -> ExitCode {
+    let scene = args.scene.scene.clone();
+    if let Err(e) = std::fs::metadata(&scene) {
+        return usage(&format!("cannot read `{}`: {e}", scene.display()));
+    }
+    let signal = Arc::new(AtomicUsize::new(0));
+    if let Err(e) = watch_signals(&signal) {
+        return usage(&format!("cannot watch for Ctrl-C: {e}"));
+    }
+    let address = SocketAddr::new(args.host, args.port);
+    let listener = match TcpListener::bind(address) {
+        Ok(listener) => listener,
+        Err(e) => return cannot_listen(address, &e),
+    };
+    let port = listener.local_addr().map_or(args.port, |a| a.port());
+    let server = match tiny_http::Server::from_listener(listener, None) {
+        Ok(server) => Arc::new(server),
+        Err(e) => return usage(&format!("cannot serve on {address}: {e}")),
+    };
+    let quiet = args.quiet.quiet;
+    let (live, files) = live::Live::new(scene.clone(), quiet, live::check(&scene, quiet));
+    let live = Arc::new(live);
+    let shared = Arc::new(http::Server {
+        live: Arc::clone(&live),
+        frames: cache::Frames::new(args.cache.saturating_mul(1 << 20)),
+        port,
+        streams: AtomicUsize::new(0),
+    });
+    let url = match args.host {
+        IpAddr::V6(ip) => format!("http://[{ip}]:{port}/"),
+        IpAddr::V4(ip) if ip.is_unspecified() => format!("http://127.0.0.1:{port}/"),
+        IpAddr::V4(ip) => format!("http://{ip}:{port}/"),
+    };
+    if !args.host.is_loopback() {
+        stderr!(
+            "warning: listening on {}: anyone who can reach this machine on port {port} can see the film",
+            args.host
+        );
+    }
+    if let Err(e) = say(format_args!("{url}")) {
+        return ExitCode::from(stdout_failed(&e));
+    }
+    if !quiet {
+        stderr!("serving {} at {url} (Ctrl-C to stop)", scene.display());
+    }
+    {
+        let live = Arc::clone(&live);
+        std::thread::spawn(move || live.watch(files));
+    }
+    for _ in 0..REQUEST_THREADS {
+        let (server, shared) = (Arc::clone(&server), Arc::clone(&shared));
+        std::thread::spawn(move || answer(&server, &shared));
+    }
+    if args.open {
+        open(&url);
+    }
+    while signal.load(Ordering::Relaxed) == 0 {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    live.stop.store(true, Ordering::Relaxed);
+    server.unblock();
+    ExitCode::from((128 + signal.load(Ordering::Relaxed).min(127)) as u8)
+}
+
+/// Takes requests until the server stops; an event stream goes to a thread of its own.
+fn answer(server: &tiny_http::Server, shared: &Arc<http::Server>) {
+    while !shared.live.stop.load(Ordering::Relaxed) {
+        let request = match server.recv_timeout(Duration::from_millis(200)) {
+            Ok(Some(request)) => request,
+            Ok(None) => continue,
+            Err(_) => break,
+        };
+        if request.url() == "/events" {
+            let shared = Arc::clone(shared);
+            std::thread::spawn(move || shared.handle(request));
+        } else {
+            shared.handle(request);
+        }
+    }
+}
+
+/// A port that cannot be had, said with what to do.
+fn cannot_listen(address: SocketAddr, e: &std::io::Error) -> ExitCode {
+    let why = match e.kind() {
+        std::io::ErrorKind::AddrInUse => format!(
+            "port {} is taken (another server, or another `inbetween serve`?); choose another with --port, \
+             or --port 0 for a free one",
+            address.port()
+        ),
+        std::io::ErrorKind::PermissionDenied => {
+            format!(
+                "not allowed to listen on port {}; choose one above 1023 with --port",
+                address.port()
+            )
+        }
+        _ => e.to_string(),
+    };
+    stderr!("error: cannot listen on {address}: {why}");
+    ExitCode::from(EXIT_USAGE)
+}
+
+/// Opens `url` in the desktop's browser, or says why not.
+fn open(url: &str) {
+    let program = if cfg!(target_os = "macos") { "open" } else { "xdg-open" };
+    let opened = std::process::Command::new(program)
+        .arg(url)
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn();
+    if let Err(e) = opened {
+        stderr!("warning: cannot open a browser ({program}: {e}); open {url}");
+    }
+}

@@ -1,0 +1,348 @@
+// The page of `inbetween serve`: the frame on a canvas at the film's size, the timeline, the exposure
+// sheet, and `window.inbetween`, the API tests and users drive it with (README.md, "Serve").
+"use strict";
+(() => {
+  const $ = (id) => document.getElementById(id);
+  const canvas = $("frame");
+  const context = canvas.getContext("2d");
+  const api = new EventTarget();
+  const state = {
+    frame: 0, // the playhead
+    painted: -1, // the frame on the canvas
+    frames: 0,
+    rate: 24,
+    playing: false,
+    zoom: "fit",
+    status: null,
+    sheet: 0, // the version of the frames shown
+    opaque: true,
+    late: 0, // frames shown more than a frame's time late while playing
+  };
+  // Frames by URL: a promise of the decoded image, and the images already decoded. Bounded; the
+  // entries used longest ago go first.
+  const pending = new Map();
+  const ready = new Map();
+  const KEEP = 48;
+  const AHEAD = 12;
+  let asked = 0; // paints asked for, in order
+  let shown = 0; // the latest of them painted
+
+  function look() {
+    const q = [];
+    if ($("transparent").checked) q.push("transparent=1");
+    if ($("skeletons").checked) q.push("skeletons=1");
+    if ($("pass").value !== "composite") q.push("pass=" + $("pass").value);
+    return q.length ? "&" + q.join("&") : "";
+  }
+
+  const url = (n) => `/frame/${n}.png?v=${state.sheet}${look()}`;
+
+  function forget(map, u) {
+    const entry = map.get(u);
+    map.delete(u);
+    return entry;
+  }
+
+  function image(n) {
+    const u = url(n);
+    let p = forget(pending, u);
+    if (!p) {
+      p = fetch(u, { cache: "no-store" })
+        .then((r) => {
+          if (!r.ok) throw new Error(`frame ${n}: ${r.status}`);
+          return r.blob();
+        })
+        .then((blob) => createImageBitmap(blob, { colorSpaceConversion: "none" }))
+        .then((bitmap) => {
+          if (pending.has(u)) ready.set(u, bitmap);
+          else bitmap.close();
+          return bitmap;
+        });
+      p.catch(() => forget(pending, u));
+    }
+    pending.set(u, p);
+    while (pending.size > KEEP) {
+      const oldest = pending.keys().next().value;
+      forget(pending, oldest);
+      const bitmap = forget(ready, oldest);
+      if (bitmap) bitmap.close();
+    }
+    return p;
+  }
+
+  function clearImages() {
+    for (const bitmap of ready.values()) bitmap.close();
+    ready.clear();
+    pending.clear();
+  }
+
+  function draw(bitmap, n) {
+    if (canvas.width !== bitmap.width || canvas.height !== bitmap.height) {
+      canvas.width = bitmap.width;
+      canvas.height = bitmap.height;
+      applyZoom();
+    }
+    context.clearRect(0, 0, canvas.width, canvas.height);
+    context.drawImage(bitmap, 0, 0);
+    state.painted = n;
+    const time = performance.timeOrigin + performance.now();
+    api.dispatchEvent(new CustomEvent("paint", { detail: { frame: n, sheet: state.sheet, time } }));
+  }
+
+  async function paint(n) {
+    const mine = ++asked;
+    let bitmap;
+    try {
+      bitmap = await image(n);
+    } catch (e) {
+      return false;
+    }
+    // A later paint already landed (scrubbing): this one is stale.
+    if (mine < shown || n !== state.frame) return false;
+    shown = mine;
+    draw(bitmap, n);
+    return true;
+  }
+
+  function showPlayhead(n) {
+    $("timeline").value = n;
+    $("number").value = n;
+    const rows = $("xsheet").tBodies[0].rows;
+    const old = $("xsheet").querySelector("tr.current");
+    if (old) old.classList.remove("current");
+    const row = rows[n];
+    if (row) {
+      row.classList.add("current");
+      const box = $("sheet");
+      const top = row.offsetTop - box.clientHeight / 2;
+      if (row.offsetTop < box.scrollTop + 24 || row.offsetTop > box.scrollTop + box.clientHeight - 24) {
+        box.scrollTop = top;
+      }
+    }
+  }
+
+  function seek(n) {
+    if (state.frames === 0) return Promise.resolve(false);
+    n = Math.max(0, Math.min(state.frames - 1, Math.round(Number(n) || 0)));
+    state.frame = n;
+    showPlayhead(n);
+    return paint(n);
+  }
+
+  // Playback: every frame in order at the film's rate; a frame not decoded in time is waited for
+  // (counted in `late`), never skipped.
+  let clock = 0;
+  function tick(now) {
+    if (!state.playing) return;
+    const period = 1000 / state.rate;
+    if (now - clock >= period) {
+      const next = (state.frame + 1) % state.frames;
+      const bitmap = ready.get(url(next));
+      if (bitmap) {
+        if (now - clock >= 2 * period) state.late++;
+        clock = Math.max(clock + period, now - period);
+        state.frame = next;
+        showPlayhead(next);
+        shown = ++asked;
+        draw(bitmap, next);
+      }
+    }
+    for (let i = 1; i <= AHEAD; i++) image((state.frame + i) % state.frames);
+    requestAnimationFrame(tick);
+  }
+
+  function play() {
+    if (state.playing || state.frames === 0) return;
+    state.playing = true;
+    $("play").textContent = "\u23F8";
+    clock = performance.now();
+    requestAnimationFrame(tick);
+  }
+
+  function pause() {
+    state.playing = false;
+    $("play").textContent = "\u25B6";
+  }
+
+  function applyZoom() {
+    const box = $("viewport");
+    let scale = Number(state.zoom);
+    if (state.zoom === "fit") {
+      scale = Math.min((box.clientWidth - 24) / canvas.width, (box.clientHeight - 24) / canvas.height);
+      if (!(scale > 0)) scale = 1;
+    }
+    canvas.style.width = `${canvas.width * scale}px`;
+    canvas.style.height = `${canvas.height * scale}px`;
+    canvas.classList.toggle("magnified", scale > 1);
+    const option = [...$("zoom").options].find((o) => o.value === String(state.zoom));
+    if (option) $("zoom").value = option.value;
+  }
+
+  function zoom(z) {
+    const value = z === "fit" ? "fit" : Number(z);
+    if (value !== "fit" && !(value > 0)) return;
+    state.zoom = value;
+    applyZoom();
+  }
+
+  function cell(run) {
+    const td = document.createElement("td");
+    td.className = run.kind;
+    if (run.kind === "key") {
+      if (run.play) {
+        const play = document.createElement("span");
+        play.className = "play";
+        play.textContent = "\u25B8";
+        play.title = `played from sequence ${run.play}`;
+        td.append(play);
+      }
+      td.append(run.drawing);
+    } else if (run.kind === "tween") {
+      td.textContent = "\u00B7";
+      td.title = `${run.drawing} \u2192 ${run.to}`;
+    } else {
+      td.textContent = "\u2502";
+      td.title = run.kind === "hold" ? `${run.drawing} held` : `${run.drawing} stays`;
+    }
+    if (run.law && run.kind !== "tween") {
+      const law = document.createElement("span");
+      law.className = "law";
+      law.textContent = run.law;
+      td.append(law);
+    }
+    td.dataset.drawing = run.drawing;
+    return td;
+  }
+
+  function buildSheet(xsheet) {
+    const table = $("xsheet");
+    const head = document.createElement("tr");
+    head.append(Object.assign(document.createElement("th"), { textContent: "frame" }));
+    for (const cel of xsheet.cels) {
+      head.append(Object.assign(document.createElement("th"), { textContent: cel.name, title: `level ${cel.level}` }));
+    }
+    const rows = [];
+    for (let n = 0; n < xsheet.frames; n++) {
+      const tr = document.createElement("tr");
+      tr.dataset.frame = n;
+      tr.append(Object.assign(document.createElement("td"), { className: "n", textContent: n }));
+      rows.push(tr);
+    }
+    for (const cel of xsheet.cels) {
+      for (const run of cel.runs) {
+        for (let n = run.start; n < run.end && n < rows.length; n++) {
+          // A run's first row carries its law and its sequence; the others continue it.
+          rows[n].append(cell(n === run.start ? run : { ...run, law: undefined, play: undefined }));
+        }
+      }
+    }
+    table.tHead.replaceChildren(head);
+    table.tBodies[0].replaceChildren(...rows);
+    showPlayhead(state.frame);
+  }
+
+  async function loadSheet(version) {
+    try {
+      const response = await fetch(`/sheet.json?v=${version}`, { cache: "no-store" });
+      const xsheet = await response.json();
+      if (version === state.sheet && xsheet) buildSheet(xsheet);
+    } catch (e) {
+      // The next status brings it again.
+    }
+  }
+
+  function onStatus(status) {
+    state.status = status;
+    $("connection").textContent = "";
+    const diagnostics = $("diagnostics");
+    diagnostics.textContent = status.diagnostics;
+    diagnostics.hidden = status.errors === 0;
+    $("warnings").textContent = status.warnings;
+    $("warnings").hidden = status.warnings === "";
+    if (status.film && status.sheet !== state.sheet) {
+      const film = status.film;
+      state.sheet = status.sheet;
+      state.rate = film.rate > 0 ? film.rate : 24;
+      state.frames = film.frames;
+      state.opaque = film.opaque;
+      document.title = `${film.title} \u2014 inbetween`;
+      $("title").textContent = film.title;
+      $("count").textContent = film.frames;
+      $("timeline").max = Math.max(0, film.frames - 1);
+      $("number").max = Math.max(0, film.frames - 1);
+      checker();
+      clearImages();
+      loadSheet(status.sheet);
+      seek(Math.min(state.frame, film.frames - 1));
+    }
+    api.dispatchEvent(new CustomEvent("status", { detail: status }));
+  }
+
+  function checker() {
+    canvas.classList.toggle("checker", $("transparent").checked || !state.opaque);
+  }
+
+  function onLookChange() {
+    checker();
+    seek(state.frame);
+  }
+
+  function connect() {
+    const events = new EventSource("/events");
+    events.addEventListener("status", (e) => onStatus(JSON.parse(e.data)));
+    events.onerror = () => {
+      $("connection").textContent = "reconnecting\u2026";
+    };
+  }
+
+  document.addEventListener("keydown", (e) => {
+    if (e.target === $("number") && e.key !== "Home" && e.key !== "End") return;
+    const moves = {
+      ArrowLeft: () => seek(state.frame - 1),
+      ArrowRight: () => seek(state.frame + 1),
+      Home: () => seek(0),
+      End: () => seek(state.frames - 1),
+      " ": () => (state.playing ? pause() : play()),
+    };
+    const move = moves[e.key];
+    if (!move) return;
+    e.preventDefault();
+    if (e.key !== " ") pause();
+    move();
+  });
+  $("timeline").addEventListener("input", (e) => {
+    pause();
+    seek(e.target.value);
+  });
+  $("number").addEventListener("change", (e) => seek(e.target.value));
+  $("play").addEventListener("click", () => (state.playing ? pause() : play()));
+  $("zoom").addEventListener("change", (e) => zoom(e.target.value));
+  for (const id of ["transparent", "skeletons", "pass"]) $(id).addEventListener("change", onLookChange);
+  $("xsheet").addEventListener("click", (e) => {
+    const row = e.target.closest("tr[data-frame]");
+    if (row) {
+      pause();
+      seek(Number(row.dataset.frame));
+    }
+  });
+  window.addEventListener("resize", () => state.zoom === "fit" && applyZoom());
+
+  Object.defineProperties(api, {
+    frame: { get: () => state.frame, enumerable: true },
+    painted: { get: () => state.painted, enumerable: true },
+    frames: { get: () => state.frames, enumerable: true },
+    rate: { get: () => state.rate, enumerable: true },
+    playing: { get: () => state.playing, enumerable: true },
+    diagnostics: { get: () => (state.status ? state.status.diagnostics : ""), enumerable: true },
+    warnings: { get: () => (state.status ? state.status.warnings : ""), enumerable: true },
+    version: { get: () => state.sheet, enumerable: true },
+    late: { get: () => state.late, enumerable: true },
+    scale: { get: () => canvas.getBoundingClientRect().width / canvas.width, enumerable: true },
+  });
+  api.seek = seek;
+  api.play = play;
+  api.pause = pause;
+  api.zoom = zoom;
+  window.inbetween = api;
+  connect();
+})();
