@@ -303,8 +303,16 @@ def latency(binary, folder, saves, screenshot):
     assert "color #cde6f9" in text
     page = Page(binary, folder, text, name="reference.dope")
     try:
+        if screenshot:
+            page.seek(120)
+            page.driver.save_screenshot(screenshot)
+            print(f"screenshot: {screenshot}")
         page.seek(72)
-        times = []
+        page.js(
+            "window.__statuses = []; inbetween.addEventListener('status', e => "
+            "__statuses.push({sheet: e.detail.sheet, time: performance.timeOrigin + performance.now()}));"
+        )
+        times, heard = [], []
         for i in range(saves + 2):
             version = page.js("return inbetween.version")
             colour = "#%02x%02x%02x" % (0xC0 + i % 32, 0xE6 - i % 16, 0xF9)
@@ -314,20 +322,19 @@ def latency(binary, folder, saves, screenshot):
             saved = time.time() * 1000
             page.wait(f"__paints.some(p => p.sheet > {version} && p.frame === 72)", timeout=60)
             painted = page.js(f"return __paints.find(p => p.sheet > {version} && p.frame === 72).time")
+            status = page.js(f"return __statuses.find(s => s.sheet > {version}).time")
             if i >= 2:  # the first two warm the page and the server
                 times.append(painted - saved)
+                heard.append(status - saved)
             time.sleep(0.15)
         page.assert_frame_is_render(72)
         times.sort()
         p95 = times[min(len(times) - 1, int(round(0.95 * (len(times) - 1))))]
         print(
             f"latency, save to new frame painted (reference film, 1920 x 1080, frame 72, {len(times)} saves): "
-            f"median {statistics.median(times):.1f} ms, p95 {p95:.1f} ms, min {times[0]:.1f} ms, max {times[-1]:.1f} ms"
+            f"median {statistics.median(times):.1f} ms, p95 {p95:.1f} ms, min {times[0]:.1f} ms, max {times[-1]:.1f} ms; "
+            f"of which save to the page told: median {statistics.median(heard):.1f} ms"
         )
-        if screenshot:
-            page.seek(100)
-            page.driver.save_screenshot(screenshot)
-            print(f"screenshot: {screenshot}")
     finally:
         page.close()
 

@@ -202,9 +202,10 @@ impl Live {
     /// 10 ms, contents when it changes and every quarter second; each change checked again at once. A
     /// check with errors is published only once the files have held still for 60 ms, so an editor's
     /// save in two steps (truncate, write) shows no errors that are not there.
-    pub fn watch(&self, mut files: Vec<PathBuf>) {
+    /// `contents` is what the files held when the first check was published (taken before the URL is
+    /// printed, so that no change a page could make after loading it is missed).
+    pub fn watch(&self, mut files: Vec<PathBuf>, mut contents: Vec<Option<Vec<u8>>>) {
         let mut stamps = stamps_of(&files);
-        let mut contents = snapshot(&files);
         let mut ticks = 0u32;
         while !self.stop.load(Ordering::Relaxed) {
             std::thread::sleep(Duration::from_millis(10));

@@ -74,6 +74,7 @@ pub fn run(args: Args) -> ExitCode {
     };
     let quiet = args.quiet.quiet;
     let (live, files) = live::Live::new(scene.clone(), quiet, live::check(&scene, quiet));
+    let seen = super::watch::snapshot(&files);
     let live = Arc::new(live);
     let shared = Arc::new(http::Server {
         live: Arc::clone(&live),
@@ -100,7 +101,7 @@ pub fn run(args: Args) -> ExitCode {
     }
     {
         let live = Arc::clone(&live);
-        std::thread::spawn(move || live.watch(files));
+        std::thread::spawn(move || live.watch(files, seen));
     }
     for _ in 0..REQUEST_THREADS {
         let (server, shared) = (Arc::clone(&server), Arc::clone(&shared));

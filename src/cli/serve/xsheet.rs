@@ -84,9 +84,10 @@ impl Xsheet {
     }
 }
 
-/// The source text of a span, or nothing where the span is not in `sources`.
-fn text<'s>(sources: &'s Sources, key: &Key, placed: bool) -> &'s str {
-    let span = if placed { key.placed } else { key.span };
+/// The source text of the statement that placed a key (itself, or a `play`), or nothing where it
+/// is not in `sources`.
+fn placed<'s>(sources: &'s Sources, key: &Key) -> &'s str {
+    let span = key.placed;
     let text = sources.text(span.file);
     text.get(span.start as usize..span.end as usize).unwrap_or("")
 }
@@ -110,9 +111,10 @@ fn runs(cel: &Cel, frames: u32, sources: &Sources) -> Vec<Run> {
     for (i, key) in keys.iter().enumerate() {
         let next = keys.get(i + 1);
         let law = next.map(|_| key.taper.text());
-        // A `hold` copies its key to the hold's end: that key is the held image's last frame, and the
-        // law it carries takes over from there.
-        let held = i > 0 && text(sources, key, false).starts_with("hold");
+        // A `hold` copies its key to the hold's end, the law before it now a hold: that key is the
+        // held image's last frame, and the law it carries takes over from there. (A key after a key
+        // of the same drawing whose law is a hold reads the same on paper.)
+        let held = i > 0 && keys[i - 1].taper == Taper::Hold && keys[i - 1].drawing_name == key.drawing_name;
         let mut at = run(
             key.frame,
             key.frame + 1,
@@ -121,7 +123,7 @@ fn runs(cel: &Cel, frames: u32, sources: &Sources) -> Vec<Run> {
         );
         at.law = law;
         if !held && key.placed != key.span {
-            at.play = text(sources, key, true).split_whitespace().nth(1).map(str::to_string);
+            at.play = placed(sources, key).split_whitespace().nth(1).map(str::to_string);
         }
         out.push(at);
         if let Some(next) = next {
