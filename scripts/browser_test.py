@@ -317,11 +317,16 @@ def latency(binary, folder, saves, screenshot):
             version = page.js("return inbetween.version")
             colour = "#%02x%02x%02x" % (0xC0 + i % 32, 0xE6 - i % 16, 0xF9)
             edited = text.replace("color #cde6f9", "color " + colour, 1)
+            # One script waits for the paint (polling from here would busy the page's thread).
+            page.js(
+                f"window.__painted = new Promise(done => {{ const on = e => {{ if (e.detail.sheet > {version} "
+                "&& e.detail.frame === 72) { inbetween.removeEventListener('paint', on); done(e.detail.time); } }; "
+                "inbetween.addEventListener('paint', on); });"
+            )
             with open(page.scene, "w") as f:
                 f.write(edited)
             saved = time.time() * 1000
-            page.wait(f"__paints.some(p => p.sheet > {version} && p.frame === 72)", timeout=60)
-            painted = page.js(f"return __paints.find(p => p.sheet > {version} && p.frame === 72).time")
+            painted = page.driver.execute_async_script("__painted.then(arguments[0]);")
             status = page.js(f"return __statuses.find(s => s.sheet > {version}).time")
             if i >= 2:  # the first two warm the page and the server
                 times.append(painted - saved)

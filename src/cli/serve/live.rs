@@ -199,7 +199,7 @@ impl Live {
     }
 
     /// Watches `files` (and then whatever each check read) until the server stops: metadata every
-    /// 10 ms, contents when it changes and every quarter second; each change checked again at once. A
+    /// 5 ms, contents when it changes and every quarter second; each change checked again at once. A
     /// check with errors is published only once the files have held still for 60 ms, so an editor's
     /// save in two steps (truncate, write) shows no errors that are not there.
     /// `contents` is what the files held when the first check was published (taken before the URL is
@@ -208,10 +208,10 @@ impl Live {
         let mut stamps = stamps_of(&files);
         let mut ticks = 0u32;
         while !self.stop.load(Ordering::Relaxed) {
-            std::thread::sleep(Duration::from_millis(10));
+            std::thread::sleep(Duration::from_millis(5));
             ticks += 1;
             let now = stamps_of(&files);
-            if now == stamps && !ticks.is_multiple_of(25) {
+            if now == stamps && !ticks.is_multiple_of(50) {
                 continue;
             }
             stamps = now;

@@ -52,7 +52,9 @@
           if (!r.ok) throw new Error(`frame ${n}: ${r.status}`);
           return r.blob();
         })
-        .then((blob) => createImageBitmap(blob, { colorSpaceConversion: "none" }))
+        // The default options decode fastest; a PNG without colour chunks is sRGB, as the canvas is,
+        // so its pixels land unchanged (the browser test compares them with render's).
+        .then((blob) => createImageBitmap(blob))
         .then((bitmap) => {
           if (pending.has(u)) ready.set(u, bitmap);
           else bitmap.close();
@@ -241,11 +243,17 @@
     showPlayhead(state.frame);
   }
 
+  let sheetText = "";
   async function loadSheet(version) {
     try {
       const response = await fetch(`/sheet.json?v=${version}`, { cache: "no-store" });
-      const xsheet = await response.json();
-      if (version === state.sheet && xsheet) buildSheet(xsheet);
+      const text = await response.text();
+      // An edit that moved no key or drawing leaves the table as it is.
+      if (version !== state.sheet || text === sheetText) return;
+      const xsheet = JSON.parse(text);
+      if (!xsheet) return;
+      sheetText = text;
+      buildSheet(xsheet);
     } catch (e) {
       // The next status brings it again.
     }
@@ -272,8 +280,9 @@
       $("number").max = Math.max(0, film.frames - 1);
       checker();
       clearImages();
-      loadSheet(status.sheet);
-      seek(Math.min(state.frame, film.frames - 1));
+      // The frame first: the table, rebuilt on the same thread, waits until it is painted.
+      const version = status.sheet;
+      seek(Math.min(state.frame, film.frames - 1)).finally(() => loadSheet(version));
     }
     api.dispatchEvent(new CustomEvent("status", { detail: status }));
   }
