@@ -136,9 +136,13 @@ struct Events {
 
 impl Events {
     fn open(port: u16) -> Events {
+        Events::open_path(port, "/events")
+    }
+
+    fn open_path(port: u16, path: &str) -> Events {
         let mut stream = TcpStream::connect(("127.0.0.1", port)).unwrap();
         stream.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
-        write!(stream, "GET /events HTTP/1.1\r\nHost: localhost:{port}\r\n\r\n").unwrap();
+        write!(stream, "GET {path} HTTP/1.1\r\nHost: localhost:{port}\r\n\r\n").unwrap();
         let mut lines = BufReader::new(stream);
         let mut line = String::new();
         lines.read_line(&mut line).unwrap();
@@ -458,6 +462,11 @@ fn an_edit_reaches_every_page_and_draws_again_only_frames_whose_key_changed() {
     let served = serve_in(dir.path(), &[]);
     let port = served.port;
     let (mut one, mut two) = (Events::open(port), Events::open(port));
+    // Event streams, a query or not, take no request thread: the frames below are still answered
+    // with more streams open than the server has request threads.
+    let _more: Vec<Events> = (0..8)
+        .map(|n| Events::open_path(port, &format!("/events?page={n}")))
+        .collect();
     let first = one.next();
     assert_eq!((first["version"].as_u64(), first["sheet"].as_u64()), (Some(1), Some(1)));
     assert_eq!(two.next()["version"], 1);

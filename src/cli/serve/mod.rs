@@ -126,7 +126,7 @@ fn answer(server: &tiny_http::Server, shared: &Arc<http::Server>) {
             Ok(None) => continue,
             Err(_) => break,
         };
-        if request.url() == "/events" {
+        if request.url().split('?').next() == Some("/events") {
             let shared = Arc::clone(shared);
             std::thread::spawn(move || shared.handle(request));
         } else {
