@@ -261,10 +261,22 @@ def check_page(binary, folder):
 
         page.seek(14)
         version = page.js("return inbetween.version")
+        first = page.driver.current_window_handle
+        page.driver.switch_to.new_window("tab")
+        page.driver.get(page.url)
+        page.wait("window.inbetween && inbetween.version > 0 && inbetween.painted === 0")
+        second = page.driver.current_window_handle
+        page.driver.switch_to.window(first)
         page.write(SCENE.replace("key 14 a\n", "key 14 b rotate 20\n"))
         page.wait(f"inbetween.version > {version} && __paints.some(p => p.sheet > {version} && p.frame === 14)")
         page.assert_frame_is_render(14)
-        print("live: an edit repaints the frame, as render draws the edited scene")
+        page.driver.switch_to.window(second)
+        page.wait(f"inbetween.version > {version} && inbetween.painted === 0")
+        page.seek(14)
+        page.assert_frame_is_render(14)
+        page.driver.close()
+        page.driver.switch_to.window(first)
+        print("live: an edit repaints the frame in both tabs, as render draws the edited scene")
 
         before = page.pixels()
         page.write(SCENE.replace("key 6 b\n", "key 6 nosuch\n"))
