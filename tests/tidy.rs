@@ -230,17 +230,26 @@ fn each_outside_crate_stays_in_its_stage() {
         [
             "cli/lsp.rs",
             "cli/render.rs",
+            "cli/serve/cache.rs",
+            "cli/serve/http.rs",
+            "cli/serve/live.rs",
+            "cli/serve/xsheet.rs",
             "export/json.rs",
             "export/key.rs",
             "export/manifest.rs",
             "resolve/lipsync.rs"
         ],
-        "serde in the CLI is the LSP transport and render's JSON log lines; in resolve, Rhubarb's JSON"
+        "serde in the CLI is the LSP transport, render's JSON log lines and what serve tells its page; in resolve, Rhubarb's JSON"
     );
     assert_eq!(
         users("symphonia::"),
         ["resolve/sound.rs"],
         "sound files are decoded where the scene's other files are read, in resolve"
+    );
+    assert_eq!(
+        users("tiny_http"),
+        ["cli/serve/http.rs", "cli/serve/mod.rs"],
+        "HTTP is the server's: its answers and its listener"
     );
     assert_eq!(
         users("lsp_"),
