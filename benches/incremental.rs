@@ -166,13 +166,13 @@ fn cold(bencher: Bencher, film: Sheet) {
         });
 }
 
-/// `scenes/on_twos.dope` cold: 45 frames, 23 drawn.
+/// `scenes/on_twos.dope` cold: 83 frames, 42 drawn.
 #[divan::bench(sample_count = 20, sample_size = 1)]
 fn on_twos(bencher: Bencher) {
     cold(bencher, sheet("scenes/on_twos.dope", &scene_text("on_twos.dope")));
 }
 
-/// The same film on ones cold: 45 frames, 45 drawn.
+/// The same film on ones cold: 83 frames, 83 drawn.
 #[divan::bench(sample_count = 20, sample_size = 1)]
 fn on_ones(bencher: Bencher) {
     cold(bencher, sheet("on_ones.dope", &on_ones_text()));

@@ -388,8 +388,8 @@ fn a_film_on_twos_draws_each_drawing_once_and_writes_it_to_both_frames() {
     let scene = root().join("scenes/on_twos.dope");
     let pattern = format!("{}/t_####.png", dir.path().display());
     let (written, summary) = render_json(&scene, &pattern, &[]);
-    assert_eq!(written.len(), 45);
-    assert_eq!(summary["drawn"], 23, "{summary}");
+    assert_eq!(written.len(), 83);
+    assert_eq!(summary["drawn"], 42, "{summary}");
     let files = frames(dir.path());
     let file = |n: u32| &files[&format!("t_{n:04}.png")];
     for pair in [(0, 1), (2, 3), (12, 13), (14, 15), (42, 43)] {
@@ -409,7 +409,7 @@ fn a_film_on_twos_draws_each_drawing_once_and_writes_it_to_both_frames() {
         .join("\n");
     std::fs::write(&ones, on_ones).unwrap();
     let (_, summary) = render_json(&ones, &format!("{}/o_####.png", dir.path().display()), &[]);
-    assert_eq!(summary["drawn"], 45, "{summary}");
+    assert_eq!(summary["drawn"], 83, "{summary}");
 }
 
 #[test]
