@@ -359,9 +359,10 @@ fn sigkill_during_an_incremental_render_then_another_render_finishes_the_edited_
     assert_ne!(edited, text);
     std::fs::write(&scene, &edited).unwrap();
     let scene_arg = scene.display().to_string();
-    for wait in [150, 250] {
+    // One thread: the film takes most of a second, so both kills land mid-render on any machine.
+    for wait in [150, 200] {
         let mut child = bin()
-            .args(["render", &scene_arg, "-q", "-o", &pattern])
+            .args(["render", &scene_arg, "-q", "-o", &pattern, "-j", "1"])
             .stderr(Stdio::null())
             .spawn()
             .unwrap();
