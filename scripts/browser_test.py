@@ -24,6 +24,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import urllib.request
 import zlib
 
 from selenium import webdriver
@@ -303,6 +304,23 @@ def check_page(binary, folder):
         assert abs(page.js("return inbetween.scale") - 2) < 0.01
         page.js("inbetween.zoom('fit')")
         print("play, pause and zoom")
+
+        # The onion skin: the canvas shows the server's INBETWEEN display of the frames around.
+        page.seek(8)
+        page.js("document.getElementById('onion-count').value = 2; document.getElementById('onion-every').value = 2;")
+        page.driver.find_element(By.ID, "onion").click()
+        with urllib.request.urlopen(page.url + "frame/8.png?onion=2&every=2") as answer:
+            want = decode_png(answer.read())
+        deadline = time.time() + 30
+        while page.pixels() != want:
+            assert time.time() < deadline, "the onion view never reached the canvas"
+            time.sleep(0.05)
+        page.driver.find_element(By.ID, "onion").click()
+        deadline = time.time() + 30
+        while page.pixels() != page.rendered(8):
+            assert time.time() < deadline, "the frame never came back without the onion skin"
+            time.sleep(0.05)
+        print("onion skin: the INBETWEEN display of frames 4..12 by 2, and back")
     finally:
         page.close()
 

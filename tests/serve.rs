@@ -402,6 +402,36 @@ fn a_frame_is_the_png_render_writes_keyed_as_render_keys_it() {
     assert!(a.body == rendered(dir.path(), 3, &["--pass", "lines", "--show-skeletons"]));
 }
 
+/// `?onion=K&every=N`: the INBETWEEN display of the frames K steps of N either side, the picture
+/// `inbetween onion` draws of those frames; a bad count or step is refused.
+#[test]
+fn the_onion_view_is_the_inbetween_display_of_the_frames_around() {
+    let dir = project(SCENE);
+    let served = serve_in(dir.path(), &[]);
+    let a = get(served.port, "/frame/8.png?onion=2&every=2");
+    assert_eq!(a.status, 200, "{}", a.text());
+    assert_ne!(a.header("x-frame-key"), Some(key(dir.path(), 8).as_str()));
+    let out = dir.path().join("onion.png");
+    let o = bin()
+        .current_dir(dir.path())
+        .args(["onion", "scene.dope", "--frames", "4,6,8,10,12", "-q", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let shown = image::load_from_memory(&a.body).unwrap().to_rgb8();
+    let drawn = image::open(&out).unwrap().to_rgb8();
+    assert_eq!(shown.dimensions(), drawn.dimensions());
+    assert!(shown == drawn, "the onion view is the onion sheet of frames 4..12 by 2");
+    // At the film's start only the frames inside it are drawn.
+    let a = get(served.port, "/frame/0.png?onion=1&every=3");
+    assert_eq!(a.status, 200);
+    for bad in ["onion=11", "onion=x", "onion=1&every=0"] {
+        let a = get(served.port, &format!("/frame/3.png?{bad}"));
+        assert_eq!(a.status, 400, "{bad}: {}", a.text());
+    }
+}
+
 #[test]
 fn the_exposure_sheet_shows_keys_holds_and_plays() {
     let dir = project(SCENE);

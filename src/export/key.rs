@@ -142,6 +142,28 @@ pub fn default_key(sheet: &Sheet, number: u32) -> FrameKey {
     frame_key(sheet, &frame::frame(sheet, number), output)
 }
 
+/// The key of an onion sheet (`paint::onion`, the paper's INBETWEEN display) of `frames` at the film's
+/// size, as `serve` shows it: each frame as the render composes it, the frames' order, and the
+/// sheet's own background, which the display draws on.
+pub fn onion_key(sheet: &Sheet, frames: &[u32]) -> FrameKey {
+    let mut k = KeyWriter::new();
+    k.text("inbetween onion key");
+    k.u32(OUTPUT_VERSION);
+    match sheet.film.background {
+        None => k.bool(false),
+        Some(c) => {
+            k.bool(true);
+            k.color(c);
+        }
+    }
+    k.u64(frames.len() as u64);
+    for &n in frames {
+        k.u32(n);
+        k.frame(&frame::frame(sheet, n), None);
+    }
+    k.finish()
+}
+
 /// An EXR frame's cel layers: each cel alone, as [`Format::render`] composes it.
 fn layers(k: &mut KeyWriter, sheet: &Sheet, number: u32) {
     k.u64(sheet.cels.len() as u64);
@@ -423,6 +445,16 @@ cel ball {
             png(&s, 0),
             frame_key(&s, &transparent, file(Format::Png, Pass::Composite, base))
         );
+    }
+
+    #[test]
+    fn an_onion_key_is_its_frames_in_order() {
+        let s = sheet(BALL);
+        let key = onion_key(&s, &[0, 2, 4]);
+        assert_eq!(key, onion_key(&s, &[0, 2, 4]));
+        assert_ne!(key, onion_key(&s, &[0, 2, 3]));
+        assert_ne!(key, onion_key(&s, &[2, 0, 4]));
+        assert_ne!(key, png(&s, 2));
     }
 
     #[test]

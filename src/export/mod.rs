@@ -25,7 +25,7 @@ pub use exr::{ExrCompression, ExrLayer, encode_exr, encode_exr_with, linear_prem
 pub use ffmpeg::FFMPEG_ENV;
 pub use file::{PartFile, Staged, create_folder, prepare, remove_file, write_file, write_file_creating, write_image};
 pub use json::{FileStatus, diagnostic_json, file_json, fragment_json, frame_json, summary_json, write_frame_json};
-pub use key::{FrameKey, OUTPUT_VERSION, Output, default_key, frame_key};
+pub use key::{FrameKey, OUTPUT_VERSION, Output, default_key, frame_key, onion_key};
 pub use part::PartOwner;
 pub use pattern::{FramePattern, PatternError};
 pub use png::{PngCompression, encode_png, encode_png_rgb, encode_rgba, straight_rgba};

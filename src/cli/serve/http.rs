@@ -7,8 +7,9 @@
 use super::cache::Frames;
 use super::live::Live;
 use inbetween::batch::Look;
-use inbetween::export::{Format, Settings};
-use inbetween::paint::Pass;
+use inbetween::export::{self, Format, PngCompression, Settings};
+use inbetween::model::Sheet;
+use inbetween::paint::{self, Pass};
 use std::io::{Cursor, Write};
 use std::net::IpAddr;
 use std::sync::Arc;
@@ -125,7 +126,8 @@ impl Server {
     }
 
     /// Frame `number` as `render` writes it (PNG, fast), with the look the query asks for:
-    /// `transparent=1`, `skeletons=1`, `pass=lines` or `pass=surfaces`.
+    /// `transparent=1`, `skeletons=1`, `pass=lines` or `pass=surfaces`; or, with `onion=K` (1 to 10),
+    /// the INBETWEEN display of the frames `K` steps of `every=N` (default 1) either side of it.
     fn frame(&self, number: &str, query: &str) -> Answer {
         let Some(number) = number
             .parse::<u32>()
@@ -145,8 +147,17 @@ impl Server {
             );
         }
         let mut look = Look::default();
+        let (mut onion, mut every) = (0u32, 1u32);
         for pair in query.split('&') {
             match pair.split_once('=').unwrap_or((pair, "")) {
+                ("onion", v) => match v.parse::<u32>() {
+                    Ok(k) if k <= 10 => onion = k,
+                    _ => return text(400, &format!("`onion={v}`: the frames either side, 0 to 10")),
+                },
+                ("every", v) => match v.parse::<u32>() {
+                    Ok(n) if (1..=1000).contains(&n) => every = n,
+                    _ => return text(400, &format!("`every={v}`: a step of 1 to 1000 frames")),
+                },
                 ("transparent", v) => look.transparent = v == "1",
                 ("skeletons", v) => look.show_skeletons = v == "1",
                 ("pass", v) => match Pass::WORDS.iter().find(|(word, _, _)| *word == v) {
@@ -155,6 +166,9 @@ impl Server {
                 },
                 _ => {}
             }
+        }
+        if onion > 0 {
+            return self.onion(&sheet, number, onion, every, state.sheet_version);
         }
         let still = look.still(&sheet, number, Format::Png, Settings::default());
         let drawn = self.frames.get(still.key, || {
@@ -172,6 +186,38 @@ impl Server {
                 with(png, "X-Sheet-Version", &state.sheet_version.to_string())
             }
             Err(e) => text(500, &format!("cannot draw frame {number}: {e}")),
+        }
+    }
+
+    /// The INBETWEEN display around frame `number`: the frames `count` steps of `every` either side
+    /// (those inside the film) and it, drawn by `paint::onion` at the film's size, cached by its key.
+    fn onion(&self, sheet: &Sheet, number: u32, count: u32, every: u32, version: u64) -> Answer {
+        let frames = onion_frames(number, count, every, sheet.film.frames);
+        let key = export::onion_key(sheet, &frames);
+        let drawn = self.frames.get(key, || {
+            let options = paint::OnionOptions {
+                frames: frames.clone(),
+                cels: None,
+                skeletons_only: false,
+                boundaries: false,
+                offset: glam::DVec2::ZERO,
+                trails: false,
+            };
+            let mut bytes = Vec::new();
+            export::encode_png_rgb(&paint::onion(sheet, &options), PngCompression::Fast, &mut bytes)
+                .map_err(|e| e.to_string())?;
+            Ok(bytes)
+        });
+        match drawn {
+            Ok(bytes) => {
+                let png = with(
+                    answer(200, "image/png", bytes.to_vec()),
+                    "X-Frame-Key",
+                    &key.to_string(),
+                );
+                with(png, "X-Sheet-Version", &version.to_string())
+            }
+            Err(e) => text(500, &format!("cannot draw the onion sheet of frame {number}: {e}")),
         }
     }
 
@@ -207,6 +253,18 @@ impl Server {
 enum Route {
     Answer(Answer),
     Events,
+}
+
+/// The frames of an onion view of frame `number`: `count` steps of `every` either side, inside a film
+/// of `frames` frames, ascending.
+pub fn onion_frames(number: u32, count: u32, every: u32, frames: u32) -> Vec<u32> {
+    let span = i64::from(count) * i64::from(every);
+    (-span..=span)
+        .step_by(every as usize)
+        .map(|d| i64::from(number) + d)
+        .filter(|&f| f >= 0 && f < i64::from(frames))
+        .map(|f| f as u32)
+        .collect()
 }
 
 #[cfg(test)]

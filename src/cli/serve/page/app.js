@@ -32,6 +32,11 @@
     if ($("transparent").checked) q.push("transparent=1");
     if ($("skeletons").checked) q.push("skeletons=1");
     if ($("pass").value !== "composite") q.push("pass=" + $("pass").value);
+    if ($("onion").checked) {
+      const clamp = (v, lo, hi) => Math.min(hi, Math.max(lo, Math.round(Number(v) || lo)));
+      q.push("onion=" + clamp($("onion-count").value, 1, 10));
+      q.push("every=" + clamp($("onion-every").value, 1, 1000));
+    }
     return q.length ? "&" + q.join("&") : "";
   }
 
@@ -326,7 +331,9 @@
   $("number").addEventListener("change", (e) => seek(e.target.value));
   $("play").addEventListener("click", () => (state.playing ? pause() : play()));
   $("zoom").addEventListener("change", (e) => zoom(e.target.value));
-  for (const id of ["transparent", "skeletons", "pass"]) $(id).addEventListener("change", onLookChange);
+  for (const id of ["transparent", "skeletons", "pass", "onion", "onion-count", "onion-every"]) {
+    $(id).addEventListener("change", onLookChange);
+  }
   $("xsheet").addEventListener("click", (e) => {
     const row = e.target.closest("tr[data-frame]");
     if (row) {
