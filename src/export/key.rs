@@ -15,7 +15,7 @@
 //! themselves are byte-reproducible (`tests/determinism.rs`).
 
 use super::{ExrCompression, Format, PngCompression, Settings};
-use crate::frame::{self, Frame, Options, Plane};
+use crate::frame::{self, Frame, Plane};
 use crate::model::{Rgba, Sheet, Skeleton};
 use crate::paint::{Pass, Raster, Word};
 use glam::DVec2;
@@ -168,16 +168,7 @@ pub fn onion_key(sheet: &Sheet, frames: &[u32]) -> FrameKey {
 fn layers(k: &mut KeyWriter, sheet: &Sheet, number: u32) {
     k.u64(sheet.cels.len() as u64);
     for index in 0..sheet.cels.len() {
-        let only = [index];
-        let options = Options {
-            cull: true,
-            skeletons: false,
-            only: Some(&only),
-            occlusion: false,
-        };
-        let mut alone = frame::frame_with(sheet, number, options);
-        alone.background = None;
-        k.frame(&alone, Some(sheet));
+        k.frame(&frame::alone(sheet, number, index), Some(sheet));
     }
 }
 

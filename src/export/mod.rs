@@ -33,7 +33,7 @@ pub use runs::Runs;
 pub use svg::{frame_svg, frame_svg_pass};
 pub use wav::{SOUND_EXTENSION, frame_samples, names_sound, quantise, write_sound, write_wav_to};
 
-use crate::frame::{self, Frame, Options};
+use crate::frame::{self, Frame};
 use crate::model::Sheet;
 use crate::paint::{self, Pass, Word};
 use std::fmt;
@@ -220,15 +220,7 @@ impl Format {
                     layers.push(layer("lines".into(), frame, Pass::Lines));
                     layers.push(layer("surfaces".into(), frame, Pass::Surfaces));
                     for (index, cel) in sheet.cels.iter().enumerate() {
-                        let only = [index];
-                        let options = Options {
-                            cull: true,
-                            skeletons: false,
-                            only: Some(&only),
-                            occlusion: false,
-                        };
-                        let mut alone = frame::frame_with(sheet, frame.number, options);
-                        alone.background = None;
+                        let alone = frame::alone(sheet, frame.number, index);
                         layers.push(layer(format!("cel_{}", cel.name), &alone, Pass::Composite));
                     }
                 }

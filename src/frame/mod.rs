@@ -108,6 +108,21 @@ pub fn frame_with(sheet: &Sheet, number: u32, options: Options<'_>) -> Frame {
     }
 }
 
+/// Cel `index` alone at frame `number`: culled, the other cels left out with their occlusion, on
+/// transparency — an EXR cel layer, which a compositor re-stacks.
+pub fn alone(sheet: &Sheet, number: u32, index: usize) -> Frame {
+    let only = [index];
+    let options = Options {
+        cull: true,
+        skeletons: false,
+        only: Some(&only),
+        occlusion: false,
+    };
+    let mut frame = frame_with(sheet, number, options);
+    frame.background = None;
+    frame
+}
+
 fn place(cel: usize, drawing: Drawing, t: &DAffine2, scale: f64, bounds: Option<(DVec2, DVec2)>) -> Plane {
     let mut fills = drawing.fills;
     for f in &mut fills {
