@@ -95,7 +95,7 @@ fn keyed_pixmap(job: &VerifyJob<'_>, n: u32) -> (FrameKey, tiny_skia::Pixmap) {
 }
 
 fn raster_word(raster: Raster) -> &'static str {
-    Raster::WORDS.iter().find(|w| w.1 == raster).map_or("?", |w| w.0)
+    paint::word_of(Raster::WORDS, &raster).unwrap_or("?")
 }
 
 /// `--update`: the keys of the frames verified recorded beside their goldens (the other frames' kept,

@@ -121,8 +121,7 @@ impl<T: Clone> Words<T> {
 impl<T: Copy + PartialEq> Words<T> {
     /// The word of `value` (an option's default).
     pub fn word(&self, value: T) -> &'static str {
-        let row = self.0.iter().find(|(_, v, _)| *v == value);
-        row.expect("every value an option defaults to has a word").0
+        paint::word_of(&self.0, &value).expect("every value an option defaults to has a word")
     }
 }
 

@@ -17,7 +17,7 @@
 use super::{ExrCompression, Format, PngCompression, Settings};
 use crate::frame::{self, Frame, Plane};
 use crate::model::{Rgba, Sheet, Skeleton};
-use crate::paint::{Pass, Raster, Word};
+use crate::paint::{self, Pass, Raster, Word};
 use glam::DVec2;
 use sha2::{Digest, Sha256};
 use std::fmt;
@@ -216,9 +216,8 @@ impl KeyWriter {
     }
 
     /// An option by its word in its table (stable, unlike the enum's layout).
-    fn word<T: PartialEq + Copy>(&mut self, words: &[Word<T>], value: T) {
-        let word = words.iter().find(|w| w.1 == value).map_or("?", |w| w.0);
-        self.text(word);
+    fn word<T: PartialEq>(&mut self, words: &[Word<T>], value: T) {
+        self.text(paint::word_of(words, &value).unwrap_or("?"));
     }
 
     fn color(&mut self, c: Rgba) {

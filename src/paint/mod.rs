@@ -40,6 +40,11 @@ pub(crate) fn color(c: Rgba, alpha: f32) -> Color {
 /// (`Pass::WORDS`, `Raster::WORDS`, `export::PngCompression::WORDS`, …), so the CLI copies none.
 pub type Word<T> = (&'static str, T, Option<&'static str>);
 
+/// The word of `value` in its table, `None` for a value the table leaves out.
+pub fn word_of<T: PartialEq>(words: &[Word<T>], value: &T) -> Option<&'static str> {
+    words.iter().find(|(_, v, _)| v == value).map(|(word, _, _)| *word)
+}
+
 /// A tiny-skia colour of 0–255 channels, as the overviews' palettes are written.
 pub(crate) fn rgba8((r, g, b, a): (u8, u8, u8, u8)) -> Color {
     Color::from_rgba8(r, g, b, a)
