@@ -117,14 +117,7 @@ fn long_film(shift: f64) -> Sheet {
 /// The 1,000-frame film rendered cold, for the edit below to compare with.
 #[divan::bench(sample_count = 3, sample_size = 1)]
 fn long_film_cold(bencher: Bencher) {
-    let film = long_film(0.0);
-    bencher
-        .counter(ItemsCount::new(film.film.frames))
-        .with_inputs(|| tempfile::tempdir().expect("temporary folder"))
-        .bench_local_values(|dir| {
-            render_into(&film, dir.path());
-            dir
-        });
+    cold(bencher, long_film(0.0));
 }
 
 /// One key of the 1,000-frame film moved, rendered over the film before the edit: 99 frames drawn.
@@ -156,6 +149,7 @@ fn on_ones_text() -> String {
         .join("\n")
 }
 
+/// The film rendered into an empty folder each sample.
 fn cold(bencher: Bencher, film: Sheet) {
     bencher
         .counter(ItemsCount::new(film.film.frames))

@@ -7,7 +7,7 @@
 use super::cache::Frames;
 use super::live::Live;
 use inbetween::batch::Look;
-use inbetween::export::{self, Format, PngCompression, Settings};
+use inbetween::export::{self, Format, FrameKey, PngCompression, Settings};
 use inbetween::model::Sheet;
 use inbetween::paint::{self, Pass};
 use std::io::{Cursor, Write};
@@ -176,17 +176,7 @@ impl Server {
             still.draw(&sheet, &mut bytes)?;
             Ok(bytes)
         });
-        match drawn {
-            Ok(bytes) => {
-                let png = with(
-                    answer(200, "image/png", bytes.to_vec()),
-                    "X-Frame-Key",
-                    &still.key.to_string(),
-                );
-                with(png, "X-Sheet-Version", &state.sheet_version.to_string())
-            }
-            Err(e) => text(500, &format!("cannot draw frame {number}: {e}")),
-        }
+        picture(drawn, still.key, state.sheet_version, &format!("frame {number}"))
     }
 
     /// The INBETWEEN display around frame `number`: the frames `count` steps of `every` either side
@@ -208,17 +198,7 @@ impl Server {
                 .map_err(|e| e.to_string())?;
             Ok(bytes)
         });
-        match drawn {
-            Ok(bytes) => {
-                let png = with(
-                    answer(200, "image/png", bytes.to_vec()),
-                    "X-Frame-Key",
-                    &key.to_string(),
-                );
-                with(png, "X-Sheet-Version", &version.to_string())
-            }
-            Err(e) => text(500, &format!("cannot draw the onion sheet of frame {number}: {e}")),
-        }
+        picture(drawn, key, version, &format!("the onion sheet of frame {number}"))
     }
 
     /// The status as server-sent events: now, then after every check, with a comment every 10 s so a
@@ -253,6 +233,22 @@ impl Server {
 enum Route {
     Answer(Answer),
     Events,
+}
+
+/// A drawn PNG as answered, with its key and the version of the sheet it was drawn from; or why it
+/// could not be drawn (`what`: which picture).
+fn picture(drawn: Result<Arc<Vec<u8>>, String>, key: FrameKey, version: u64, what: &str) -> Answer {
+    match drawn {
+        Ok(bytes) => {
+            let png = with(
+                answer(200, "image/png", bytes.to_vec()),
+                "X-Frame-Key",
+                &key.to_string(),
+            );
+            with(png, "X-Sheet-Version", &version.to_string())
+        }
+        Err(e) => text(500, &format!("cannot draw {what}: {e}")),
+    }
 }
 
 /// The frames of an onion view of frame `number`: `count` steps of `every` either side, inside a film
