@@ -8,7 +8,7 @@
 
 use super::job::{Error, Job, StageTimes, Stats, Written, check_frames, pool};
 use crate::export::manifest::{Entry, Manifest, file_sha256, sha256_hex};
-use crate::export::{self, ExportError, FrameKey, Output, Settings};
+use crate::export::{self, ExportError, FrameKey, Settings};
 use crate::paint;
 use rayon::prelude::*;
 use std::collections::{BTreeMap, HashMap, HashSet};
@@ -67,14 +67,10 @@ struct Plan {
 fn plan(job: &Job<'_>, settings: &Settings) -> Plan {
     let began = Instant::now();
     let frames = job.frames.frames();
-    let output = Output::File {
-        format: job.pattern.format,
-        pass: job.look.pass,
-        settings: *settings,
-    };
+    // Keyed as `Look::still` keys a frame, so `serve` and `render` agree on every key.
     let keys: Vec<FrameKey> = frames
         .par_iter()
-        .map(|&n| export::frame_key(job.sheet, &job.look.frame(job.sheet, n), output))
+        .map(|&n| job.look.still(job.sheet, n, job.pattern.format, *settings).key)
         .collect();
     let recorded = match job.farm.manifest && !job.farm.force {
         true => Manifest::read_all(job.pattern),
