@@ -20,7 +20,8 @@ render() { # runner... -- folder
   local out=$1
   shift
   mkdir -p "$work/$out"
-  "$@" render scenes/reference.dope -q --frames 72 -o "$work/$out/ref_####.png"
+  # Frame 0 is where a fused multiply-add at the AVX2 level once moved two pixels (vendor/fearless_simd).
+  "$@" render scenes/reference.dope -q --frames 0,72 -o "$work/$out/ref_####.png"
   "$@" render scenes/reference.dope -q --frames 72 -o "$work/$out/ref_####.exr"
   "$@" render scenes/two_cels.dope -q --frames 9 -o "$work/$out/layers_##.exr" --layers
   "$@" render scenes/two_cels.dope -q --frames 9 -o "$work/$out/float_##.exr" --float

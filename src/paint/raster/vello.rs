@@ -19,11 +19,22 @@ use vello_cpu::{
     Level, PixmapMut, RasterizerSettings, RenderContext, RenderMode, RenderSettings, Resources, TargetInit,
 };
 
-/// The SIMD level every frame is drawn at: the architecture's baseline (SSE2 on x86-64), which every
-/// CPU of it has. Levels differ in the last bits (AVX2 and SSE2 do), so a detected level would make
-/// bytes depend on the CPU; a unit test below checks the pinned level's bytes against recorded hashes.
+/// The SIMD level every frame is drawn at: AVX2 where the CPU has it, else the architecture's
+/// baseline (SSE2 on x86-64). The two draw the same bytes because the vendored fearless_simd's AVX2
+/// `mul_add` rounds as SSE2's does, a product and then a sum, instead of fusing them (a fused
+/// multiply-add in vello's coverage arithmetic moved two pixels of the reference film's frame 0 by a
+/// level: vendor/fearless_simd/PATCHED.md). AVX-512 is never taken: no emulator here can check it.
+/// Unit tests below check that every level draws the recorded bytes, and `scripts/cpu_test.sh` that
+/// files are the same on CPUs with and without AVX2.
 fn level() -> Level {
-    Level::baseline()
+    static LEVEL: std::sync::OnceLock<Level> = std::sync::OnceLock::new();
+    *LEVEL.get_or_init(|| {
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        if let Some(avx2) = Level::new().as_avx2() {
+            return Level::Avx2(avx2);
+        }
+        Level::baseline()
+    })
 }
 
 /// A vello_cpu render context as a [`Canvas`].
@@ -221,10 +232,10 @@ mod tests {
         out
     }
 
-    /// The SIMD levels differ in their last bits (AVX2 and SSE2 do on the reference film), so the
-    /// level is pinned: what `raster` draws is the baseline's bytes whatever this CPU has, and those
-    /// bytes are the ones recorded here (hashes of the reference film's frames 0, 118 and 180: the
-    /// composite, the lines pass and a `--cels` subset with occluders and skeletons). Other levels are
+    /// What `raster` draws is the baseline's bytes whatever this CPU has: SSE2, SSE4.2 and AVX2 (with
+    /// the vendored fearless_simd's unfused `mul_add`) draw the same bytes, and those are the ones
+    /// recorded here (hashes of the reference film's frames 0, 118 and 180: the composite, the lines
+    /// pass and a `--cels` subset with occluders and skeletons). AVX-512, which is never used, is
     /// compared and reported, not required to agree.
     #[test]
     fn frames_are_drawn_at_the_pinned_level_with_the_recorded_bytes() {
@@ -241,10 +252,13 @@ mod tests {
             let pinned = raster(&frame, pass);
             assert!(
                 pinned.data() == raster_at(&frame, pass, Level::baseline(), Area::whole(&frame)).data(),
-                "{name}: raster is not the baseline level's"
+                "{name}: raster does not draw the baseline level's bytes"
             );
             for (level, l) in &levels {
                 let other = raster_at(&frame, pass, *l, Area::whole(&frame));
+                if !matches!(*level, "avx512" | "detected") {
+                    assert!(other.data() == pinned.data(), "{name}: {level} draws other bytes");
+                }
                 let max = pinned
                     .data()
                     .iter()
@@ -259,6 +273,30 @@ mod tests {
         eprintln!("{hashes:#x?}");
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
         assert_eq!(hashes, RECORDED.map(|(n, h)| (n.to_string(), h)).to_vec());
+    }
+
+    /// AVX2 and the baseline draw the same bytes on every frame of the reference film, in the
+    /// composite and the lines pass (where the erasing blend isolates the background): the fused
+    /// multiply-add that made them differ is gone from the vendored fearless_simd. Runs where the CPU
+    /// has AVX2; `scripts/cpu_test.sh` checks files under an emulated CPU without it.
+    #[test]
+    fn avx2_draws_the_baselines_bytes_on_every_reference_frame() {
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        if let Some(avx2) = Level::new().as_avx2() {
+            let text = include_str!("../../../scenes/reference.dope");
+            let sheet = crate::check("scenes/reference.dope", text).sheet.expect("valid scene");
+            for number in 0..sheet.film.frames {
+                let frame = crate::frame::frame(&sheet, number);
+                for pass in [Pass::Composite, Pass::Lines] {
+                    let at = |level| raster_at(&frame, pass, level, Area::whole(&frame));
+                    let (base, wide) = (at(Level::baseline()), at(Level::Avx2(avx2)));
+                    assert!(
+                        base.data() == wide.data(),
+                        "frame {number} {pass:?}: AVX2 draws other bytes"
+                    );
+                }
+            }
+        }
     }
 
     /// A cel alone on transparency rasterised over its painted box only has, in the box, the very
