@@ -11,6 +11,9 @@
 //! picture: `scripts/reference_lottie.py` makes ThorVG's Lottie twin from inbetween's own frames
 //! (`eval`), and Blend2D draws the same frames' fills and strokes with round caps and joins.
 //!
+//! Where Debian's `synfig` is installed, a second of the film also goes to PNG files through Synfig's
+//! CLI, from the film's Synfig twin (`scripts/reference_sif.py`, inbetween's frames again).
+//!
 //! The figures that count are the ratios of medians it prints; README's benchmark section quotes
 //! them with the date. Without python3, `taskset` or either module the bench says what is missing
 //! and draws nothing.
@@ -57,6 +60,7 @@ fn main() {
     println!("peers: the reference film, {rounds} rounds, each rasteriser pinned to CPU {core}");
     raster_rounds(rounds, core, &lottie, &frames);
     png_rounds(rounds, folder.path(), &lottie);
+    synfig_rounds(rounds.min(3), folder.path(), &frames);
 }
 
 /// Why the bench cannot run here, if it cannot.
@@ -263,6 +267,74 @@ fn png_rounds(rounds: usize, scratch: &Path, lottie: &Path) {
         size(&ours) / 240 / 1024,
         size(&theirs) / 240 / 1024
     );
+}
+
+/// A second of the film (frames 108 to 131) to PNG files on both cores: `inbetween render -j 2`
+/// against Synfig's CLI (`synfig -T 2`) rendering the film's Synfig twin (scripts/reference_sif.py),
+/// where Debian's synfig is installed. Synfig's time includes loading the twin, as a render's does.
+fn synfig_rounds(rounds: usize, scratch: &Path, frames: &Path) {
+    let probe = Command::new("synfig").arg("--version").stdout(Stdio::null()).status();
+    if !probe.is_ok_and(|s| s.success()) {
+        println!("\nSynfig: skipped, needs Debian's synfig (apt-get install synfig)");
+        return;
+    }
+    let (first, count) = (108, 24);
+    let twin = scratch.join("reference.sif");
+    let made = Command::new("python3")
+        .arg(Path::new(SCRIPTS).join("reference_sif.py"))
+        .arg(frames)
+        .arg(&twin)
+        .args([first.to_string(), count.to_string()])
+        .status()
+        .expect("python3 runs");
+    assert!(made.success(), "scripts/reference_sif.py failed");
+    let (ours, theirs) = (scratch.join("ours-synfig"), scratch.join("synfig"));
+    let (mut ms_ours, mut ms_theirs) = (Vec::new(), Vec::new());
+    for _ in 0..rounds {
+        empty(&ours);
+        let start = Instant::now();
+        let status = Command::new(env!("CARGO_BIN_EXE_inbetween"))
+            .args([
+                "render",
+                SCENE,
+                "-q",
+                "-j",
+                "2",
+                "--frames",
+                &format!("{first}..{}", first + count),
+                "-o",
+            ])
+            .arg(ours.join("f_####.png"))
+            .status()
+            .expect("inbetween runs");
+        assert!(status.success(), "inbetween render failed");
+        ms_ours.push(start.elapsed().as_secs_f64() * 1e3);
+        empty(&theirs);
+        let start = Instant::now();
+        let status = Command::new("synfig")
+            .args(["-T", "2", "-t", "png"])
+            .arg(&twin)
+            .arg("-o")
+            .arg(theirs.join("f.png"))
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .status()
+            .expect("synfig runs");
+        assert!(status.success(), "synfig failed");
+        ms_theirs.push(start.elapsed().as_secs_f64() * 1e3);
+    }
+    let (o, t) = (median(ms_ours), median(ms_theirs));
+    let fps = |ms: f64| f64::from(count) * 1e3 / ms;
+    println!(
+        "\nframes {first} to {} to PNG files, both cores, into an empty folder (median of {rounds} rounds)",
+        first + count - 1
+    );
+    println!(
+        "  inbetween render -j 2: {o:.0} ms ({:.0} frames/s)   synfig -T 2: {t:.0} ms ({:.2} frames/s)",
+        fps(o),
+        fps(t)
+    );
+    println!("  inbetween is {:.0}x Synfig's speed", t / o);
 }
 
 fn empty(folder: &PathBuf) {

@@ -236,9 +236,33 @@ def check(inbetween):
                 ok = d.max() <= 64 and beyond <= w * h // 2000
                 failed |= not ok
                 print(f"peers check: frame {n}, {name}: {beyond} pixels beyond 8 levels, largest {d.max()}" + ("" if ok else "  FAILED"))
+        import shutil
+
+        if shutil.which("synfig"):
+            import glob
+            import subprocess
+
+            import reference_sif
+
+            n = 118
+            twin = os.path.join(folder, "twin.sif")
+            with open(twin, "w") as f:
+                f.write(reference_sif.sif(film, n, 1))
+            out = os.path.join(folder, "synfig")
+            os.mkdir(out)
+            subprocess.run(["synfig", "-T", "1", twin, "-t", "png", "-o", os.path.join(out, "f.png")], check=True, capture_output=True)
+            (made,) = glob.glob(os.path.join(out, "*.png"))
+            ours = np.asarray(Image.open(os.path.join(folder, f"ours_{n:04}.png")).convert("RGB"), dtype=int)
+            d = np.abs(ours - np.asarray(Image.open(made).convert("RGB"), dtype=int)).max(axis=2)
+            beyond = int((d > 8).sum())
+            ok = d.max() <= 64 and beyond <= w * h // 2000
+            failed |= not ok
+            print(f"peers check: frame {n}, Synfig: {beyond} pixels beyond 8 levels, largest {d.max()}" + ("" if ok else "  FAILED"))
+        else:
+            print("peers check: no synfig here, its twin is not checked")
         if failed:
             sys.exit("peers check: the peers do not draw inbetween's pictures")
-        print("peers check: ThorVG and Blend2D draw inbetween's pictures (3 frames)")
+        print("peers check: the peers draw inbetween's pictures")
 
 
 def subprocess_render(inbetween, scene, n, pattern):
