@@ -583,29 +583,29 @@ mod tests {
             }
             text
         };
-        let fastest = |f: &dyn Fn()| {
-            (0..5)
-                .map(|_| {
-                    let start = std::time::Instant::now();
-                    f();
-                    start.elapsed()
-                })
-                .min()
-                .unwrap_or_default()
+        let (small_text, large_text) = (scene(2_000), scene(16_000));
+        let (small, large) = (
+            crate::check("many.dope", &small_text),
+            crate::check("many.dope", &large_text),
+        );
+        let time = |checked: &crate::Checked| {
+            let start = std::time::Instant::now();
+            drop(Analysis::new(&checked.ast, checked.sheet.as_ref()));
+            start.elapsed()
         };
-        let index_time = |text: &str| {
-            let checked = crate::check("many.dope", text);
-            fastest(&|| drop(Analysis::new(&checked.ast, checked.sheet.as_ref())))
-        };
-        let (small, large) = (scene(2_000), scene(16_000));
-        let (t_small, t_large) = (index_time(&small), index_time(&large));
+        // The sizes are timed in turn and the fastest of each kept, so that a busy spell of the
+        // other tests running beside this one falls on both.
+        let (mut t_small, mut t_large) = (std::time::Duration::MAX, std::time::Duration::MAX);
+        for _ in 0..9 {
+            t_small = t_small.min(time(&small));
+            t_large = t_large.min(time(&large));
+        }
         assert!(
             t_large < t_small * 24,
             "indexing 16,000 cels took {t_large:?}, 2,000 cels {t_small:?}: more than linear"
         );
-        let checked = crate::check("many.dope", &large);
-        let a = Analysis::new(&checked.ast, checked.sheet.as_ref());
-        let (_, hover) = a.hover(large.find("c15999").unwrap()).unwrap();
+        let a = Analysis::new(&large.ast, large.sheet.as_ref());
+        let (_, hover) = a.hover(large_text.find("c15999").unwrap()).unwrap();
         assert!(
             hover.contains("level 15999") && hover.contains("key frames: 0 `a`"),
             "{hover}"
