@@ -373,18 +373,23 @@ impl fmt::Display for ExportError {
     }
 }
 
+/// A seeded xorshift32 generator for the encoders' tests (`seed` not 0).
+#[cfg(test)]
+pub(crate) fn xorshift(mut state: u32) -> impl FnMut() -> u32 {
+    move || {
+        state ^= state << 13;
+        state ^= state >> 17;
+        state ^= state << 5;
+        state
+    }
+}
+
 /// Seeded random pixmaps for the encoders' tests: sizes from 1 x 1 to 40 x 24, runs of equal pixels
 /// (flat colour), rows repeating the row above, empty, opaque and partly covered pixels; `opaque`
 /// makes every pixel opaque.
 #[cfg(test)]
 pub(crate) fn test_pixmaps(count: usize, opaque: bool) -> Vec<tiny_skia::Pixmap> {
-    let mut state = 0x9e37_79b9_u32;
-    let mut next = move || {
-        state ^= state << 13;
-        state ^= state >> 17;
-        state ^= state << 5;
-        state
-    };
+    let mut next = xorshift(0x9e37_79b9);
     (0..count)
         .map(|_| {
             let (w, h) = (1 + next() % 40, 1 + next() % 24);

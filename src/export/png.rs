@@ -7,9 +7,9 @@ use tiny_skia::Pixmap;
 /// How hard the PNG encoder works.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum PngCompression {
-    /// Frames: rows filtered with `Sub` and deflated straight from runs of equal pixels
-    /// ([`super::zlib_runs`]), about 10x faster than `default` for files ~5 % larger (127 against 121
-    /// KiB on reference frame 72). Other images (rows given as bytes): fdeflate with the `Up` filter.
+    /// Frames: each row filtered with `Sub` or `Up` and deflated straight from runs of equal pixels
+    /// ([`super::zlib_runs`]), 8–12x faster than `default` for files 1.00–1.17x its size by scene
+    /// (README's Output section). Other images (rows given as bytes): fdeflate with the `Up` filter.
     #[default]
     Fast,
     /// zlib level 6 with adaptive (minimum-sum) filtering.
@@ -124,12 +124,16 @@ pub fn encode_png_rgb(
 }
 
 /// [`encode_png_rgb`] (`channels` 3, alpha dropped) or [`encode_png`] (4, straight alpha) at `Fast`,
-/// the film's default, from runs of equal pixels: every row is filtered with `Sub` (each byte minus
-/// the same byte of the pixel before it), so a run is its first pixel's differences and then zeros,
-/// which [`super::zlib_runs::RunDeflater`] codes as literals and matches with Huffman codes made for
-/// the frame, without the filtered rows ever being laid out. Where that would be larger than storing
-/// (noise), the rows from `raw` are stored. The png crate writes the header and chunks; the tests
-/// decode every case with it.
+/// the film's default, from runs of equal pixels, without the filtered rows ever being laid out: each
+/// row is filtered with whichever of `Sub` and `Up` makes fewer runs of bytes, and
+/// [`super::zlib_runs::RunDeflater`] codes those as literals and matches with Huffman codes made for
+/// the frame. `Sub` (each byte minus the same byte of the pixel before it) makes a run of equal pixels
+/// its first pixel's differences and then zeros; `Up` (minus the pixel above) makes every stretch where
+/// the row is the row above zeros, and one where both rows hold one colour each the same differences
+/// again and again, a pattern repeated by matches a pixel back. Most rows of a flat film are the row
+/// above, or nearly: coded with `Sub` they cost every run again, with `Up` a few bytes. Where the
+/// stream would be larger than storing (noise), the rows from `raw` are stored. The png crate writes
+/// the header and chunks; the tests decode every case with it.
 fn encode_runs_fast(
     pixmap: &Pixmap,
     channels: usize,
@@ -146,22 +150,44 @@ fn encode_runs_fast(
     encoder.set_depth(png::BitDepth::Eight);
     let mut writer = encoder.write_header()?;
     let mut deflater = super::zlib_runs::RunDeflater::new();
+    // This row's runs and the row above's, as where each ends and its bytes (alpha dropped or
+    // un-premultiplied once per run); the row above the first is empty, so it is always `Sub`.
+    let (mut row, mut above): (Vec<(usize, [u8; 4])>, Vec<(usize, [u8; 4])>) = (Vec::new(), Vec::new());
     for y in 0..height {
-        deflater.push(1, 1); // the Sub filter
+        row.clear();
         let pixels = &pixmap.pixels()[y * width..(y + 1) * width];
-        let mut before = [0u8; 4];
-        super::runs::pixel_runs(pixels, |x, end, p| {
+        super::runs::pixel_runs(pixels, |_, end, p| {
             let now = if channels == 3 {
                 [p.red(), p.green(), p.blue(), 0]
             } else {
                 straight(p)
             };
-            for c in 0..channels {
-                deflater.push(now[c].wrapping_sub(before[c]), 1);
-            }
-            deflater.push(0, channels * (end - x - 1));
-            before = now;
+            row.push((end, now));
         });
+        if !above.is_empty() && up_literals(&row, &above, channels) < sub_literals(&row, channels) {
+            deflater.push(2, 1); // the Up filter
+            let mut pending = ([0u8; 4], 0);
+            differences(&row, &above, |len, difference| {
+                if difference == pending.0 {
+                    pending.1 += len;
+                    return;
+                }
+                push_differences(&mut deflater, pending, channels);
+                pending = (difference, len);
+            });
+            push_differences(&mut deflater, pending, channels);
+        } else {
+            deflater.push(1, 1); // the Sub filter
+            let (mut before, mut x) = ([0u8; 4], 0);
+            for &(end, now) in &row {
+                for c in 0..channels {
+                    deflater.push(now[c].wrapping_sub(before[c]), 1);
+                }
+                deflater.push(0, channels * (end - x - 1));
+                (before, x) = (now, end);
+            }
+        }
+        std::mem::swap(&mut row, &mut above);
     }
     let row = width * channels;
     let mut zlib = deflater.finish().to_vec();
@@ -177,6 +203,59 @@ fn encode_runs_fast(
         writer.write_chunk(png::chunk::IDAT, chunk)?;
     }
     writer.finish()
+}
+
+/// A row against the row above, both as runs: `each(pixels, difference)` for every stretch where
+/// neither changes, left to right, with the difference of their bytes (what `Up` makes of each).
+fn differences(row: &[(usize, [u8; 4])], above: &[(usize, [u8; 4])], mut each: impl FnMut(usize, [u8; 4])) {
+    let (mut i, mut j, mut x) = (0, 0, 0);
+    while i < row.len() && j < above.len() {
+        let ((end, now), (end_above, then)) = (row[i], above[j]);
+        let stop = end.min(end_above);
+        each(stop - x, std::array::from_fn(|c| now[c].wrapping_sub(then[c])));
+        x = stop;
+        i += usize::from(end == stop);
+        j += usize::from(end_above == stop);
+    }
+}
+
+/// About how many literals `Sub` makes of a row: each run's first pixel's differences, and a zero
+/// before the matches that repeat it. (Both filters make about as many matches: one per 258 bytes of a
+/// run, so they are left out.)
+fn sub_literals(row: &[(usize, [u8; 4])], channels: usize) -> usize {
+    let (mut literals, mut x) = (0, 0);
+    for &(end, _) in row {
+        literals += channels + usize::from(end - x > 1);
+        x = end;
+    }
+    literals
+}
+
+/// About how many literals `Up` makes of a row: a zero for each stretch where it is the row above,
+/// one pixel's differences for each other stretch (stretches of the same difference join).
+fn up_literals(row: &[(usize, [u8; 4])], above: &[(usize, [u8; 4])], channels: usize) -> usize {
+    let (mut literals, mut last) = (0, None);
+    differences(row, above, |_, difference| {
+        if last != Some(difference) {
+            literals += if difference == [0; 4] { 1 } else { channels };
+            last = Some(difference);
+        }
+    });
+    literals
+}
+
+/// `pixels` pixels of one difference of an `Up` row: zeros as one run, other differences as a pattern
+/// repeated.
+fn push_differences(
+    deflater: &mut super::zlib_runs::RunDeflater,
+    (difference, pixels): ([u8; 4], usize),
+    channels: usize,
+) {
+    if difference == [0; 4] {
+        deflater.push(0, channels * pixels);
+    } else {
+        deflater.push_pattern(&difference[..channels], pixels);
+    }
 }
 
 /// Encodes straight 8-bit RGBA rows (`width * height * 4` bytes) as a PNG.
@@ -269,6 +348,85 @@ mod fast_tests {
                 p.height()
             );
         }
+    }
+
+    /// The zlib stream of a file's IDAT chunks, inflated by zlib-rs (which checks its Adler-32).
+    fn inflate_idat(file: &[u8]) -> Vec<u8> {
+        let (mut at, mut zlib) = (8, Vec::new());
+        while at + 12 <= file.len() {
+            let n = u32::from_be_bytes(file[at..at + 4].try_into().unwrap()) as usize;
+            if &file[at + 4..at + 8] == b"IDAT" {
+                zlib.extend_from_slice(&file[at + 8..at + 8 + n]);
+            }
+            at += 12 + n;
+        }
+        let mut out = vec![0; 1 << 20];
+        let (got, rc) = zlib_rs::decompress_slice(&mut out, &zlib, zlib_rs::InflateConfig::default());
+        assert_eq!(rc, zlib_rs::ReturnCode::Ok, "zlib-rs inflates the stream");
+        got.to_vec()
+    }
+
+    /// Pixmaps like a drawn film's: rows that are the row above, or the row above with a stretch
+    /// changed (a new colour, a copy of the pixels either side, single pixels), on random pixmaps
+    /// opaque and not, so that `Up` rows of every kind (zeros, one difference repeated, differences
+    /// changing pixel by pixel) and `Sub` rows follow each other. Each decodes (png crate) to its
+    /// pixels, zlib-rs inflates its stream, and both filters are used.
+    #[test]
+    fn rows_like_the_row_above_decode_to_their_pixels() {
+        let mut next = super::super::xorshift(0x1234_5678);
+        let mut filters = [0usize; 5];
+        for (i, mut p) in super::super::test_pixmaps(400, false).into_iter().enumerate() {
+            let opaque = i % 2 == 0;
+            let w = p.width() as usize;
+            for y in 1..p.height() as usize {
+                if next() % 4 == 0 {
+                    continue;
+                }
+                let (above, row) = p.pixels_mut()[(y - 1) * w..(y + 1) * w].split_at_mut(w);
+                row.copy_from_slice(above);
+                for _ in 0..next() % 3 {
+                    let start = next() as usize % w;
+                    let end = (start + 1 + next() as usize % 12).min(w);
+                    let v = next();
+                    let a = if opaque || v % 3 == 0 { 255 } else { (v >> 24) as u8 };
+                    let c = |v: u32| (v as u8).min(a);
+                    let colour = tiny_skia::PremultipliedColorU8::from_rgba(c(v), c(v >> 8), c(v >> 16), a).unwrap();
+                    row[start..end].fill(colour);
+                }
+            }
+            if opaque {
+                for px in p.pixels_mut() {
+                    let c = px.demultiply();
+                    *px = tiny_skia::PremultipliedColorU8::from_rgba(c.red(), c.green(), c.blue(), 255).unwrap();
+                }
+            }
+            let mut file = Vec::new();
+            let (color, pixels) = if opaque {
+                encode_png_rgb(&p, PngCompression::Fast, &mut file).unwrap();
+                (png::ColorType::Rgb, rgb(&p))
+            } else {
+                encode_png(&p, PngCompression::Fast, &mut file).unwrap();
+                let mut straight = Vec::new();
+                straight_rgba(&p, &mut straight);
+                (png::ColorType::Rgba, straight)
+            };
+            assert!(
+                decode(&file) == (color, pixels),
+                "pixmap {i} {}x{}",
+                p.width(),
+                p.height()
+            );
+            let rows = inflate_idat(&file);
+            let stride = 1 + w * if opaque { 3 } else { 4 };
+            assert_eq!(rows.len(), stride * p.height() as usize, "pixmap {i}");
+            for row in rows.chunks_exact(stride) {
+                filters[usize::from(row[0])] += 1;
+            }
+        }
+        assert!(
+            filters[1] > 100 && filters[2] > 100,
+            "rows filtered Sub and Up: {filters:?}"
+        );
     }
 
     /// Rows of noise decode (stored where runs cannot shrink them); a flat 1080p frame costs about

@@ -7,11 +7,14 @@
 //! slide its window every 32 KiB; here a run of any length is one literal and then distance-1 matches
 //! of up to 258 bytes, Huffman-coded (RFC 1951) with codes made for the block's symbols, and the
 //! Adler-32 of a run is summed in closed form, so a block costs in proportion to its runs, not its
-//! bytes. The stream is ordinary zlib (RFC 1950): every inflater reads it (tests inflate it with
+//! bytes. A run of a pattern of a few bytes (a PNG row filtered with `Up` where it differs from the row
+//! above by one colour: the same three or four differences again and again) is the pattern as literals
+//! and then matches a pattern back ([`RunDeflater::push_pattern`]), summed in closed form too. The stream is ordinary zlib (RFC 1950): every inflater reads it (tests inflate it with
 //! zlib-rs, and the exr crate reads the files with its own inflater).
 
 /// zlib's two header bytes: deflate with a 32 KiB window, no preset dictionary, the check bits that
-/// make the pair a multiple of 31 (only distance 1 is ever used, so any window would do).
+/// make the pair a multiple of 31 (matches reach at most [`RunDeflater::PATTERN`] bytes back, so any
+/// window would do).
 const HEADER: [u8; 2] = [0x78, 0x01];
 
 /// Adler-32's modulus.
@@ -27,18 +30,24 @@ struct Code {
     len: u32,
 }
 
-/// Writes a zlib stream of one final block; bytes come in as runs ([`RunDeflater::push`]) and leave as
-/// literals and distance-1 matches, coded with Huffman codes made for them (or deflate's fixed codes
-/// where those come out shorter, as for a block of a few bytes).
+/// Writes a zlib stream of one final block; bytes come in as runs ([`RunDeflater::push`],
+/// [`RunDeflater::push_pattern`]) and leave as literals and matches one byte or one pattern back, coded
+/// with Huffman codes made for them (or deflate's fixed codes where those come out shorter, as for a
+/// block of a few bytes).
 pub struct RunDeflater {
     /// The stream being written; kept, with `symbols` and `coded`, from one stream to the next.
     out: Vec<u8>,
     /// A dynamic block's code lengths, run-length coded.
     coded: Vec<(usize, u32, u32)>,
-    /// The block's symbols: a literal byte, or [`MATCH`] plus a match's length.
+    /// The block's symbols: a literal byte, [`MATCH`] plus the length of a match one byte back, or
+    /// [`PATTERN_MATCH`] plus the length of a match one pattern back.
     symbols: Vec<u16>,
     /// How often each literal/length symbol (0..=285) is used.
     counts: [u32; 286],
+    /// How often each distance code is used: 0 (one byte back), and the pattern's.
+    distance_counts: [u32; DISTANCES],
+    /// The length of the patterns of this stream ([`RunDeflater::push_pattern`]): 0 until the first.
+    pattern: usize,
     /// The run being gathered: adjacent pushes of one byte are one run.
     byte: u8,
     count: usize,
@@ -48,12 +57,21 @@ pub struct RunDeflater {
     unreduced: u64,
     /// Every symbol's whole code for the block being written: a literal's, or a match's length code,
     /// extra bits and distance.
-    codes: [Code; MATCH as usize + LONGEST + 1],
+    codes: [Code; SYMBOLS],
     huffman: Huffman,
 }
 
-/// Symbols from here up are matches: `MATCH + length`.
+/// Symbols from here up are matches one byte back: `MATCH + length`.
 const MATCH: u16 = 256;
+
+/// Symbols from here up are matches one pattern back: `PATTERN_MATCH + length`.
+const PATTERN_MATCH: u16 = MATCH + LONGEST as u16 + 1;
+
+/// How many symbols there are: literals and both kinds of match.
+const SYMBOLS: usize = PATTERN_MATCH as usize + LONGEST + 1;
+
+/// The distance codes used: 0 (distance 1), and up to code 3 (distance 4), the longest pattern.
+const DISTANCES: usize = 4;
 
 /// Deflate's length codes 257..=284: (first length, extra bits); 285 is 258 alone.
 const LENGTHS: [(usize, u32); 28] = [
@@ -301,18 +319,19 @@ impl Bits<'_> {
         self.put(code.bits, code.len);
     }
 
-    /// Every symbol's code. A code is at most 21 bits (a 15-bit length code, 5 extra bits and the
-    /// distance's bit), so two of them fit in the 64-bit buffer over the at most 7 bits left of a
-    /// byte: two codes at a time go in, and the buffer's 8 bytes are written unconditionally and the
-    /// position moved by the whole bytes among them — no branch per code on whether to write.
-    fn symbols(&mut self, codes: &[Code; MATCH as usize + LONGEST + 1], symbols: &[u16]) {
+    /// Every symbol's code. A code is at most 23 bits (a 15-bit length code, 5 extra bits and a
+    /// distance code of at most 3 bits: there are at most [`DISTANCES`]), so two of them fit in the
+    /// 64-bit buffer over the at most 7 bits left of a byte: two codes at a time go in, and the
+    /// buffer's 8 bytes are written unconditionally and the position moved by the whole bytes among
+    /// them — no branch per code on whether to write.
+    fn symbols(&mut self, codes: &[Code; SYMBOLS], symbols: &[u16]) {
         while self.count >= 8 {
             self.out.push(self.bits as u8);
             self.bits >>= 8;
             self.count -= 8;
         }
         let mut at = self.out.len();
-        // Two codes (42 bits) and the 7 left make 49 bits: at most 6 whole bytes a step.
+        // Two codes (46 bits) and the 7 left make 53 bits: at most 6 whole bytes a step.
         self.out.resize(at + 3 * symbols.len() + 8, 0);
         let (mut bits, mut count) = (self.bits, self.count);
         let mut step = |pair: &[u16], out: &mut [u8]| {
@@ -351,6 +370,9 @@ impl RunDeflater {
     /// How many bytes Adler-32's sums may take between reductions ([`RunDeflater::sum`]).
     const UNREDUCED: u64 = 1 << 24;
 
+    /// The longest pattern [`RunDeflater::push_pattern`] repeats by matches (an RGBA pixel).
+    pub const PATTERN: usize = DISTANCES;
+
     /// A deflater for one stream after another, each begun by the first [`RunDeflater::push`] after
     /// `new` or [`RunDeflater::finish`].
     pub fn new() -> RunDeflater {
@@ -359,12 +381,14 @@ impl RunDeflater {
             coded: Vec::new(),
             symbols: Vec::new(),
             counts: [0; 286],
+            distance_counts: [0; DISTANCES],
+            pattern: 0,
             byte: 0,
             count: 0,
             a: 1,
             b: 0,
             unreduced: 0,
-            codes: [Code::default(); MATCH as usize + LONGEST + 1],
+            codes: [Code::default(); SYMBOLS],
             huffman: Huffman::new(),
         }
     }
@@ -382,20 +406,61 @@ impl RunDeflater {
         self.count += count;
     }
 
+    /// Appends `pattern` `reps` times: the pattern's bytes, then matches one pattern back, with
+    /// Adler-32 summed in closed form. A stream's patterns are all of one length, 2 to
+    /// [`RunDeflater::PATTERN`] bytes (a PNG frame's pixel); a pattern of another length, a pattern of
+    /// one byte repeated, or one too short to repeat by a match goes in as runs.
+    pub fn push_pattern(&mut self, pattern: &[u8], reps: usize) {
+        let k = pattern.len();
+        let repeat = reps.saturating_sub(1) * k;
+        let one_byte = pattern.iter().all(|b| Some(b) == pattern.first());
+        if one_byte || !(2..=Self::PATTERN).contains(&k) || repeat < 3 || ![0, k].contains(&self.pattern) {
+            for _ in 0..reps {
+                for b in pattern {
+                    self.push(*b, 1);
+                }
+            }
+            return;
+        }
+        self.pattern = k;
+        for b in pattern {
+            self.push(*b, 1);
+        }
+        self.flush_run();
+        self.sum_pattern(pattern, reps - 1);
+        let mut left = repeat;
+        while left > 0 {
+            let mut take = left.min(LONGEST);
+            if (1..3).contains(&(left - take)) {
+                take = left - 3;
+            }
+            self.symbols.push(PATTERN_MATCH + take as u16);
+            self.counts[usize::from(LENGTH_SYMBOLS[take].0)] += 1;
+            // Distance k is distance code k - 1 (codes 0 to 3 are distances 1 to 4).
+            self.distance_counts[k - 1] += 1;
+            left -= take;
+        }
+    }
+
     /// Ends the block and the stream (the codes, every symbol, the end of block, Adler-32) and gets
     /// ready for the next stream.
     pub fn finish(&mut self) -> &[u8] {
         self.flush_run();
         self.counts[256] = 1;
         let literal_lengths = self.huffman.code_lengths(&self.counts, 15);
-        // Matches are all of distance 1 (code 0); code 1 is never used but makes the code complete.
-        let distance_lengths = [1u8, 1];
+        // Matches one byte back are the others (distance code 0), counted here rather than per match.
+        let matches: u64 = self.counts[257..].iter().map(|c| u64::from(*c)).sum();
+        let pattern_matches: u32 = self.distance_counts[1..].iter().sum();
+        self.distance_counts[0] = matches as u32 - pattern_matches;
+        // Without patterns, only code 0 is used, and code 1 makes the code complete: [1, 1].
+        let distance_lengths = self.huffman.code_lengths(&self.distance_counts, 15);
+        let distances = 2.max(distance_lengths.iter().rposition(|l| *l > 0).map_or(0, |i| i + 1));
         let used = 257 + literal_lengths[257..].iter().rposition(|l| *l > 0).map_or(0, |i| i + 1);
-        let mut all = [0u8; 288];
+        let mut all = [0u8; 286 + DISTANCES];
         all[..used].copy_from_slice(&literal_lengths[..used]);
-        all[used..used + 2].copy_from_slice(&distance_lengths);
+        all[used..used + distances].copy_from_slice(&distance_lengths[..distances]);
         let mut coded = std::mem::take(&mut self.coded);
-        run_length_coded(&all[..used + 2], &mut coded);
+        run_length_coded(&all[..used + distances], &mut coded);
         let mut code_length_counts = [0u32; 19];
         for (symbol, ..) in &coded {
             code_length_counts[*symbol] += 1;
@@ -417,7 +482,6 @@ impl RunDeflater {
                 .map(|(c, l)| u64::from(*c) * u64::from(*l))
                 .sum()
         };
-        let matches: u64 = self.counts[257..].iter().map(|c| u64::from(*c)).sum();
         let fixed_bits = symbol_bits(&FIXED_LENGTHS) + 5 * matches;
         let header_bits = 14
             + 3 * given as u64
@@ -425,7 +489,13 @@ impl RunDeflater {
                 .iter()
                 .map(|(s, _, extra)| u64::from(code_length_lengths[*s]) + u64::from(*extra))
                 .sum::<u64>();
-        let dynamic_bits = header_bits + symbol_bits(&literal_lengths) + matches;
+        let distance_bits: u64 = self
+            .distance_counts
+            .iter()
+            .zip(distance_lengths)
+            .map(|(c, l)| u64::from(*c) * u64::from(l))
+            .sum();
+        let dynamic_bits = header_bits + symbol_bits(&literal_lengths) + distance_bits;
 
         self.out.clear();
         self.out.reserve(dynamic_bits.min(fixed_bits) as usize / 8 + 16);
@@ -436,11 +506,11 @@ impl RunDeflater {
             count: 0,
         };
         let dynamic_codes: [Code; 286];
-        let (literal_codes, distance): (&[Code], Code) = if dynamic_bits < fixed_bits {
+        let (literal_codes, distance_codes): (&[Code], [Code; DISTANCES]) = if dynamic_bits < fixed_bits {
             // BFINAL = 1, BTYPE = 10 (dynamic codes).
             bits.put(0b101, 3);
             bits.put((used - 257) as u32, 5);
-            bits.put((distance_lengths.len() - 1) as u32, 5);
+            bits.put((distances - 1) as u32, 5);
             bits.put((given - 4) as u32, 4);
             for symbol in &CODE_LENGTH_ORDER[..given] {
                 bits.put(u32::from(code_length_lengths[*symbol]), 3);
@@ -451,11 +521,11 @@ impl RunDeflater {
                 bits.put(*value, *extra);
             }
             dynamic_codes = canonical(&literal_lengths);
-            (&dynamic_codes, canonical(&distance_lengths)[0])
+            (&dynamic_codes, canonical(&distance_lengths))
         } else {
-            // BFINAL = 1, BTYPE = 01 (fixed codes; distance code 0 is five zero bits).
+            // BFINAL = 1, BTYPE = 01 (fixed codes; distance code d is d in five bits).
             bits.put(0b011, 3);
-            (fixed_codes(), Code { bits: 0, len: 5 })
+            (fixed_codes(), canonical(&[5; DISTANCES]))
         };
         // Every symbol's whole code: a literal's, or a match's length code, extra bits and distance.
         // Only for the match lengths whose length codes this block uses: no other length is among its
@@ -465,13 +535,18 @@ impl RunDeflater {
         let used_lengths = LENGTHS.iter().enumerate().filter(|(i, _)| self.counts[257 + i] > 0);
         let lengths = used_lengths.flat_map(|(_, &(base, extra))| base..(base + (1 << extra)).min(LONGEST));
         let longest = (self.counts[285] > 0).then_some(LONGEST);
+        let pattern = self.pattern.checked_sub(1).map(|d| distance_codes[d]);
         for length in lengths.chain(longest) {
             let (symbol, value, extra) = LENGTH_SYMBOLS[length];
             let code = literal_codes[usize::from(symbol)];
-            codes[MATCH as usize + length] = Code {
+            let with = |distance: Code| Code {
                 bits: code.bits | u32::from(value) << code.len | distance.bits << (code.len + u32::from(extra)),
                 len: code.len + u32::from(extra) + distance.len,
             };
+            codes[MATCH as usize + length] = with(distance_codes[0]);
+            if let Some(distance) = pattern {
+                codes[PATTERN_MATCH as usize + length] = with(distance);
+            }
         }
         bits.symbols(codes, &self.symbols);
         bits.code(literal_codes[256]);
@@ -481,6 +556,7 @@ impl RunDeflater {
         self.coded = coded;
         self.symbols.clear();
         self.counts = [0; 286];
+        (self.distance_counts, self.pattern) = ([0; DISTANCES], 0);
         (self.byte, self.a, self.b, self.unreduced) = (0, 1, 0, 0);
         &self.out
     }
@@ -523,6 +599,25 @@ impl RunDeflater {
         for _ in 0..left {
             self.literal(byte);
         }
+    }
+
+    /// Adler-32 over `reps` copies of `pattern`, in closed form: with `s` the pattern's sum and `w` its
+    /// bytes weighted by how many of the pattern's sums of `a` each is in (`k` for the first, 1 for the
+    /// last), copy `j` begins at `a + j·s`, so `b` grows by `reps·k·a + k·s·reps(reps-1)/2 + reps·w`
+    /// and `a` by `reps·s`.
+    fn sum_pattern(&mut self, pattern: &[u8], reps: usize) {
+        self.reduce();
+        let k = pattern.len() as u128;
+        let s: u128 = pattern.iter().map(|b| u128::from(*b)).sum();
+        let w: u128 = pattern
+            .iter()
+            .zip((1..=k).rev())
+            .map(|(b, weight)| u128::from(*b) * weight)
+            .sum();
+        let (n, a, modulus) = (reps as u128, u128::from(self.a), u128::from(ADLER));
+        let b = u128::from(self.b) + n * k % modulus * a + k * s * (n * n.saturating_sub(1) / 2) % modulus + n * w;
+        self.b = (b % modulus) as u64;
+        self.a = ((a + n * s) % modulus) as u64;
     }
 
     /// Reduces Adler-32's sums modulo 65521.
@@ -603,6 +698,55 @@ mod tests {
             assert_eq!(inflate(&stream, bytes.len()), bytes, "{} bytes", bytes.len());
             let adler = u32::from_be_bytes(stream[stream.len() - 4..].try_into().unwrap());
             assert_eq!(adler, zlib_rs::adler32::adler32(1, &bytes), "{} bytes", bytes.len());
+        }
+    }
+
+    /// Random streams of runs and repeated patterns (each stream's patterns of one length, 2 to 4
+    /// bytes, a few of other lengths or of one byte, which go in as runs; repeats from one to
+    /// thousands, across the 2^24 bytes after which Adler-32's sums are reduced): zlib-rs inflates
+    /// each to exactly its bytes and accepts its Adler-32, and the png crate's inflater (fdeflate)
+    /// reads it too.
+    #[test]
+    fn random_runs_and_patterns_inflate_to_their_bytes() {
+        let mut next = crate::export::xorshift(0x2545_f491);
+        for case in 0..300 {
+            let k = 2 + case % 3;
+            let mut deflater = RunDeflater::new();
+            let mut bytes = Vec::new();
+            for _ in 0..next() % 200 {
+                let byte = [0, 1, 128, 255][next() as usize % 4].max(next() as u8 & 0x0f);
+                let reps = match next() % 8 {
+                    0 => 1 + next() as usize % 10_000,
+                    1 if case == 7 => 1 << 22,
+                    _ => 1 + next() as usize % 6,
+                };
+                if next() % 2 == 0 {
+                    deflater.push(byte, reps);
+                    bytes.extend(std::iter::repeat_n(byte, reps));
+                } else {
+                    let len = if next() % 10 == 0 { 1 + next() as usize % 4 } else { k };
+                    let mut pattern: Vec<u8> = (0..len).map(|_| next() as u8 % 4).collect();
+                    if next() % 10 == 0 {
+                        pattern.fill(byte);
+                    }
+                    deflater.push_pattern(&pattern, reps);
+                    bytes.extend(pattern.repeat(reps));
+                }
+            }
+            let stream = deflater.finish().to_vec();
+            assert_eq!(
+                inflate(&stream, bytes.len()),
+                bytes,
+                "case {case}: {} bytes",
+                bytes.len()
+            );
+            let adler = u32::from_be_bytes(stream[stream.len() - 4..].try_into().unwrap());
+            assert_eq!(adler, zlib_rs::adler32::adler32(1, &bytes), "case {case}");
+            let mut decompressor = fdeflate::Decompressor::new();
+            let mut out = vec![0; bytes.len() + 16];
+            let (read, written) = decompressor.read(&stream, &mut out, 0, true).unwrap();
+            assert!(decompressor.is_done() && read == stream.len(), "case {case}");
+            assert!(out[..written] == bytes[..], "case {case}: fdeflate");
         }
     }
 
