@@ -152,7 +152,7 @@ fn encode_runs_fast(
     let mut deflater = super::zlib_runs::RunDeflater::new();
     // This row's runs and the row above's, as where each ends and its bytes (alpha dropped or
     // un-premultiplied once per run); the row above the first is empty, so it is always `Sub`.
-    let (mut row, mut above): (Vec<(usize, [u8; 4])>, Vec<(usize, [u8; 4])>) = (Vec::new(), Vec::new());
+    let (mut row, mut above): (Vec<Run>, Vec<Run>) = (Vec::new(), Vec::new());
     for y in 0..height {
         row.clear();
         let pixels = &pixmap.pixels()[y * width..(y + 1) * width];
@@ -205,9 +205,12 @@ fn encode_runs_fast(
     writer.finish()
 }
 
+/// A run of a row: where it ends, and its pixel's bytes (alpha dropped or straight).
+type Run = (usize, [u8; 4]);
+
 /// A row against the row above, both as runs: `each(pixels, difference)` for every stretch where
 /// neither changes, left to right, with the difference of their bytes (what `Up` makes of each).
-fn differences(row: &[(usize, [u8; 4])], above: &[(usize, [u8; 4])], mut each: impl FnMut(usize, [u8; 4])) {
+fn differences(row: &[Run], above: &[Run], mut each: impl FnMut(usize, [u8; 4])) {
     let (mut i, mut j, mut x) = (0, 0, 0);
     while i < row.len() && j < above.len() {
         let ((end, now), (end_above, then)) = (row[i], above[j]);
@@ -222,7 +225,7 @@ fn differences(row: &[(usize, [u8; 4])], above: &[(usize, [u8; 4])], mut each: i
 /// About how many literals `Sub` makes of a row: each run's first pixel's differences, and a zero
 /// before the matches that repeat it. (Both filters make about as many matches: one per 258 bytes of a
 /// run, so they are left out.)
-fn sub_literals(row: &[(usize, [u8; 4])], channels: usize) -> usize {
+fn sub_literals(row: &[Run], channels: usize) -> usize {
     let (mut literals, mut x) = (0, 0);
     for &(end, _) in row {
         literals += channels + usize::from(end - x > 1);
@@ -233,7 +236,7 @@ fn sub_literals(row: &[(usize, [u8; 4])], channels: usize) -> usize {
 
 /// About how many literals `Up` makes of a row: a zero for each stretch where it is the row above,
 /// one pixel's differences for each other stretch (stretches of the same difference join).
-fn up_literals(row: &[(usize, [u8; 4])], above: &[(usize, [u8; 4])], channels: usize) -> usize {
+fn up_literals(row: &[Run], above: &[Run], channels: usize) -> usize {
     let (mut literals, mut last) = (0, None);
     differences(row, above, |_, difference| {
         if last != Some(difference) {
@@ -379,7 +382,7 @@ mod fast_tests {
             let opaque = i % 2 == 0;
             let w = p.width() as usize;
             for y in 1..p.height() as usize {
-                if next() % 4 == 0 {
+                if next().is_multiple_of(4) {
                     continue;
                 }
                 let (above, row) = p.pixels_mut()[(y - 1) * w..(y + 1) * w].split_at_mut(w);
@@ -388,7 +391,11 @@ mod fast_tests {
                     let start = next() as usize % w;
                     let end = (start + 1 + next() as usize % 12).min(w);
                     let v = next();
-                    let a = if opaque || v % 3 == 0 { 255 } else { (v >> 24) as u8 };
+                    let a = if opaque || v.is_multiple_of(3) {
+                        255
+                    } else {
+                        (v >> 24) as u8
+                    };
                     let c = |v: u32| (v as u8).min(a);
                     let colour = tiny_skia::PremultipliedColorU8::from_rgba(c(v), c(v >> 8), c(v >> 16), a).unwrap();
                     row[start..end].fill(colour);

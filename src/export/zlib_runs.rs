@@ -720,13 +720,17 @@ mod tests {
                     1 if case == 7 => 1 << 22,
                     _ => 1 + next() as usize % 6,
                 };
-                if next() % 2 == 0 {
+                if next().is_multiple_of(2) {
                     deflater.push(byte, reps);
                     bytes.extend(std::iter::repeat_n(byte, reps));
                 } else {
-                    let len = if next() % 10 == 0 { 1 + next() as usize % 4 } else { k };
+                    let len = if next().is_multiple_of(10) {
+                        1 + next() as usize % 4
+                    } else {
+                        k
+                    };
                     let mut pattern: Vec<u8> = (0..len).map(|_| next() as u8 % 4).collect();
-                    if next() % 10 == 0 {
+                    if next().is_multiple_of(10) {
                         pattern.fill(byte);
                     }
                     deflater.push_pattern(&pattern, reps);
