@@ -89,7 +89,7 @@ fn reference_keys_one_thread(bencher: Bencher) {
     };
     bencher.counter(ItemsCount::new(sheet.film.frames)).bench_local(|| {
         for n in 0..sheet.film.frames {
-            black_box(export::frame_key(&sheet, &frame::frame(&sheet, n), output));
+            black_box(export::frame_key(&sheet, &frame::frame(&sheet, n), output.clone()));
         }
     });
 }

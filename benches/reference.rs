@@ -79,7 +79,19 @@ fn film_to_exr_files(bencher: Bencher) {
 #[divan::bench(sample_count = 3, sample_size = 1)]
 fn film_to_exr_files_with_layers(bencher: Bencher) {
     let look = batch::Look {
-        layers: true,
+        layers: export::Layers::all(&reference()),
+        ..Default::default()
+    };
+    render_as(bencher, reference(), "exr", look);
+}
+
+/// The whole film to OpenEXR with `--layers lines` (the lines pass alone, which holds 93 % of the
+/// composite's runs), all cores: a layer costs about what its runs cost, so this is about
+/// `film_to_exr_files`, and `--layers` all six images' runs.
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn film_to_exr_files_lines_layer_only(bencher: Bencher) {
+    let look = batch::Look {
+        layers: export::Layers::parse("lines", &reference()).expect("a layer"),
         ..Default::default()
     };
     render_as(bencher, reference(), "exr", look);

@@ -131,6 +131,94 @@ fn layers_hold_the_passes_and_each_cel() {
     compare_with_png(dir.path(), "l_2.exr", "low_2.png", "cel_low");
 }
 
+/// The channels of a file's one part, by name, with their samples.
+fn channels(path: &Path) -> std::collections::BTreeMap<String, Vec<f32>> {
+    let image = read_all_flat_layers_from_file(path).unwrap();
+    let list = &image.layer_data[0].channel_data.list;
+    list.iter()
+        .map(|c| (c.name.to_string(), c.sample_data.values_as_f32().collect()))
+        .collect()
+}
+
+/// `--layers` by choice: each choice's file holds exactly the layers named (in any order, each once),
+/// each with the samples of the same layer in the file of every layer.
+#[test]
+fn chosen_layers_are_those_of_the_file_of_every_layer() {
+    let dir = tempfile::tempdir().unwrap();
+    render(dir.path(), "all_#.exr", &["--layers"]);
+    let all = channels(&dir.path().join("all_3.exr"));
+    let rgba = |prefix: &str| -> Vec<String> {
+        ["A", "B", "G", "R"]
+            .iter()
+            .map(|c| {
+                if prefix.is_empty() {
+                    c.to_string()
+                } else {
+                    format!("{prefix}.{c}")
+                }
+            })
+            .collect()
+    };
+    let cases: [(&str, &[&str]); 5] = [
+        ("all", &["", "lines", "surfaces", "cel_low", "cel_high"]),
+        ("cels", &["cel_low", "cel_high"]),
+        ("lines,surfaces", &["lines", "surfaces"]),
+        ("cel:low, composite", &["", "cel_low"]),
+        ("surfaces,cel:high,surfaces,cels", &["surfaces", "cel_low", "cel_high"]),
+    ];
+    for (i, (names, layers)) in cases.iter().enumerate() {
+        let out = format!("c{i}_#.exr");
+        render(dir.path(), &out, &["--layers", names]);
+        let got = channels(&dir.path().join(format!("c{i}_3.exr")));
+        let mut want: Vec<String> = layers.iter().flat_map(|l| rgba(l)).collect();
+        want.sort();
+        assert_eq!(got.keys().cloned().collect::<Vec<_>>(), want, "--layers {names}");
+        for (name, samples) in &got {
+            assert!(
+                samples == &all[name],
+                "--layers {names}: {name} as in the file of every layer"
+            );
+        }
+    }
+    // `--layers composite` is the file without `--layers`, byte for byte.
+    render(dir.path(), "one_#.exr", &[]);
+    render(dir.path(), "composite_#.exr", &["--layers", "composite"]);
+    for n in 0..6 {
+        let read = |name: &str| std::fs::read(dir.path().join(format!("{name}_{n}.exr"))).unwrap();
+        assert!(read("one") == read("composite"), "frame {n}");
+    }
+}
+
+/// A name that is no layer, a cel the scene does not have, a list of no names, and a scene's path
+/// taken for the value: usage errors (exit 2) that list the scene's layers, its cels by name.
+#[test]
+fn a_name_that_is_no_layer_is_an_error_listing_them() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("x.dope"), SCENE).unwrap();
+    let mut said = Vec::new();
+    for args in [
+        &["x.dope", "-o", "f_#.exr", "--layers", "lines,colour"][..],
+        &["x.dope", "-o", "f_#.exr", "--layers", "composite,cel:arm"],
+        &["x.dope", "-o", "f_#.exr", "--layers", ","],
+        &["--layers", "x.dope", "-o", "f_#.exr"],
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_inbetween"))
+            .current_dir(dir.path())
+            .arg("render")
+            .args(args)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        said.push(format!(
+            "$ inbetween render {}\n{}",
+            args.join(" "),
+            String::from_utf8_lossy(&o.stderr)
+        ));
+        assert!(std::fs::read_dir(dir.path()).unwrap().count() == 1, "nothing written");
+    }
+    insta::assert_snapshot!("layers_that_are_not_layers", said.join("\n"));
+}
+
 #[test]
 fn exr_options_need_exr_output() {
     let dir = tempfile::tempdir().unwrap();

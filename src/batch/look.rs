@@ -19,8 +19,8 @@ pub struct Look {
     pub transparent: bool,
     /// Draw skeleton-bound cels' skeletons over the frames.
     pub show_skeletons: bool,
-    /// EXR: also write the lines and surfaces passes and one layer per cel.
-    pub layers: bool,
+    /// EXR: the images in each file (`--layers`); the default is the pass alone.
+    pub layers: export::Layers,
     /// EXR: 32-bit floats instead of half floats.
     pub float: bool,
     /// EXR: the compression.
@@ -74,7 +74,7 @@ impl Look {
         let output = Output::File {
             format,
             pass: self.pass,
-            settings,
+            settings: settings.clone(),
         };
         let key = export::frame_key(sheet, &frame, output);
         Still {

@@ -16,7 +16,7 @@ impl Look {
     /// `format` with this look: the raster (4 bytes a pixel) and its encode buffer (2 more) for PNG and
     /// SVG; for EXR one raster at a time (4 bytes a pixel) and, per layer (the composite, and with
     /// `--layers` the two passes and each cel), its runs (8 bytes a run, at most one a pixel) and its
-    /// RGBA channels in the file (2 or 4 bytes each, uncompressed at worst). The peak measured at 8192 x
+    /// RGBA channels in the file (2 or 4 bytes each, uncompressed at worst), for the layers chosen. The peak measured at 8192 x
     /// 8192 for PNG lies just under it (~265 MB, estimate 403 MB). A film's EXR frames hold far less,
     /// their runs spanning tens of pixels: the reference film with `--layers` peaks at 20 MiB (31 with
     /// `--float`) for one worker against an estimate of 198 MiB (293). Geometry is small beside it.
@@ -24,7 +24,7 @@ impl Look {
         let pixels = u64::from(sheet.film.width) * u64::from(sheet.film.height);
         match format {
             export::Format::Exr => {
-                let layers = if self.layers { 3 + sheet.cels.len() as u64 } else { 1 };
+                let layers = self.layers.count() as u64;
                 let channel = if self.float { 4 } else { 2 };
                 pixels * (4 + layers * (8 + 4 * channel))
             }

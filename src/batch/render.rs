@@ -46,7 +46,7 @@ pub fn render(job: &Job<'_>, on_frame: &(dyn Fn(&Written<'_>) + Sync)) -> Result
 fn settings_of(job: &Job<'_>) -> Settings {
     Settings {
         png: job.compression,
-        layers: job.look.layers,
+        layers: job.look.layers.clone(),
         float: job.look.float,
         exr: job.look.exr_compression,
         raster: job.look.raster,
@@ -70,7 +70,7 @@ fn plan(job: &Job<'_>, settings: &Settings) -> Plan {
     // Keyed as `Look::still` keys a frame, so `serve` and `render` agree on every key.
     let keys: Vec<FrameKey> = frames
         .par_iter()
-        .map(|&n| job.look.still(job.sheet, n, job.pattern.format, *settings).key)
+        .map(|&n| job.look.still(job.sheet, n, job.pattern.format, settings.clone()).key)
         .collect();
     let recorded = match job.farm.manifest && !job.farm.force {
         true => Manifest::read_all(job.pattern),

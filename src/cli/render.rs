@@ -53,10 +53,12 @@ pub struct Args {
     /// Render on a transparent background (straight alpha in the PNG) instead of the film's
     #[arg(long)]
     transparent: bool,
-    /// EXR: write one multi-layer file per frame: the composite (R G B A), `lines.*`, `surfaces.*` and
-    /// one `cel_NAME.*` layer per cel (each cel alone)
-    #[arg(long)]
-    layers: bool,
+    /// EXR: write one multi-layer file per frame: alone, every layer — the composite (R G B A, the
+    /// --pass image), `lines.*`, `surfaces.*` and one `cel_NAME.*` layer per cel (each cel alone);
+    /// or those named, comma-separated: `all`, `composite`, `lines`, `surfaces`, `cels` (every cel),
+    /// `cel:NAME`, e.g. `--layers cels` or `--layers composite,cel:arm`
+    #[arg(long, value_name = "LAYERS", num_args = 0..=1, default_missing_value = "all")]
+    layers: Option<String>,
     /// EXR: 32-bit float channels instead of half floats
     #[arg(long)]
     float: bool,
@@ -143,6 +145,10 @@ fn render(args: &Args) -> Result<ExitCode, ExitCode> {
     };
     frames_fit(args, &pattern, frames.len(), shard.is_some())?;
     let cels = args.cels.of(&scene.sheet).map_err(|message| usage(&message))?;
+    let layers = match &args.layers {
+        Some(names) => export::Layers::parse(names, &scene.sheet).map_err(|message| usage(&message))?,
+        None => export::Layers::default(),
+    };
     let (json, to_stdout) = (args.log_format == LogFormat::Json, writes_stdout(args));
     let bar = progress(frames.len() as u64, quiet || json || to_stdout);
     let signal = Arc::new(AtomicUsize::new(0));
@@ -157,7 +163,7 @@ fn render(args: &Args) -> Result<ExitCode, ExitCode> {
         pattern: &pattern,
         compression: args.png_compression,
         threads: args.workers.threads(),
-        look: look(args, cels),
+        look: look(args, cels, layers),
         farm: Farm {
             shard,
             manifest: !to_stdout,
@@ -211,7 +217,7 @@ fn pattern(args: &Args) -> Result<FramePattern, ExitCode> {
 
 /// The EXR options (`--layers`, `--float`, a compression other than ZIP) are refused for other formats.
 fn exr_options_fit(args: &Args, pattern: &FramePattern) -> Result<(), ExitCode> {
-    let flag = if args.layers {
+    let flag = if args.layers.is_some() {
         "--layers"
     } else if args.float {
         "--float"
@@ -250,15 +256,15 @@ fn frames_fit(args: &Args, pattern: &FramePattern, count: usize, sharded: bool) 
     Ok(())
 }
 
-/// The look the options ask for, with the chosen cels.
-fn look(args: &Args, cels: Option<Vec<usize>>) -> batch::Look {
+/// The look the options ask for, with the chosen cels and EXR layers.
+fn look(args: &Args, cels: Option<Vec<usize>>, layers: export::Layers) -> batch::Look {
     batch::Look {
         pass: args.pass,
         cels,
         no_occlusion: args.no_occlusion,
         transparent: args.transparent,
         show_skeletons: args.show_skeletons,
-        layers: args.layers,
+        layers,
         float: args.float,
         exr_compression: args.exr_compression,
         raster: args.workers.raster,

@@ -14,7 +14,7 @@
 //! The same bytes on every run, thread count and CPU: floats are hashed by their bits, and frames
 //! themselves are byte-reproducible (`tests/determinism.rs`).
 
-use super::{ExrCompression, Format, PngCompression, Settings};
+use super::{ExrCompression, Format, Layers, PngCompression, Settings};
 use crate::frame::{self, Frame, Plane};
 use crate::model::{Rgba, Sheet, Skeleton};
 use crate::paint::{self, Pass, Raster, Word};
@@ -78,7 +78,7 @@ impl<'de> serde::Deserialize<'de> for FrameKey {
 
 /// What a frame is made into: a file of a still format with its settings, or the pixels a golden is
 /// compared with (`verify`), which depend only on the pass and the rasteriser.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Output {
     File {
         format: Format,
@@ -120,10 +120,7 @@ pub fn frame_key(sheet: &Sheet, frame: &Frame, output: Output) -> FrameKey {
                     k.f64(sheet.film.rate);
                     k.u32(frame.number);
                     k.frame(frame, Some(sheet));
-                    k.bool(settings.layers);
-                    if settings.layers {
-                        layers(&mut k, sheet, frame.number);
-                    }
+                    layers(&mut k, sheet, frame.number, &settings.layers);
                 }
             }
         }
@@ -164,10 +161,14 @@ pub fn onion_key(sheet: &Sheet, frames: &[u32]) -> FrameKey {
     k.finish()
 }
 
-/// An EXR frame's cel layers: each cel alone, as [`Format::render`] composes it.
-fn layers(k: &mut KeyWriter, sheet: &Sheet, number: u32) {
-    k.u64(sheet.cels.len() as u64);
-    for index in 0..sheet.cels.len() {
+/// An EXR frame's layers (`--layers`): which images it holds, and each cel alone as
+/// [`Format::render`] composes it.
+fn layers(k: &mut KeyWriter, sheet: &Sheet, number: u32, layers: &Layers) {
+    k.bool(layers.composite);
+    k.bool(layers.lines);
+    k.bool(layers.surfaces);
+    k.u64(layers.cels.len() as u64);
+    for &index in &layers.cels {
         k.frame(&frame::alone(sheet, number, index), Some(sheet));
     }
 }
@@ -364,11 +365,15 @@ cel ball {
         let f = frame::frame(&s, 0);
         let file = |format, pass, settings| Output::File { format, pass, settings };
         let base = Settings::default();
+        let exr_layers = |names: &str| {
+            let layers = Layers::parse(names, &s).unwrap();
+            file(Format::Exr, Pass::Composite, Settings { layers, ..base.clone() })
+        };
         let keys = [
-            frame_key(&s, &f, file(Format::Png, Pass::Composite, base)),
-            frame_key(&s, &f, file(Format::Png, Pass::Lines, base)),
-            frame_key(&s, &f, file(Format::Svg, Pass::Composite, base)),
-            frame_key(&s, &f, file(Format::Exr, Pass::Composite, base)),
+            frame_key(&s, &f, file(Format::Png, Pass::Composite, base.clone())),
+            frame_key(&s, &f, file(Format::Png, Pass::Lines, base.clone())),
+            frame_key(&s, &f, file(Format::Svg, Pass::Composite, base.clone())),
+            frame_key(&s, &f, file(Format::Exr, Pass::Composite, base.clone())),
             frame_key(
                 &s,
                 &f,
@@ -377,7 +382,7 @@ cel ball {
                     Pass::Composite,
                     Settings {
                         png: PngCompression::Best,
-                        ..base
+                        ..base.clone()
                     },
                 ),
             ),
@@ -389,19 +394,33 @@ cel ball {
                     Pass::Composite,
                     Settings {
                         raster: Raster::TinySkia,
-                        ..base
+                        ..base.clone()
                     },
                 ),
             ),
             frame_key(
                 &s,
                 &f,
-                file(Format::Exr, Pass::Composite, Settings { float: true, ..base }),
+                file(
+                    Format::Exr,
+                    Pass::Composite,
+                    Settings {
+                        float: true,
+                        ..base.clone()
+                    },
+                ),
             ),
             frame_key(
                 &s,
                 &f,
-                file(Format::Exr, Pass::Composite, Settings { layers: true, ..base }),
+                file(
+                    Format::Exr,
+                    Pass::Composite,
+                    Settings {
+                        layers: Layers::all(&s),
+                        ..base.clone()
+                    },
+                ),
             ),
             frame_key(
                 &s,
@@ -411,10 +430,13 @@ cel ball {
                     Pass::Composite,
                     Settings {
                         exr: ExrCompression::None,
-                        ..base
+                        ..base.clone()
                     },
                 ),
             ),
+            frame_key(&s, &f, exr_layers("lines")),
+            frame_key(&s, &f, exr_layers("cels")),
+            frame_key(&s, &f, exr_layers("composite,cels")),
             frame_key(
                 &s,
                 &f,
@@ -424,6 +446,16 @@ cel ball {
                 },
             ),
         ];
+        // `--layers composite` writes what no `--layers` writes, and the order of the names is no
+        // part of the choice.
+        assert_eq!(
+            frame_key(&s, &f, exr_layers("composite")),
+            frame_key(&s, &f, file(Format::Exr, Pass::Composite, base.clone()))
+        );
+        assert_eq!(
+            frame_key(&s, &f, exr_layers("cels,composite, cels")),
+            frame_key(&s, &f, exr_layers("composite,cels"))
+        );
         for (i, a) in keys.iter().enumerate() {
             for b in &keys[i + 1..] {
                 assert_ne!(a, b);
@@ -433,7 +465,7 @@ cel ball {
         transparent.background = None;
         assert_ne!(
             png(&s, 0),
-            frame_key(&s, &transparent, file(Format::Png, Pass::Composite, base))
+            frame_key(&s, &transparent, file(Format::Png, Pass::Composite, base.clone()))
         );
     }
 

@@ -199,8 +199,8 @@ impl Format {
     }
 
     /// What a frame is made of before it is encoded in this format: its pixels (the pass, and for EXR
-    /// with `layers` the lines and surfaces passes and each cel alone, unoccluded on transparency, so a
-    /// compositor can re-stack them), or nothing for a vector format. An EXR image is taken as runs
+    /// the [`Layers`] chosen: the pass, the lines and surfaces passes, cels alone, unoccluded on
+    /// transparency, so a compositor can re-stack them), or nothing for a vector format. An EXR image is taken as runs
     /// as soon as it is rasterised and its pixmap goes back for the next ([`Runs`]); a layer on
     /// transparency is rasterised only over the box its drawing can touch ([`paint::raster_placed`]).
     pub fn render(self, sheet: &Sheet, frame: &Frame, pass: Pass, settings: &Settings) -> Rendered {
@@ -215,14 +215,24 @@ impl Format {
                     paint::recycle(placed.pixmap);
                     ExrLayer { prefix, runs }
                 };
-                let mut layers = vec![layer(String::new(), frame, pass)];
-                if settings.layers {
+                let chosen = &settings.layers;
+                let mut layers = Vec::with_capacity(chosen.count());
+                if chosen.composite {
+                    layers.push(layer(String::new(), frame, pass));
+                }
+                if chosen.lines {
                     layers.push(layer("lines".into(), frame, Pass::Lines));
+                }
+                if chosen.surfaces {
                     layers.push(layer("surfaces".into(), frame, Pass::Surfaces));
-                    for (index, cel) in sheet.cels.iter().enumerate() {
-                        let alone = frame::alone(sheet, frame.number, index);
-                        layers.push(layer(format!("cel_{}", cel.name), &alone, Pass::Composite));
-                    }
+                }
+                for &index in &chosen.cels {
+                    let alone = frame::alone(sheet, frame.number, index);
+                    layers.push(layer(
+                        format!("cel_{}", sheet.cels[index].name),
+                        &alone,
+                        Pass::Composite,
+                    ));
                 }
                 Rendered::Layers(layers)
             }
@@ -278,17 +288,129 @@ pub enum Rendered {
 }
 
 /// Encoder settings from the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct Settings {
     pub png: PngCompression,
-    /// EXR: also write the lines and surfaces passes and one layer per cel.
-    pub layers: bool,
+    /// EXR: the images in each file (`--layers`).
+    pub layers: Layers,
     /// EXR: 32-bit floats instead of half floats.
     pub float: bool,
     /// EXR: the compression.
     pub exr: ExrCompression,
     /// Which rasteriser draws the pixels (`--raster`).
     pub raster: paint::Raster,
+}
+
+/// The images of an EXR frame (`--layers`): the image of `--pass` as channels `R G B A` (the layer
+/// `composite`), the lines and surfaces passes (`lines.R` …, `surfaces.R` …) and cels alone
+/// (`cel_NAME.R` …). The default, a frame without `--layers`, is the first alone.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Layers {
+    pub composite: bool,
+    pub lines: bool,
+    pub surfaces: bool,
+    /// Cels alone, by index into `Sheet::cels`: in the sheet's order, each once.
+    pub cels: Vec<usize>,
+}
+
+impl Default for Layers {
+    fn default() -> Layers {
+        Layers {
+            composite: true,
+            lines: false,
+            surfaces: false,
+            cels: Vec::new(),
+        }
+    }
+}
+
+impl Layers {
+    /// Every layer: the composite, both passes and every cel (`--layers`, `--layers all`).
+    pub fn all(sheet: &Sheet) -> Layers {
+        Layers {
+            composite: true,
+            lines: true,
+            surfaces: true,
+            cels: (0..sheet.cels.len()).collect(),
+        }
+    }
+
+    /// How many images a file holds.
+    pub fn count(&self) -> usize {
+        usize::from(self.composite) + usize::from(self.lines) + usize::from(self.surfaces) + self.cels.len()
+    }
+
+    /// The layers `--layers` names, comma-separated: `all`, `composite`, `lines`, `surfaces`, `cels`
+    /// (every cel) or `cel:NAME`, in any order (a file holds them in one order, each once). A word
+    /// that is no layer, a cel the scene does not have, or a list that leaves nothing to write is an
+    /// error listing the layers of this scene.
+    pub fn parse(text: &str, sheet: &Sheet) -> Result<Layers, String> {
+        let mut chosen = Layers {
+            composite: false,
+            lines: false,
+            surfaces: false,
+            cels: Vec::new(),
+        };
+        let names: Vec<&str> = text.split(',').map(str::trim).filter(|n| !n.is_empty()).collect();
+        for name in &names {
+            match *name {
+                "all" => chosen = Layers::all(sheet),
+                "composite" => chosen.composite = true,
+                "lines" => chosen.lines = true,
+                "surfaces" => chosen.surfaces = true,
+                "cels" => chosen.cels.extend(0..sheet.cels.len()),
+                _ => match name.strip_prefix("cel:").map(str::trim) {
+                    Some(cel) => match sheet.cels.iter().position(|c| c.name == cel) {
+                        Some(index) => chosen.cels.push(index),
+                        None => {
+                            return Err(format!(
+                                "--layers: there is no cel named `{cel}`; {}",
+                                Layers::listed(sheet)
+                            ));
+                        }
+                    },
+                    None => {
+                        // `--layers` takes an optional value, so a scene named right after it is taken
+                        // for one.
+                        let scene = if name.contains(['.', '/']) {
+                            " (a scene's path? name the scene before `--layers`, or write `--layers=all`)"
+                        } else {
+                            ""
+                        };
+                        return Err(format!(
+                            "--layers: `{name}` is not a layer{scene}; {}",
+                            Layers::listed(sheet)
+                        ));
+                    }
+                },
+            }
+        }
+        chosen.cels.sort_unstable();
+        chosen.cels.dedup();
+        if chosen.count() == 0 {
+            let why = if names.is_empty() {
+                "names no layer"
+            } else {
+                "leaves no layer to write (the scene has no cels)"
+            };
+            return Err(format!("--layers {why}; {}", Layers::listed(sheet)));
+        }
+        Ok(chosen)
+    }
+
+    /// The layers of `sheet`, as an error message lists them.
+    fn listed(sheet: &Sheet) -> String {
+        let cels: Vec<String> = sheet.cels.iter().map(|c| format!("`cel:{}`", c.name)).collect();
+        let cels = if cels.is_empty() {
+            "and no cel".to_string()
+        } else {
+            format!("and one cel alone: {}", cels.join(", "))
+        };
+        format!(
+            "the layers are `all`, `composite` (the --pass image), `lines`, `surfaces`, `cels` (every cel alone) {cels}; \
+             separate several with commas, e.g. `--layers composite,lines`"
+        )
+    }
 }
 
 impl PreviewFormat {
