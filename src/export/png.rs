@@ -7,9 +7,9 @@ use tiny_skia::Pixmap;
 /// How hard the PNG encoder works.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum PngCompression {
-    /// Frames: each row filtered with `Sub` or `Up` and deflated straight from runs of equal pixels
-    /// ([`super::zlib_runs`]), 8–12x faster than `default` for files 1.00–1.17x its size by scene
-    /// (README's Output section). Other images (rows given as bytes): fdeflate with the `Up` filter.
+    /// Frames: each row filtered with `Sub`, `Up` or `Paeth` and deflated straight from runs of equal
+    /// pixels ([`super::zlib_runs`]), 6–10x faster than `default` for files 0.99–1.16x its size by
+    /// scene (README's Output section). Other images (rows given as bytes): fdeflate with the `Up` filter.
     #[default]
     Fast,
     /// zlib level 6 with adaptive (minimum-sum) filtering.
@@ -125,13 +125,15 @@ pub fn encode_png_rgb(
 
 /// [`encode_png_rgb`] (`channels` 3, alpha dropped) or [`encode_png`] (4, straight alpha) at `Fast`,
 /// the film's default, from runs of equal pixels, without the filtered rows ever being laid out: each
-/// row is filtered with whichever of `Sub` and `Up` makes fewer runs of bytes, and
+/// row is filtered with whichever of `Sub`, `Up` and `Paeth` makes about the fewest literals, and
 /// [`super::zlib_runs::RunDeflater`] codes those as literals and matches with Huffman codes made for
 /// the frame. `Sub` (each byte minus the same byte of the pixel before it) makes a run of equal pixels
 /// its first pixel's differences and then zeros; `Up` (minus the pixel above) makes every stretch where
 /// the row is the row above zeros, and one where both rows hold one colour each the same differences
-/// again and again, a pattern repeated by matches a pixel back. Most rows of a flat film are the row
-/// above, or nearly: coded with `Sub` they cost every run again, with `Up` a few bytes. Where the
+/// again and again, a pattern repeated by matches a pixel back; `Paeth` makes zeros but where a run of
+/// either row begins, and there too where the row above's edges continue (see [`paeth_residuals`]).
+/// Most rows of a flat film are the row above, or nearly: coded with `Sub` they cost every run again,
+/// with `Up` or `Paeth` a few bytes. Where the
 /// stream would be larger than storing (noise), the rows from `raw` are stored. The png crate writes
 /// the header and chunks; the tests decode every case with it.
 fn encode_runs_fast(
@@ -151,7 +153,8 @@ fn encode_runs_fast(
     let mut writer = encoder.write_header()?;
     let mut deflater = super::zlib_runs::RunDeflater::new();
     // This row's runs and the row above's, as where each ends and its bytes (alpha dropped or
-    // un-premultiplied once per run); the row above the first is empty, so it is always `Sub`.
+    // un-premultiplied once per run); the row above the first is empty, so it is always `Sub`. Ties
+    // go to `Sub`, then `Up`: the choice depends only on the runs, so the bytes are the same anywhere.
     let (mut row, mut above): (Vec<Run>, Vec<Run>) = (Vec::new(), Vec::new());
     for y in 0..height {
         row.clear();
@@ -164,10 +167,27 @@ fn encode_runs_fast(
             };
             row.push((end, now));
         });
-        if !above.is_empty() && up_literals(&row, &above, channels) < sub_literals(&row, channels) {
+        let sub = sub_literals(&row, channels);
+        let (up, paeth) = match above.is_empty() {
+            true => (usize::MAX, usize::MAX),
+            false => (
+                up_literals(&row, &above, channels),
+                paeth_literals(&row, &above, channels),
+            ),
+        };
+        if paeth < up.min(sub) {
+            deflater.push(4, 1); // the Paeth filter
+            paeth_residuals(&row, &above, |len, residual| {
+                for byte in &residual[..channels] {
+                    deflater.push(*byte, 1);
+                }
+                deflater.push(0, channels * (len - 1));
+            });
+        } else if up < sub {
             deflater.push(2, 1); // the Up filter
             let mut pending = ([0u8; 4], 0);
-            differences(&row, &above, |len, difference| {
+            stretches(&row, &above, |len, now, then| {
+                let difference = std::array::from_fn(|c| now[c].wrapping_sub(then[c]));
                 if difference == pending.0 {
                     pending.1 += len;
                     return;
@@ -208,18 +228,59 @@ fn encode_runs_fast(
 /// A run of a row: where it ends, and its pixel's bytes (alpha dropped or straight).
 type Run = (usize, [u8; 4]);
 
-/// A row against the row above, both as runs: `each(pixels, difference)` for every stretch where
-/// neither changes, left to right, with the difference of their bytes (what `Up` makes of each).
-fn differences(row: &[Run], above: &[Run], mut each: impl FnMut(usize, [u8; 4])) {
+/// A row against the row above, both as runs: `each(pixels, now, above)` for every stretch where
+/// neither changes, left to right, with the bytes of the row's pixel and of the pixel above.
+fn stretches(row: &[Run], above: &[Run], mut each: impl FnMut(usize, [u8; 4], [u8; 4])) {
     let (mut i, mut j, mut x) = (0, 0, 0);
     while i < row.len() && j < above.len() {
         let ((end, now), (end_above, then)) = (row[i], above[j]);
         let stop = end.min(end_above);
-        each(stop - x, std::array::from_fn(|c| now[c].wrapping_sub(then[c])));
+        each(stop - x, now, then);
         x = stop;
         i += usize::from(end == stop);
         j += usize::from(end_above == stop);
     }
+}
+
+/// What `Paeth` makes of a row, stretch by stretch ([`stretches`]): `each(pixels, residual)`, the
+/// residual of the stretch's first pixel, every other pixel's being zero. Inside a stretch the pixel
+/// to the left is the pixel itself and the pixels above and above-left are equal, so the predictor
+/// (RFC 2083 §6.6: of left, above and above-left, the nearest to left + above - above-left) is the
+/// pixel to the left: a row is zeros but where either row's runs begin.
+fn paeth_residuals(row: &[Run], above: &[Run], mut each: impl FnMut(usize, [u8; 4])) {
+    // Left of the row, the pixels are zero.
+    let (mut left, mut above_left) = ([0u8; 4], [0u8; 4]);
+    stretches(row, above, |len, now, then| {
+        let residual = std::array::from_fn(|c| now[c].wrapping_sub(paeth(left[c], then[c], above_left[c])));
+        each(len, residual);
+        (left, above_left) = (now, then);
+    });
+}
+
+/// The Paeth predictor of a byte from the bytes to its left (`a`), above (`b`) and above-left (`c`).
+fn paeth(a: u8, b: u8, c: u8) -> u8 {
+    let (ia, ib, ic) = (i16::from(a), i16::from(b), i16::from(c));
+    let p = ia + ib - ic;
+    let (pa, pb, pc) = ((p - ia).abs(), (p - ib).abs(), (p - ic).abs());
+    if pa <= pb && pa <= pc {
+        a
+    } else if pb <= pc {
+        b
+    } else {
+        c
+    }
+}
+
+/// About how many literals `Paeth` makes of a row: one pixel's residual for each stretch where it is
+/// not zero, and a zero before the matches of the stretch's other pixels.
+fn paeth_literals(row: &[Run], above: &[Run], channels: usize) -> usize {
+    let mut literals = 0;
+    paeth_residuals(row, above, |len, residual| {
+        if residual != [0; 4] {
+            literals += channels + usize::from(len > 1);
+        }
+    });
+    literals
 }
 
 /// About how many literals `Sub` makes of a row: each run's first pixel's differences, and a zero
@@ -238,7 +299,8 @@ fn sub_literals(row: &[Run], channels: usize) -> usize {
 /// one pixel's differences for each other stretch (stretches of the same difference join).
 fn up_literals(row: &[Run], above: &[Run], channels: usize) -> usize {
     let (mut literals, mut last) = (0, None);
-    differences(row, above, |_, difference| {
+    stretches(row, above, |_, now, then| {
+        let difference: [u8; 4] = std::array::from_fn(|c| now[c].wrapping_sub(then[c]));
         if last != Some(difference) {
             literals += if difference == [0; 4] { 1 } else { channels };
             last = Some(difference);
@@ -372,8 +434,8 @@ mod fast_tests {
     /// Pixmaps like a drawn film's: rows that are the row above, or the row above with a stretch
     /// changed (a new colour, a copy of the pixels either side, single pixels), on random pixmaps
     /// opaque and not, so that `Up` rows of every kind (zeros, one difference repeated, differences
-    /// changing pixel by pixel) and `Sub` rows follow each other. Each decodes (png crate) to its
-    /// pixels, zlib-rs inflates its stream, and both filters are used.
+    /// changing pixel by pixel), `Paeth` and `Sub` rows follow each other. Each decodes (png crate) to
+    /// its pixels, zlib-rs inflates its stream, and every filter is used.
     #[test]
     fn rows_like_the_row_above_decode_to_their_pixels() {
         let mut next = super::super::xorshift(0x1234_5678);
@@ -431,8 +493,8 @@ mod fast_tests {
             }
         }
         assert!(
-            filters[1] > 100 && filters[2] > 100,
-            "rows filtered Sub and Up: {filters:?}"
+            filters[1] > 100 && filters[2] > 100 && filters[4] > 100,
+            "rows filtered Sub, Up and Paeth: {filters:?}"
         );
     }
 
