@@ -8,7 +8,7 @@ use tiny_skia::Pixmap;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum PngCompression {
     /// Frames: each row filtered with `Sub`, `Up` or `Paeth` and deflated straight from runs of equal
-    /// pixels ([`super::zlib_runs`]), 6–10x faster than `default` for files 0.99–1.16x its size by
+    /// pixels ([`super::zlib_runs`]), 6–18x faster than `default` for files 0.99–1.14x its size by
     /// scene (README's Output section). Other images (rows given as bytes): fdeflate with the `Up` filter.
     #[default]
     Fast,
@@ -271,42 +271,74 @@ fn paeth(a: u8, b: u8, c: u8) -> u8 {
     }
 }
 
-/// About how many literals `Paeth` makes of a row: one pixel's residual for each stretch where it is
-/// not zero, and a zero before the matches of the stretch's other pixels.
-fn paeth_literals(row: &[Run], above: &[Run], channels: usize) -> usize {
-    let mut literals = 0;
-    paeth_residuals(row, above, |len, residual| {
-        if residual != [0; 4] {
-            literals += channels + usize::from(len > 1);
+/// About how many literals a filter makes of a row, from its bytes as stretches (one pixel's bytes,
+/// then zeros): the run coder writes a literal where a byte differs from the one before it, and a
+/// byte like the one before continues that byte's run (coded by matches), so the count is the
+/// row's changes of byte, its filter byte first.
+struct Literals {
+    literals: usize,
+    last: u8,
+}
+
+impl Literals {
+    fn new(filter: u8) -> Literals {
+        Literals {
+            literals: 1,
+            last: filter,
         }
-    });
-    literals
-}
-
-/// About how many literals `Sub` makes of a row: each run's first pixel's differences, and a zero
-/// before the matches that repeat it. (Both filters make about as many matches: one per 258 bytes of a
-/// run, so they are left out.)
-fn sub_literals(row: &[Run], channels: usize) -> usize {
-    let (mut literals, mut x) = (0, 0);
-    for &(end, _) in row {
-        literals += channels + usize::from(end - x > 1);
-        x = end;
     }
-    literals
+
+    /// A stretch of `len` pixels: `first`'s bytes, then zeros.
+    fn stretch(&mut self, first: &[u8], len: usize) {
+        self.bytes(first);
+        if len > 1 {
+            self.bytes(&[0]);
+        }
+    }
+
+    fn bytes(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.literals += usize::from(b != self.last);
+            self.last = b;
+        }
+    }
 }
 
-/// About how many literals `Up` makes of a row: a zero for each stretch where it is the row above,
-/// one pixel's differences for each other stretch (stretches of the same difference join).
+/// About how many literals `Paeth` makes of a row ([`Literals`]).
+fn paeth_literals(row: &[Run], above: &[Run], channels: usize) -> usize {
+    let mut count = Literals::new(4);
+    paeth_residuals(row, above, |len, residual| count.stretch(&residual[..channels], len));
+    count.literals
+}
+
+/// About how many literals `Sub` makes of a row ([`Literals`]): each run's first pixel's
+/// differences, then zeros. (The filters make about as many matches, one per 258 bytes of a run, so
+/// they are left out.)
+fn sub_literals(row: &[Run], channels: usize) -> usize {
+    let (mut count, mut before) = (Literals::new(1), [0u8; 4]);
+    let mut x = 0;
+    for &(end, now) in row {
+        let difference: [u8; 4] = std::array::from_fn(|c| now[c].wrapping_sub(before[c]));
+        count.stretch(&difference[..channels], end - x);
+        x = end;
+        before = now;
+    }
+    count.literals
+}
+
+/// About how many literals `Up` makes of a row ([`Literals`]): zeros where it is the row above, and
+/// for each other stretch one pixel's differences (repeated by matches a pixel back; stretches of
+/// the same difference join).
 fn up_literals(row: &[Run], above: &[Run], channels: usize) -> usize {
-    let (mut literals, mut last) = (0, None);
+    let (mut count, mut last) = (Literals::new(2), None);
     stretches(row, above, |_, now, then| {
         let difference: [u8; 4] = std::array::from_fn(|c| now[c].wrapping_sub(then[c]));
         if last != Some(difference) {
-            literals += if difference == [0; 4] { 1 } else { channels };
+            count.bytes(&difference[..channels]);
             last = Some(difference);
         }
     });
-    literals
+    count.literals
 }
 
 /// `pixels` pixels of one difference of an `Up` row: zeros as one run, other differences as a pattern
