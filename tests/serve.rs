@@ -4,6 +4,7 @@
 //! following), diagnostics as `check` words them, Ctrl-C; then the page in a real browser
 //! (`scripts/browser_test.py`, where Chromium, its driver and Selenium are installed).
 
+use serde_json::json;
 use std::collections::BTreeSet;
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{Shutdown, TcpListener, TcpStream};
@@ -152,14 +153,27 @@ impl Events {
 
     /// The next status, within 30 s (comments that keep the stream open are skipped).
     fn next(&mut self) -> serde_json::Value {
+        loop {
+            let (event, data) = self.next_event();
+            if event == "status" {
+                return data;
+            }
+        }
+    }
+
+    /// The next event, within 30 s: its name and its data.
+    fn next_event(&mut self) -> (String, serde_json::Value) {
         let deadline = Instant::now() + Duration::from_secs(30);
         let mut line = String::new();
+        let mut event = String::new();
         loop {
             assert!(Instant::now() < deadline, "no event in 30 s");
             line.clear();
             assert!(self.lines.read_line(&mut line).unwrap() > 0, "the event stream ended");
-            if let Some(data) = line.strip_prefix("data: ") {
-                return serde_json::from_str(data).unwrap();
+            if let Some(name) = line.strip_prefix("event: ") {
+                event = name.trim().to_string();
+            } else if let Some(data) = line.strip_prefix("data: ") {
+                return (event, serde_json::from_str(data).unwrap());
             }
         }
     }
@@ -600,6 +614,157 @@ fn a_file_the_scene_includes_is_watched() {
         get(served.port, "/frame/6.png").header("x-frame-key"),
         Some(key(dir.path(), 6).as_str())
     );
+}
+
+#[test]
+fn a_click_names_the_stroke_under_it_and_its_line() {
+    let dir = project(SCENE);
+    let served = serve_in(dir.path(), &[]);
+    let hit: serde_json::Value = serde_json::from_slice(&get(served.port, "/hit.json?frame=0&x=24&y=19").body).unwrap();
+    let named = (
+        &hit["cel"],
+        &hit["drawing"],
+        &hit["kind"],
+        &hit["index"],
+        &hit["file"],
+        &hit["line"],
+        &hit["column"],
+    );
+    assert_eq!(
+        named,
+        (
+            &json!("c"),
+            &json!("a"),
+            &json!("stroke"),
+            &json!(0),
+            &json!("scene.dope"),
+            &json!(8),
+            &json!(3)
+        ),
+        "{hit}"
+    );
+    // Frame 7 holds `b`, whose stroke is at line 11.
+    let hit: serde_json::Value = serde_json::from_slice(&get(served.port, "/hit.json?frame=7&x=38&y=24").body).unwrap();
+    assert_eq!((&hit["drawing"], &hit["line"]), (&json!("b"), &json!(11)), "{hit}");
+    assert_eq!(get(served.port, "/hit.json?frame=0&x=60&y=4").text().trim(), "null");
+    for bad in ["/hit.json", "/hit.json?frame=0&x=nan&y=1", "/hit.json?frame=x&x=1&y=1"] {
+        let answer = get(served.port, bad);
+        assert_eq!(answer.status, 400, "{bad}: {}", answer.text());
+    }
+    assert_eq!(get(served.port, "/hit.json?frame=99&x=1&y=1").status, 404);
+}
+
+#[path = "common/lsp_client.rs"]
+mod lsp_client;
+
+/// The port of a preview's URL.
+fn port_of(url: &str) -> u16 {
+    url.strip_prefix("http://127.0.0.1:")
+        .and_then(|rest| rest.strip_suffix('/'))
+        .and_then(|p| p.parse().ok())
+        .unwrap_or_else(|| panic!("not the URL of a port: {url:?}"))
+}
+
+#[test]
+fn the_language_server_previews_the_unsaved_text_follows_the_cursor_and_shows_a_click() {
+    let dir = project(SCENE);
+    let path = dir.path().canonicalize().unwrap().join("scene.dope");
+    let uri = format!("file://{}", path.display());
+    let mut lsp = lsp_client::Server::start();
+    lsp.request(
+        "initialize",
+        json!({"capabilities": {"window": {"showDocument": {"support": true}}}}),
+    );
+    lsp.notify("initialized", json!({}));
+    // The editor's text, not the file's: 30 frames.
+    let unsaved = SCENE.replace("frames 24", "frames 30");
+    lsp.notify(
+        "textDocument/didOpen",
+        json!({"textDocument": {"uri": uri, "languageId": "dope", "version": 1, "text": unsaved}}),
+    );
+    let preview = json!({"command": "inbetween.preview", "arguments": [uri]});
+    let url = lsp.request("workspace/executeCommand", preview.clone());
+    let url = url.as_str().expect("the URL").to_string();
+    let port = port_of(&url);
+    assert_eq!(
+        lsp.request("workspace/executeCommand", preview),
+        json!(url),
+        "one preview a document"
+    );
+    let status: serde_json::Value = serde_json::from_slice(&get(port, "/status.json").body).unwrap();
+    assert_eq!(status["film"]["frames"], 30, "{status}");
+    assert_eq!(get(port, "/frame/29.png").status, 200);
+
+    // Typing reaches the page without a save.
+    let mut events = Events::open(port);
+    events.next();
+    let typed = SCENE.replace("frames 24", "frames 36");
+    lsp.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": uri, "version": 2}, "contentChanges": [{"text": typed}]}),
+    );
+    assert_eq!(events.next()["film"]["frames"], 36);
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), SCENE);
+
+    // The cursor on a key, on its indentation, on a `play`: the pages seek to its frame.
+    for (needle, plus, frame) in [("key 14 a", 4, 14), ("key 6 b", 0, 6), ("play bob", 2, 16)] {
+        let at = typed.find(needle).unwrap() + plus;
+        let line = typed[..at].matches('\n').count();
+        let character = at - typed[..at].rfind('\n').map_or(0, |i| i + 1);
+        let position = json!({"line": line, "character": character.saturating_sub(usize::from(plus == 0))});
+        lsp.notify(
+            "inbetween/cursor",
+            json!({"textDocument": {"uri": uri}, "position": position}),
+        );
+        loop {
+            let (event, data) = events.next_event();
+            if event == "seek" {
+                assert_eq!(data["frame"], frame, "{needle}");
+                break;
+            }
+        }
+    }
+
+    // A click on a stroke asks the editor to show its statement, selected.
+    let hit: serde_json::Value = serde_json::from_slice(&get(port, "/hit.json?frame=0&x=24&y=19").body).unwrap();
+    assert_eq!(hit["line"], 8, "{hit}");
+    let show = loop {
+        let m = lsp.next();
+        if m["method"] == "window/showDocument" {
+            break m;
+        }
+    };
+    assert_eq!(show["params"]["uri"], json!(uri), "{show}");
+    assert_eq!(
+        show["params"]["selection"]["start"],
+        json!({"line": 7, "character": 2}),
+        "{show}"
+    );
+    lsp.send(json!({"jsonrpc": "2.0", "id": show["id"], "result": {"success": true}}));
+
+    // A bad argument is an error, not a crash; closing the document stops its preview.
+    let id = 99;
+    lsp.send(json!({"jsonrpc": "2.0", "id": id, "method": "workspace/executeCommand",
+        "params": {"command": "inbetween.preview", "arguments": [42]}}));
+    let answer = loop {
+        let m = lsp.next();
+        if m["id"] == json!(id) {
+            break m;
+        }
+    };
+    assert!(answer["error"]["message"].as_str().unwrap().contains("URI"), "{answer}");
+    lsp.notify("textDocument/didClose", json!({"textDocument": {"uri": uri}}));
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while TcpStream::connect(("127.0.0.1", port)).is_ok() {
+        assert!(
+            Instant::now() < deadline,
+            "the preview still listens after its document closed"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    lsp.request("shutdown", json!(null));
+    lsp.notify("exit", json!(null));
+    assert!(lsp.child.wait().unwrap().success());
 }
 
 #[test]

@@ -231,6 +231,7 @@ fn each_outside_crate_stays_in_its_stage() {
             "cli/lsp.rs",
             "cli/render.rs",
             "cli/serve/cache.rs",
+            "cli/serve/hit.rs",
             "cli/serve/http.rs",
             "cli/serve/live.rs",
             "cli/serve/xsheet.rs",

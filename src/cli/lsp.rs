@@ -3,10 +3,18 @@
 //! and questions are answered by `inbetween::ide`; this file converts byte offsets to the protocol's
 //! UTF-16 positions and back.
 //!
+//! `workspace/executeCommand` [`PREVIEW`] (argument: an open document's URI) serves the film of that
+//! document's unsaved text in a browser, as `inbetween serve` serves a file (`super::serve::Preview`),
+//! and answers the page's URL; every change to the document is pushed to it at once. The custom
+//! notification [`CURSOR`] (`textDocument` and `position`, as a position request takes them) cues the
+//! preview to the frame of the key or control frame at the cursor; a click on a stroke in the page asks
+//! the editor to show its source (`window/showDocument`).
+//!
 //! Diagnostics are debounced: a change marks its document dirty, and the document is checked once no
 //! message has come for [`DEBOUNCE`] (a burst of keystrokes is checked once), at the latest
 //! [`MAX_DELAY`] after its first unchecked change, and at once when a request needs its answers.
 
+use super::serve::{Hit, Preview, Serving};
 use inbetween::diag::{Diagnostic, LineIndex, Severity, Span};
 use inbetween::ide::{self, Analysis, CompletionKind, NameKind};
 use lsp_server::{Connection, ErrorCode, Message, Notification, Request, Response};
@@ -15,6 +23,7 @@ use lsp_types::notification::Notification as _;
 use lsp_types::request::Request as _;
 use std::collections::HashMap;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 /// Quiet time after a change before its document is checked.
@@ -49,6 +58,11 @@ pub fn run(_: Args) -> ExitCode {
     code
 }
 
+/// The command that serves a document's preview and answers its URL.
+pub const PREVIEW: &str = "inbetween.preview";
+/// The notification by which an editor says where its cursor is (the preview seeks to its key).
+pub const CURSOR: &str = "inbetween/cursor";
+
 /// The capabilities the server announces.
 fn capabilities() -> lsp::ServerCapabilities {
     lsp::ServerCapabilities {
@@ -59,6 +73,10 @@ fn capabilities() -> lsp::ServerCapabilities {
         completion_provider: Some(lsp::CompletionOptions::default()),
         document_symbol_provider: Some(lsp::OneOf::Left(true)),
         document_formatting_provider: Some(lsp::OneOf::Left(true)),
+        execute_command_provider: Some(lsp::ExecuteCommandOptions {
+            commands: vec![PREVIEW.to_string()],
+            ..Default::default()
+        }),
         ..Default::default()
     }
 }
@@ -162,6 +180,8 @@ impl Doc {
 struct Server<'c> {
     connection: &'c Connection,
     docs: HashMap<String, Doc>,
+    /// The previews served, by document (stopped when it closes).
+    previews: HashMap<String, Preview>,
 }
 
 type Failure = Box<dyn std::error::Error + Send + Sync>;
@@ -172,6 +192,7 @@ fn serve(connection: &Connection) -> Result<(), Failure> {
     let mut server = Server {
         connection,
         docs: HashMap::new(),
+        previews: HashMap::new(),
     };
     loop {
         let message = match server.next_deadline() {
@@ -273,6 +294,9 @@ impl Server<'_> {
                         }
                         doc.lines = LineIndex::new(&doc.text);
                     }
+                    if let Some(preview) = self.previews.get(p.text_document.uri.as_str()) {
+                        preview.push(doc.text.clone());
+                    }
                     let now = Instant::now();
                     doc.dirty = Some((doc.dirty.map_or(now, |(first, _)| first), now));
                 }
@@ -281,6 +305,7 @@ impl Server<'_> {
                 let Ok(p) = serde_json::from_value::<lsp::DidCloseTextDocumentParams>(n.params) else {
                     return Ok(());
                 };
+                self.previews.remove(p.text_document.uri.as_str());
                 if let Some(doc) = self.docs.remove(p.text_document.uri.as_str()) {
                     self.notify::<lsp::notification::PublishDiagnostics>(lsp::PublishDiagnosticsParams::new(
                         doc.uri,
@@ -289,9 +314,77 @@ impl Server<'_> {
                     ))?;
                 }
             }
+            CURSOR => {
+                let Ok(p) = serde_json::from_value::<lsp::TextDocumentPositionParams>(n.params) else {
+                    return Ok(());
+                };
+                let key = p.text_document.uri.as_str();
+                if !self.previews.contains_key(key) {
+                    return Ok(());
+                }
+                let Ok(doc) = self.doc(&p.text_document.uri) else {
+                    return Ok(());
+                };
+                let frame = doc.analysis.frame_at(&doc.text, doc.offset(p.position));
+                if let (Some(frame), Some(preview)) = (frame, self.previews.get(key)) {
+                    preview.cue(frame);
+                }
+            }
             _ => {}
         }
         Ok(())
+    }
+
+    /// The URL of the preview of the open document `uri`, served from its text now if it has none.
+    fn preview(&mut self, uri: &lsp::Uri) -> Result<String, (ErrorCode, String)> {
+        let key = uri.as_str();
+        if let Some(preview) = self.previews.get(key) {
+            return Ok(preview.url.clone());
+        }
+        let Some(doc) = self.docs.get(key) else {
+            return Err((ErrorCode::InvalidParams, format!("`{key}` is not open")));
+        };
+        let scene = scene_path(uri);
+        let serving = Serving {
+            host: std::net::IpAddr::V4(std::net::Ipv4Addr::LOCALHOST),
+            port: 0,
+            cache: 256 << 20,
+            quiet: true,
+            reveal: Some(self.reveal(uri.clone(), scene.clone())),
+        };
+        let preview =
+            Preview::start(scene, Some(doc.text.clone()), serving).map_err(|why| (ErrorCode::InternalError, why))?;
+        let url = preview.url.clone();
+        self.previews.insert(key.to_string(), preview);
+        Ok(url)
+    }
+
+    /// What a click in the preview of `uri` (checked as `scene`) does: asks the editor to show the
+    /// source of the stroke or fill clicked, selected.
+    fn reveal(&self, uri: lsp::Uri, scene: std::path::PathBuf) -> super::serve::Reveal {
+        let sender = self.connection.sender.clone();
+        let asked = AtomicU64::new(0);
+        Box::new(move |hit: &Hit| {
+            let target = if std::path::Path::new(&hit.file) == scene {
+                Some(uri.clone())
+            } else {
+                file_uri(std::path::Path::new(&hit.file))
+            };
+            let Some(target) = target else {
+                return;
+            };
+            let ((sl, sc), (el, ec)) = hit.range;
+            let params = lsp::ShowDocumentParams {
+                uri: target,
+                external: Some(false),
+                take_focus: Some(true),
+                selection: Some(lsp::Range::new(lsp::Position::new(sl, sc), lsp::Position::new(el, ec))),
+            };
+            let id = format!("inbetween-show-{}", asked.fetch_add(1, Ordering::Relaxed));
+            let request = Request::new(id.into(), lsp::request::ShowDocument::METHOD.to_string(), params);
+            // The editor's answer is not waited for: the page has named the stroke already.
+            let _ = sender.send(Message::Request(request));
+        })
     }
 
     fn request(&mut self, req: Request) -> Result<(), Failure> {
@@ -413,6 +506,24 @@ impl Server<'_> {
                     });
                 json(edits)
             }
+            lsp::request::ExecuteCommand::METHOD => {
+                let p: lsp::ExecuteCommandParams = params(req)?;
+                if p.command != PREVIEW {
+                    return Err((ErrorCode::InvalidParams, format!("no command `{}`", p.command)));
+                }
+                let uri = p
+                    .arguments
+                    .first()
+                    .and_then(|a| a.as_str())
+                    .and_then(|a| a.parse::<lsp::Uri>().ok())
+                    .ok_or_else(|| {
+                        (
+                            ErrorCode::InvalidParams,
+                            format!("`{PREVIEW}` takes one argument: the URI of an open document"),
+                        )
+                    })?;
+                json(self.preview(&uri)?)
+            }
             other => Err((ErrorCode::MethodNotFound, format!("`{other}` is not supported"))),
         }
     }
@@ -421,6 +532,12 @@ impl Server<'_> {
 /// The location of an element's start tag at `(line, column)` (from 1) of an SVG file; `None` for a
 /// path that is not absolute UTF-8.
 fn element(file: &std::path::Path, (line, column): (u32, u32)) -> Option<lsp::Location> {
+    let at = lsp::Position::new(line.saturating_sub(1), column.saturating_sub(1));
+    Some(lsp::Location::new(file_uri(file)?, lsp::Range::new(at, at)))
+}
+
+/// The `file:` URI of an absolute UTF-8 path.
+fn file_uri(file: &std::path::Path) -> Option<lsp::Uri> {
     let path = file.to_str().filter(|p| p.starts_with('/'))?;
     let mut uri = String::from("file://");
     for byte in path.bytes() {
@@ -430,8 +547,16 @@ fn element(file: &std::path::Path, (line, column): (u32, u32)) -> Option<lsp::Lo
             uri.push_str(&format!("%{byte:02X}"));
         }
     }
-    let at = lsp::Position::new(line.saturating_sub(1), column.saturating_sub(1));
-    Some(lsp::Location::new(uri.parse().ok()?, lsp::Range::new(at, at)))
+    uri.parse().ok()
+}
+
+/// The path a document is checked as: a saved file's own (what it includes is read from beside it),
+/// else its URI (it reads nothing).
+fn scene_path(uri: &lsp::Uri) -> std::path::PathBuf {
+    match uri.as_str().strip_prefix("file://").filter(|p| !p.contains('%')) {
+        Some(path) => std::path::PathBuf::from(path),
+        None => std::path::PathBuf::from(uri.as_str()),
+    }
 }
 
 fn completion_kind(kind: NameKind) -> lsp::CompletionItemKind {

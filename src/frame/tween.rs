@@ -85,6 +85,7 @@ fn blend(from: &Drawing, to: &Drawing, s: f64) -> Drawing {
                 // An overshooting law can take a width below 0: no ink rather than a negative width.
                 width: lerp(a.width, b.width, s).max(0.0),
                 color: a.color.lerp(b.color, s),
+                span: a.span,
             })
             .collect(),
         fills: from
@@ -94,6 +95,7 @@ fn blend(from: &Drawing, to: &Drawing, s: f64) -> Drawing {
             .map(|(a, b)| Fill {
                 points: a.points.iter().zip(&b.points).map(|(p, q)| p.lerp(*q, s)).collect(),
                 color: a.color.lerp(b.color, s),
+                span: a.span,
             })
             .collect(),
     }

@@ -142,7 +142,7 @@ fn correspond_all(drawings: &[&Drawing]) -> Result<Vec<Drawing>, Mismatch> {
         for (i, points) in resample_all(&outlines).into_iter().enumerate() {
             out[i].fills.push(Fill {
                 points,
-                color: drawings[i].fills[k].color,
+                ..drawings[i].fills[k].clone()
             });
         }
     }
@@ -200,7 +200,7 @@ fn map_outlines(d: &Drawing, outline: impl Fn(&[DVec2], bool, usize) -> Vec<DVec
             .enumerate()
             .map(|(k, f)| Fill {
                 points: outline(&f.points, true, strokes + k),
-                color: f.color,
+                ..f.clone()
             })
             .collect(),
     }
@@ -278,6 +278,7 @@ mod tests {
             closed,
             width: 2.0,
             color: Rgba::BLACK,
+            span: Default::default(),
         }
     }
 

@@ -104,6 +104,9 @@ pub struct Analysis {
     /// The drawings taken from SVG files: the index of each one's definition in `defs`, and what
     /// `resolve` said of it (its file, its element's line there, its counts).
     artwork: Vec<(usize, ArtworkDrawing)>,
+    /// The film frame of each key and control frame of this document (its statement, or the `play`
+    /// that places it), by frame; `None` while the scene does not check.
+    frames: Option<Vec<(Span, u32)>>,
 }
 
 impl Analysis {
@@ -208,6 +211,7 @@ impl Analysis {
             }
         }
         a.define_artwork(artwork);
+        a.frames = sheet.map(key_frames);
         let scene = hover::Scene::new(ast, sheet);
         a.hovers = a.defs.iter().map(|d| scene.describe(d)).collect();
         for (i, art) in &a.artwork {
@@ -248,6 +252,9 @@ impl Analysis {
     /// stays defined there, with its hover text (also while the items using it do not parse, for
     /// completion).
     pub fn remember(&mut self, previous: &Analysis) {
+        if self.frames.is_none() {
+            self.frames.clone_from(&previous.frames);
+        }
         for (i, art) in &previous.artwork {
             let def = &previous.defs[*i];
             let written = art.source.split_once('#').map_or(art.source.as_str(), |(file, _)| file);
@@ -261,6 +268,24 @@ impl Analysis {
                 self.hovers.push(previous.hovers[*i].clone());
             }
         }
+    }
+
+    /// The film frame of the key or control frame at `offset` of `text` (the document analysed), or on
+    /// its line: what a preview following the cursor shows. The first frame where a key is played more
+    /// than once; `None` off every key, and before the scene has checked once.
+    pub fn frame_at(&self, text: &str, offset: usize) -> Option<u32> {
+        let frames = self.frames.as_ref()?;
+        let offset = offset.min(text.len());
+        let at = offset as u32;
+        if let Some(&(_, frame)) = frames.iter().find(|(s, _)| s.start <= at && at <= s.end) {
+            return Some(frame);
+        }
+        let start = text[..offset].rfind('\n').map_or(0, |i| i + 1) as u32;
+        let end = text[offset..].find('\n').map_or(text.len(), |i| offset + i) as u32;
+        frames
+            .iter()
+            .find(|(s, _)| s.start <= end && s.end >= start)
+            .map(|&(_, frame)| frame)
     }
 
     /// Where the drawing at `offset` lies in its SVG file, when it is taken from one: the file and the
@@ -459,6 +484,24 @@ impl Analysis {
     }
 }
 
+/// Each key and control frame this document writes, with its film frame, by frame (a key brought by
+/// a `play` also at the `play`).
+fn key_frames(sheet: &Sheet) -> Vec<(Span, u32)> {
+    let mut frames: Vec<(Span, u32)> = Vec::new();
+    for key in sheet.cels.iter().flat_map(|c| &c.keys) {
+        frames.push((key.span, key.frame));
+        if key.placed != key.span {
+            frames.push((key.placed, key.frame));
+        }
+    }
+    for key in sheet.controls.iter().flat_map(|c| &c.keys) {
+        frames.push((key.span, key.frame));
+    }
+    frames.retain(|(span, _)| span.file.0 == 0);
+    frames.sort_by_key(|&(span, frame)| (frame, span.start));
+    frames
+}
+
 fn key_symbol(time: &Spanned<Time>, what: String, span: Span) -> Symbol {
     let at = match time.value {
         Time::At(f) => f.to_string(),
@@ -610,6 +653,29 @@ mod tests {
             hover.contains("level 15999") && hover.contains("key frames: 0 `a`"),
             "{hover}"
         );
+    }
+
+    #[test]
+    fn the_frame_of_the_key_at_the_cursor() {
+        let text = "film \"t\" {\n  size 64 x 48\n  frames 30\n}\n\
+            drawing a {\n  stroke (8, 8) (40, 30)\n}\n\
+            sequence bob length 4 {\n  key 0 a\n  key 2 a\n}\n\
+            cel c {\n  key 3 a\n  key +4 a\n  play bob at 16\n}\n";
+        let a = analysis(text);
+        let at = |needle: &str, plus: usize| a.frame_at(text, text.find(needle).unwrap() + plus);
+        assert_eq!(at("key 3", 2), Some(3));
+        // Anywhere on a key's line, its indentation too; a key after a duration at its film frame.
+        assert_eq!(at("key +4", 0), Some(7));
+        assert_eq!(a.frame_at(text, text.find("key +4").unwrap() - 1), Some(7));
+        // A sequence's key at the first frame it is played; the `play` at its first key's.
+        assert_eq!(at("key 2", 3), Some(18));
+        assert_eq!(at("play bob", 1), Some(16));
+        assert_eq!(at("stroke", 0), None);
+        // While the scene does not check, the last checked frames stay.
+        let mut broken = analysis("film \"t\" {\n  size 64 x 48\n  frames 30\n}\ncel c { key 3 nothing }\n");
+        assert_eq!(broken.frame_at(text, text.find("key 3").unwrap()), None);
+        broken.remember(&a);
+        assert_eq!(broken.frame_at(text, text.find("key 3").unwrap()), Some(3));
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! Drawings: ordered strokes (ink) and fills (paint), the paper's pictures made of lines.
 
 use super::Rgba;
+use crate::diag::Span;
 use glam::DVec2;
 
 /// A polyline: the paper's stroke. Closed strokes join their last point to the first.
@@ -10,6 +11,9 @@ pub struct Stroke {
     pub closed: bool,
     pub width: f64,
     pub color: Rgba,
+    /// What draws it, for a click on it in `inbetween serve`: its `stroke` statement (in the drawing a
+    /// `use` brings in), or the path of the SVG it was taken from. No frame key reads it.
+    pub span: Span,
 }
 
 /// A closed surface, filled with the non-zero winding rule.
@@ -17,6 +21,8 @@ pub struct Stroke {
 pub struct Fill {
     pub points: Vec<DVec2>,
     pub color: Rgba,
+    /// What paints it, as [`Stroke::span`] says.
+    pub span: Span,
 }
 
 /// A drawing: ordered strokes (ink) and fills (paint). On a cel, paint is under ink, as on a real cel

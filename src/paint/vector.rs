@@ -267,6 +267,7 @@ mod tests {
             closed,
             width: 2.0,
             color: Rgba::BLACK,
+            span: Default::default(),
         }
     }
 
@@ -274,6 +275,7 @@ mod tests {
         Fill {
             points: points.iter().map(|&(x, y)| v(x, y)).collect(),
             color: RED,
+            span: Default::default(),
         }
     }
 

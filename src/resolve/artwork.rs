@@ -385,6 +385,8 @@ fn placement(art: &ArtworkAst, diags: &mut Vec<Diagnostic>) -> Option<Placement>
 /// What is being built: the drawing, its elements, and what was dropped or approximated.
 struct Import {
     placement: Placement,
+    /// The path of the `drawings from` or `drawing … from`: what each stroke and fill is drawn by.
+    span: Span,
     drawing: Drawing,
     stroke_elements: Vec<String>,
     fill_elements: Vec<String>,
@@ -408,6 +410,7 @@ fn import(
     let placement = placement(art, diags)?;
     let mut im = Import {
         placement,
+        span: art.path.span,
         drawing: Drawing::default(),
         stroke_elements: Vec::new(),
         fill_elements: Vec::new(),
@@ -604,6 +607,7 @@ impl Import {
                 self.drawing.fills.push(Fill {
                     points: points.clone(),
                     color,
+                    span: self.span,
                 });
                 self.fill_elements.push(named.clone());
                 self.fill_order.push((order, outline));
@@ -633,6 +637,7 @@ impl Import {
                     closed: *closed,
                     width,
                     color,
+                    span: self.span,
                 });
                 self.stroke_elements.push(named.clone());
                 self.stroke_order.push(order);

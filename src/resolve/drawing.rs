@@ -123,6 +123,7 @@ impl Resolver {
                 closed: s.closed,
                 width,
                 color,
+                span: s.span,
             }),
             _ => ok = false,
         }
@@ -145,6 +146,7 @@ impl Resolver {
             Some(color) => out.fills.push(Fill {
                 points: f.points.iter().map(|p| p.value).collect(),
                 color,
+                span: f.span,
             }),
             None => ok = false,
         }

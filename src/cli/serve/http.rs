@@ -5,7 +5,8 @@
 //! whose `Host` is not an address of this server is refused (DNS rebinding).
 
 use super::cache::Frames;
-use super::live::Live;
+use super::hit::{Hit, hit};
+use super::live::{Live, State};
 use inbetween::batch::Look;
 use inbetween::export::{self, Format, FrameKey, PngCompression, Settings};
 use inbetween::model::Sheet;
@@ -31,6 +32,9 @@ const POLICY: &str = "default-src 'none'; script-src 'self'; style-src 'self'; i
 /// The most event streams open at once (each holds a thread).
 const MAX_STREAMS: usize = 64;
 
+/// What a click's stroke or fill is shown with besides the page (the language server: in the editor).
+pub type Reveal = Box<dyn Fn(&Hit) + Send + Sync>;
+
 /// What every request thread shares.
 pub struct Server {
     pub live: Arc<Live>,
@@ -39,6 +43,7 @@ pub struct Server {
     pub port: u16,
     /// Event streams open now.
     pub streams: AtomicUsize,
+    pub reveal: Option<Reveal>,
 }
 
 type Answer = Response<Cursor<Vec<u8>>>;
@@ -118,6 +123,7 @@ impl Server {
             "/status.json" => json(&self.live.now().status),
             "/sheet.json" => json(&self.live.now().xsheet),
             "/stats.json" => json(&serde_json::to_string(&self.frames.stats()).unwrap_or_default()),
+            "/hit.json" => self.hit(query),
             _ => match path.strip_prefix("/frame/").and_then(|f| f.strip_suffix(".png")) {
                 Some(number) => self.frame(number, query),
                 None => text(404, "not found"),
@@ -136,16 +142,10 @@ impl Server {
         else {
             return text(404, "not found");
         };
-        let state = self.live.now();
-        let Some(sheet) = state.sheet else {
-            return text(503, "the scene has errors: no frame to show yet");
+        let (state, sheet) = match self.sheet_with(number) {
+            Ok(found) => found,
+            Err(answer) => return answer,
         };
-        if number >= sheet.film.frames {
-            return text(
-                404,
-                &format!("the film has frames 0 to {}", sheet.film.frames.saturating_sub(1)),
-            );
-        }
         let mut look = Look::default();
         let (mut onion, mut every) = (0u32, 1u32);
         for pair in query.split('&') {
@@ -179,6 +179,51 @@ impl Server {
         picture(drawn, still.key, state.sheet_version, &format!("frame {number}"))
     }
 
+    /// The state now and its sheet, if it has frame `number`; else the answer that says why not.
+    fn sheet_with(&self, number: u32) -> Result<(State, Arc<Sheet>), Answer> {
+        let state = self.live.now();
+        let Some(sheet) = state.sheet.clone() else {
+            return Err(text(503, "the scene has errors: no frame to show yet"));
+        };
+        if number >= sheet.film.frames {
+            return Err(text(
+                404,
+                &format!("the film has frames 0 to {}", sheet.film.frames.saturating_sub(1)),
+            ));
+        }
+        Ok((state, sheet))
+    }
+
+    /// `/hit.json?frame=N&x=X&y=Y`: what frame `N` shows at the point (frame pixels) — the stroke or
+    /// fill painted there, its cel, drawing and source — or `null`; shown in the editor too when the
+    /// language server serves the page.
+    fn hit(&self, query: &str) -> Answer {
+        let (mut number, mut x, mut y) = (None, None, None);
+        for pair in query.split('&') {
+            match pair.split_once('=').unwrap_or((pair, "")) {
+                ("frame", v) => number = v.parse::<u32>().ok(),
+                ("x", v) => x = v.parse::<f64>().ok().filter(|v| v.is_finite()),
+                ("y", v) => y = v.parse::<f64>().ok().filter(|v| v.is_finite()),
+                _ => {}
+            }
+        }
+        let (Some(number), Some(x), Some(y)) = (number, x, y) else {
+            return text(
+                400,
+                "`/hit.json` takes `frame=N&x=X&y=Y`: a frame and a point in its pixels",
+            );
+        };
+        let (state, sheet) = match self.sheet_with(number) {
+            Ok(found) => found,
+            Err(answer) => return answer,
+        };
+        let found = hit(&sheet, &state.sources, number, glam::DVec2::new(x, y));
+        if let (Some(found), Some(reveal)) = (&found, &self.reveal) {
+            reveal(found);
+        }
+        answer(200, "application/json", serde_json::to_vec(&found).unwrap_or_default())
+    }
+
     /// The INBETWEEN display around frame `number`: the frames `count` steps of `every` either side
     /// (those inside the film) and it, drawn by `paint::onion` at the film's size, cached by its key.
     fn onion(&self, sheet: &Sheet, number: u32, count: u32, every: u32, version: u64) -> Answer {
@@ -201,7 +246,8 @@ impl Server {
         picture(drawn, key, version, &format!("the onion sheet of frame {number}"))
     }
 
-    /// The status as server-sent events: now, then after every check, with a comment every 10 s so a
+    /// The status as server-sent events: now, then after every check (`status`) and every frame the
+    /// editor cues (`seek`, `{"frame":N}`), with a comment every 10 s so a
     /// page gone is noticed. The event stream's head is written here (tiny_http would buffer a body of
     /// unknown length in chunks of 8 KiB, and events must go out as they happen).
     fn events(&self, request: Request) {
@@ -217,10 +263,17 @@ impl Server {
         let mut sent =
             write!(out, "{head}retry: 500\n\nevent: status\ndata: {}\n\n", state.status).and_then(|()| out.flush());
         while sent.is_ok() && !self.live.stop.load(Ordering::Relaxed) {
-            sent = match self.live.wait(state.version, Duration::from_secs(10)) {
+            sent = match self.live.wait(&state, Duration::from_secs(10)) {
                 Some(now) => {
+                    let mut events = String::new();
+                    if now.version > state.version {
+                        events += &format!("event: status\ndata: {}\n\n", now.status);
+                    }
+                    if now.cue.0 > state.cue.0 {
+                        events += &format!("event: seek\ndata: {{\"frame\":{}}}\n\n", now.cue.1);
+                    }
                     state = now;
-                    write!(out, "event: status\ndata: {}\n\n", state.status)
+                    out.write_all(events.as_bytes())
                 }
                 None => out.write_all(b": still here\n\n"),
             }

@@ -1,10 +1,13 @@
 //! `inbetween serve`: the film live in a browser. A page served on loopback (its files embedded:
 //! `page/`) draws each frame as `render` writes it, beside the exposure sheet, and follows every change
 //! to the scene and the files it reads. The files of this folder import one way: `xsheet` (the
-//! exposure sheet's data) ← `live` (the watched scene, published to the pages) and `cache` (frame files
-//! by key) ← `http` (the answers); this file binds the port, starts the threads and waits for a signal.
+//! exposure sheet's data) ← `live` (the watched scene, published to the pages), `cache` (frame files
+//! by key) and `hit` (what a click on a frame names) ← `http` (the answers); this file binds the port and starts the threads ([`Preview`]: for
+//! `inbetween serve`, which then waits for a signal, and for the language server, which feeds it the
+//! editor's text).
 
 mod cache;
+mod hit;
 mod http;
 mod live;
 mod xsheet;
@@ -12,7 +15,11 @@ mod xsheet;
 use super::args::{Quiet, Scene};
 use super::render::watch_signals;
 use super::scene::{EXIT_USAGE, say, stdout_failed, usage};
+pub use hit::Hit;
+pub use http::Reveal;
+use live::Live;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, TcpListener};
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -62,35 +69,27 @@ pub fn run(args: Args) -> ExitCode {
     if let Err(e) = watch_signals(&signal) {
         return usage(&format!("cannot watch for Ctrl-C: {e}"));
     }
-    let address = SocketAddr::new(args.host, args.port);
-    let listener = match TcpListener::bind(address) {
-        Ok(listener) => listener,
-        Err(e) => return cannot_listen(address, &e),
-    };
-    let port = listener.local_addr().map_or(args.port, |a| a.port());
-    let server = match tiny_http::Server::from_listener(listener, None) {
-        Ok(server) => Arc::new(server),
-        Err(e) => return usage(&format!("cannot serve on {address}: {e}")),
-    };
     let quiet = args.quiet.quiet;
-    let (live, files) = live::Live::new(scene.clone(), quiet, live::check(&scene, quiet));
-    let seen = super::watch::snapshot(&files);
-    let live = Arc::new(live);
-    let shared = Arc::new(http::Server {
-        live: Arc::clone(&live),
-        frames: cache::Frames::new(args.cache.saturating_mul(1 << 20)),
-        port,
-        streams: AtomicUsize::new(0),
-    });
-    let url = match args.host {
-        IpAddr::V6(ip) => format!("http://[{ip}]:{port}/"),
-        IpAddr::V4(ip) if ip.is_unspecified() => format!("http://127.0.0.1:{port}/"),
-        IpAddr::V4(ip) => format!("http://{ip}:{port}/"),
+    let serving = Serving {
+        host: args.host,
+        port: args.port,
+        cache: args.cache.saturating_mul(1 << 20),
+        quiet,
+        reveal: None,
     };
+    let preview = match Preview::start(scene.clone(), None, serving) {
+        Ok(preview) => preview,
+        Err(why) => {
+            stderr!("error: {why}");
+            return ExitCode::from(EXIT_USAGE);
+        }
+    };
+    let url = preview.url.clone();
     if !args.host.is_loopback() {
         stderr!(
-            "warning: listening on {}: anyone who can reach this machine on port {port} can see the film",
-            args.host
+            "warning: listening on {}: anyone who can reach this machine on port {} can see the film",
+            args.host,
+            preview.port
         );
     }
     if let Err(e) = say(format_args!("{url}")) {
@@ -99,23 +98,96 @@ pub fn run(args: Args) -> ExitCode {
     if !quiet {
         stderr!("serving {} at {url} (Ctrl-C to stop)", scene.display());
     }
-    {
-        let live = Arc::clone(&live);
-        std::thread::spawn(move || live.watch(files, seen));
-    }
-    for _ in 0..REQUEST_THREADS {
-        let (server, shared) = (Arc::clone(&server), Arc::clone(&shared));
-        std::thread::spawn(move || answer(&server, &shared));
-    }
     if args.open {
         open(&url);
     }
     while signal.load(Ordering::Relaxed) == 0 {
         std::thread::sleep(Duration::from_millis(50));
     }
-    live.stop.store(true, Ordering::Relaxed);
-    server.unblock();
+    drop(preview);
     ExitCode::from((128 + signal.load(Ordering::Relaxed).min(127)) as u8)
+}
+
+/// How a preview is served.
+pub struct Serving {
+    pub host: IpAddr,
+    /// 0: a free one.
+    pub port: u16,
+    /// The most bytes the rendered frames kept for reuse may take.
+    pub cache: usize,
+    pub quiet: bool,
+    /// What a click on the canvas does besides naming what is under it in the page (the language
+    /// server shows its source in the editor).
+    pub reveal: Option<Reveal>,
+}
+
+/// A preview being served (by `inbetween serve`, or by the language server for a document): the
+/// scene, the listener and its request threads, stopped when dropped.
+pub struct Preview {
+    /// The page's address.
+    pub url: String,
+    pub port: u16,
+    live: Arc<Live>,
+    server: Arc<tiny_http::Server>,
+}
+
+impl Preview {
+    /// Checks the scene (`text`, an editor's, else the file's), binds the port and starts serving;
+    /// why not, in words, when the port cannot be had.
+    pub fn start(scene: PathBuf, text: Option<String>, serving: Serving) -> Result<Preview, String> {
+        let address = SocketAddr::new(serving.host, serving.port);
+        let listener = TcpListener::bind(address).map_err(|e| cannot_listen(address, &e))?;
+        let port = listener.local_addr().map_or(serving.port, |a| a.port());
+        let server =
+            tiny_http::Server::from_listener(listener, None).map_err(|e| format!("cannot serve on {address}: {e}"))?;
+        let server = Arc::new(server);
+        let (live, files) = Live::new(scene, text, serving.quiet);
+        let seen = live.seen(&files);
+        let live = Arc::new(live);
+        let shared = Arc::new(http::Server {
+            live: Arc::clone(&live),
+            frames: cache::Frames::new(serving.cache),
+            port,
+            streams: AtomicUsize::new(0),
+            reveal: serving.reveal,
+        });
+        let url = match serving.host {
+            IpAddr::V6(ip) => format!("http://[{ip}]:{port}/"),
+            IpAddr::V4(ip) if ip.is_unspecified() => format!("http://127.0.0.1:{port}/"),
+            IpAddr::V4(ip) => format!("http://{ip}:{port}/"),
+        };
+        {
+            let live = Arc::clone(&live);
+            std::thread::spawn(move || live.watch(files, seen));
+        }
+        for _ in 0..REQUEST_THREADS {
+            let (server, shared) = (Arc::clone(&server), Arc::clone(&shared));
+            std::thread::spawn(move || answer(&server, &shared));
+        }
+        Ok(Preview {
+            url,
+            port,
+            live,
+            server,
+        })
+    }
+
+    /// The editor's text of the scene, changed: the pages show it as soon as it is checked.
+    pub fn push(&self, text: String) {
+        self.live.push(text);
+    }
+
+    /// The pages seek to frame `frame`.
+    pub fn cue(&self, frame: u32) {
+        self.live.cue(frame);
+    }
+}
+
+impl Drop for Preview {
+    fn drop(&mut self) {
+        self.live.stop.store(true, Ordering::Relaxed);
+        self.server.unblock();
+    }
 }
 
 /// Takes requests until the server stops; an event stream goes to a thread of its own.
@@ -136,7 +208,7 @@ fn answer(server: &tiny_http::Server, shared: &Arc<http::Server>) {
 }
 
 /// A port that cannot be had, said with what to do.
-fn cannot_listen(address: SocketAddr, e: &std::io::Error) -> ExitCode {
+fn cannot_listen(address: SocketAddr, e: &std::io::Error) -> String {
     let why = match e.kind() {
         std::io::ErrorKind::AddrInUse => format!(
             "port {} is taken (another server, or another `inbetween serve`?); choose another with --port, \
@@ -151,8 +223,7 @@ fn cannot_listen(address: SocketAddr, e: &std::io::Error) -> ExitCode {
         }
         _ => e.to_string(),
     };
-    stderr!("error: cannot listen on {address}: {why}");
-    ExitCode::from(EXIT_USAGE)
+    format!("cannot listen on {address}: {why}")
 }
 
 /// Opens `url` in the desktop's browser, or says why not.

@@ -301,9 +301,46 @@
     seek(state.frame);
   }
 
+  // Click to source: what the frame shows under a point of its pixels, named by the server (which,
+  // under the language server, also shows it in the editor).
+  let picked = null;
+  async function pick(x, y) {
+    const n = state.painted;
+    if (n < 0) return null;
+    let hit = null;
+    try {
+      const response = await fetch(`/hit.json?frame=${n}&x=${x}&y=${y}`, { cache: "no-store" });
+      if (response.ok) hit = await response.json();
+    } catch (e) {
+      return null;
+    }
+    picked = hit;
+    const out = $("picked");
+    out.hidden = false;
+    out.textContent = hit
+      ? `${hit.cel} \u00B7 ${hit.drawing} \u00B7 ${hit.kind} ${hit.index + 1} \u2014 ${hit.file}:${hit.line}:${hit.column}`
+      : "nothing drawn here";
+    api.dispatchEvent(new CustomEvent("pick", { detail: hit }));
+    return hit;
+  }
+
+  canvas.addEventListener("click", (e) => {
+    const box = canvas.getBoundingClientRect();
+    const x = ((e.clientX - box.left) / box.width) * canvas.width;
+    const y = ((e.clientY - box.top) / box.height) * canvas.height;
+    pick(x.toFixed(2), y.toFixed(2));
+  });
+
   function connect() {
     const events = new EventSource("/events");
     events.addEventListener("status", (e) => onStatus(JSON.parse(e.data)));
+    // The editor's cursor is on a key: show its frame.
+    events.addEventListener("seek", (e) => {
+      const cue = JSON.parse(e.data);
+      pause();
+      seek(cue.frame);
+      api.dispatchEvent(new CustomEvent("cue", { detail: cue }));
+    });
     events.onerror = () => {
       $("connection").textContent = "reconnecting\u2026";
     };
@@ -354,7 +391,9 @@
     version: { get: () => state.sheet, enumerable: true },
     late: { get: () => state.late, enumerable: true },
     scale: { get: () => canvas.getBoundingClientRect().width / canvas.width, enumerable: true },
+    picked: { get: () => picked, enumerable: true },
   });
+  api.pick = pick;
   api.seek = seek;
   api.play = play;
   api.pause = pause;
