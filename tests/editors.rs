@@ -2,7 +2,8 @@
 //! the language configuration it ships, and the TextMate grammar passes its Node test
 //! (`editors/vscode/test/grammar.test.js`: every scene tokenized with nothing unmatched, snapshot
 //! lines scoped) when `node` and that folder's `node_modules` exist (`.ci/run` always runs it); both
-//! editor grammars are what `inbetween::ide::highlight` makes from the vocabularies.
+//! editor grammars are what `inbetween::ide::highlight` makes from the vocabularies; the extension's
+//! Preview command passes its Node test (`extension.test.js`, `vscode` stood in for) where node is.
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -39,28 +40,38 @@ fn the_extension_manifest_names_its_files() {
     );
 }
 
-#[test]
-fn the_textmate_grammar_tokenizes_every_scene() {
+/// Runs `script` of `editors/vscode/test` with node and fails on its failure; false (skipped) without
+/// node, or without that folder's `node_modules` when `modules` says it needs them.
+fn node_test(script: &str, modules: bool) -> bool {
     let test = vscode().join("test");
     let has_node = Command::new("node")
         .arg("--version")
         .output()
         .is_ok_and(|o| o.status.success());
-    if !has_node || !test.join("node_modules/vscode-textmate").is_dir() {
+    if !has_node || (modules && !test.join("node_modules/vscode-textmate").is_dir()) {
         eprintln!("skipped: needs node and `npm ci` in editors/vscode/test (.ci/run does both)");
-        return;
+        return false;
     }
-    let o = Command::new("node")
-        .arg("grammar.test.js")
-        .current_dir(&test)
-        .output()
-        .unwrap();
+    let o = Command::new("node").arg(script).current_dir(&test).output().unwrap();
     assert!(
         o.status.success(),
         "{}{}",
         String::from_utf8_lossy(&o.stdout),
         String::from_utf8_lossy(&o.stderr)
     );
+    true
+}
+
+#[test]
+fn the_textmate_grammar_tokenizes_every_scene() {
+    node_test("grammar.test.js", true);
+}
+
+/// The VS Code extension's Preview command and cursor notifications, `vscode` stood in for
+/// (`editors/vscode/test/extension.test.js`, which needs only node).
+#[test]
+fn the_vscode_preview_command_asks_the_server_and_opens_the_page() {
+    node_test("extension.test.js", false);
 }
 
 #[test]
