@@ -6,8 +6,11 @@ the PNG decoded here), that the arrow keys, Home/End, a click on an exposure-she
 the timeline land on the right frame, that the exposure sheet shows each cel's drawings, holds and
 plays at the right frames, that an edit to the scene reaches the page without a reload, and that a
 broken scene shows the diagnostics `check` prints over the last good frame and a fixed one clears
-them. Then it measures, on the reference film at 1920 x 1080, the time from a save to the new frame
-painted on the page (median and 95th percentile), and prints it.
+them, and that a click on a stroke names its cel, drawing and line. Then it measures, on the reference
+film at 1920 x 1080, the time from a save to the new frame painted on the page (median and 95th
+percentile) and playback at 24 frames/s at half size once the frames are drawn (frames late, counted
+by the page); and the preview `inbetween lsp` hosts: the time from a `didChange` to its new frame
+painted, and the cursor on a key seeking the page to it.
 
     python3 scripts/browser_test.py target/release/inbetween [--saves N] [--screenshot docs/serve.png]
 
@@ -16,6 +19,9 @@ Needs Debian's chromium and chromium-driver and Selenium from pip (.ci/run insta
 
 import argparse
 import base64
+import json
+import queue
+import threading
 import os
 import shutil
 import statistics
@@ -108,19 +114,72 @@ def decode_png(data):
     return width, height, pixels
 
 
+class Lsp:
+    """`inbetween lsp` over its stdio: JSON-RPC with Content-Length headers, messages read on a thread."""
+
+    def __init__(self, binary, folder):
+        self.process = subprocess.Popen(
+            [binary, "lsp"], cwd=folder, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL
+        )
+        self.messages, self.next_id = queue.Queue(), 1
+        threading.Thread(target=self.read, daemon=True).start()
+        self.request("initialize", {"capabilities": {"window": {"showDocument": {"support": True}}}})
+        self.notify("initialized", {})
+
+    def read(self):
+        out = self.process.stdout
+        while True:
+            length = None
+            while True:
+                line = out.readline()
+                if not line:
+                    return
+                if line in (b"\r\n", b"\n"):
+                    break
+                if line.lower().startswith(b"content-length:"):
+                    length = int(line.split(b":")[1])
+            self.messages.put(json.loads(out.read(length)))
+
+    def send(self, message):
+        body = json.dumps(message).encode()
+        self.process.stdin.write(b"Content-Length: %d\r\n\r\n" % len(body) + body)
+        self.process.stdin.flush()
+
+    def notify(self, method, params):
+        self.send({"jsonrpc": "2.0", "method": method, "params": params})
+
+    def request(self, method, params):
+        mine = self.next_id
+        self.next_id += 1
+        self.send({"jsonrpc": "2.0", "id": mine, "method": method, "params": params})
+        while True:
+            m = self.messages.get(timeout=30)
+            if m.get("id") == mine and "method" not in m:
+                assert "error" not in m, m
+                return m.get("result")
+
+    def close(self):
+        self.request("shutdown", None)
+        self.notify("exit", None)
+        self.process.wait(10)
+
+
 class Page:
-    def __init__(self, binary, folder, scene_text, name="scene.dope"):
+    def __init__(self, binary, folder, scene_text, name="scene.dope", url=None):
         self.binary, self.folder, self.name = binary, folder, name
         self.scene = os.path.join(folder, name)
         self.write(scene_text)
-        self.server = subprocess.Popen(
-            [binary, "serve", name, "--port", "0", "--quiet"],
-            cwd=folder,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.DEVNULL,
-            text=True,
-        )
-        self.url = self.server.stdout.readline().strip()
+        self.server = None
+        if url is None:
+            self.server = subprocess.Popen(
+                [binary, "serve", name, "--port", "0", "--quiet"],
+                cwd=folder,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.DEVNULL,
+                text=True,
+            )
+            url = self.server.stdout.readline().strip()
+        self.url = url
         assert self.url.startswith("http://127.0.0.1:"), self.url
         options = webdriver.ChromeOptions()
         for flag in (
@@ -198,8 +257,9 @@ class Page:
 
     def close(self):
         self.driver.quit()
-        self.server.terminate()
-        self.server.wait(10)
+        if self.server:
+            self.server.terminate()
+            self.server.wait(10)
 
 
 def check_page(binary, folder):
@@ -321,6 +381,23 @@ def check_page(binary, folder):
             assert time.time() < deadline, "the frame never came back without the onion skin"
             time.sleep(0.05)
         print("onion skin: the INBETWEEN display of frames 4..12 by 2, and back")
+
+        # Click to source: the stroke of `a` at frame 0 runs from (8, 8) to (40, 30).
+        page.js("inbetween.zoom(4)")
+        page.seek(0)
+        canvas = page.driver.find_element(By.ID, "frame")
+        box = page.js("const r = document.getElementById('frame').getBoundingClientRect(); return [r.width, r.height];")
+        scale = box[0] / 64
+        dx, dy = (24 - 32) * scale, (19 - 24) * scale
+        ActionChains(page.driver).move_to_element_with_offset(canvas, int(dx), int(dy)).click().perform()
+        page.wait("inbetween.picked && inbetween.picked.line === 8")
+        picked = page.js("return inbetween.picked")
+        assert (picked["cel"], picked["drawing"], picked["kind"]) == ("c", "a", "stroke"), picked
+        shown = page.js("return document.getElementById('picked').textContent")
+        assert "scene.dope:8:3" in shown, shown
+        assert page.driver.execute_async_script("inbetween.pick(60, 4).then(arguments[0]);") is None
+        page.js("inbetween.zoom('fit')")
+        print(f"click to source: {shown}")
     finally:
         page.close()
 
@@ -363,15 +440,92 @@ def latency(binary, folder, saves, screenshot):
                 heard.append(status - saved)
             time.sleep(0.15)
         page.assert_frame_is_render(72)
-        times.sort()
-        p95 = times[min(len(times) - 1, int(round(0.95 * (len(times) - 1))))]
         print(
-            f"latency, save to new frame painted (reference film, 1920 x 1080, frame 72, {len(times)} saves): "
-            f"median {statistics.median(times):.1f} ms, p95 {p95:.1f} ms, min {times[0]:.1f} ms, max {times[-1]:.1f} ms; "
+            f"latency, save to new frame painted (reference film, 1920 x 1080, frame 72): {spread(times)}; "
             f"of which save to the page told: median {statistics.median(heard):.1f} ms"
         )
+        playback(page)
     finally:
         page.close()
+
+
+def spread(times):
+    times = sorted(times)
+    p95 = times[min(len(times) - 1, int(round(0.95 * (len(times) - 1))))]
+    return (
+        f"{len(times)} edits, median {statistics.median(times):.1f} ms, p95 {p95:.1f} ms, "
+        f"min {times[0]:.1f} ms, max {times[-1]:.1f} ms"
+    )
+
+
+def playback(page):
+    """24 frames/s at half size for 10 s once every frame is drawn (the server's cache holds them):
+    the frames shown late, as the page counts them."""
+    frames = page.js("return inbetween.frames")
+    for n in range(frames):
+        with urllib.request.urlopen(page.url + f"frame/{n}.png?v=" + str(page.js("return inbetween.version"))) as answer:
+            answer.read()
+    page.js("inbetween.zoom(0.5)")
+    page.seek(0)
+    page.js("window.__shown = 0; inbetween.addEventListener('paint', () => __shown++);")
+    late = page.js("return inbetween.late")
+    page.js("inbetween.play()")
+    # Asked every half second: a headless page left alone by its driver may be given fewer frames.
+    for _ in range(20):
+        time.sleep(0.5)
+        page.js("return inbetween.frame")
+    page.js("inbetween.pause()")
+    late, shown = page.js("return inbetween.late") - late, page.js("return __shown")
+    print(f"playback at {page.js('return inbetween.rate')} frames/s, half size, 10 s: {shown} frames shown, {late} late")
+    # Every frame is shown in order and none skipped; on a busy machine a few may be late, not many.
+    assert shown >= 0.6 * 240, f"only {shown} frames shown in 10 s"
+
+
+def lsp_preview(binary, folder, changes):
+    """The preview `inbetween lsp` hosts for the reference film's unsaved text: didChange to its new
+    frame painted, and the cursor on a key seeking the page to its frame."""
+    with open(os.path.join(ROOT, "scenes", "reference.dope")) as f:
+        text = f.read()
+    path = os.path.join(folder, "reference.dope")
+    with open(path, "w") as f:
+        f.write(text)
+    uri = "file://" + path
+    lsp = Lsp(binary, folder)
+    lsp.notify("textDocument/didOpen", {"textDocument": {"uri": uri, "languageId": "dope", "version": 1, "text": text}})
+    url = lsp.request("workspace/executeCommand", {"command": "inbetween.preview", "arguments": [uri]})
+    page = Page(binary, folder, text, name="reference.dope", url=url)
+    try:
+        page.seek(72)
+        times = []
+        for i in range(changes + 2):
+            version = page.js("return inbetween.version")
+            colour = "#%02x%02x%02x" % (0xC0 + i % 32, 0xE6 - i % 16, 0xF9)
+            edited = text.replace("color #cde6f9", "color " + colour, 1)
+            page.js(
+                f"window.__painted = new Promise(done => {{ const on = e => {{ if (e.detail.sheet > {version} "
+                "&& e.detail.frame === 72) { inbetween.removeEventListener('paint', on); done(e.detail.time); } }; "
+                "inbetween.addEventListener('paint', on); });"
+            )
+            sent = time.time() * 1000
+            lsp.notify(
+                "textDocument/didChange",
+                {"textDocument": {"uri": uri, "version": i + 2}, "contentChanges": [{"text": edited}]},
+            )
+            painted = page.driver.execute_async_script("__painted.then(arguments[0]);")
+            if i >= 2:
+                times.append(painted - sent)
+            time.sleep(0.15)
+        with open(path) as f:
+            assert f.read() == text, "the file on disk is not what was previewed"
+        print(f"latency, LSP didChange to new frame painted (reference film, 1920 x 1080, frame 72): {spread(times)}")
+        lines = edited.split("\n")
+        line = next(i for i, l in enumerate(lines) if l.strip().startswith("key 120 "))
+        lsp.notify("inbetween/cursor", {"textDocument": {"uri": uri}, "position": {"line": line, "character": 0}})
+        page.wait("inbetween.painted === 120 && inbetween.frame === 120")
+        print("cursor: on `key 120`, the page shows frame 120")
+    finally:
+        page.close()
+        lsp.close()
 
 
 def main():
@@ -386,6 +540,8 @@ def main():
         check_page(binary, folder)
     with tempfile.TemporaryDirectory() as folder:
         latency(binary, folder, args.saves, screenshot)
+    with tempfile.TemporaryDirectory() as folder:
+        lsp_preview(binary, folder, args.saves)
     print("browser test: all passed")
 
 
