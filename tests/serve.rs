@@ -768,6 +768,96 @@ fn the_language_server_previews_the_unsaved_text_follows_the_cursor_and_shows_a_
 }
 
 #[test]
+fn open_runs_the_browser_named_by_browser_with_the_url() {
+    let dir = project(SCENE);
+    let said = dir.path().join("opened.txt");
+    let script = dir.path().join("browser.sh");
+    std::fs::write(
+        &script,
+        format!(
+            "#!/bin/sh\nprintf '%s\\n' \"$@\" > '{}.part'\nmv '{0}.part' '{0}'\n",
+            said.display()
+        ),
+    )
+    .unwrap();
+    let mut child = bin()
+        .current_dir(dir.path())
+        .args(["serve", "scene.dope", "--port", "0", "--quiet", "--open"])
+        .env("BROWSER", format!("sh {} --new-window %s", script.display()))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut url = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut url)
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while !said.exists() {
+        assert!(Instant::now() < deadline, "the browser was not run");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    assert_eq!(
+        std::fs::read_to_string(&said).unwrap(),
+        format!("--new-window\n{}\n", url.trim())
+    );
+}
+
+/// The resident memory of process `pid`, in bytes.
+fn rss(pid: u32) -> u64 {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
+    let kib = status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.split_whitespace().next())
+        .and_then(|v| v.parse::<u64>().ok())
+        .expect("VmRSS in /proc/PID/status");
+    kib * 1024
+}
+
+#[test]
+fn memory_stays_flat_over_a_thousand_edits() {
+    if !Path::new("/proc/self/status").exists() {
+        eprintln!("skipped: needs /proc");
+        return;
+    }
+    let dir = project(SCENE);
+    let served = serve_in(dir.path(), &["--cache", "1"]);
+    let mut events = Events::open(served.port);
+    events.next();
+    let mut after_100 = 0;
+    for i in 1..=1000u32 {
+        // Each edit a new colour: a new sheet, frames of new keys to draw and cache.
+        let text = SCENE.replace(
+            "color #102030\n}\ndrawing b",
+            &format!("color #10{:04x}\n}}\ndrawing b", i),
+        );
+        std::fs::write(dir.path().join("scene.dope"), text).unwrap();
+        loop {
+            if events.next()["sheet"].as_u64().unwrap() > u64::from(i) {
+                break;
+            }
+        }
+        assert_eq!(get(served.port, &format!("/frame/{}.png", i % 24)).status, 200);
+        if i == 100 {
+            after_100 = rss(served.child.id());
+        }
+    }
+    let after_1000 = rss(served.child.id());
+    eprintln!(
+        "serve's memory: {} KiB after 100 edits, {} KiB after 1000",
+        after_100 / 1024,
+        after_1000 / 1024
+    );
+    assert!(
+        after_1000 <= after_100 * 6 / 5 + (4 << 20),
+        "memory grew from {after_100} to {after_1000} bytes over 900 edits"
+    );
+}
+
+#[test]
 fn ctrl_c_stops_it_with_exit_status_130() {
     let dir = project(SCENE);
     let mut served = serve_in(dir.path(), &[]);

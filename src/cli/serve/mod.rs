@@ -47,7 +47,7 @@ pub struct Args {
     /// film (a warning says so)
     #[arg(long, value_name = "ADDR", default_value_t = IpAddr::V4(Ipv4Addr::LOCALHOST))]
     host: IpAddr,
-    /// Open the page in the default browser
+    /// Open the page in the browser: `$BROWSER` where it is set, else the desktop's default
     #[arg(long)]
     open: bool,
     /// The most memory the rendered frames kept for reuse may take, in MiB
@@ -226,11 +226,31 @@ fn cannot_listen(address: SocketAddr, e: &std::io::Error) -> String {
     format!("cannot listen on {address}: {why}")
 }
 
-/// Opens `url` in the desktop's browser, or says why not.
+/// Opens `url` in the desktop's browser, or says why not: the first command of `$BROWSER` where it is
+/// set (the convention xdg-open and Python's webbrowser follow: commands separated by `:`, `%s` the URL,
+/// else the URL after it), else `xdg-open` (`open` on macOS).
 fn open(url: &str) {
-    let program = if cfg!(target_os = "macos") { "open" } else { "xdg-open" };
-    let opened = std::process::Command::new(program)
-        .arg(url)
+    let browser = std::env::var("BROWSER").unwrap_or_default();
+    let command = browser.split(':').map(str::trim).find(|c| !c.is_empty());
+    let (program, args): (String, Vec<String>) = match command {
+        Some(command) => {
+            let mut words = command.split_whitespace().map(str::to_string);
+            let program = words.next().unwrap_or_default();
+            let mut args: Vec<String> = words.collect();
+            if args.iter().any(|a| a.contains("%s")) {
+                args = args.iter().map(|a| a.replace("%s", url)).collect();
+            } else {
+                args.push(url.to_string());
+            }
+            (program, args)
+        }
+        None => {
+            let program = if cfg!(target_os = "macos") { "open" } else { "xdg-open" };
+            (program.to_string(), vec![url.to_string()])
+        }
+    };
+    let opened = std::process::Command::new(&program)
+        .args(&args)
         .stdin(std::process::Stdio::null())
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())
