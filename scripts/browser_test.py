@@ -414,6 +414,8 @@ def latency(binary, folder, saves, screenshot):
             page.seek(120)
             page.driver.save_screenshot(screenshot)
             print(f"screenshot: {screenshot}")
+        # At 1:1, every frame is the whole 1920 x 1080 one (shown smaller, it is drawn smaller).
+        page.js("inbetween.zoom(1)")
         page.seek(72)
         page.js(
             "window.__statuses = []; inbetween.addEventListener('status', e => "
@@ -462,11 +464,14 @@ def playback(page):
     """24 frames/s at half size for 10 s once every frame is drawn (the server's cache holds them):
     the frames shown late, as the page counts them."""
     frames = page.js("return inbetween.frames")
+    page.driver.execute_async_script("inbetween.zoom(0.5).then(arguments[0]);")
+    assert page.js("return inbetween.drawn") == 0.5
     for n in range(frames):
-        with urllib.request.urlopen(page.url + f"frame/{n}.png?v=" + str(page.js("return inbetween.version"))) as answer:
+        with urllib.request.urlopen(page.url + f"frame/{n}.png?scale=0.5") as answer:
             answer.read()
-    page.js("inbetween.zoom(0.5)")
     page.seek(0)
+    size = page.js("return [document.getElementById('frame').width, document.getElementById('frame').height]")
+    assert size == [960, 540], f"at half size the frame is drawn at {size}"
     page.js("window.__shown = 0; inbetween.addEventListener('paint', () => __shown++);")
     late = page.js("return inbetween.late")
     page.js("inbetween.play()")
@@ -476,7 +481,10 @@ def playback(page):
         page.js("return inbetween.frame")
     page.js("inbetween.pause()")
     late, shown = page.js("return inbetween.late") - late, page.js("return __shown")
-    print(f"playback at {page.js('return inbetween.rate')} frames/s, half size, 10 s: {shown} frames shown, {late} late")
+    print(
+        f"playback at {page.js('return inbetween.rate')} frames/s, half size (frames drawn at 960 x 540), 10 s: "
+        f"{shown} frames shown, {late} late"
+    )
     # Every frame is shown in order and none skipped; on a busy machine a few may be late, not many.
     assert shown >= 0.6 * 240, f"only {shown} frames shown in 10 s"
 
@@ -495,6 +503,7 @@ def lsp_preview(binary, folder, changes):
     url = lsp.request("workspace/executeCommand", {"command": "inbetween.preview", "arguments": [uri]})
     page = Page(binary, folder, text, name="reference.dope", url=url)
     try:
+        page.js("inbetween.zoom(1)")
         page.seek(72)
         times = []
         for i in range(changes + 2):

@@ -419,6 +419,30 @@ fn a_frame_is_the_png_render_writes_keyed_as_render_keys_it() {
 /// `?onion=K&every=N`: the INBETWEEN display of the frames K steps of N either side, the picture
 /// `inbetween onion` draws of those frames; a bad count or step is refused.
 #[test]
+fn a_frame_shown_smaller_is_drawn_at_that_size_as_a_smaller_film_renders() {
+    let dir = project(SCENE);
+    let served = serve_in(dir.path(), &[]);
+    // The scene at half its size: every coordinate and width halved.
+    let half = SCENE
+        .replace("size 64 x 48", "size 32 x 24")
+        .replace("(8, 8) (40, 30) width 3", "(4, 4) (20, 15) width 1.5")
+        .replace("(20, 8) (56, 40) width 3", "(10, 4) (28, 20) width 1.5");
+    let small = project(&half);
+    for n in [0, 3, 8, 17] {
+        let answer = get(served.port, &format!("/frame/{n}.png?scale=0.5"));
+        assert_eq!(answer.status, 200, "{}", answer.text());
+        assert_eq!(answer.body, rendered(small.path(), n, &[]), "frame {n} at half size");
+        let whole = get(served.port, &format!("/frame/{n}.png?scale=1"));
+        assert_eq!(whole.body, rendered(dir.path(), n, &[]), "frame {n} at 1:1");
+        assert_ne!(answer.header("x-frame-key"), whole.header("x-frame-key"));
+    }
+    for bad in ["0", "1.5", "-1", "nan", "x"] {
+        let answer = get(served.port, &format!("/frame/3.png?scale={bad}"));
+        assert_eq!(answer.status, 400, "scale={bad}: {}", answer.text());
+    }
+}
+
+#[test]
 fn the_onion_view_is_the_inbetween_display_of_the_frames_around() {
     let dir = project(SCENE);
     let served = serve_in(dir.path(), &[]);

@@ -88,6 +88,19 @@ impl Look {
 }
 
 impl Still {
+    /// This frame drawn at `s` times its size ([`Frame::scaled`]), keyed for its own pixels: a
+    /// picture shown smaller than 1:1, drawn at the size shown.
+    pub fn scaled(self, sheet: &Sheet, s: f64) -> Still {
+        let frame = self.frame.scaled(s);
+        let output = Output::File {
+            format: self.format,
+            pass: self.pass,
+            settings: self.settings,
+        };
+        let key = export::frame_key(sheet, &frame, output);
+        Still { frame, key, ..self }
+    }
+
     /// The file's bytes, into `out`: what `render` writes for this frame (the same two steps as its
     /// workers', `Format::render` then `Format::encode`), the pixmap handed back for the next frame.
     pub fn draw(&self, sheet: &Sheet, out: &mut Vec<u8>) -> Result<(), String> {

@@ -65,6 +65,31 @@ pub struct Frame {
     pub planes: Vec<Plane>,
 }
 
+impl Frame {
+    /// The frame drawn `s` times its size, each side at least a pixel: every point, stroke width and
+    /// skeleton node times `s`, what a camera `s` times closer about the frame's top-left corner
+    /// composes. For a picture shown smaller than 1:1 (`serve`'s `scale`), drawn at the size shown
+    /// rather than resampled from the whole frame. `s` is taken as it is: 0 < `s` ≤ 1 is for callers
+    /// to ensure.
+    pub fn scaled(mut self, s: f64) -> Frame {
+        let side = |n: u32| (f64::from(n) * s).round().max(1.0) as u32;
+        self.width = side(self.width);
+        self.height = side(self.height);
+        let t = DAffine2::from_scale(DVec2::splat(s));
+        for plane in &mut self.planes {
+            for fill in &mut plane.fills {
+                fill.points.iter_mut().for_each(|p| *p *= s);
+            }
+            for stroke in &mut plane.strokes {
+                stroke.points.iter_mut().for_each(|p| *p *= s);
+                stroke.width *= s;
+            }
+            plane.skeleton = plane.skeleton.take().map(|sk| sk.transformed(&t));
+        }
+        self
+    }
+}
+
 /// Composes frame `number` of the sheet for rendering. Pure and infallible.
 pub fn frame(sheet: &Sheet, number: u32) -> Frame {
     frame_with(sheet, number, Options::RENDER)

@@ -29,6 +29,9 @@ const ASSETS: &[(&str, &str, &str)] = &[
 const POLICY: &str = "default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self' blob: data:; \
     connect-src 'self'; base-uri 'none'; form-action 'none'; frame-ancestors 'none'";
 
+/// The smallest `scale` a frame is drawn at.
+const MIN_SCALE: f64 = 0.01;
+
 /// The most event streams open at once (each holds a thread).
 const MAX_STREAMS: usize = 64;
 
@@ -132,8 +135,9 @@ impl Server {
     }
 
     /// Frame `number` as `render` writes it (PNG, fast), with the look the query asks for:
-    /// `transparent=1`, `skeletons=1`, `pass=lines` or `pass=surfaces`; or, with `onion=K` (1 to 10),
-    /// the INBETWEEN display of the frames `K` steps of `every=N` (default 1) either side of it.
+    /// `transparent=1`, `skeletons=1`, `pass=lines` or `pass=surfaces`, and `scale=S` (below 1: drawn
+    /// at that size, as a camera that much farther would draw it); or, with `onion=K` (1 to 10), the
+    /// INBETWEEN display of the frames `K` steps of `every=N` (default 1) either side of it, whole.
     fn frame(&self, number: &str, query: &str) -> Answer {
         let Some(number) = number
             .parse::<u32>()
@@ -147,7 +151,7 @@ impl Server {
             Err(answer) => return answer,
         };
         let mut look = Look::default();
-        let (mut onion, mut every) = (0u32, 1u32);
+        let (mut onion, mut every, mut scale) = (0u32, 1u32, 1.0f64);
         for pair in query.split('&') {
             match pair.split_once('=').unwrap_or((pair, "")) {
                 ("onion", v) => match v.parse::<u32>() {
@@ -157,6 +161,10 @@ impl Server {
                 ("every", v) => match v.parse::<u32>() {
                     Ok(n) if (1..=1000).contains(&n) => every = n,
                     _ => return text(400, &format!("`every={v}`: a step of 1 to 1000 frames")),
+                },
+                ("scale", v) => match v.parse::<f64>() {
+                    Ok(s) if (MIN_SCALE..=1.0).contains(&s) => scale = s,
+                    _ => return text(400, &format!("`scale={v}`: the size to draw at, {MIN_SCALE} to 1")),
                 },
                 ("transparent", v) => look.transparent = v == "1",
                 ("skeletons", v) => look.show_skeletons = v == "1",
@@ -170,7 +178,10 @@ impl Server {
         if onion > 0 {
             return self.onion(&sheet, number, onion, every, state.sheet_version);
         }
-        let still = look.still(&sheet, number, Format::Png, Settings::default());
+        let mut still = look.still(&sheet, number, Format::Png, Settings::default());
+        if scale < 1.0 {
+            still = still.scaled(&sheet, scale);
+        }
         let drawn = self.frames.get(still.key, || {
             let mut bytes = Vec::new();
             still.draw(&sheet, &mut bytes)?;

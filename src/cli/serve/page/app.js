@@ -11,6 +11,9 @@
     painted: -1, // the frame on the canvas
     frames: 0,
     rate: 24,
+    width: 1, // the film's size: the canvas shows it at `zoom`, from a frame drawn at `drawn` of it
+    height: 1,
+    drawn: 1,
     playing: false,
     zoom: "fit",
     status: null,
@@ -37,6 +40,9 @@
       q.push("onion=" + clamp($("onion-count").value, 1, 10));
       q.push("every=" + clamp($("onion-every").value, 1, 1000));
     }
+    // Shown smaller than 1:1, a frame is drawn at the size shown (not resampled here); the onion
+    // sheet is drawn whole.
+    if (state.drawn < 1 && !$("onion").checked) q.push("scale=" + state.drawn);
     return q.length ? "&" + q.join("&") : "";
   }
 
@@ -87,7 +93,6 @@
     if (canvas.width !== bitmap.width || canvas.height !== bitmap.height) {
       canvas.width = bitmap.width;
       canvas.height = bitmap.height;
-      applyZoom();
     }
     context.clearRect(0, 0, canvas.width, canvas.height);
     context.drawImage(bitmap, 0, 0);
@@ -171,25 +176,33 @@
     $("play").textContent = "\u25B6";
   }
 
+  // The scale the film is shown at, and the size frames are drawn at for it: the shown scale
+  // rounded up to a sixteenth (so a window resized a little draws nothing again), 1 from 1:1 up.
   function applyZoom() {
     const box = $("viewport");
     let scale = Number(state.zoom);
     if (state.zoom === "fit") {
-      scale = Math.min((box.clientWidth - 24) / canvas.width, (box.clientHeight - 24) / canvas.height);
+      scale = Math.min((box.clientWidth - 24) / state.width, (box.clientHeight - 24) / state.height);
       if (!(scale > 0)) scale = 1;
     }
-    canvas.style.width = `${canvas.width * scale}px`;
-    canvas.style.height = `${canvas.height * scale}px`;
+    canvas.style.width = `${state.width * scale}px`;
+    canvas.style.height = `${state.height * scale}px`;
     canvas.classList.toggle("magnified", scale > 1);
     const option = [...$("zoom").options].find((o) => o.value === String(state.zoom));
     if (option) $("zoom").value = option.value;
+    const drawn = Math.min(1, Math.ceil(scale * 16) / 16);
+    if (drawn !== state.drawn) {
+      state.drawn = drawn;
+      return true;
+    }
+    return false;
   }
 
   function zoom(z) {
     const value = z === "fit" ? "fit" : Number(z);
-    if (value !== "fit" && !(value > 0)) return;
+    if (value !== "fit" && !(value > 0)) return Promise.resolve(false);
     state.zoom = value;
-    applyZoom();
+    return applyZoom() ? seek(state.frame) : Promise.resolve(true);
   }
 
   function cell(run) {
@@ -278,6 +291,9 @@
       state.rate = film.rate > 0 ? film.rate : 24;
       state.frames = film.frames;
       state.opaque = film.opaque;
+      state.width = film.width;
+      state.height = film.height;
+      applyZoom();
       document.title = `${film.title} \u2014 inbetween`;
       $("title").textContent = film.title;
       $("count").textContent = film.frames;
@@ -326,8 +342,8 @@
 
   canvas.addEventListener("click", (e) => {
     const box = canvas.getBoundingClientRect();
-    const x = ((e.clientX - box.left) / box.width) * canvas.width;
-    const y = ((e.clientY - box.top) / box.height) * canvas.height;
+    const x = ((e.clientX - box.left) / box.width) * state.width;
+    const y = ((e.clientY - box.top) / box.height) * state.height;
     pick(x.toFixed(2), y.toFixed(2));
   });
 
@@ -378,7 +394,7 @@
       seek(Number(row.dataset.frame));
     }
   });
-  window.addEventListener("resize", () => state.zoom === "fit" && applyZoom());
+  window.addEventListener("resize", () => state.zoom === "fit" && applyZoom() && seek(state.frame));
 
   Object.defineProperties(api, {
     frame: { get: () => state.frame, enumerable: true },
@@ -390,7 +406,8 @@
     warnings: { get: () => (state.status ? state.status.warnings : ""), enumerable: true },
     version: { get: () => state.sheet, enumerable: true },
     late: { get: () => state.late, enumerable: true },
-    scale: { get: () => canvas.getBoundingClientRect().width / canvas.width, enumerable: true },
+    scale: { get: () => canvas.getBoundingClientRect().width / state.width, enumerable: true },
+    drawn: { get: () => state.drawn, enumerable: true },
     picked: { get: () => picked, enumerable: true },
   });
   api.pick = pick;
