@@ -20,6 +20,7 @@ Needs Debian's chromium and chromium-driver and Selenium from pip (.ci/run insta
 import argparse
 import base64
 import json
+import math
 import queue
 import threading
 import os
@@ -192,6 +193,7 @@ class Page:
             "--no-first-run",
             "--disable-dev-shm-usage",
             "--window-size=1400,900",
+            "--autoplay-policy=no-user-gesture-required",
             "--user-data-dir=" + tempfile.mkdtemp(prefix="chromium-"),
         ):
             options.add_argument(flag)
@@ -402,6 +404,41 @@ def check_page(binary, folder):
         page.close()
 
 
+def check_sound(binary, folder):
+    """A film with sound: the page plays `/sound.wav` with the frames, in step, and the exposure sheet
+    has the dialogue's column and the lip-synced cel's phonemes."""
+    rate, n = 48000, 48000
+    data = b"".join(struct.pack("<h", int(math.sin(i * 0.05) * 12000)) for i in range(n))
+    head = b"RIFF" + struct.pack("<I", 36 + len(data)) + b"WAVEfmt " + struct.pack("<IHHIIHH", 16, 1, 1, rate, 2 * rate, 2, 16)
+    with open(os.path.join(folder, "line.wav"), "wb") as f:
+        f.write(head + b"data" + struct.pack("<I", len(data)) + data)
+    with open(os.path.join(folder, "line.dat"), "w") as f:
+        f.write("MohoSwitch1\n1 rest\n4 AI\n9 rest\n")
+    scene = (
+        'film "s" {\n  size 40 x 30\n  rate 12\n  frames 48\n}\n'
+        "drawing m_a {\n  stroke (5, 5) (20, 20)\n}\ndrawing m_rest {\n  stroke (5, 5) (20, 5)\n}\n"
+        'sound line from "line.wav" at 3\n'
+        'cel mouth {\n  lipsync "line.dat" at 2 { AI m_a  rest m_rest }\n}\n'
+    )
+    page = Page(binary, folder, scene)
+    try:
+        header = page.js("return [...document.querySelectorAll('#xsheet thead th')].map(t => t.textContent)")
+        assert header == ["frame", "dialogue", "mouth", "mouth"], header
+        said = page.js("return document.querySelectorAll('#xsheet tbody tr')[3].cells[1].textContent")
+        lip = page.js("return [...document.querySelectorAll('#xsheet tbody tr')].map(r => r.cells[2].textContent)")
+        assert said == "line" and lip[2] == "rest" and lip[5] == "AI" and lip[10] == "rest", (said, lip)
+        page.seek(6)
+        page.js("inbetween.play()")
+        page.wait("inbetween.sound.playing && inbetween.sound.time > 0.7")
+        gap = page.js("return Math.abs(inbetween.sound.time - inbetween.frame / inbetween.rate)")
+        page.js("inbetween.pause()")
+        assert page.js("return inbetween.sound.playing") is False
+        assert gap < 3 / 12, f"the sound is {gap:.3f} s from the frame shown"
+        print(f"sound: /sound.wav plays with the frames ({gap * 1000:.0f} ms apart); dialogue and phoneme columns")
+    finally:
+        page.close()
+
+
 def latency(binary, folder, saves, screenshot):
     """Save to painted, on the reference film at 1080p: each save changes the background's colour, so
     every save is a new frame to draw (no cache hit)."""
@@ -547,6 +584,8 @@ def main():
     screenshot = os.path.abspath(args.screenshot) if args.screenshot else None
     with tempfile.TemporaryDirectory() as folder:
         check_page(binary, folder)
+    with tempfile.TemporaryDirectory() as folder:
+        check_sound(binary, folder)
     with tempfile.TemporaryDirectory() as folder:
         latency(binary, folder, args.saves, screenshot)
     with tempfile.TemporaryDirectory() as folder:

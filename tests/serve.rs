@@ -113,10 +113,31 @@ fn raw(port: u16, request: &[u8]) -> Answer {
                 .nth(1)
                 .and_then(|s| s.parse().ok())
                 .unwrap_or(0);
-            return Answer { status, ..answer };
+            // tiny_http sends a body of 32 KiB or more in chunks.
+            let body = if answer.header("transfer-encoding") == Some("chunked") {
+                unchunk(&answer.body)
+            } else {
+                answer.body
+            };
+            return Answer { status, body, ..answer };
         }
         bytes.extend_from_slice(&buffer[..read]);
     }
+}
+
+/// A chunked body's bytes.
+fn unchunk(mut body: &[u8]) -> Vec<u8> {
+    let mut out = Vec::new();
+    while let Some(end) = body.windows(2).position(|w| w == b"\r\n") {
+        let size = std::str::from_utf8(&body[..end]).unwrap().split(';').next().unwrap();
+        let size = usize::from_str_radix(size.trim(), 16).unwrap();
+        if size == 0 {
+            break;
+        }
+        out.extend_from_slice(&body[end + 2..end + 2 + size]);
+        body = &body[end + 2 + size + 2..];
+    }
+    out
 }
 
 fn get_as(port: u16, path: &str, host: &str) -> Answer {
@@ -440,6 +461,86 @@ fn a_frame_shown_smaller_is_drawn_at_that_size_as_a_smaller_film_renders() {
         let answer = get(served.port, &format!("/frame/3.png?scale={bad}"));
         assert_eq!(answer.status, 400, "scale={bad}: {}", answer.text());
     }
+}
+
+/// A 16-bit mono WAV file of `samples` at `rate`.
+fn wav(samples: &[i16], rate: u32) -> Vec<u8> {
+    let data = (samples.len() * 2) as u32;
+    let mut out = Vec::new();
+    out.extend_from_slice(b"RIFF");
+    out.extend_from_slice(&(36 + data).to_le_bytes());
+    out.extend_from_slice(b"WAVEfmt ");
+    for (v, width) in [(16u32, 4), (1, 2), (1, 2), (rate, 4), (rate * 2, 4), (2, 2), (16, 2)] {
+        out.extend_from_slice(&v.to_le_bytes()[..width]);
+    }
+    out.extend_from_slice(b"data");
+    out.extend_from_slice(&data.to_le_bytes());
+    samples.iter().for_each(|s| out.extend_from_slice(&s.to_le_bytes()));
+    out
+}
+
+#[test]
+fn the_sound_is_served_as_render_mixes_it_with_a_dialogue_column() {
+    let scene = "film \"s\" {\n  size 40 x 30\n  rate 12\n  frames 20\n}\n\
+        drawing m_a {\n  stroke (5, 5) (20, 20)\n}\ndrawing m_rest {\n  stroke (5, 5) (20, 5)\n}\n\
+        sound line from \"line.wav\" at 3\n\
+        cel mouth {\n  lipsync \"line.dat\" at 2 { AI m_a  rest m_rest }\n}\n";
+    let dir = project(scene);
+    let tone: Vec<i16> = (0..24_000)
+        .map(|i| ((i as f64 * 0.05).sin() * 12_000.0) as i16)
+        .collect();
+    std::fs::write(dir.path().join("line.wav"), wav(&tone, 48_000)).unwrap();
+    std::fs::write(dir.path().join("line.dat"), "MohoSwitch1\n1 rest\n4 AI\n9 rest\n").unwrap();
+    let served = serve_in(dir.path(), &[]);
+    let status: serde_json::Value = serde_json::from_slice(&get(served.port, "/status.json").body).unwrap();
+    assert_eq!(status["film"]["sound"], true, "{status}");
+    let sound = get(served.port, "/sound.wav");
+    assert_eq!(sound.status, 200, "{}", sound.text());
+    assert_eq!(sound.header("content-type"), Some("audio/wav"));
+    let o = bin()
+        .current_dir(dir.path())
+        .args([
+            "render",
+            "scene.dope",
+            "-o",
+            "f_#.png",
+            "--frames",
+            "0",
+            "--sound",
+            "mix.wav",
+            "-q",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        sound.body == std::fs::read(dir.path().join("mix.wav")).unwrap(),
+        "not the mix render writes"
+    );
+    let sheet: serde_json::Value = serde_json::from_slice(&get(served.port, "/sheet.json").body).unwrap();
+    let dialogue = &sheet["dialogue"];
+    assert_eq!(
+        dialogue["sounds"],
+        json!([{"name": "line", "start": 3, "end": 9}]),
+        "{dialogue}"
+    );
+    let peaks = dialogue["peaks"].as_array().unwrap();
+    assert_eq!(peaks.len(), 20);
+    let loud = |f: usize| peaks[f].as_f64().unwrap();
+    assert!(
+        loud(2) == 0.0 && loud(9) == 0.0 && (loud(3) - 12_000.0 / 32_768.0).abs() < 0.01,
+        "{peaks:?}"
+    );
+    assert_eq!(
+        sheet["phonemes"],
+        json!([{"cel": "mouth", "marks": [[2, "rest"], [5, "AI"], [10, "rest"]]}])
+    );
+    drop(served);
+    let quiet = project(SCENE);
+    let served = serve_in(quiet.path(), &[]);
+    assert_eq!(get(served.port, "/sound.wav").status, 404);
+    let status: serde_json::Value = serde_json::from_slice(&get(served.port, "/status.json").body).unwrap();
+    assert_eq!(status["film"]["sound"], false);
 }
 
 #[test]

@@ -27,7 +27,7 @@ const ASSETS: &[(&str, &str, &str)] = &[
 
 /// What the page may load: only this server's own files, frames as blobs.
 const POLICY: &str = "default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self' blob: data:; \
-    connect-src 'self'; base-uri 'none'; form-action 'none'; frame-ancestors 'none'";
+    media-src 'self'; connect-src 'self'; base-uri 'none'; form-action 'none'; frame-ancestors 'none'";
 
 /// The smallest `scale` a frame is drawn at.
 const MIN_SCALE: f64 = 0.01;
@@ -127,6 +127,7 @@ impl Server {
             "/sheet.json" => json(&self.live.now().xsheet),
             "/stats.json" => json(&serde_json::to_string(&self.frames.stats()).unwrap_or_default()),
             "/hit.json" => self.hit(query),
+            "/sound.wav" => self.sound(),
             _ => match path.strip_prefix("/frame/").and_then(|f| f.strip_suffix(".png")) {
                 Some(number) => self.frame(number, query),
                 None => text(404, "not found"),
@@ -188,6 +189,23 @@ impl Server {
             Ok(bytes)
         });
         picture(drawn, still.key, state.sheet_version, &format!("frame {number}"))
+    }
+
+    /// The film's sound, every `sound` mixed, as `render --sound` writes it (16-bit stereo WAV), for
+    /// the page to play with the frames.
+    fn sound(&self) -> Answer {
+        let Some(sheet) = self.live.now().sheet else {
+            return text(503, "the scene has errors: no sound to play yet");
+        };
+        if sheet.sound.is_none() {
+            return text(404, "the film has no sound");
+        }
+        let mut wav = Vec::new();
+        let range = export::frame_samples(&sheet.film, 0, sheet.film.frames);
+        match export::write_wav_to(&mut wav, &sheet, range) {
+            Ok(()) => answer(200, "audio/wav", wav),
+            Err(e) => text(500, &format!("cannot mix the sound: {e}")),
+        }
     }
 
     /// The state now and its sheet, if it has frame `number`; else the answer that says why not.

@@ -71,6 +71,8 @@ struct Film<'a> {
     rate: f64,
     frames: u32,
     opaque: bool,
+    /// The film has sound (`/sound.wav`).
+    sound: bool,
 }
 
 /// What a check found, before it is published.
@@ -239,6 +241,7 @@ impl Live {
             rate: s.film.rate,
             frames: s.film.frames,
             opaque: s.film.background.is_some_and(|c| c.a >= 1.0),
+            sound: s.sound.is_some(),
         });
         let status = Status {
             version: state.version,

@@ -3,7 +3,8 @@
 //! in-betweens of two drawings, or the first or last image kept before the first key or after the last.
 
 use inbetween::diag::Sources;
-use inbetween::model::{Cel, Key, Sheet, Taper};
+use inbetween::model::sound::sample_of_frame;
+use inbetween::model::{Cel, Film, Key, Sheet, Soundtrack, Taper};
 use serde::Serialize;
 
 /// The page's exposure sheet: the film and one column per cel, bottom to top.
@@ -17,6 +18,34 @@ pub struct Xsheet {
     /// The film has an opaque background (a transparent film is drawn over a checkerboard).
     pub opaque: bool,
     pub cels: Vec<Column>,
+    /// The dialogue, as `sheet --xsheet` shows it: the sound's loudness per frame and where each
+    /// sound plays; `None` for a film without sound.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dialogue: Option<Dialogue>,
+    /// Each lip-synced cel's phonemes: `(frame, phoneme)` at every change.
+    pub phonemes: Vec<Phonemes>,
+}
+
+/// The film's sound, frame by frame.
+#[derive(Debug, Serialize)]
+pub struct Dialogue {
+    /// The loudest sample of each frame, 0 to 1.
+    pub peaks: Vec<f32>,
+    /// Each `sound`: its name and the frames `start..end` it plays over.
+    pub sounds: Vec<Said>,
+}
+
+#[derive(Debug, Serialize)]
+pub struct Said {
+    pub name: String,
+    pub start: u32,
+    pub end: u32,
+}
+
+#[derive(Debug, Serialize)]
+pub struct Phonemes {
+    pub cel: String,
+    pub marks: Vec<(u32, String)>,
 }
 
 /// One cel's column: its frames as runs.
@@ -80,8 +109,39 @@ impl Xsheet {
                     runs: runs(cel, film.frames, sources),
                 })
                 .collect(),
+            dialogue: sheet.sound.as_deref().map(|track| dialogue(film, track)),
+            phonemes: sheet
+                .lipsync
+                .iter()
+                .map(|l| Phonemes {
+                    cel: l.cel.clone(),
+                    marks: l.marks.clone(),
+                })
+                .collect(),
         }
     }
+}
+
+/// The sound's loudness per frame (its samples by `sample_of_frame`) and each sound's frames.
+fn dialogue(film: &Film, track: &Soundtrack) -> Dialogue {
+    let sample = |f: u32| sample_of_frame(u64::from(f), film.audio, film.rate);
+    let peaks = (0..film.frames)
+        .map(|f| track.peak(sample(f), sample(f + 1)).min(1.0))
+        .collect();
+    let sounds = track
+        .sounds
+        .iter()
+        .map(|s| {
+            // The first frame past the sound's last sample.
+            let end = (s.span.1 as f64 * film.rate / f64::from(film.audio)).ceil();
+            Said {
+                name: s.name.clone(),
+                start: s.at,
+                end: (end.max(0.0) as u32).clamp(s.at, film.frames),
+            }
+        })
+        .collect();
+    Dialogue { peaks, sounds }
 }
 
 /// The source text of the statement that placed a key (itself, or a `play`), or nothing where it

@@ -20,7 +20,22 @@
     sheet: 0, // the version of the frames shown
     opaque: true,
     late: 0, // frames shown more than a frame's time late while playing
+    sound: false, // the film has sound
   };
+  // The film's sound (`/sound.wav`, mixed as `render --sound` mixes it), played with the frames: started
+  // at the playhead's time, and put back on it whenever it drifts by two frames or the film loops.
+  const audio = new Audio();
+  let audioVersion = -1;
+  const soundOn = () => state.sound && $("sound").checked;
+  function startSound() {
+    if (!soundOn() || !state.playing) return;
+    if (audioVersion !== state.sheet) {
+      audioVersion = state.sheet;
+      audio.src = `/sound.wav?v=${state.sheet}`;
+    }
+    audio.currentTime = state.frame / state.rate;
+    audio.play().catch(() => {});
+  }
   // Frames by URL: a promise of the decoded image, and the images already decoded. Bounded; the
   // entries used longest ago go first.
   const pending = new Map();
@@ -157,6 +172,9 @@
         showPlayhead(next);
         shown = ++asked;
         draw(bitmap, next);
+        if (soundOn() && (next === 0 || Math.abs(audio.currentTime - next / state.rate) > 2 / state.rate)) {
+          startSound();
+        }
       }
     }
     for (let i = 1; i <= AHEAD; i++) image((state.frame + i) % state.frames);
@@ -168,11 +186,13 @@
     state.playing = true;
     $("play").textContent = "\u23F8";
     clock = performance.now();
+    startSound();
     requestAnimationFrame(tick);
   }
 
   function pause() {
     state.playing = false;
+    audio.pause();
     $("play").textContent = "\u25B6";
   }
 
@@ -238,6 +258,13 @@
     const table = $("xsheet");
     const head = document.createElement("tr");
     head.append(Object.assign(document.createElement("th"), { textContent: "frame" }));
+    // The dialogue as `sheet --xsheet` shows it: the sound's loudness and names, each lip-synced
+    // cel's phonemes where they change.
+    const dialogue = xsheet.dialogue;
+    if (dialogue) head.append(Object.assign(document.createElement("th"), { textContent: "dialogue" }));
+    for (const lip of xsheet.phonemes) {
+      head.append(Object.assign(document.createElement("th"), { textContent: lip.cel, title: `${lip.cel}'s phonemes` }));
+    }
     for (const cel of xsheet.cels) {
       head.append(Object.assign(document.createElement("th"), { textContent: cel.name, title: `level ${cel.level}` }));
     }
@@ -246,6 +273,19 @@
       const tr = document.createElement("tr");
       tr.dataset.frame = n;
       tr.append(Object.assign(document.createElement("td"), { className: "n", textContent: n }));
+      if (dialogue) {
+        const td = Object.assign(document.createElement("td"), { className: "dialogue" });
+        const wave = Object.assign(document.createElement("span"), { className: "wave" });
+        wave.style.width = `${Math.round((dialogue.peaks[n] || 0) * 100)}%`;
+        const starting = dialogue.sounds.filter((s) => s.start === n).map((s) => s.name);
+        td.append(wave, Object.assign(document.createElement("span"), { className: "said", textContent: starting.join(" ") }));
+        td.title = dialogue.sounds.filter((s) => s.start <= n && n < s.end).map((s) => s.name).join(", ");
+        tr.append(td);
+      }
+      for (const lip of xsheet.phonemes) {
+        const mark = lip.marks.find(([f]) => f === n);
+        tr.append(Object.assign(document.createElement("td"), { className: "phoneme", textContent: mark ? mark[1] : "" }));
+      }
       rows.push(tr);
     }
     for (const cel of xsheet.cels) {
@@ -293,6 +333,9 @@
       state.opaque = film.opaque;
       state.width = film.width;
       state.height = film.height;
+      state.sound = film.sound;
+      $("sound").disabled = !film.sound;
+      if (state.playing) startSound();
       applyZoom();
       document.title = `${film.title} \u2014 inbetween`;
       $("title").textContent = film.title;
@@ -384,6 +427,7 @@
   $("number").addEventListener("change", (e) => seek(e.target.value));
   $("play").addEventListener("click", () => (state.playing ? pause() : play()));
   $("zoom").addEventListener("change", (e) => zoom(e.target.value));
+  $("sound").addEventListener("change", () => (soundOn() ? startSound() : audio.pause()));
   for (const id of ["transparent", "skeletons", "pass", "onion", "onion-count", "onion-every"]) {
     $(id).addEventListener("change", onLookChange);
   }
@@ -408,6 +452,10 @@
     late: { get: () => state.late, enumerable: true },
     scale: { get: () => canvas.getBoundingClientRect().width / state.width, enumerable: true },
     drawn: { get: () => state.drawn, enumerable: true },
+    sound: {
+      get: () => ({ on: soundOn(), playing: !audio.paused, time: audio.currentTime }),
+      enumerable: true,
+    },
     picked: { get: () => picked, enumerable: true },
   });
   api.pick = pick;
