@@ -277,15 +277,18 @@ impl Analysis {
         let frames = self.frames.as_ref()?;
         let offset = offset.min(text.len());
         let at = offset as u32;
-        if let Some(&(_, frame)) = frames.iter().find(|(s, _)| s.start <= at && at <= s.end) {
+        let first = |on: &dyn Fn(Span) -> bool| {
+            // The first statement of the line, and of those its first frame.
+            let on: Vec<&(Span, u32)> = frames.iter().filter(|(s, _)| on(*s)).collect();
+            let start = on.iter().map(|(s, _)| s.start).min()?;
+            on.iter().filter(|(s, _)| s.start == start).map(|&&(_, f)| f).min()
+        };
+        if let Some(frame) = first(&|s| s.start <= at && at <= s.end) {
             return Some(frame);
         }
         let start = text[..offset].rfind('\n').map_or(0, |i| i + 1) as u32;
         let end = text[offset..].find('\n').map_or(text.len(), |i| offset + i) as u32;
-        frames
-            .iter()
-            .find(|(s, _)| s.start <= end && s.end >= start)
-            .map(|&(_, frame)| frame)
+        first(&|s| s.start <= end && s.end >= start)
     }
 
     /// Where the drawing at `offset` lies in its SVG file, when it is taken from one: the file and the
@@ -484,22 +487,15 @@ impl Analysis {
     }
 }
 
-/// Each key and control frame this document writes, with its film frame, by frame (a key brought by
-/// a `play` also at the `play`).
+/// Each key and control frame this document writes, with its film frame (a key brought by a `play`
+/// also at the `play`).
 fn key_frames(sheet: &Sheet) -> Vec<(Span, u32)> {
-    let mut frames: Vec<(Span, u32)> = Vec::new();
-    for key in sheet.cels.iter().flat_map(|c| &c.keys) {
-        frames.push((key.span, key.frame));
-        if key.placed != key.span {
-            frames.push((key.placed, key.frame));
-        }
-    }
-    for key in sheet.controls.iter().flat_map(|c| &c.keys) {
-        frames.push((key.span, key.frame));
-    }
-    frames.retain(|(span, _)| span.file.0 == 0);
-    frames.sort_by_key(|&(span, frame)| (frame, span.start));
-    frames
+    let cels = sheet.cels.iter().flat_map(|c| &c.keys).flat_map(|k| {
+        let play = (k.placed != k.span).then_some((k.placed, k.frame));
+        std::iter::once((k.span, k.frame)).chain(play)
+    });
+    let controls = sheet.controls.iter().flat_map(|c| &c.keys).map(|k| (k.span, k.frame));
+    cels.chain(controls).filter(|(span, _)| span.file.0 == 0).collect()
 }
 
 fn key_symbol(time: &Spanned<Time>, what: String, span: Span) -> Symbol {
@@ -671,6 +667,10 @@ mod tests {
         assert_eq!(at("key 2", 3), Some(18));
         assert_eq!(at("play bob", 1), Some(16));
         assert_eq!(at("stroke", 0), None);
+        // A control frame's.
+        let control = include_str!("../../scenes/control_camera.dope");
+        let c = analysis(control);
+        assert_eq!(c.frame_at(control, control.find("key 27 arm_wave").unwrap() + 5), Some(27));
         // While the scene does not check, the last checked frames stay.
         let mut broken = analysis("film \"t\" {\n  size 64 x 48\n  frames 30\n}\ncel c { key 3 nothing }\n");
         assert_eq!(broken.frame_at(text, text.find("key 3").unwrap()), None);

@@ -23,6 +23,8 @@ pub struct Live {
     quiet: bool,
     /// An editor's text of the scene, with one more for each push; `None`: the file's.
     editor: Option<Mutex<(u64, Arc<String>)>>,
+    /// Signalled on each push, so the watcher checks it at once.
+    pushed: Condvar,
     state: Mutex<State>,
     changed: Condvar,
     /// Set when the server stops: waiters return.
@@ -150,6 +152,7 @@ impl Live {
             scene,
             quiet,
             editor: text.map(|t| Mutex::new((0, Arc::new(t)))),
+            pushed: Condvar::new(),
             state: Mutex::new(empty),
             changed: Condvar::new(),
             stop: AtomicBool::new(false),
@@ -189,6 +192,19 @@ impl Live {
         if let Some(editor) = &self.editor {
             let mut editor = editor.lock().unwrap_or_else(PoisonError::into_inner);
             *editor = (editor.0 + 1, Arc::new(text));
+            self.pushed.notify_all();
+        }
+    }
+
+    /// Waits 5 ms, or less when the editor pushes a text after the `seen`th.
+    fn pause(&self, seen: u64) {
+        let tick = Duration::from_millis(5);
+        match &self.editor {
+            Some(editor) => {
+                let editor = editor.lock().unwrap_or_else(PoisonError::into_inner);
+                let _ = self.pushed.wait_timeout_while(editor, tick, |e| e.0 == seen);
+            }
+            None => std::thread::sleep(tick),
         }
     }
 
@@ -274,7 +290,7 @@ impl Live {
         let mut pushes = self.pushed().map_or(0, |p| p.0);
         let mut ticks = 0u32;
         while !self.stop.load(Ordering::Relaxed) {
-            std::thread::sleep(Duration::from_millis(5));
+            self.pause(pushes);
             ticks += 1;
             let now = stamps_of(&files);
             let pushed = self.pushed();
