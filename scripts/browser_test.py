@@ -212,13 +212,14 @@ class Page:
     def js(self, script, *args):
         return self.driver.execute_script(script, *args)
 
-    def wait(self, condition, timeout=30):
+    def wait(self, condition, timeout=30, what="inbetween.diagnostics"):
         deadline = time.time() + timeout
         while time.time() < deadline:
             if self.js(f"return !!({condition});"):
                 return
             time.sleep(0.005)
-        raise AssertionError(f"timed out waiting for {condition}; diagnostics: {self.js('return window.inbetween && inbetween.diagnostics')}")
+        said = self.js(f"return JSON.stringify(window.inbetween && {what})")
+        raise AssertionError(f"timed out waiting for {condition}; {what}: {said}")
 
     def seek(self, n):
         ok = self.driver.execute_async_script("inbetween.seek(arguments[0]).then(arguments[1]);", n)
@@ -429,7 +430,7 @@ def check_sound(binary, folder):
         assert said == "line" and lip[2] == "rest" and lip[5] == "AI" and lip[10] == "rest", (said, lip)
         page.seek(6)
         page.js("inbetween.play()")
-        page.wait("inbetween.sound.playing && inbetween.sound.time > 0.7")
+        page.wait("inbetween.sound.playing && inbetween.sound.time > 0.7", what="inbetween.sound")
         gap = page.js("return Math.abs(inbetween.sound.time - inbetween.frame / inbetween.rate)")
         page.js("inbetween.pause()")
         assert page.js("return inbetween.sound.playing") is False

@@ -670,7 +670,10 @@ mod tests {
         // A control frame's.
         let control = include_str!("../../scenes/control_camera.dope");
         let c = analysis(control);
-        assert_eq!(c.frame_at(control, control.find("key 27 arm_wave").unwrap() + 5), Some(27));
+        assert_eq!(
+            c.frame_at(control, control.find("key 27 arm_wave").unwrap() + 5),
+            Some(27)
+        );
         // While the scene does not check, the last checked frames stay.
         let mut broken = analysis("film \"t\" {\n  size 64 x 48\n  frames 30\n}\ncel c { key 3 nothing }\n");
         assert_eq!(broken.frame_at(text, text.find("key 3").unwrap()), None);

@@ -23,7 +23,8 @@
     sound: false, // the film has sound
   };
   // The film's sound (`/sound.wav`, mixed as `render --sound` mixes it), played with the frames: started
-  // at the playhead's time, and put back on it whenever it drifts by two frames or the film loops.
+  // at the playhead's time, paused while a frame four frames late is waited for, and put back on the
+  // playhead whenever it drifts by two frames or the film loops.
   const audio = new Audio();
   let audioVersion = -1;
   const soundOn = () => state.sound && $("sound").checked;
@@ -159,6 +160,7 @@
   // Playback: every frame in order at the film's rate; a frame not decoded in time is waited for
   // (counted in `late`), never skipped.
   let clock = 0;
+  let lastShown = 0; // when the last frame was shown while playing
   function tick(now) {
     if (!state.playing) return;
     const period = 1000 / state.rate;
@@ -172,9 +174,12 @@
         showPlayhead(next);
         shown = ++asked;
         draw(bitmap, next);
-        if (soundOn() && (next === 0 || Math.abs(audio.currentTime - next / state.rate) > 2 / state.rate)) {
-          startSound();
-        }
+        lastShown = now;
+        const drift = Math.abs(audio.currentTime - next / state.rate);
+        if (soundOn() && (audio.paused || next === 0 || drift > 2 / state.rate)) startSound();
+      } else if (soundOn() && !audio.paused && now - lastShown >= 4 * period) {
+        // Frames stalled (a frame still drawing): the sound waits for them.
+        audio.pause();
       }
     }
     for (let i = 1; i <= AHEAD; i++) image((state.frame + i) % state.frames);
@@ -185,7 +190,7 @@
     if (state.playing || state.frames === 0) return;
     state.playing = true;
     $("play").textContent = "\u23F8";
-    clock = performance.now();
+    clock = lastShown = performance.now();
     startSound();
     requestAnimationFrame(tick);
   }
@@ -453,7 +458,13 @@
     scale: { get: () => canvas.getBoundingClientRect().width / state.width, enumerable: true },
     drawn: { get: () => state.drawn, enumerable: true },
     sound: {
-      get: () => ({ on: soundOn(), playing: !audio.paused, time: audio.currentTime }),
+      get: () => ({
+        on: soundOn(),
+        playing: !audio.paused,
+        time: audio.currentTime,
+        error: audio.error ? audio.error.message || String(audio.error.code) : "",
+        ready: audio.readyState,
+      }),
       enumerable: true,
     },
     picked: { get: () => picked, enumerable: true },
