@@ -423,6 +423,7 @@ def check_sound(binary, folder):
     )
     page = Page(binary, folder, scene)
     try:
+        page.wait("document.querySelectorAll('#xsheet thead th').length > 0")
         header = page.js("return [...document.querySelectorAll('#xsheet thead th')].map(t => t.textContent)")
         assert header == ["frame", "dialogue", "mouth", "mouth"], header
         said = page.js("return document.querySelectorAll('#xsheet tbody tr')[3].cells[1].textContent")

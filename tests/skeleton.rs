@@ -944,5 +944,12 @@ fn a_camera_on_a_control_sequence_turns_the_bound_image() {
         a.strokes[1].points, b.strokes[1].points,
         "points outside the skeleton stay put"
     );
-    assert_eq!(at(&plain, 0.0), at(&turned, 0.0), "no turn at frame 0");
+    // The geometry, not where each scene's text writes it (the camera shifts the statements).
+    let (a, b) = (at(&plain, 0.0), at(&turned, 0.0));
+    let geometry = |d: &inbetween::model::Drawing| {
+        let strokes: Vec<_> = d.strokes.iter().map(|s| (s.points.clone(), s.width, s.color)).collect();
+        let fills: Vec<_> = d.fills.iter().map(|f| (f.points.clone(), f.color)).collect();
+        format!("{strokes:?} {fills:?}")
+    };
+    assert_eq!(geometry(&a), geometry(&b), "no turn at frame 0");
 }
