@@ -4,6 +4,7 @@
 //! following), diagnostics as `check` words them, Ctrl-C; then the page in a real browser
 //! (`scripts/browser_test.py`, where Chromium, its driver and Selenium are installed).
 
+use serde_json::json;
 use std::collections::BTreeSet;
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{Shutdown, TcpListener, TcpStream};
@@ -112,10 +113,31 @@ fn raw(port: u16, request: &[u8]) -> Answer {
                 .nth(1)
                 .and_then(|s| s.parse().ok())
                 .unwrap_or(0);
-            return Answer { status, ..answer };
+            // tiny_http sends a body of 32 KiB or more in chunks.
+            let body = if answer.header("transfer-encoding") == Some("chunked") {
+                unchunk(&answer.body)
+            } else {
+                answer.body
+            };
+            return Answer { status, body, ..answer };
         }
         bytes.extend_from_slice(&buffer[..read]);
     }
+}
+
+/// A chunked body's bytes.
+fn unchunk(mut body: &[u8]) -> Vec<u8> {
+    let mut out = Vec::new();
+    while let Some(end) = body.windows(2).position(|w| w == b"\r\n") {
+        let size = std::str::from_utf8(&body[..end]).unwrap().split(';').next().unwrap();
+        let size = usize::from_str_radix(size.trim(), 16).unwrap();
+        if size == 0 {
+            break;
+        }
+        out.extend_from_slice(&body[end + 2..end + 2 + size]);
+        body = &body[end + 2 + size + 2..];
+    }
+    out
 }
 
 fn get_as(port: u16, path: &str, host: &str) -> Answer {
@@ -152,14 +174,27 @@ impl Events {
 
     /// The next status, within 30 s (comments that keep the stream open are skipped).
     fn next(&mut self) -> serde_json::Value {
+        loop {
+            let (event, data) = self.next_event();
+            if event == "status" {
+                return data;
+            }
+        }
+    }
+
+    /// The next event, within 30 s: its name and its data.
+    fn next_event(&mut self) -> (String, serde_json::Value) {
         let deadline = Instant::now() + Duration::from_secs(30);
         let mut line = String::new();
+        let mut event = String::new();
         loop {
             assert!(Instant::now() < deadline, "no event in 30 s");
             line.clear();
             assert!(self.lines.read_line(&mut line).unwrap() > 0, "the event stream ended");
-            if let Some(data) = line.strip_prefix("data: ") {
-                return serde_json::from_str(data).unwrap();
+            if let Some(name) = line.strip_prefix("event: ") {
+                event = name.trim().to_string();
+            } else if let Some(data) = line.strip_prefix("data: ") {
+                return (event, serde_json::from_str(data).unwrap());
             }
         }
     }
@@ -405,6 +440,110 @@ fn a_frame_is_the_png_render_writes_keyed_as_render_keys_it() {
 /// `?onion=K&every=N`: the INBETWEEN display of the frames K steps of N either side, the picture
 /// `inbetween onion` draws of those frames; a bad count or step is refused.
 #[test]
+fn a_frame_shown_smaller_is_drawn_at_that_size_as_a_smaller_film_renders() {
+    let dir = project(SCENE);
+    let served = serve_in(dir.path(), &[]);
+    // The scene at half its size: every coordinate and width halved.
+    let half = SCENE
+        .replace("size 64 x 48", "size 32 x 24")
+        .replace("(8, 8) (40, 30) width 3", "(4, 4) (20, 15) width 1.5")
+        .replace("(20, 8) (56, 40) width 3", "(10, 4) (28, 20) width 1.5");
+    let small = project(&half);
+    for n in [0, 3, 8, 17] {
+        let answer = get(served.port, &format!("/frame/{n}.png?scale=0.5"));
+        assert_eq!(answer.status, 200, "{}", answer.text());
+        assert_eq!(answer.body, rendered(small.path(), n, &[]), "frame {n} at half size");
+        let whole = get(served.port, &format!("/frame/{n}.png?scale=1"));
+        assert_eq!(whole.body, rendered(dir.path(), n, &[]), "frame {n} at 1:1");
+        assert_ne!(answer.header("x-frame-key"), whole.header("x-frame-key"));
+    }
+    for bad in ["0", "1.5", "-1", "nan", "x"] {
+        let answer = get(served.port, &format!("/frame/3.png?scale={bad}"));
+        assert_eq!(answer.status, 400, "scale={bad}: {}", answer.text());
+    }
+}
+
+/// A 16-bit mono WAV file of `samples` at `rate`.
+fn wav(samples: &[i16], rate: u32) -> Vec<u8> {
+    let data = (samples.len() * 2) as u32;
+    let mut out = Vec::new();
+    out.extend_from_slice(b"RIFF");
+    out.extend_from_slice(&(36 + data).to_le_bytes());
+    out.extend_from_slice(b"WAVEfmt ");
+    for (v, width) in [(16u32, 4), (1, 2), (1, 2), (rate, 4), (rate * 2, 4), (2, 2), (16, 2)] {
+        out.extend_from_slice(&v.to_le_bytes()[..width]);
+    }
+    out.extend_from_slice(b"data");
+    out.extend_from_slice(&data.to_le_bytes());
+    samples.iter().for_each(|s| out.extend_from_slice(&s.to_le_bytes()));
+    out
+}
+
+#[test]
+fn the_sound_is_served_as_render_mixes_it_with_a_dialogue_column() {
+    let scene = "film \"s\" {\n  size 40 x 30\n  rate 12\n  frames 20\n}\n\
+        drawing m_a {\n  stroke (5, 5) (20, 20)\n}\ndrawing m_rest {\n  stroke (5, 5) (20, 5)\n}\n\
+        sound line from \"line.wav\" at 3\n\
+        cel mouth {\n  lipsync \"line.dat\" at 2 { AI m_a  rest m_rest }\n}\n";
+    let dir = project(scene);
+    let tone: Vec<i16> = (0..24_000)
+        .map(|i| ((i as f64 * 0.05).sin() * 12_000.0) as i16)
+        .collect();
+    std::fs::write(dir.path().join("line.wav"), wav(&tone, 48_000)).unwrap();
+    std::fs::write(dir.path().join("line.dat"), "MohoSwitch1\n1 rest\n4 AI\n9 rest\n").unwrap();
+    let served = serve_in(dir.path(), &[]);
+    let status: serde_json::Value = serde_json::from_slice(&get(served.port, "/status.json").body).unwrap();
+    assert_eq!(status["film"]["sound"], true, "{status}");
+    let sound = get(served.port, "/sound.wav");
+    assert_eq!(sound.status, 200, "{}", sound.text());
+    assert_eq!(sound.header("content-type"), Some("audio/wav"));
+    let o = bin()
+        .current_dir(dir.path())
+        .args([
+            "render",
+            "scene.dope",
+            "-o",
+            "f_#.png",
+            "--frames",
+            "0",
+            "--sound",
+            "mix.wav",
+            "-q",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        sound.body == std::fs::read(dir.path().join("mix.wav")).unwrap(),
+        "not the mix render writes"
+    );
+    let sheet: serde_json::Value = serde_json::from_slice(&get(served.port, "/sheet.json").body).unwrap();
+    let dialogue = &sheet["dialogue"];
+    assert_eq!(
+        dialogue["sounds"],
+        json!([{"name": "line", "start": 3, "end": 9}]),
+        "{dialogue}"
+    );
+    let peaks = dialogue["peaks"].as_array().unwrap();
+    assert_eq!(peaks.len(), 20);
+    let loud = |f: usize| peaks[f].as_f64().unwrap();
+    assert!(
+        loud(2) == 0.0 && loud(9) == 0.0 && (loud(3) - 12_000.0 / 32_768.0).abs() < 0.01,
+        "{peaks:?}"
+    );
+    assert_eq!(
+        sheet["phonemes"],
+        json!([{"cel": "mouth", "marks": [[2, "rest"], [5, "AI"], [10, "rest"]]}])
+    );
+    drop(served);
+    let quiet = project(SCENE);
+    let served = serve_in(quiet.path(), &[]);
+    assert_eq!(get(served.port, "/sound.wav").status, 404);
+    let status: serde_json::Value = serde_json::from_slice(&get(served.port, "/status.json").body).unwrap();
+    assert_eq!(status["film"]["sound"], false);
+}
+
+#[test]
 fn the_onion_view_is_the_inbetween_display_of_the_frames_around() {
     let dir = project(SCENE);
     let served = serve_in(dir.path(), &[]);
@@ -599,6 +738,247 @@ fn a_file_the_scene_includes_is_watched() {
     assert_eq!(
         get(served.port, "/frame/6.png").header("x-frame-key"),
         Some(key(dir.path(), 6).as_str())
+    );
+}
+
+#[test]
+fn a_click_names_the_stroke_under_it_and_its_line() {
+    let dir = project(SCENE);
+    let served = serve_in(dir.path(), &[]);
+    let hit: serde_json::Value = serde_json::from_slice(&get(served.port, "/hit.json?frame=0&x=24&y=19").body).unwrap();
+    let named = (
+        &hit["cel"],
+        &hit["drawing"],
+        &hit["kind"],
+        &hit["index"],
+        &hit["file"],
+        &hit["line"],
+        &hit["column"],
+    );
+    assert_eq!(
+        named,
+        (
+            &json!("c"),
+            &json!("a"),
+            &json!("stroke"),
+            &json!(0),
+            &json!("scene.dope"),
+            &json!(8),
+            &json!(3)
+        ),
+        "{hit}"
+    );
+    // Frame 7 holds `b`, whose stroke is at line 11.
+    let hit: serde_json::Value = serde_json::from_slice(&get(served.port, "/hit.json?frame=7&x=38&y=24").body).unwrap();
+    assert_eq!((&hit["drawing"], &hit["line"]), (&json!("b"), &json!(11)), "{hit}");
+    assert_eq!(get(served.port, "/hit.json?frame=0&x=60&y=4").text().trim(), "null");
+    for bad in ["/hit.json", "/hit.json?frame=0&x=nan&y=1", "/hit.json?frame=x&x=1&y=1"] {
+        let answer = get(served.port, bad);
+        assert_eq!(answer.status, 400, "{bad}: {}", answer.text());
+    }
+    assert_eq!(get(served.port, "/hit.json?frame=99&x=1&y=1").status, 404);
+}
+
+#[path = "common/lsp_client.rs"]
+mod lsp_client;
+
+/// The port of a preview's URL.
+fn port_of(url: &str) -> u16 {
+    url.strip_prefix("http://127.0.0.1:")
+        .and_then(|rest| rest.strip_suffix('/'))
+        .and_then(|p| p.parse().ok())
+        .unwrap_or_else(|| panic!("not the URL of a port: {url:?}"))
+}
+
+#[test]
+fn the_language_server_previews_the_unsaved_text_follows_the_cursor_and_shows_a_click() {
+    let dir = project(SCENE);
+    let path = dir.path().canonicalize().unwrap().join("scene.dope");
+    let uri = format!("file://{}", path.display());
+    let mut lsp = lsp_client::Server::start();
+    lsp.request(
+        "initialize",
+        json!({"capabilities": {"window": {"showDocument": {"support": true}}}}),
+    );
+    lsp.notify("initialized", json!({}));
+    // The editor's text, not the file's: 30 frames.
+    let unsaved = SCENE.replace("frames 24", "frames 30");
+    lsp.notify(
+        "textDocument/didOpen",
+        json!({"textDocument": {"uri": uri, "languageId": "dope", "version": 1, "text": unsaved}}),
+    );
+    let preview = json!({"command": "inbetween.preview", "arguments": [uri]});
+    let url = lsp.request("workspace/executeCommand", preview.clone());
+    let url = url.as_str().expect("the URL").to_string();
+    let port = port_of(&url);
+    assert_eq!(
+        lsp.request("workspace/executeCommand", preview),
+        json!(url),
+        "one preview a document"
+    );
+    let status: serde_json::Value = serde_json::from_slice(&get(port, "/status.json").body).unwrap();
+    assert_eq!(status["film"]["frames"], 30, "{status}");
+    assert_eq!(get(port, "/frame/29.png").status, 200);
+
+    // Typing reaches the page without a save.
+    let mut events = Events::open(port);
+    events.next();
+    let typed = SCENE.replace("frames 24", "frames 36");
+    lsp.notify(
+        "textDocument/didChange",
+        json!({"textDocument": {"uri": uri, "version": 2}, "contentChanges": [{"text": typed}]}),
+    );
+    assert_eq!(events.next()["film"]["frames"], 36);
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), SCENE);
+
+    // The cursor on a key, on its indentation, on a `play`: the pages seek to its frame.
+    for (needle, plus, frame) in [("key 14 a", 4, 14), ("key 6 b", 0, 6), ("play bob", 2, 16)] {
+        let at = typed.find(needle).unwrap() + plus;
+        let line = typed[..at].matches('\n').count();
+        let character = at - typed[..at].rfind('\n').map_or(0, |i| i + 1);
+        let position = json!({"line": line, "character": character.saturating_sub(usize::from(plus == 0))});
+        lsp.notify(
+            "inbetween/cursor",
+            json!({"textDocument": {"uri": uri}, "position": position}),
+        );
+        loop {
+            let (event, data) = events.next_event();
+            if event == "seek" {
+                assert_eq!(data["frame"], frame, "{needle}");
+                break;
+            }
+        }
+    }
+
+    // A click on a stroke asks the editor to show its statement, selected.
+    let hit: serde_json::Value = serde_json::from_slice(&get(port, "/hit.json?frame=0&x=24&y=19").body).unwrap();
+    assert_eq!(hit["line"], 8, "{hit}");
+    let show = loop {
+        let m = lsp.next();
+        if m["method"] == "window/showDocument" {
+            break m;
+        }
+    };
+    assert_eq!(show["params"]["uri"], json!(uri), "{show}");
+    assert_eq!(
+        show["params"]["selection"]["start"],
+        json!({"line": 7, "character": 2}),
+        "{show}"
+    );
+    lsp.send(json!({"jsonrpc": "2.0", "id": show["id"], "result": {"success": true}}));
+
+    // A bad argument is an error, not a crash; closing the document stops its preview.
+    let id = 99;
+    lsp.send(json!({"jsonrpc": "2.0", "id": id, "method": "workspace/executeCommand",
+        "params": {"command": "inbetween.preview", "arguments": [42]}}));
+    let answer = loop {
+        let m = lsp.next();
+        if m["id"] == json!(id) {
+            break m;
+        }
+    };
+    assert!(answer["error"]["message"].as_str().unwrap().contains("URI"), "{answer}");
+    lsp.notify("textDocument/didClose", json!({"textDocument": {"uri": uri}}));
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while TcpStream::connect(("127.0.0.1", port)).is_ok() {
+        assert!(
+            Instant::now() < deadline,
+            "the preview still listens after its document closed"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    lsp.request("shutdown", json!(null));
+    lsp.notify("exit", json!(null));
+    assert!(lsp.child.wait().unwrap().success());
+}
+
+#[test]
+fn open_runs_the_browser_named_by_browser_with_the_url() {
+    let dir = project(SCENE);
+    let said = dir.path().join("opened.txt");
+    let script = dir.path().join("browser.sh");
+    std::fs::write(
+        &script,
+        format!(
+            "#!/bin/sh\nprintf '%s\\n' \"$@\" > '{}.part'\nmv '{0}.part' '{0}'\n",
+            said.display()
+        ),
+    )
+    .unwrap();
+    let mut child = bin()
+        .current_dir(dir.path())
+        .args(["serve", "scene.dope", "--port", "0", "--quiet", "--open"])
+        .env("BROWSER", format!("sh {} --new-window %s", script.display()))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut url = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut url)
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while !said.exists() {
+        assert!(Instant::now() < deadline, "the browser was not run");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    assert_eq!(
+        std::fs::read_to_string(&said).unwrap(),
+        format!("--new-window\n{}\n", url.trim())
+    );
+}
+
+/// The resident memory of process `pid`, in bytes.
+fn rss(pid: u32) -> u64 {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
+    let kib = status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.split_whitespace().next())
+        .and_then(|v| v.parse::<u64>().ok())
+        .expect("VmRSS in /proc/PID/status");
+    kib * 1024
+}
+
+#[test]
+fn memory_stays_flat_over_a_thousand_edits() {
+    if !Path::new("/proc/self/status").exists() {
+        eprintln!("skipped: needs /proc");
+        return;
+    }
+    let dir = project(SCENE);
+    let served = serve_in(dir.path(), &["--cache", "1"]);
+    let mut events = Events::open(served.port);
+    events.next();
+    let mut after_100 = 0;
+    for i in 1..=1000u32 {
+        // Each edit a new colour: a new sheet, frames of new keys to draw and cache.
+        let text = SCENE.replace(
+            "color #102030\n}\ndrawing b",
+            &format!("color #10{:04x}\n}}\ndrawing b", i),
+        );
+        std::fs::write(dir.path().join("scene.dope"), text).unwrap();
+        loop {
+            if events.next()["sheet"].as_u64().unwrap() > u64::from(i) {
+                break;
+            }
+        }
+        assert_eq!(get(served.port, &format!("/frame/{}.png", i % 24)).status, 200);
+        if i == 100 {
+            after_100 = rss(served.child.id());
+        }
+    }
+    let after_1000 = rss(served.child.id());
+    eprintln!(
+        "serve's memory: {} KiB after 100 edits, {} KiB after 1000",
+        after_100 / 1024,
+        after_1000 / 1024
+    );
+    assert!(
+        after_1000 <= after_100 * 6 / 5 + (4 << 20),
+        "memory grew from {after_100} to {after_1000} bytes over 900 edits"
     );
 }
 

@@ -11,13 +11,32 @@
     painted: -1, // the frame on the canvas
     frames: 0,
     rate: 24,
+    width: 1, // the film's size: the canvas shows it at `zoom`, from a frame drawn at `drawn` of it
+    height: 1,
+    drawn: 1,
     playing: false,
     zoom: "fit",
     status: null,
     sheet: 0, // the version of the frames shown
     opaque: true,
     late: 0, // frames shown more than a frame's time late while playing
+    sound: false, // the film has sound
   };
+  // The film's sound (`/sound.wav`, mixed as `render --sound` mixes it), played with the frames: started
+  // at the playhead's time, paused while a frame four frames late is waited for, and put back on the
+  // playhead whenever it drifts by two frames or the film loops.
+  const audio = new Audio();
+  let audioVersion = -1;
+  const soundOn = () => state.sound && $("sound").checked;
+  function startSound() {
+    if (!soundOn() || !state.playing) return;
+    if (audioVersion !== state.sheet) {
+      audioVersion = state.sheet;
+      audio.src = `/sound.wav?v=${state.sheet}`;
+    }
+    audio.currentTime = state.frame / state.rate;
+    audio.play().catch(() => {});
+  }
   // Frames by URL: a promise of the decoded image, and the images already decoded. Bounded; the
   // entries used longest ago go first.
   const pending = new Map();
@@ -37,6 +56,9 @@
       q.push("onion=" + clamp($("onion-count").value, 1, 10));
       q.push("every=" + clamp($("onion-every").value, 1, 1000));
     }
+    // Shown smaller than 1:1, a frame is drawn at the size shown (not resampled here); the onion
+    // sheet is drawn whole.
+    if (state.drawn < 1 && !$("onion").checked) q.push("scale=" + state.drawn);
     return q.length ? "&" + q.join("&") : "";
   }
 
@@ -87,7 +109,6 @@
     if (canvas.width !== bitmap.width || canvas.height !== bitmap.height) {
       canvas.width = bitmap.width;
       canvas.height = bitmap.height;
-      applyZoom();
     }
     context.clearRect(0, 0, canvas.width, canvas.height);
     context.drawImage(bitmap, 0, 0);
@@ -139,6 +160,7 @@
   // Playback: every frame in order at the film's rate; a frame not decoded in time is waited for
   // (counted in `late`), never skipped.
   let clock = 0;
+  let lastShown = 0; // when the last frame was shown while playing
   function tick(now) {
     if (!state.playing) return;
     const period = 1000 / state.rate;
@@ -152,6 +174,12 @@
         showPlayhead(next);
         shown = ++asked;
         draw(bitmap, next);
+        lastShown = now;
+        const drift = Math.abs(audio.currentTime - next / state.rate);
+        if (soundOn() && (audio.paused || next === 0 || drift > 2 / state.rate)) startSound();
+      } else if (soundOn() && !audio.paused && now - lastShown >= 4 * period) {
+        // Frames stalled (a frame still drawing): the sound waits for them.
+        audio.pause();
       }
     }
     for (let i = 1; i <= AHEAD; i++) image((state.frame + i) % state.frames);
@@ -162,34 +190,44 @@
     if (state.playing || state.frames === 0) return;
     state.playing = true;
     $("play").textContent = "\u23F8";
-    clock = performance.now();
+    clock = lastShown = performance.now();
+    startSound();
     requestAnimationFrame(tick);
   }
 
   function pause() {
     state.playing = false;
+    audio.pause();
     $("play").textContent = "\u25B6";
   }
 
+  // The scale the film is shown at, and the size frames are drawn at for it: the shown scale
+  // rounded up to a sixteenth (so a window resized a little draws nothing again), 1 from 1:1 up.
   function applyZoom() {
     const box = $("viewport");
     let scale = Number(state.zoom);
     if (state.zoom === "fit") {
-      scale = Math.min((box.clientWidth - 24) / canvas.width, (box.clientHeight - 24) / canvas.height);
+      scale = Math.min((box.clientWidth - 24) / state.width, (box.clientHeight - 24) / state.height);
       if (!(scale > 0)) scale = 1;
     }
-    canvas.style.width = `${canvas.width * scale}px`;
-    canvas.style.height = `${canvas.height * scale}px`;
+    canvas.style.width = `${state.width * scale}px`;
+    canvas.style.height = `${state.height * scale}px`;
     canvas.classList.toggle("magnified", scale > 1);
     const option = [...$("zoom").options].find((o) => o.value === String(state.zoom));
     if (option) $("zoom").value = option.value;
+    const drawn = Math.min(1, Math.ceil(scale * 16) / 16);
+    if (drawn !== state.drawn) {
+      state.drawn = drawn;
+      return true;
+    }
+    return false;
   }
 
   function zoom(z) {
     const value = z === "fit" ? "fit" : Number(z);
-    if (value !== "fit" && !(value > 0)) return;
+    if (value !== "fit" && !(value > 0)) return Promise.resolve(false);
     state.zoom = value;
-    applyZoom();
+    return applyZoom() ? seek(state.frame) : Promise.resolve(true);
   }
 
   function cell(run) {
@@ -225,6 +263,13 @@
     const table = $("xsheet");
     const head = document.createElement("tr");
     head.append(Object.assign(document.createElement("th"), { textContent: "frame" }));
+    // The dialogue as `sheet --xsheet` shows it: the sound's loudness and names, each lip-synced
+    // cel's phonemes where they change.
+    const dialogue = xsheet.dialogue;
+    if (dialogue) head.append(Object.assign(document.createElement("th"), { textContent: "dialogue" }));
+    for (const lip of xsheet.phonemes) {
+      head.append(Object.assign(document.createElement("th"), { textContent: lip.cel, title: `${lip.cel}'s phonemes` }));
+    }
     for (const cel of xsheet.cels) {
       head.append(Object.assign(document.createElement("th"), { textContent: cel.name, title: `level ${cel.level}` }));
     }
@@ -233,6 +278,19 @@
       const tr = document.createElement("tr");
       tr.dataset.frame = n;
       tr.append(Object.assign(document.createElement("td"), { className: "n", textContent: n }));
+      if (dialogue) {
+        const td = Object.assign(document.createElement("td"), { className: "dialogue" });
+        const wave = Object.assign(document.createElement("span"), { className: "wave" });
+        wave.style.width = `${Math.round((dialogue.peaks[n] || 0) * 100)}%`;
+        const starting = dialogue.sounds.filter((s) => s.start === n).map((s) => s.name);
+        td.append(wave, Object.assign(document.createElement("span"), { className: "said", textContent: starting.join(" ") }));
+        td.title = dialogue.sounds.filter((s) => s.start <= n && n < s.end).map((s) => s.name).join(", ");
+        tr.append(td);
+      }
+      for (const lip of xsheet.phonemes) {
+        const mark = lip.marks.find(([f]) => f === n);
+        tr.append(Object.assign(document.createElement("td"), { className: "phoneme", textContent: mark ? mark[1] : "" }));
+      }
       rows.push(tr);
     }
     for (const cel of xsheet.cels) {
@@ -278,6 +336,12 @@
       state.rate = film.rate > 0 ? film.rate : 24;
       state.frames = film.frames;
       state.opaque = film.opaque;
+      state.width = film.width;
+      state.height = film.height;
+      state.sound = film.sound;
+      $("sound").disabled = !film.sound;
+      if (state.playing) startSound();
+      applyZoom();
       document.title = `${film.title} \u2014 inbetween`;
       $("title").textContent = film.title;
       $("count").textContent = film.frames;
@@ -301,9 +365,46 @@
     seek(state.frame);
   }
 
+  // Click to source: what the frame shows under a point of its pixels, named by the server (which,
+  // under the language server, also shows it in the editor).
+  let picked = null;
+  async function pick(x, y) {
+    const n = state.painted;
+    if (n < 0) return null;
+    let hit = null;
+    try {
+      const response = await fetch(`/hit.json?frame=${n}&x=${x}&y=${y}`, { cache: "no-store" });
+      if (response.ok) hit = await response.json();
+    } catch (e) {
+      return null;
+    }
+    picked = hit;
+    const out = $("picked");
+    out.hidden = false;
+    out.textContent = hit
+      ? `${hit.cel} \u00B7 ${hit.drawing} \u00B7 ${hit.kind} ${hit.index + 1} \u2014 ${hit.file}:${hit.line}:${hit.column}`
+      : "nothing drawn here";
+    api.dispatchEvent(new CustomEvent("pick", { detail: hit }));
+    return hit;
+  }
+
+  canvas.addEventListener("click", (e) => {
+    const box = canvas.getBoundingClientRect();
+    const x = ((e.clientX - box.left) / box.width) * state.width;
+    const y = ((e.clientY - box.top) / box.height) * state.height;
+    pick(x.toFixed(2), y.toFixed(2));
+  });
+
   function connect() {
     const events = new EventSource("/events");
     events.addEventListener("status", (e) => onStatus(JSON.parse(e.data)));
+    // The editor's cursor is on a key: show its frame.
+    events.addEventListener("seek", (e) => {
+      const cue = JSON.parse(e.data);
+      pause();
+      seek(cue.frame);
+      api.dispatchEvent(new CustomEvent("cue", { detail: cue }));
+    });
     events.onerror = () => {
       $("connection").textContent = "reconnecting\u2026";
     };
@@ -331,6 +432,7 @@
   $("number").addEventListener("change", (e) => seek(e.target.value));
   $("play").addEventListener("click", () => (state.playing ? pause() : play()));
   $("zoom").addEventListener("change", (e) => zoom(e.target.value));
+  $("sound").addEventListener("change", () => (soundOn() ? startSound() : audio.pause()));
   for (const id of ["transparent", "skeletons", "pass", "onion", "onion-count", "onion-every"]) {
     $(id).addEventListener("change", onLookChange);
   }
@@ -341,7 +443,7 @@
       seek(Number(row.dataset.frame));
     }
   });
-  window.addEventListener("resize", () => state.zoom === "fit" && applyZoom());
+  window.addEventListener("resize", () => state.zoom === "fit" && applyZoom() && seek(state.frame));
 
   Object.defineProperties(api, {
     frame: { get: () => state.frame, enumerable: true },
@@ -353,8 +455,21 @@
     warnings: { get: () => (state.status ? state.status.warnings : ""), enumerable: true },
     version: { get: () => state.sheet, enumerable: true },
     late: { get: () => state.late, enumerable: true },
-    scale: { get: () => canvas.getBoundingClientRect().width / canvas.width, enumerable: true },
+    scale: { get: () => canvas.getBoundingClientRect().width / state.width, enumerable: true },
+    drawn: { get: () => state.drawn, enumerable: true },
+    sound: {
+      get: () => ({
+        on: soundOn(),
+        playing: !audio.paused,
+        time: audio.currentTime,
+        error: audio.error ? audio.error.message || String(audio.error.code) : "",
+        ready: audio.readyState,
+      }),
+      enumerable: true,
+    },
+    picked: { get: () => picked, enumerable: true },
   });
+  api.pick = pick;
   api.seek = seek;
   api.play = play;
   api.pause = pause;
