@@ -273,8 +273,9 @@ fn png_rounds(rounds: usize, scratch: &Path, lottie: &Path) {
 /// against Synfig's CLI (`synfig -T 2`) rendering the film's Synfig twin (scripts/reference_sif.py),
 /// where Debian's synfig is installed. Synfig's time includes loading the twin, as a render's does.
 fn synfig_rounds(rounds: usize, scratch: &Path, frames: &Path) {
-    let probe = Command::new("synfig").arg("--version").stdout(Stdio::null()).status();
-    if !probe.is_ok_and(|s| s.success()) {
+    // `synfig --version` prints its version on standard error and exits with 1.
+    let probe = Command::new("synfig").arg("--version").output();
+    if !probe.is_ok_and(|o| String::from_utf8_lossy(&o.stderr).contains("synfig")) {
         println!("\nSynfig: skipped, needs Debian's synfig (apt-get install synfig)");
         return;
     }

@@ -95,7 +95,7 @@ impl Still {
         let output = Output::File {
             format: self.format,
             pass: self.pass,
-            settings: self.settings,
+            settings: self.settings.clone(),
         };
         let key = export::frame_key(sheet, &frame, output);
         Still { frame, key, ..self }
