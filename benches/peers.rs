@@ -232,15 +232,7 @@ fn png_rounds(rounds: usize, scratch: &Path, lottie: &Path) {
         .collect();
     let (mut ms_ours, mut ms_theirs) = (Vec::new(), Vec::new());
     for _ in 0..rounds {
-        empty(&ours);
-        let start = Instant::now();
-        let status = Command::new(env!("CARGO_BIN_EXE_inbetween"))
-            .args(["render", SCENE, "-q", "-j", "2", "-o"])
-            .arg(ours.join("f_####.png"))
-            .status()
-            .expect("inbetween runs");
-        assert!(status.success(), "inbetween render failed");
-        ms_ours.push(start.elapsed().as_secs_f64() * 1e3);
+        ms_ours.push(render_ms(&ours, None));
         empty(&theirs);
         let start = Instant::now();
         halves.iter_mut().for_each(|w| w.send("film"));
@@ -292,24 +284,7 @@ fn synfig_rounds(rounds: usize, scratch: &Path, frames: &Path) {
     let (ours, theirs) = (scratch.join("ours-synfig"), scratch.join("synfig"));
     let (mut ms_ours, mut ms_theirs) = (Vec::new(), Vec::new());
     for _ in 0..rounds {
-        empty(&ours);
-        let start = Instant::now();
-        let status = Command::new(env!("CARGO_BIN_EXE_inbetween"))
-            .args([
-                "render",
-                SCENE,
-                "-q",
-                "-j",
-                "2",
-                "--frames",
-                &format!("{first}..{}", first + count),
-                "-o",
-            ])
-            .arg(ours.join("f_####.png"))
-            .status()
-            .expect("inbetween runs");
-        assert!(status.success(), "inbetween render failed");
-        ms_ours.push(start.elapsed().as_secs_f64() * 1e3);
+        ms_ours.push(render_ms(&ours, Some(&format!("{first}..{}", first + count))));
         empty(&theirs);
         let start = Instant::now();
         let status = Command::new("synfig")
@@ -336,6 +311,25 @@ fn synfig_rounds(rounds: usize, scratch: &Path, frames: &Path) {
         fps(t)
     );
     println!("  inbetween is {:.0}x Synfig's speed", t / o);
+}
+
+/// `inbetween render -j 2` of the film (or `frames` of it) to PNG files in the emptied `folder`: its
+/// wall time in milliseconds.
+fn render_ms(folder: &PathBuf, frames: Option<&str>) -> f64 {
+    empty(folder);
+    let start = Instant::now();
+    let mut render = Command::new(env!("CARGO_BIN_EXE_inbetween"));
+    render.args(["render", SCENE, "-q", "-j", "2"]);
+    if let Some(frames) = frames {
+        render.args(["--frames", frames]);
+    }
+    let status = render
+        .arg("-o")
+        .arg(folder.join("f_####.png"))
+        .status()
+        .expect("inbetween runs");
+    assert!(status.success(), "inbetween render failed");
+    start.elapsed().as_secs_f64() * 1e3
 }
 
 fn empty(folder: &PathBuf) {

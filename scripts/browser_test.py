@@ -69,6 +69,14 @@ cel c {
 """
 
 
+def arm_paint_wait(page, version):
+    """Sets `window.__painted` to a promise of the time frame 72 of a sheet newer than `version` is painted."""
+    page.js(
+        f"window.__painted = new Promise(done => {{ const on = e => {{ if (e.detail.sheet > {version} "
+        "&& e.detail.frame === 72) { inbetween.removeEventListener('paint', on); done(e.detail.time); } }; "
+        "inbetween.addEventListener('paint', on); });"
+    )
+
 def decode_png(data):
     """RGBA bytes of an 8-bit, non-interlaced RGB or RGBA PNG (what `render` writes)."""
     assert data[:8] == b"\x89PNG\r\n\x1a\n", "not a PNG"
@@ -474,11 +482,7 @@ def latency(binary, folder, saves, screenshot):
             colour = "#%02x%02x%02x" % (0xC0 + i % 32, 0xE6 - i % 16, 0xF9)
             edited = text.replace("color #cde6f9", "color " + colour, 1)
             # One script waits for the paint (polling from here would busy the page's thread).
-            page.js(
-                f"window.__painted = new Promise(done => {{ const on = e => {{ if (e.detail.sheet > {version} "
-                "&& e.detail.frame === 72) { inbetween.removeEventListener('paint', on); done(e.detail.time); } }; "
-                "inbetween.addEventListener('paint', on); });"
-            )
+            arm_paint_wait(page, version)
             with open(page.scene, "w") as f:
                 f.write(edited)
             saved = time.time() * 1000
@@ -561,11 +565,7 @@ def lsp_preview(binary, folder, changes):
             version = page.js("return inbetween.version")
             colour = "#%02x%02x%02x" % (0xC0 + i % 32, 0xE6 - i % 16, 0xF9)
             edited = text.replace("color #cde6f9", "color " + colour, 1)
-            page.js(
-                f"window.__painted = new Promise(done => {{ const on = e => {{ if (e.detail.sheet > {version} "
-                "&& e.detail.frame === 72) { inbetween.removeEventListener('paint', on); done(e.detail.time); } }; "
-                "inbetween.addEventListener('paint', on); });"
-            )
+            arm_paint_wait(page, version)
             sent = time.time() * 1000
             lsp.notify(
                 "textDocument/didChange",
