@@ -163,6 +163,16 @@
   let lastShown = 0; // when the last frame was shown while playing
   function tick(now) {
     if (!state.playing) return;
+    // A frame that throws (a bitmap closed under it, say) must not end playback: the loop goes on.
+    try {
+      step(now);
+    } catch (e) {
+      console.error("inbetween playback:", e);
+    }
+    requestAnimationFrame(tick);
+  }
+
+  function step(now) {
     const period = 1000 / state.rate;
     if (now - clock >= period) {
       const next = (state.frame + 1) % state.frames;
@@ -183,7 +193,6 @@
       }
     }
     for (let i = 1; i <= AHEAD; i++) image((state.frame + i) % state.frames);
-    requestAnimationFrame(tick);
   }
 
   function play() {
