@@ -369,92 +369,66 @@ cel ball {
             let layers = Layers::parse(names, &s).unwrap();
             file(Format::Exr, Pass::Composite, Settings { layers, ..base.clone() })
         };
+        let key = |output| frame_key(&s, &f, output);
+        // The default settings but one, for a composite of `format`.
+        let but = |format, settings: Settings| key(file(format, Pass::Composite, settings));
         let keys = [
-            frame_key(&s, &f, file(Format::Png, Pass::Composite, base.clone())),
-            frame_key(&s, &f, file(Format::Png, Pass::Lines, base.clone())),
-            frame_key(&s, &f, file(Format::Svg, Pass::Composite, base.clone())),
-            frame_key(&s, &f, file(Format::Exr, Pass::Composite, base.clone())),
-            frame_key(
-                &s,
-                &f,
-                file(
-                    Format::Png,
-                    Pass::Composite,
-                    Settings {
-                        png: PngCompression::Best,
-                        ..base.clone()
-                    },
-                ),
-            ),
-            frame_key(
-                &s,
-                &f,
-                file(
-                    Format::Png,
-                    Pass::Composite,
-                    Settings {
-                        raster: Raster::TinySkia,
-                        ..base.clone()
-                    },
-                ),
-            ),
-            frame_key(
-                &s,
-                &f,
-                file(
-                    Format::Exr,
-                    Pass::Composite,
-                    Settings {
-                        float: true,
-                        ..base.clone()
-                    },
-                ),
-            ),
-            frame_key(
-                &s,
-                &f,
-                file(
-                    Format::Exr,
-                    Pass::Composite,
-                    Settings {
-                        layers: Layers::all(&s),
-                        ..base.clone()
-                    },
-                ),
-            ),
-            frame_key(
-                &s,
-                &f,
-                file(
-                    Format::Exr,
-                    Pass::Composite,
-                    Settings {
-                        exr: ExrCompression::None,
-                        ..base.clone()
-                    },
-                ),
-            ),
-            frame_key(&s, &f, exr_layers("lines")),
-            frame_key(&s, &f, exr_layers("cels")),
-            frame_key(&s, &f, exr_layers("composite,cels")),
-            frame_key(
-                &s,
-                &f,
-                Output::Pixels {
-                    pass: Pass::Composite,
-                    raster: Raster::Vello,
+            key(file(Format::Png, Pass::Composite, base.clone())),
+            key(file(Format::Png, Pass::Lines, base.clone())),
+            key(file(Format::Svg, Pass::Composite, base.clone())),
+            key(file(Format::Exr, Pass::Composite, base.clone())),
+            but(
+                Format::Png,
+                Settings {
+                    png: PngCompression::Best,
+                    ..base.clone()
                 },
             ),
+            but(
+                Format::Png,
+                Settings {
+                    raster: Raster::TinySkia,
+                    ..base.clone()
+                },
+            ),
+            but(
+                Format::Exr,
+                Settings {
+                    float: true,
+                    ..base.clone()
+                },
+            ),
+            but(
+                Format::Exr,
+                Settings {
+                    layers: Layers::all(&s),
+                    ..base.clone()
+                },
+            ),
+            but(
+                Format::Exr,
+                Settings {
+                    exr: ExrCompression::None,
+                    ..base.clone()
+                },
+            ),
+            key(exr_layers("lines")),
+            key(exr_layers("cels")),
+            key(exr_layers("composite,cels")),
+            key(Output::Pixels {
+                pass: Pass::Composite,
+                raster: Raster::Vello,
+            }),
         ];
         // `--layers composite` writes what no `--layers` writes, and the order of the names is no
         // part of the choice.
         assert_eq!(
-            frame_key(&s, &f, exr_layers("composite")),
-            frame_key(&s, &f, file(Format::Exr, Pass::Composite, base.clone()))
+            key(exr_layers("composite")),
+            key(file(Format::Exr, Pass::Composite, base.clone()))
         );
         assert_eq!(
-            frame_key(&s, &f, exr_layers("cels,composite, cels")),
-            frame_key(&s, &f, exr_layers("composite,cels"))
+            key(exr_layers("cels,composite, cels")),
+            key(exr_layers("composite,cels"))
         );
         for (i, a) in keys.iter().enumerate() {
             for b in &keys[i + 1..] {
