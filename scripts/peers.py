@@ -4,7 +4,6 @@
     python3 scripts/peers.py thorvg LOTTIE            # ThorVG's software canvas, one thread
     python3 scripts/peers.py blend2d FRAMES           # Blend2D, synchronous (one thread)
     python3 scripts/peers.py thorvg-png LOTTIE DIR K N  # ThorVG + Pillow PNG (level 1): frames K, K+N, …
-    python3 scripts/peers.py blend2d-still FRAMES N OUT.png  # frame N drawn by Blend2D, as a PNG
     python3 scripts/peers.py check INBETWEEN          # the three draw the same pictures (run by .ci/run)
 
 LOTTIE is the film's twin from scripts/reference_lottie.py; FRAMES is a JSON list of every frame as
@@ -45,7 +44,9 @@ def serve(draw_film, draw_empty, count):
             sys.exit(f"peers.py: unknown command {command!r}")
 
 
-def thorvg(lottie, png=None):
+def thorvg_player(lottie):
+    """ThorVG's software canvas playing `lottie`, one thread, into one preallocated buffer: the
+    engine, the film's size and length, the canvas and a function that draws frame n on it."""
     import thorvg_python as tvg
 
     with open(lottie) as f:
@@ -59,6 +60,20 @@ def thorvg(lottie, png=None):
     if picture.load(lottie) != tvg.Result.SUCCESS:
         sys.exit(f"thorvg cannot load {lottie}")
     canvas.add(picture)
+
+    def draw(n):
+        animation.set_frame(float(n))
+        canvas.update()
+        canvas.draw(True)
+        canvas.sync()
+
+    return engine, w, h, count, canvas, draw
+
+
+def thorvg(lottie, png=None):
+    import thorvg_python as tvg
+
+    engine, w, h, count, canvas, draw = thorvg_player(lottie)
     empty = tvg.SwCanvas(engine)
     empty.set_target(w, h)
     ground = tvg.Shape(engine)
@@ -68,10 +83,7 @@ def thorvg(lottie, png=None):
 
     def frame(n):
         start = time.perf_counter_ns()
-        animation.set_frame(float(n))
-        canvas.update()
-        canvas.draw(True)
-        canvas.sync()
+        draw(n)
         return time.perf_counter_ns() - start
 
     def background():
@@ -101,7 +113,7 @@ def thorvg(lottie, png=None):
 
 def rgba(color):
     """`#rrggbbaa` as the colour tuple blend2d-python takes: 0..1 floats, blue first (its binding
-    puts the tuple's first component in the blue channel, as a PNG of `blend2d-still` shows)."""
+    puts the tuple's first component in the blue channel, as the check's picture shows)."""
     c = color.lstrip("#")
     r, g, b, a = (int(c[i : i + 2], 16) / 255 for i in range(0, 8, 2))
     return (b, g, r, a)
@@ -159,13 +171,13 @@ def blend2d_canvas(frames):
                 ctx.stroke_path(p)
         ctx.flush()
 
-    return image, ctx, film, draw
+    return image, film, draw
 
 
 def blend2d(frames_file):
     with open(frames_file) as f:
         frames = json.load(f)
-    _, _, film, draw = blend2d_canvas(frames)
+    _, film, draw = blend2d_canvas(frames)
 
     def frame(n):
         start = time.perf_counter_ns()
@@ -180,70 +192,57 @@ def blend2d(frames_file):
     serve(frame, background, len(film))
 
 
-def blend2d_still(frames_file, n, out):
-    with open(frames_file) as f:
-        frames = json.load(f)
-    image, ctx, film, draw = blend2d_canvas(frames)
-    draw(film[int(n)])
-    del ctx  # detaches the image
-    image.writeToFile(out)
-
-
 def check(inbetween):
-    """Draws frames of the reference film with ThorVG, Blend2D and `inbetween render` and fails
-    unless the pictures agree but for anti-aliasing: the benchmark compares rasterisers drawing the
-    same thing only while this holds (same paths, plane order, fill rule, caps, joins, colours)."""
+    """Draws frames of the reference film with ThorVG, Blend2D, Synfig (where installed) and
+    `inbetween render` and fails unless the pictures agree but for anti-aliasing: the benchmark
+    compares rasterisers drawing the same thing only while this holds (same paths, plane order, fill
+    rule, caps, joins, colours)."""
+    import glob
     import os
+    import shutil
+    import subprocess
     import tempfile
 
     import numpy as np
-    import thorvg_python as tvg
     from PIL import Image
 
-    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    here = os.path.dirname(os.path.abspath(__file__))
+    sys.path.insert(0, here)
     import reference_lottie
+    import reference_sif
 
-    scene = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scenes", "reference.dope")
+    scene = os.path.join(here, "..", "scenes", "reference.dope")
     film = reference_lottie.frames(inbetween, scene)
-    w, h = film[0]["film"]["width"], film[0]["film"]["height"]
+    failed = False
+
+    def agree(n, name, ours, picture):
+        nonlocal failed
+        d = np.abs(ours - np.asarray(picture.convert("RGB"), dtype=int)).max(axis=2)
+        beyond = int((d > 8).sum())
+        ok = d.max() <= 64 and beyond <= d.size // 2000
+        failed |= not ok
+        print(f"peers check: frame {n}, {name}: {beyond} pixels beyond 8 levels, largest {d.max()}" + ("" if ok else "  FAILED"))
+
     with tempfile.TemporaryDirectory() as folder:
         lottie = os.path.join(folder, "twin.json")
         with open(lottie, "w") as f:
             json.dump(reference_lottie.lottie(film), f)
-        engine = tvg.Engine(threads=0)
-        canvas = tvg.SwCanvas(engine)
-        canvas.set_target(w, h)
-        animation = tvg.LottieAnimation(engine)
-        picture = animation.get_picture()
-        assert picture.load(lottie) == tvg.Result.SUCCESS, "ThorVG loads the twin"
-        canvas.add(picture)
-        image, ctx, pictures, draw = blend2d_canvas(film)
-        failed = False
+        _, w, h, _, canvas, thorvg_draw = thorvg_player(lottie)
+        image, pictures, blend2d_draw = blend2d_canvas(film)
+        ours = {}
         for n in (0, 118, 239):
-            subprocess_render(inbetween, scene, n, os.path.join(folder, "ours_####.png"))
-            ours = np.asarray(Image.open(os.path.join(folder, f"ours_{n:04}.png")).convert("RGB"), dtype=int)
-            animation.set_frame(float(n))
-            canvas.update()
-            canvas.draw(True)
-            canvas.sync()
-            theirs = Image.frombuffer("RGBA", (w, h), canvas.buffer_arr, "raw", "RGBA", 0, 1).convert("RGB")
-            draw(pictures[n])
+            subprocess.run(
+                [inbetween, "render", scene, "-q", "--force", "--frames", str(n), "-o", os.path.join(folder, "ours_####.png")],
+                check=True,
+            )
+            ours[n] = np.asarray(Image.open(os.path.join(folder, f"ours_{n:04}.png")).convert("RGB"), dtype=int)
+            thorvg_draw(n)
+            agree(n, "ThorVG", ours[n], Image.frombuffer("RGBA", (w, h), canvas.buffer_arr, "raw", "RGBA", 0, 1))
+            blend2d_draw(pictures[n])
             b2d = os.path.join(folder, "blend2d.png")
             image.writeToFile(b2d)
-            for name, other in (("ThorVG", np.asarray(theirs, dtype=int)), ("Blend2D", np.asarray(Image.open(b2d).convert("RGB"), dtype=int))):
-                d = np.abs(ours - other).max(axis=2)
-                beyond = int((d > 8).sum())
-                ok = d.max() <= 64 and beyond <= w * h // 2000
-                failed |= not ok
-                print(f"peers check: frame {n}, {name}: {beyond} pixels beyond 8 levels, largest {d.max()}" + ("" if ok else "  FAILED"))
-        import shutil
-
+            agree(n, "Blend2D", ours[n], Image.open(b2d))
         if shutil.which("synfig"):
-            import glob
-            import subprocess
-
-            import reference_sif
-
             n = 118
             twin = os.path.join(folder, "twin.sif")
             with open(twin, "w") as f:
@@ -252,23 +251,12 @@ def check(inbetween):
             os.mkdir(out)
             subprocess.run(["synfig", "-T", "1", twin, "-t", "png", "-o", os.path.join(out, "f.png")], check=True, capture_output=True)
             (made,) = glob.glob(os.path.join(out, "*.png"))
-            ours = np.asarray(Image.open(os.path.join(folder, f"ours_{n:04}.png")).convert("RGB"), dtype=int)
-            d = np.abs(ours - np.asarray(Image.open(made).convert("RGB"), dtype=int)).max(axis=2)
-            beyond = int((d > 8).sum())
-            ok = d.max() <= 64 and beyond <= w * h // 2000
-            failed |= not ok
-            print(f"peers check: frame {n}, Synfig: {beyond} pixels beyond 8 levels, largest {d.max()}" + ("" if ok else "  FAILED"))
+            agree(n, "Synfig", ours[n], Image.open(made))
         else:
             print("peers check: no synfig here, its twin is not checked")
         if failed:
             sys.exit("peers check: the peers do not draw inbetween's pictures")
         print("peers check: the peers draw inbetween's pictures")
-
-
-def subprocess_render(inbetween, scene, n, pattern):
-    import subprocess
-
-    subprocess.run([inbetween, "render", scene, "-q", "--force", "--frames", str(n), "-o", pattern], check=True)
 
 
 def main():
@@ -284,8 +272,6 @@ def main():
         thorvg(rest[0], png=rest[1:4])
     elif kind == "blend2d":
         blend2d(rest[0])
-    elif kind == "blend2d-still":
-        blend2d_still(*rest[:3])
     else:
         sys.exit(__doc__)
 
