@@ -417,6 +417,39 @@ fn malformed_requests_and_clients_that_go_away_never_stop_it() {
     assert_eq!(get(port, "/frame/1.png?pass=nonsense").status, 400);
 }
 
+/// Connections accepted together each get a thread at once: tiny_http's pool (vendored, patched:
+/// `vendor/tiny_http/PATCHED.md`) used to queue a second connection for the thread woken for the
+/// first, which then kept that thread as long as its connection lived, so a request on the second
+/// was not read until some other connection closed (the page saw a frame request hang). Bursts of
+/// twelve connections, kept open, each sending one request: every one is answered.
+#[test]
+fn a_burst_of_connections_is_answered_at_once() {
+    let dir = project(SCENE);
+    let served = serve_in(dir.path(), &[]);
+    let port = served.port;
+    let request = format!("GET /status.json HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n");
+    let mut unanswered = Vec::new();
+    for burst in 0..40 {
+        let mut streams: Vec<TcpStream> = (0..12)
+            .map(|_| TcpStream::connect(("127.0.0.1", port)).unwrap())
+            .collect();
+        for stream in &mut streams {
+            stream.write_all(request.as_bytes()).unwrap();
+        }
+        for (i, stream) in streams.iter_mut().enumerate() {
+            stream.set_read_timeout(Some(Duration::from_secs(3))).unwrap();
+            let mut head = [0; 12];
+            if stream.read_exact(&mut head).is_err() || &head != b"HTTP/1.1 200" {
+                unanswered.push((burst, i));
+            }
+        }
+    }
+    assert!(
+        unanswered.is_empty(),
+        "(burst, connection) not answered within 3 s: {unanswered:?}"
+    );
+}
+
 #[test]
 fn a_frame_is_the_png_render_writes_keyed_as_render_keys_it() {
     let dir = project(SCENE);
