@@ -439,14 +439,7 @@ def check_sound(binary, folder):
         assert said == "line" and lip[2] == "rest" and lip[5] == "AI" and lip[10] == "rest", (said, lip)
         page.seek(6)
         page.js("inbetween.play()")
-        try:
-            page.wait("inbetween.sound.playing && inbetween.sound.time > 0.7", what="inbetween.sound")
-        except AssertionError as stalled:
-            # The playback stall `playback` also reports (now and then, cause not found): said, not
-            # failed, until it is understood.
-            page.js("inbetween.pause()")
-            print(f"WARNING: sound: playback stalled: {stalled}")
-            return
+        page.wait("inbetween.sound.playing && inbetween.sound.time > 0.7", what="inbetween.sound")
         gap = page.js("return Math.abs(inbetween.sound.time - inbetween.frame / inbetween.rate)")
         page.js("inbetween.pause()")
         assert page.js("return inbetween.sound.playing") is False
@@ -465,6 +458,16 @@ def latency(binary, folder, saves, screenshot):
     assert "color #cde6f9" in text
     page = Page(binary, folder, text, name="reference.dope")
     try:
+        # At fit the frame stays inside the viewport once the exposure sheet beside it is built (the
+        # sheet comes after the first frame and narrows the viewport).
+        page.wait("document.querySelectorAll('#xsheet tbody tr').length === inbetween.frames")
+        page.wait(
+            "(() => { const v = document.getElementById('viewport'), c = document.getElementById('frame').getBoundingClientRect();"
+            " return c.width <= v.clientWidth && c.height <= v.clientHeight"
+            " && (c.width >= 0.9 * v.clientWidth - 24 || c.height >= 0.9 * v.clientHeight - 24); })()",
+            what="[document.getElementById('viewport').clientWidth, document.getElementById('frame').style.width]",
+        )
+        print("fit: the frame fits the viewport beside the exposure sheet")
         if screenshot:
             page.seek(120)
             page.driver.save_screenshot(screenshot)
@@ -536,12 +539,11 @@ def playback(page):
         f"playback at {page.js('return inbetween.rate')} frames/s, half size (frames drawn at 960 x 540), 10 s: "
         f"{shown} frames shown, {late} late"
     )
-    # Every frame is shown in order and none skipped; on a busy machine many may be late. Playback has
-    # been seen to stop after a few frames here now and then (cause not found yet): said, not failed,
-    # until it is understood.
-    if shown < 0.6 * 240:
-        stuck = page.js("return [inbetween.frame, inbetween.painted, inbetween.playing]")
-        print(f"WARNING: playback stalled: only {shown} frames shown in 10 s (frame, painted, playing: {stuck})")
+    # Every frame is shown in order and none skipped; on a busy machine many may be late, but playback
+    # must go on: it used to stop now and then after a few frames, on a frame request a connection
+    # never read (tiny_http's pool, patched: vendor/tiny_http/PATCHED.md).
+    stuck = page.js("return [inbetween.frame, inbetween.painted, inbetween.playing]")
+    assert shown >= 48, f"playback stalled: only {shown} frames shown in 10 s (frame, painted, playing: {stuck})"
 
 
 def lsp_preview(binary, folder, changes):

@@ -41,7 +41,6 @@
   // entries used longest ago go first.
   const pending = new Map();
   const ready = new Map();
-  const retries = new Map(); // URL → requests of it given up so far
   const KEEP = 48;
   const AHEAD = 12;
   let asked = 0; // paints asked for, in order
@@ -75,11 +74,7 @@
     const u = url(n);
     let p = forget(pending, u);
     if (!p) {
-      // A request can hang on a connection that never answers (seen in the headless browser test
-      // after many edits): it is given up after a while, longer at each try, and asked again.
-      const tries = retries.get(u) || 0;
-      retries.set(u, tries + 1);
-      p = fetch(u, { cache: "no-store", signal: AbortSignal.timeout(1000 * 2 ** Math.min(tries, 6)) })
+      p = fetch(u, { cache: "no-store" })
         .then((r) => {
           if (!r.ok) throw new Error(`frame ${n}: ${r.status}`);
           return r.blob();
@@ -88,7 +83,6 @@
         // so its pixels land unchanged (the browser test compares them with render's).
         .then((blob) => createImageBitmap(blob))
         .then((bitmap) => {
-          retries.delete(u);
           if (pending.has(u)) ready.set(u, bitmap);
           else bitmap.close();
           return bitmap;
@@ -109,7 +103,6 @@
     for (const bitmap of ready.values()) bitmap.close();
     ready.clear();
     pending.clear();
-    retries.clear();
   }
 
   function draw(bitmap, n) {
@@ -459,7 +452,9 @@
       seek(Number(row.dataset.frame));
     }
   });
-  window.addEventListener("resize", () => state.zoom === "fit" && applyZoom() && seek(state.frame));
+  // At fit, the frame follows the viewport's size: the window's, and the exposure sheet's width
+  // beside it, which changes when the sheet is built after the first frame.
+  new ResizeObserver(() => state.zoom === "fit" && applyZoom() && seek(state.frame)).observe($("viewport"));
 
   Object.defineProperties(api, {
     frame: { get: () => state.frame, enumerable: true },
