@@ -26,7 +26,7 @@ use std::fmt;
 /// frame — a raster, encoder or format change: every key changes with it, so no file written before is
 /// taken for one written after. `tests/keys.rs` fails when a golden's pixels differ from a frame
 /// rendered now whose key is the one the golden was blessed with.
-pub const OUTPUT_VERSION: u32 = 2;
+pub const OUTPUT_VERSION: u32 = 3;
 
 /// A frame's key: 32 bytes, written as 64 hex digits.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]

@@ -1,6 +1,7 @@
 //! PNG files: 8-bit RGB for opaque frames, RGBA with straight alpha otherwise. The one PNG encoder
 //! (frames, sheets, goldens, diff images) and the one un-premultiply every 8-bit output shares.
 
+use super::zlib_runs::RunDeflater;
 use crate::paint::Word;
 use tiny_skia::Pixmap;
 
@@ -127,15 +128,19 @@ pub fn encode_png_rgb(
 /// the film's default, from runs of equal pixels, without the filtered rows ever being laid out: each
 /// row is filtered with whichever of `Sub`, `Up` and `Paeth` makes about the fewest literals, and
 /// [`super::zlib_runs::RunDeflater`] codes those as literals and matches with Huffman codes made for
-/// the frame. `Sub` (each byte minus the same byte of the pixel before it) makes a run of equal pixels
-/// its first pixel's differences and then zeros; `Up` (minus the pixel above) makes every stretch where
-/// the row is the row above zeros, and one where both rows hold one colour each the same differences
-/// again and again, a pattern repeated by matches a pixel back; `Paeth` makes zeros but where a run of
-/// either row begins, and there too where the row above's edges continue (see [`paeth_residuals`]).
-/// Most rows of a flat film are the row above, or nearly: coded with `Sub` they cost every run again,
-/// with `Up` or `Paeth` a few bytes. Where the
-/// stream would be larger than storing (noise), the rows from `raw` are stored. The png crate writes
-/// the header and chunks; the tests decode every case with it.
+/// the frame, and with matches far back where a stretch of literals came before within 32 KiB (a
+/// slanted edge's anti-aliasing again a row or a few rows down: what kept the files above
+/// `default`'s). `Sub` (each byte minus the same byte of the pixel before it) makes a run of equal
+/// pixels its first pixel's differences and then zeros; `Up` (minus the pixel above) makes every
+/// stretch where the row is the row above zeros, and one where both rows hold one colour each the
+/// same differences again and again, a pattern repeated by matches a pixel back; `Paeth` makes zeros
+/// but where a run of either row begins, and there too where the row above's edges continue (see
+/// [`paeth_residuals`]). Most rows of a flat film are the row above, or nearly: coded with `Sub` they
+/// cost every run again, with `Up` or `Paeth` a few bytes. The filter is still chosen by literals
+/// alone: weighing what each filter's bytes would match far back would run the matcher three times,
+/// and the files are within 6 % of `default`'s without. Where the stream would be larger than
+/// storing (noise), the rows from `raw` are stored. The png crate writes the header and chunks; the
+/// tests decode every case with it.
 fn encode_runs_fast(
     pixmap: &Pixmap,
     channels: usize,
@@ -151,7 +156,36 @@ fn encode_runs_fast(
     });
     encoder.set_depth(png::BitDepth::Eight);
     let mut writer = encoder.write_header()?;
-    let mut deflater = super::zlib_runs::RunDeflater::new();
+    thread_local! {
+        /// Each worker's deflater, kept from frame to frame so that its buffers (a 1080p frame's
+        /// runs, symbols and hash chains, a few MiB) are allocated once, not for every frame.
+        /// Nothing of one stream is read in the next (and it starts from `reset`), so the bytes do
+        /// not depend on what a worker encoded before.
+        static DEFLATER: std::cell::RefCell<RunDeflater> = std::cell::RefCell::new(RunDeflater::with_far_matches());
+    }
+    let mut zlib = DEFLATER.with_borrow_mut(|deflater| {
+        deflater.reset();
+        deflate_rows(pixmap, channels, deflater)
+    });
+    let row = width * channels;
+    if zlib.len() > fdeflate::StoredOnlyCompressor::<()>::compressed_size((1 + row) * height) {
+        let mut stored = fdeflate::StoredOnlyCompressor::new(std::io::Cursor::new(Vec::new()))?;
+        for raw_row in raw().chunks_exact(row) {
+            stored.write_data(&[0])?;
+            stored.write_data(raw_row)?;
+        }
+        zlib = stored.finish()?.into_inner();
+    }
+    for chunk in zlib.chunks(u32::MAX as usize >> 1) {
+        writer.write_chunk(png::chunk::IDAT, chunk)?;
+    }
+    writer.finish()
+}
+
+/// A frame's rows filtered (each with `Sub`, `Up` or `Paeth`, [`encode_runs_fast`]) and deflated by
+/// `deflater` from their runs: the zlib stream.
+fn deflate_rows(pixmap: &Pixmap, channels: usize, deflater: &mut RunDeflater) -> Vec<u8> {
+    let (width, height) = (pixmap.width() as usize, pixmap.height() as usize);
     // This row's runs and the row above's, as where each ends and its bytes (alpha dropped or
     // un-premultiplied once per run); the row above the first is empty, so it is always `Sub`. Ties
     // go to `Sub`, then `Up`: the choice depends only on the runs, so the bytes are the same anywhere.
@@ -192,10 +226,10 @@ fn encode_runs_fast(
                     pending.1 += len;
                     return;
                 }
-                push_differences(&mut deflater, pending, channels);
+                push_differences(deflater, pending, channels);
                 pending = (difference, len);
             });
-            push_differences(&mut deflater, pending, channels);
+            push_differences(deflater, pending, channels);
         } else {
             deflater.push(1, 1); // the Sub filter
             let (mut before, mut x) = ([0u8; 4], 0);
@@ -209,20 +243,7 @@ fn encode_runs_fast(
         }
         std::mem::swap(&mut row, &mut above);
     }
-    let row = width * channels;
-    let mut zlib = deflater.finish().to_vec();
-    if zlib.len() > fdeflate::StoredOnlyCompressor::<()>::compressed_size((1 + row) * height) {
-        let mut stored = fdeflate::StoredOnlyCompressor::new(std::io::Cursor::new(Vec::new()))?;
-        for raw_row in raw().chunks_exact(row) {
-            stored.write_data(&[0])?;
-            stored.write_data(raw_row)?;
-        }
-        zlib = stored.finish()?.into_inner();
-    }
-    for chunk in zlib.chunks(u32::MAX as usize >> 1) {
-        writer.write_chunk(png::chunk::IDAT, chunk)?;
-    }
-    writer.finish()
+    deflater.finish().to_vec()
 }
 
 /// A run of a row: where it ends, and its pixel's bytes (alpha dropped or straight).
@@ -343,11 +364,7 @@ fn up_literals(row: &[Run], above: &[Run], channels: usize) -> usize {
 
 /// `pixels` pixels of one difference of an `Up` row: zeros as one run, other differences as a pattern
 /// repeated.
-fn push_differences(
-    deflater: &mut super::zlib_runs::RunDeflater,
-    (difference, pixels): ([u8; 4], usize),
-    channels: usize,
-) {
+fn push_differences(deflater: &mut RunDeflater, (difference, pixels): ([u8; 4], usize), channels: usize) {
     if difference == [0; 4] {
         deflater.push(0, channels * pixels);
     } else {
@@ -528,6 +545,89 @@ mod fast_tests {
             filters[1] > 100 && filters[2] > 100 && filters[4] > 100,
             "rows filtered Sub, Up and Paeth: {filters:?}"
         );
+    }
+
+    const SLOPES: [f32; 4] = [0.1, 0.37, 1.0, 2.6];
+
+    /// Four strokes 2.5 pixels wide at `slope` (rise over run) across a 320 x 180 pixmap, over a
+    /// flat colour or transparency.
+    fn slanted(slope: f32, opaque: bool) -> Pixmap {
+        let mut p = Pixmap::new(320, 180).unwrap();
+        if opaque {
+            p.fill(tiny_skia::Color::from_rgba8(246, 241, 231, 255));
+        }
+        let mut paint = tiny_skia::Paint::default();
+        paint.set_color_rgba8(34, 34, 68, 255);
+        let mut path = tiny_skia::PathBuilder::new();
+        for k in 0..4 {
+            let x = 20.0 + 70.0 * k as f32;
+            path.move_to(x, 5.0);
+            path.line_to(x + 170.0 / slope.max(1.0), 5.0 + 170.0 * slope.min(1.0));
+        }
+        let stroke = tiny_skia::Stroke {
+            width: 2.5,
+            ..Default::default()
+        };
+        p.stroke_path(
+            &path.finish().unwrap(),
+            &paint,
+            &stroke,
+            tiny_skia::Transform::identity(),
+            None,
+        );
+        p
+    }
+
+    /// Slanted anti-aliased edges (strokes at a few angles over flat fills, opaque and on
+    /// transparency), whose edge bytes come back rows apart: the files decode to their pixels and,
+    /// with far matches for those repeats, stay within 10 % of `default`'s size (without them, 3 to 4
+    /// times: a thin line on an empty frame is nearly all edge).
+    #[test]
+    fn slanted_edges_decode_and_stay_near_defaults_size() {
+        for (i, slope) in SLOPES.into_iter().enumerate() {
+            let opaque = i % 2 == 0;
+            let p = slanted(slope, opaque);
+            let (mut fast, mut default) = (Vec::new(), Vec::new());
+            let (color, pixels) = if opaque {
+                encode_png_rgb(&p, PngCompression::Fast, &mut fast).unwrap();
+                encode_png_rgb(&p, PngCompression::Default, &mut default).unwrap();
+                (png::ColorType::Rgb, rgb(&p))
+            } else {
+                encode_png(&p, PngCompression::Fast, &mut fast).unwrap();
+                encode_png(&p, PngCompression::Default, &mut default).unwrap();
+                let mut straight = Vec::new();
+                straight_rgba(&p, &mut straight);
+                (png::ColorType::Rgba, straight)
+            };
+            assert!(decode(&fast) == (color, pixels), "slope {slope}");
+            let ratio = fast.len() as f64 / default.len() as f64;
+            assert!(
+                ratio < 1.1,
+                "slope {slope}: fast {} bytes, default {}",
+                fast.len(),
+                default.len()
+            );
+        }
+    }
+
+    /// A worker's deflater is kept from frame to frame, its hash chains among it: a frame's file is
+    /// the same encoded first, after other frames (larger and smaller), or on another thread.
+    #[test]
+    fn a_file_does_not_depend_on_the_frames_before() {
+        let mut pixmaps = super::super::test_pixmaps(40, true);
+        pixmaps.extend(SLOPES.map(|slope| slanted(slope, true)));
+        pixmaps.swap(3, 41);
+        let encode = |p: &Pixmap| {
+            let mut out = Vec::new();
+            encode_png_rgb(p, PngCompression::Fast, &mut out).unwrap();
+            out
+        };
+        let first: Vec<Vec<u8>> =
+            std::thread::scope(|s| s.spawn(|| pixmaps.iter().map(encode).collect()).join().unwrap());
+        for (i, p) in pixmaps.iter().enumerate().rev() {
+            let alone = std::thread::scope(|s| s.spawn(|| encode(p)).join().unwrap());
+            assert!(encode(p) == first[i] && alone == first[i], "pixmap {i}");
+        }
     }
 
     /// Rows of noise decode (stored where runs cannot shrink them); a flat 1080p frame costs about

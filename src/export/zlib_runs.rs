@@ -9,12 +9,23 @@
 //! Adler-32 of a run is summed in closed form, so a block costs in proportion to its runs, not its
 //! bytes. A run of a pattern of a few bytes (a PNG row filtered with `Up` where it differs from the row
 //! above by one colour: the same three or four differences again and again) is the pattern as literals
-//! and then matches a pattern back ([`RunDeflater::push_pattern`]), summed in closed form too. The stream is ordinary zlib (RFC 1950): every inflater reads it (tests inflate it with
-//! zlib-rs, and the exr crate reads the files with its own inflater).
+//! and then matches a pattern back ([`RunDeflater::push_pattern`]), summed in closed form too.
+//!
+//! A PNG frame's literals also come back far away: a slanted edge's anti-aliasing recurs a row or a
+//! few rows later, which zlib finds and a run coder does not (that was what kept `fast` files up to
+//! 14 % over `default`'s). With [`RunDeflater::with_far_matches`] the stream's runs are kept until
+//! [`RunDeflater::finish`], and there an LZ77 matcher works on the runs, not the bytes: hash chains
+//! of the runs of two bytes or more (the zeros before a stretch of literals), each keyed by its byte,
+//! the next two runs' and the next run's length; a candidate compared with the run and those after it
+//! run against run (the same byte and length; the first run's end aligned with the candidate's, the
+//! last run taken in part), up to 258 bytes and 32 KiB back; the match taken where it saves more bits
+//! than it costs by a fixed estimate. Its cost stays in proportion to the runs, never the bytes, and
+//! it depends only on the stream (the chains are made again for each). The stream is ordinary zlib
+//! (RFC 1950): every inflater reads it (tests inflate it with zlib-rs and fdeflate, and the exr crate
+//! reads the files with its own inflater).
 
-/// zlib's two header bytes: deflate with a 32 KiB window, no preset dictionary, the check bits that
-/// make the pair a multiple of 31 (matches reach at most [`RunDeflater::PATTERN`] bytes back, so any
-/// window would do).
+/// zlib's two header bytes: deflate with a 32 KiB window (far matches reach [`WINDOW`] back), no
+/// preset dictionary, the check bits that make the pair a multiple of 31.
 const HEADER: [u8; 2] = [0x78, 0x01];
 
 /// Adler-32's modulus.
@@ -22,6 +33,9 @@ const ADLER: u64 = 65_521;
 
 /// The longest match deflate codes.
 const LONGEST: usize = 258;
+
+/// The farthest back a match reaches: deflate's window.
+const WINDOW: u64 = 32_768;
 
 /// A Huffman code, its bits reversed into the order they are written, and its length.
 #[derive(Clone, Copy, Default)]
@@ -31,34 +45,53 @@ struct Code {
 }
 
 /// Writes a zlib stream of one final block; bytes come in as runs ([`RunDeflater::push`],
-/// [`RunDeflater::push_pattern`]) and leave as literals and matches one byte or one pattern back, coded
-/// with Huffman codes made for them (or deflate's fixed codes where those come out shorter, as for a
-/// block of a few bytes).
+/// [`RunDeflater::push_pattern`]) and leave as literals, matches one byte or one pattern back and (with
+/// [`RunDeflater::with_far_matches`]) matches far back, coded with Huffman codes made for them (or
+/// deflate's fixed codes where those come out shorter, as for a block of a few bytes).
 pub struct RunDeflater {
-    /// The stream being written; kept, with `symbols` and `coded`, from one stream to the next.
+    /// The stream being written; kept, with every other buffer, from one stream to the next.
     out: Vec<u8>,
     /// A dynamic block's code lengths, run-length coded.
     coded: Vec<(usize, u32, u32)>,
-    /// The block's symbols: a literal byte, [`MATCH`] plus the length of a match one byte back, or
-    /// [`PATTERN_MATCH`] plus the length of a match one pattern back.
+    /// The block's symbols: a literal byte, [`MATCH`] plus the length of a match one byte back,
+    /// [`PATTERN_MATCH`] plus the length of a match one pattern back, or [`FAR`], the next of `far`.
     symbols: Vec<u16>,
+    /// The far matches among the symbols, in order: length and distance.
+    far: Vec<(u16, u16)>,
     /// How often each literal/length symbol (0..=285) is used.
     counts: [u32; 286],
-    /// How often each distance code is used: 0 (one byte back), and the pattern's.
+    /// How often each distance code is used.
     distance_counts: [u32; DISTANCES],
     /// The length of the patterns of this stream ([`RunDeflater::push_pattern`]): 0 until the first.
     pattern: usize,
     /// The run being gathered: adjacent pushes of one byte are one run.
     byte: u8,
     count: usize,
+    /// With far matches, the stream's runs until [`RunDeflater::finish`] codes them: each where it
+    /// begins, shifted up by [`BYTE_BITS`], and its byte, or [`REPEATS`] for a pattern's repeats (and,
+    /// last, where the stream ends).
+    runs: Vec<u64>,
+    /// The stream's length so far.
+    at: u64,
+    /// Whether runs are kept for `finish` to look for matches far back, or coded as they come.
+    far_matches: bool,
+    /// The hash chains of the runs: the latest run of each hash, and each run's previous one
+    /// ([`NONE`] ends a chain); made again for each stream.
+    head: Vec<u32>,
+    chain: Vec<u32>,
+    /// How far a key's hash is shifted down to index `head`.
+    shift: u32,
     /// Adler-32's two sums, and how many bytes they have taken since they were last reduced.
     a: u64,
     b: u64,
     unreduced: u64,
-    /// Every symbol's whole code for the block being written: a literal's, or a match's length code,
-    /// extra bits and distance.
+    /// Every symbol's whole code for the block being written but [`FAR`]'s: a literal's, or a
+    /// match's length code, extra bits and distance.
     codes: [Code; SYMBOLS],
     huffman: Huffman,
+    /// The far matches of the last stream, for tests to look at.
+    #[cfg(test)]
+    made: Vec<(u16, u16)>,
 }
 
 /// Symbols from here up are matches one byte back: `MATCH + length`.
@@ -70,8 +103,54 @@ const PATTERN_MATCH: u16 = MATCH + LONGEST as u16 + 1;
 /// How many symbols there are: literals and both kinds of match.
 const SYMBOLS: usize = PATTERN_MATCH as usize + LONGEST + 1;
 
-/// The distance codes used: 0 (distance 1), and up to code 3 (distance 4), the longest pattern.
-const DISTANCES: usize = 4;
+/// The symbol of a far match, whose length and distance are the next of [`RunDeflater`]'s `far`.
+const FAR: u16 = u16::MAX;
+
+/// A run that is a pattern's repeats ([`RunDeflater::push_pattern`]), among the runs' bytes; no
+/// match reaches into one.
+const REPEATS: u16 = 256;
+
+/// The end of a hash chain.
+const NONE: u32 = u32::MAX;
+
+/// Deflate's distance codes, all 30: 0 to 3 are distances 1 to 4 (one byte back, and patterns).
+const DISTANCES: usize = 30;
+
+/// The longest distance code: short enough that a match one byte or one pattern back (a length code
+/// of at most 15 bits, 5 extra bits and this) stays within 27 bits, two of which fit the 64-bit
+/// buffer of [`Bits::symbols`]; 128 codes for 30 distance codes cost nearly nothing.
+const DISTANCE_BITS: u8 = 7;
+
+/// How many bits of a kept run hold its byte (or [`REPEATS`]); the rest, where it begins.
+const BYTE_BITS: u32 = 9;
+const BYTE_MASK: u64 = (1 << BYTE_BITS) - 1;
+
+/// The shortest run a far match is looked for at, and which is looked for: an anchor. Most runs
+/// of one byte are inside a stretch of literals that begins after a longer run (the zeros of a flat
+/// colour), where a repeat a few rows back begins too; looking at every run finds a few per cent
+/// more (on `lipsync`, 1.024 of `default`'s size against 1.060) for about a third more time.
+const ANCHOR: u64 = 2;
+
+/// How many candidates a far match is looked for among, the nearest first (8 gains 0.04 %).
+const PROBES: usize = 4;
+
+/// Rough costs in bits, to judge whether a far match pays: a literal, a match one byte back, and a
+/// far match's length and distance codes without their extra bits (the smallest files of the
+/// scenes, from 6 to 16 tried: far matches are common enough for short codes).
+const LITERAL_BITS: i64 = 6;
+const RUN_BITS: i64 = 4;
+const FAR_BITS: i64 = 8;
+
+/// A distance's code (0..30), the value of its extra bits and how many there are (RFC 1951 §3.2.5).
+fn distance_code(distance: u32) -> (usize, u32, u32) {
+    let d = distance - 1;
+    if d < 4 {
+        return (d as usize, 0, 0);
+    }
+    let high = 31 - d.leading_zeros();
+    let extra = high - 1;
+    ((2 * high + ((d >> extra) & 1)) as usize, d & ((1 << extra) - 1), extra)
+}
 
 /// Deflate's length codes 257..=284: (first length, extra bits); 285 is 258 alone.
 const LENGTHS: [(usize, u32); 28] = [
@@ -294,12 +373,75 @@ fn run_length_coded(lengths: &[u8], coded: &mut Vec<(usize, u32, u32)>) {
     }
 }
 
+/// Codes on their way into a buffer made long enough beforehand ([`Bits::symbols`]): bits not yet
+/// written, and where the next whole byte goes.
+struct Sink<'a> {
+    out: &'a mut [u8],
+    at: usize,
+    bits: u64,
+    count: u32,
+}
+
+impl Sink<'_> {
+    #[inline(always)]
+    fn add(&mut self, code: Code) {
+        self.bits |= u64::from(code.bits) << self.count;
+        self.count += code.len;
+    }
+
+    #[inline(always)]
+    fn add_far(&mut self, (bits, len): (u64, u32)) {
+        self.bits |= bits << self.count;
+        self.count += len;
+    }
+
+    /// The buffer's 8 bytes written unconditionally, the position moved by the whole bytes among
+    /// them.
+    #[inline(always)]
+    fn write(&mut self) {
+        self.out[self.at..self.at + 8].copy_from_slice(&self.bits.to_le_bytes());
+        let whole = self.count / 8;
+        self.at += whole as usize;
+        self.bits >>= 8 * whole;
+        self.count -= 8 * whole;
+    }
+}
+
 /// The bits of one block on their way to `out`.
 struct Bits<'a> {
     out: &'a mut Vec<u8>,
     /// Bits not yet in `out`, the first written in the lowest bit (deflate packs bits that way).
     bits: u64,
     count: u32,
+}
+
+/// What codes a block's symbols: every symbol's whole code but [`FAR`]'s, and, for the far matches
+/// (in the order of their symbols), the literal/length and distance codes.
+struct Coder<'a> {
+    codes: &'a [Code; SYMBOLS],
+    far: &'a [(u16, u16)],
+    literal_codes: &'a [Code],
+    distance_codes: &'a [Code; DISTANCES],
+}
+
+impl Coder<'_> {
+    /// A far match's whole code: its length code and extra bits, its distance code and extra bits, at
+    /// most 15 + 5 + [`DISTANCE_BITS`] + 13 bits.
+    #[inline]
+    fn far(&self, (length, distance): (u16, u16)) -> (u64, u32) {
+        let (symbol, value, extra) = LENGTH_SYMBOLS[usize::from(length)];
+        let code = self.literal_codes[usize::from(symbol)];
+        let (d, d_value, d_extra) = distance_code(u32::from(distance));
+        let d_code = self.distance_codes[d];
+        let mut bits = u64::from(code.bits);
+        let mut len = code.len;
+        bits |= u64::from(value) << len;
+        len += u32::from(extra);
+        bits |= u64::from(d_code.bits) << len;
+        len += d_code.len;
+        bits |= u64::from(d_value) << len;
+        (bits, len + d_extra)
+    }
 }
 
 impl Bits<'_> {
@@ -319,39 +461,52 @@ impl Bits<'_> {
         self.put(code.bits, code.len);
     }
 
-    /// Every symbol's code. A code is at most 23 bits (a 15-bit length code, 5 extra bits and a
-    /// distance code of at most 3 bits: there are at most [`DISTANCES`]), so two of them fit in the
+    /// Every symbol's code. A code other than a far match's is at most 27 bits (a 15-bit length
+    /// code, 5 extra bits and a distance code of at most [`DISTANCE_BITS`]), so two of them fit in the
     /// 64-bit buffer over the at most 7 bits left of a byte: two codes at a time go in, and the
     /// buffer's 8 bytes are written unconditionally and the position moved by the whole bytes among
-    /// them — no branch per code on whether to write.
-    fn symbols(&mut self, codes: &[Code; SYMBOLS], symbols: &[u16]) {
+    /// them — no branch per code on whether to write. A pair with a far match (at most 40 bits) goes
+    /// in a code at a time.
+    fn symbols(&mut self, coder: &Coder, symbols: &[u16]) {
         while self.count >= 8 {
             self.out.push(self.bits as u8);
             self.bits >>= 8;
             self.count -= 8;
         }
-        let mut at = self.out.len();
-        // Two codes (46 bits) and the 7 left make 53 bits: at most 6 whole bytes a step.
-        self.out.resize(at + 3 * symbols.len() + 8, 0);
-        let (mut bits, mut count) = (self.bits, self.count);
-        let mut step = |pair: &[u16], out: &mut [u8]| {
-            for symbol in pair {
-                let code = codes[usize::from(*symbol)];
-                bits |= u64::from(code.bits) << count;
-                count += code.len;
+        let start = self.out.len();
+        // Two codes (54 bits) and the 7 left make 61 bits: at most 7 whole bytes a step; a far
+        // match, at most 5 more.
+        self.out.resize(start + 4 * symbols.len() + 5 * coder.far.len() + 8, 0);
+        let mut sink = Sink {
+            out: &mut self.out[..],
+            at: start,
+            bits: self.bits,
+            count: self.count,
+        };
+        let (plain, mut far) = (coder.far.is_empty(), coder.far.iter());
+        let mut one = |sink: &mut Sink, symbol: u16| {
+            match symbol {
+                FAR => sink.add_far(coder.far(*far.next().expect("a far match for each FAR"))),
+                s => sink.add(coder.codes[usize::from(s)]),
             }
-            out[at..at + 8].copy_from_slice(&bits.to_le_bytes());
-            let whole = count / 8;
-            at += whole as usize;
-            bits >>= 8 * whole;
-            count -= 8 * whole;
+            sink.write();
         };
         let pairs = symbols.chunks_exact(2);
         let last = pairs.remainder();
         for pair in pairs {
-            step(pair, &mut self.out[..]);
+            if plain || (pair[0] != FAR && pair[1] != FAR) {
+                sink.add(coder.codes[usize::from(pair[0])]);
+                sink.add(coder.codes[usize::from(pair[1])]);
+                sink.write();
+            } else {
+                one(&mut sink, pair[0]);
+                one(&mut sink, pair[1]);
+            }
         }
-        step(last, &mut self.out[..]);
+        for symbol in last {
+            one(&mut sink, *symbol);
+        }
+        let (at, bits, count) = (sink.at, sink.bits, sink.count);
         self.out.truncate(at);
         (self.bits, self.count) = (bits, count);
     }
@@ -366,30 +521,70 @@ impl Bits<'_> {
     }
 }
 
+/// A far match found for a run: it takes the run's last `first` bytes (of those not yet coded), and
+/// `length` in all, from `distance` back; `gain` is the bits it saves by [`LITERAL_BITS`]' estimates.
+#[derive(Clone, Copy)]
+struct Found {
+    first: u64,
+    length: u64,
+    distance: u64,
+    gain: i64,
+}
+
+/// About how many bits `count` bytes of one byte cost as a run: a literal (unless the byte before is
+/// the same: `fresh` false), then matches one byte back, or literals for the one or two left.
+fn run_bits(count: u64, fresh: bool) -> i64 {
+    let left = count - u64::from(fresh && count > 0);
+    let first = if fresh && count > 0 { LITERAL_BITS } else { 0 };
+    if left < 3 {
+        first + left as i64 * LITERAL_BITS
+    } else {
+        first + left.div_ceil(LONGEST as u64) as i64 * RUN_BITS
+    }
+}
+
 impl RunDeflater {
     /// How many bytes Adler-32's sums may take between reductions ([`RunDeflater::sum`]).
     const UNREDUCED: u64 = 1 << 24;
 
     /// The longest pattern [`RunDeflater::push_pattern`] repeats by matches (an RGBA pixel).
-    pub const PATTERN: usize = DISTANCES;
+    pub const PATTERN: usize = 4;
 
     /// A deflater for one stream after another, each begun by the first [`RunDeflater::push`] after
-    /// `new` or [`RunDeflater::finish`].
+    /// `new` or [`RunDeflater::finish`]: runs and patterns only (what EXR's blocks need).
     pub fn new() -> RunDeflater {
         RunDeflater {
             out: Vec::new(),
             coded: Vec::new(),
             symbols: Vec::new(),
+            far: Vec::new(),
             counts: [0; 286],
             distance_counts: [0; DISTANCES],
             pattern: 0,
             byte: 0,
             count: 0,
+            runs: Vec::new(),
+            at: 0,
+            far_matches: false,
+            head: Vec::new(),
+            chain: Vec::new(),
+            shift: 0,
             a: 1,
             b: 0,
             unreduced: 0,
             codes: [Code::default(); SYMBOLS],
             huffman: Huffman::new(),
+            #[cfg(test)]
+            made: Vec::new(),
+        }
+    }
+
+    /// A deflater that also looks for matches far back (up to 32 KiB): what a PNG frame's repeats a
+    /// few rows apart need.
+    pub fn with_far_matches() -> RunDeflater {
+        RunDeflater {
+            far_matches: true,
+            ..RunDeflater::new()
         }
     }
 
@@ -428,17 +623,11 @@ impl RunDeflater {
         }
         self.flush_run();
         self.sum_pattern(pattern, reps - 1);
-        let mut left = repeat;
-        while left > 0 {
-            let mut take = left.min(LONGEST);
-            if (1..3).contains(&(left - take)) {
-                take = left - 3;
-            }
-            self.symbols.push(PATTERN_MATCH + take as u16);
-            self.counts[usize::from(LENGTH_SYMBOLS[take].0)] += 1;
-            // Distance k is distance code k - 1 (codes 0 to 3 are distances 1 to 4).
-            self.distance_counts[k - 1] += 1;
-            left -= take;
+        if self.far_matches {
+            self.runs.push(self.at << BYTE_BITS | u64::from(REPEATS));
+            self.at += repeat as u64;
+        } else {
+            self.repeats(repeat as u64);
         }
     }
 
@@ -446,14 +635,17 @@ impl RunDeflater {
     /// ready for the next stream.
     pub fn finish(&mut self) -> &[u8] {
         self.flush_run();
+        if self.far_matches {
+            self.code_runs();
+        }
         self.counts[256] = 1;
         let literal_lengths = self.huffman.code_lengths(&self.counts, 15);
-        // Matches one byte back are the others (distance code 0), counted here rather than per match.
         let matches: u64 = self.counts[257..].iter().map(|c| u64::from(*c)).sum();
-        let pattern_matches: u32 = self.distance_counts[1..].iter().sum();
-        self.distance_counts[0] = matches as u32 - pattern_matches;
-        // Without patterns, only code 0 is used, and code 1 makes the code complete: [1, 1].
-        let distance_lengths = self.huffman.code_lengths(&self.distance_counts, 15);
+        // Matches one byte back are those not counted by distance (patterns' and far ones are).
+        let counted: u32 = self.distance_counts.iter().sum();
+        self.distance_counts[0] += matches as u32 - counted;
+        // Without matches only code 0 is counted, and code 1 makes the code complete: [1, 1].
+        let distance_lengths = self.huffman.code_lengths(&self.distance_counts, DISTANCE_BITS);
         let distances = 2.max(distance_lengths.iter().rposition(|l| *l > 0).map_or(0, |i| i + 1));
         let used = 257 + literal_lengths[257..].iter().rposition(|l| *l > 0).map_or(0, |i| i + 1);
         let mut all = [0u8; 286 + DISTANCES];
@@ -473,8 +665,9 @@ impl RunDeflater {
                 .map_or(0, |i| i + 1),
         );
 
-        // Both blocks' sizes in bits, less what they share (three header bits, the lengths' extra
-        // bits): the fixed block wins for a few bytes, where a dynamic block's header weighs most.
+        // Both blocks' sizes in bits, less what they share (three header bits, the lengths' and
+        // distances' extra bits): the fixed block wins for a few bytes, where a dynamic block's
+        // header weighs most.
         let symbol_bits = |lengths: &[u8]| -> u64 {
             self.counts
                 .iter()
@@ -548,22 +741,38 @@ impl RunDeflater {
                 codes[PATTERN_MATCH as usize + length] = with(distance);
             }
         }
-        bits.symbols(codes, &self.symbols);
+        let coder = Coder {
+            codes,
+            far: &self.far,
+            literal_codes,
+            distance_codes: &distance_codes,
+        };
+        bits.symbols(&coder, &self.symbols);
         bits.code(literal_codes[256]);
         bits.align();
         let adler = (((self.b % ADLER) << 16) | (self.a % ADLER)) as u32;
         self.out.extend_from_slice(&adler.to_be_bytes());
         self.coded = coded;
-        self.symbols.clear();
-        self.counts = [0; 286];
-        (self.distance_counts, self.pattern) = ([0; DISTANCES], 0);
-        (self.byte, self.a, self.b, self.unreduced) = (0, 1, 0, 0);
+        #[cfg(test)]
+        self.made.clone_from(&self.far);
+        self.reset();
         &self.out
     }
 
-    /// The gathered run as symbols: a literal, then distance-1 matches (copies of the byte before) of
-    /// at most 258 bytes, never leaving one or two bytes that a match cannot take when it can be helped.
-    /// A run of one byte, the commonest (an anti-aliased pixel's sample), takes the short way.
+    /// Drops what has been pushed since the last [`RunDeflater::finish`] (if anything): the next push
+    /// begins a stream.
+    pub fn reset(&mut self) {
+        self.symbols.clear();
+        self.far.clear();
+        self.runs.clear();
+        self.at = 0;
+        self.counts = [0; 286];
+        (self.distance_counts, self.pattern) = ([0; DISTANCES], 0);
+        (self.byte, self.count, self.a, self.b, self.unreduced) = (0, 0, 1, 0, 0);
+    }
+
+    /// The gathered run, summed into Adler-32 and kept among the stream's runs (far matches) or
+    /// coded. A run of one byte, the commonest (an anti-aliased pixel's sample), takes the short way.
     #[inline]
     fn flush_run(&mut self) {
         match std::mem::take(&mut self.count) {
@@ -576,7 +785,12 @@ impl RunDeflater {
                 if self.unreduced >= Self::UNREDUCED {
                     self.reduce();
                 }
-                self.literal(byte);
+                if self.far_matches {
+                    self.runs.push(self.at << BYTE_BITS | u64::from(byte));
+                    self.at += 1;
+                } else {
+                    self.literal(byte);
+                }
             }
             count => self.flush_long_run(count),
         }
@@ -585,8 +799,198 @@ impl RunDeflater {
     fn flush_long_run(&mut self, count: usize) {
         let byte = self.byte;
         self.sum(byte, count);
-        self.literal(byte);
-        let mut left = count - 1;
+        if self.far_matches {
+            self.runs.push(self.at << BYTE_BITS | u64::from(byte));
+            self.at += count as u64;
+        } else {
+            self.run(byte, count as u64, true);
+        }
+    }
+
+    /// The kept runs as symbols, from the first: each run as a literal and matches one byte back
+    /// ([`RunDeflater::run`]), each pattern's repeats as matches a pattern back, and where a run of
+    /// at least [`ANCHOR`] bytes and those after it were seen before within the window and
+    /// [`RunDeflater::far_match`] finds a match there cheaper, the match (the runs it takes are not
+    /// coded again).
+    fn code_runs(&mut self) {
+        let n = self.runs.len();
+        self.runs.push(self.at << BYTE_BITS);
+        let far = (3..NONE as usize).contains(&n);
+        if far {
+            // About two entries a run, at most 2^13: a 32 KiB window of a 1080p frame holds a few
+            // thousand runs, and a table that stays in the first-level cache is faster than fewer
+            // collisions. Every entry of `chain` that is read was written for this stream.
+            let bits = (usize::BITS - n.leading_zeros()).clamp(8, 13);
+            self.shift = 32 - bits;
+            self.head.clear();
+            self.head.resize(1 << bits, NONE);
+            if self.chain.len() < n {
+                self.chain.resize(n, NONE);
+            }
+        }
+        // `done`: how many bytes of run `i` a far match has already taken.
+        let (mut i, mut done) = (0, 0);
+        while i < n {
+            let (run, next) = (self.runs[i], self.runs[i + 1]);
+            let count = (next >> BYTE_BITS) - (run >> BYTE_BITS);
+            let byte = (run & BYTE_MASK) as u16;
+            // A lone byte, the commonest run, is a literal: never a pattern's repeats (at least 3
+            // bytes), an anchor or what a match has begun.
+            if count == 1 {
+                self.literal(byte as u8);
+                i += 1;
+                continue;
+            }
+            if byte == REPEATS {
+                self.repeats(count);
+                i += 1;
+                continue;
+            }
+            let left = count - done;
+            let hash = if far { self.hash(i) } else { None };
+            let found = hash.and_then(|h| self.far_match(h, i, left, done == 0));
+            if let Some(h) = hash {
+                self.insert(h, i);
+            }
+            let Some(found) = found else {
+                self.run(byte as u8, left, done == 0);
+                (i, done) = (i + 1, 0);
+                continue;
+            };
+            self.run(byte as u8, left - found.first, done == 0);
+            self.symbols.push(FAR);
+            self.far.push((found.length as u16, found.distance as u16));
+            self.counts[usize::from(LENGTH_SYMBOLS[found.length as usize].0)] += 1;
+            self.distance_counts[distance_code(found.distance as u32).0] += 1;
+            // The runs the match takes, the last perhaps in part (coded from there on next).
+            let mut taken = found.length - found.first;
+            (i, done) = (i + 1, 0);
+            while taken > 0 {
+                let count = (self.runs[i + 1] >> BYTE_BITS) - (self.runs[i] >> BYTE_BITS);
+                if count > taken {
+                    done = taken;
+                    break;
+                }
+                taken -= count;
+                if let Some(h) = self.hash(i) {
+                    self.insert(h, i);
+                }
+                i += 1;
+            }
+        }
+    }
+
+    /// What run `i` (an anchor: at least [`ANCHOR`] bytes), the next two runs' bytes and the next
+    /// run's length hash to, for the chains; `None` for a shorter run, one too near the end, or one
+    /// next to a pattern's repeats.
+    #[inline(always)]
+    fn hash(&self, i: usize) -> Option<usize> {
+        let runs = self.runs.get(i..i + 4)?;
+        let [a, b, c] = [0, 1, 2].map(|k| runs[k]);
+        if (a | b | c) & u64::from(REPEATS) != 0 || (b >> BYTE_BITS) - (a >> BYTE_BITS) < ANCHOR {
+            return None;
+        }
+        let next = ((c >> BYTE_BITS) - (b >> BYTE_BITS)).min(255) as u32;
+        let [a, b, c] = [a, b, c].map(|r| (r & BYTE_MASK) as u32);
+        let key = a | b << 8 | c << 16 | next << 24;
+        Some((key.wrapping_mul(0x9e37_79b1) >> self.shift) as usize)
+    }
+
+    /// Puts run `i` at the head of its hash's chain.
+    #[inline(always)]
+    fn insert(&mut self, h: usize, i: usize) {
+        self.chain[i] = self.head[h];
+        self.head[h] = i as u32;
+    }
+
+    /// The far match that saves most for run `i`, of whose bytes `left` are still to code (`fresh`:
+    /// all of them), among the [`PROBES`] nearest runs of its hash `h` within the window. A candidate
+    /// run of the same byte ends `distance` before run `i` does; the runs after both are compared
+    /// pair by pair (the same byte and length, or for the last the same byte, taken in part), and the
+    /// match begins with as many of run `i`'s last bytes as the candidate has (at most 258 bytes in
+    /// all). Every run compared is in the stream before the match ends, so where a match overlaps
+    /// itself it still copies what is there. `None` where no match saves a bit.
+    #[inline(always)]
+    fn far_match(&self, h: usize, i: usize, left: u64, fresh: bool) -> Option<Found> {
+        let runs = &self.runs[..];
+        let n = runs.len() - 1;
+        let count = |r: usize| (runs[r + 1] >> BYTE_BITS) - (runs[r] >> BYTE_BITS);
+        let end = runs[i + 1] >> BYTE_BITS;
+        let mut best: Option<Found> = None;
+        let mut j = self.head[h];
+        for _ in 0..PROBES {
+            if j == NONE {
+                break;
+            }
+            let candidate = j as usize;
+            j = self.chain[candidate];
+            let distance = end - (runs[candidate + 1] >> BYTE_BITS);
+            if distance > WINDOW {
+                break;
+            }
+            if (runs[candidate] ^ runs[i]) & BYTE_MASK != 0 {
+                continue;
+            }
+            // The runs after both, compared as words: a run of the same byte beginning `distance`
+            // after the candidate's differs from it by `delta`, and is the same run if the next one
+            // does too. `rest` bytes match, saving `saved` bits.
+            let delta = distance << BYTE_BITS;
+            let (mut rest, mut saved, mut k) = (0, 0, 1);
+            while i + k < n {
+                let a = runs[i + k];
+                if a.wrapping_sub(runs[candidate + k]) != delta || a & u64::from(REPEATS) != 0 {
+                    break;
+                }
+                let next = runs[i + k + 1];
+                let ca = (next >> BYTE_BITS) - (a >> BYTE_BITS);
+                if next.wrapping_sub(runs[candidate + k + 1]) == delta && ca < LONGEST as u64 - rest {
+                    rest += ca;
+                    saved += run_bits(ca, true);
+                    k += 1;
+                    continue;
+                }
+                let part = ca.min(count(candidate + k)).min(LONGEST as u64 - 1 - rest);
+                if part > 0 {
+                    rest += part;
+                    saved += run_bits(ca, true) - run_bits(ca - part, false);
+                }
+                break;
+            }
+            let first = left.min(count(candidate)).min(LONGEST as u64 - rest);
+            let length = first + rest;
+            if length < 3 {
+                continue;
+            }
+            let (_, _, length_extra) = LENGTH_SYMBOLS[length as usize];
+            let (_, _, distance_extra) = distance_code(distance as u32);
+            let cost = FAR_BITS + i64::from(length_extra) + i64::from(distance_extra);
+            let gain = saved + run_bits(left, fresh) - run_bits(left - first, fresh) - cost;
+            if best.is_none_or(|b| gain > b.gain) {
+                best = Some(Found {
+                    first,
+                    length,
+                    distance,
+                    gain,
+                });
+            }
+        }
+        best.filter(|b| b.gain > 0)
+    }
+
+    /// `count` bytes of one byte as symbols: a literal unless the byte before is the same (`fresh`
+    /// false), then matches one byte back (copies of the byte before) of at most 258 bytes, never
+    /// leaving one or two bytes that a match cannot take when it can be helped.
+    #[inline]
+    fn run(&mut self, byte: u8, count: u64, fresh: bool) {
+        if count == 1 && fresh {
+            self.literal(byte);
+            return;
+        }
+        let mut left = count as usize;
+        if fresh && left > 0 {
+            self.literal(byte);
+            left -= 1;
+        }
         while left >= 3 {
             let mut take = left.min(LONGEST);
             if (1..3).contains(&(left - take)) {
@@ -598,6 +1002,22 @@ impl RunDeflater {
         }
         for _ in 0..left {
             self.literal(byte);
+        }
+    }
+
+    /// A pattern's `count` repeated bytes (at least 3) as matches one pattern back.
+    fn repeats(&mut self, count: u64) {
+        let mut left = count as usize;
+        while left > 0 {
+            let mut take = left.min(LONGEST);
+            if (1..3).contains(&(left - take)) {
+                take = left - 3;
+            }
+            self.symbols.push(PATTERN_MATCH + take as u16);
+            self.counts[usize::from(LENGTH_SYMBOLS[take].0)] += 1;
+            // Distance k is distance code k - 1 (codes 0 to 3 are distances 1 to 4).
+            self.distance_counts[self.pattern - 1] += 1;
+            left -= take;
         }
     }
 
@@ -655,11 +1075,18 @@ impl RunDeflater {
 /// Deflates `bytes` as runs: what a [`RunDeflater`] makes of them.
 #[cfg(test)]
 pub fn deflate_runs(bytes: &[u8]) -> Vec<u8> {
-    let mut deflater = RunDeflater::new();
+    deflate_with(RunDeflater::new(), bytes).0
+}
+
+/// Deflates `bytes` as runs with `deflater`: the stream, and the far matches it holds (length and
+/// distance).
+#[cfg(test)]
+fn deflate_with(mut deflater: RunDeflater, bytes: &[u8]) -> (Vec<u8>, Vec<(u16, u16)>) {
     for run in bytes.chunk_by(|a, b| a == b) {
         deflater.push(run[0], run.len());
     }
-    deflater.finish().to_vec()
+    let stream = deflater.finish().to_vec();
+    (stream, std::mem::take(&mut deflater.made))
 }
 
 #[cfg(test)]
@@ -694,24 +1121,26 @@ mod tests {
         }
         cases.push(noisy);
         for bytes in cases {
-            let stream = deflate_runs(&bytes);
-            assert_eq!(inflate(&stream, bytes.len()), bytes, "{} bytes", bytes.len());
-            let adler = u32::from_be_bytes(stream[stream.len() - 4..].try_into().unwrap());
-            assert_eq!(adler, zlib_rs::adler32::adler32(1, &bytes), "{} bytes", bytes.len());
+            for far in [false, true] {
+                let stream = deflate_with(deflater(far), &bytes).0;
+                assert_eq!(inflate(&stream, bytes.len()), bytes, "{} bytes, {far}", bytes.len());
+                let adler = u32::from_be_bytes(stream[stream.len() - 4..].try_into().unwrap());
+                assert_eq!(adler, zlib_rs::adler32::adler32(1, &bytes), "{} bytes", bytes.len());
+            }
         }
     }
 
     /// Random streams of runs and repeated patterns (each stream's patterns of one length, 2 to 4
     /// bytes, a few of other lengths or of one byte, which go in as runs; repeats from one to
-    /// thousands, across the 2^24 bytes after which Adler-32's sums are reduced): zlib-rs inflates
-    /// each to exactly its bytes and accepts its Adler-32, and the png crate's inflater (fdeflate)
-    /// reads it too.
+    /// thousands, across the 2^24 bytes after which Adler-32's sums are reduced), half of them with
+    /// far matches: zlib-rs inflates each to exactly its bytes and accepts its Adler-32, and the png
+    /// crate's inflater (fdeflate) reads it too.
     #[test]
     fn random_runs_and_patterns_inflate_to_their_bytes() {
         let mut next = crate::export::xorshift(0x2545_f491);
         for case in 0..300 {
             let k = 2 + case % 3;
-            let mut deflater = RunDeflater::new();
+            let mut deflater = deflater(case % 2 == 1);
             let mut bytes = Vec::new();
             for _ in 0..next() % 200 {
                 let byte = [0, 1, 128, 255][next() as usize % 4].max(next() as u8 & 0x0f);
@@ -738,20 +1167,133 @@ mod tests {
                 }
             }
             let stream = deflater.finish().to_vec();
-            assert_eq!(
-                inflate(&stream, bytes.len()),
-                bytes,
-                "case {case}: {} bytes",
-                bytes.len()
-            );
-            let adler = u32::from_be_bytes(stream[stream.len() - 4..].try_into().unwrap());
-            assert_eq!(adler, zlib_rs::adler32::adler32(1, &bytes), "case {case}");
-            let mut decompressor = fdeflate::Decompressor::new();
-            let mut out = vec![0; bytes.len() + 16];
-            let (read, written) = decompressor.read(&stream, &mut out, 0, true).unwrap();
-            assert!(decompressor.is_done() && read == stream.len(), "case {case}");
-            assert!(out[..written] == bytes[..], "case {case}: fdeflate");
+            inflates_to(&stream, &bytes, &format!("case {case}"));
         }
+    }
+
+    fn deflater(far: bool) -> RunDeflater {
+        if far {
+            RunDeflater::with_far_matches()
+        } else {
+            RunDeflater::new()
+        }
+    }
+
+    /// zlib-rs inflates `stream` to exactly `bytes` and accepts its Adler-32, and so does fdeflate
+    /// (the png crate's inflater).
+    fn inflates_to(stream: &[u8], bytes: &[u8], case: &str) {
+        assert!(inflate(stream, bytes.len()) == bytes, "{case}: {} bytes", bytes.len());
+        let adler = u32::from_be_bytes(stream[stream.len() - 4..].try_into().unwrap());
+        assert_eq!(adler, zlib_rs::adler32::adler32(1, bytes), "{case}");
+        let mut decompressor = fdeflate::Decompressor::new();
+        let mut out = vec![0; bytes.len() + 16];
+        let (read, written) = decompressor.read(stream, &mut out, 0, true).unwrap();
+        assert!(decompressor.is_done() && read == stream.len(), "{case}");
+        assert!(out[..written] == bytes[..], "{case}: fdeflate");
+    }
+
+    /// A stretch like an anti-aliased edge's bytes after a flat colour's zeros: `zeros` zeros (an
+    /// anchor), then `len` bytes of 1 to 250, runs of one or two.
+    fn stretch(next: &mut impl FnMut() -> u32, zeros: usize, len: usize) -> Vec<u8> {
+        let mut bytes = vec![0; zeros];
+        while bytes.len() < zeros + len {
+            let byte = 1 + (next() % 250) as u8;
+            let n = 1 + usize::from(next().is_multiple_of(4));
+            bytes.extend(std::iter::repeat_n(byte, n));
+        }
+        bytes.truncate(zeros + len);
+        bytes
+    }
+
+    /// Far matches where they can be and not where they cannot: the second copy of a stretch is one
+    /// match at its distance, from right after the header (the first copy first in the stream), at
+    /// distances 5, 961 (a row of 320 RGB pixels) and 32768 (the whole window), but never from
+    /// 32769 back; a long repeat is matches of 258; each stream inflates to its bytes.
+    #[test]
+    fn far_matches_reach_the_window_and_no_further() {
+        let mut next = crate::export::xorshift(0x0bad_cafe);
+        let a = stretch(&mut next, 4, 60);
+        // A filler of one byte that is not in the stretch, `gap` bytes long.
+        let with_gap = |gap: usize| [a.clone(), vec![255; gap], a.clone(), vec![254; 3]].concat();
+        for (gap, distance) in [(0, 64), (961 - 64, 961), (32768 - 64, 32768), (32769 - 64, 32769)] {
+            let bytes = with_gap(gap);
+            let (stream, made) = deflate_with(deflater(true), &bytes);
+            inflates_to(&stream, &bytes, &format!("gap {gap}"));
+            assert!(made.iter().all(|(_, d)| u64::from(*d) <= WINDOW), "{made:?}");
+            // The second copy (its zeros and the 60 bytes after them) is one match.
+            let found = made.contains(&(64, distance as u16));
+            assert_eq!(found, distance <= 32768, "gap {gap}: {made:?}");
+        }
+        // A short repeat 5 bytes back: 0 0 x y z 0 0 x y z.
+        let bytes = [0, 0, 7, 9, 11, 0, 0, 7, 9, 11, 13];
+        let (stream, made) = deflate_with(deflater(true), &bytes);
+        inflates_to(&stream, &bytes, "distance 5");
+        assert_eq!(made, [(5, 5)]);
+        // 700 bytes repeated: two matches of 258 and the rest.
+        let long = stretch(&mut next, 2, 700);
+        let bytes = [long.clone(), vec![255; 100], long.clone()].concat();
+        let (stream, made) = deflate_with(deflater(true), &bytes);
+        inflates_to(&stream, &bytes, "a long repeat");
+        assert!(made.iter().filter(|m| **m == (258, 802)).count() >= 2, "{made:?}");
+    }
+
+    /// Random streams made of stretches, long runs, patterns' repeats and copies of what came before
+    /// (from a few bytes to beyond the window back, of up to 600 bytes, starting anywhere: inside a
+    /// run, a stretch or a pattern), over and over: each inflates to its bytes (zlib-rs and
+    /// fdeflate), far matches are found in nearly every stream, and the streams are smaller than
+    /// without.
+    #[test]
+    fn random_streams_with_repeats_inflate_to_their_bytes() {
+        let mut next = crate::export::xorshift(0x5eed_1e55);
+        let (mut with, mut without, mut matched) = (0, 0, 0);
+        for case in 0..200 {
+            let mut pushes: Vec<(Vec<u8>, usize)> = Vec::new();
+            let mut bytes: Vec<u8> = Vec::new();
+            let k = 3 + case % 2;
+            while bytes.len() < 5_000 + (case % 7) * 10_000 {
+                let piece = match next() % 10 {
+                    0..=3 => {
+                        let (zeros, len) = (1 + next() as usize % 40, 1 + next() as usize % 80);
+                        (stretch(&mut next, zeros, len), 1)
+                    }
+                    4 => (vec![next() as u8; 1 + next() as usize % 3000], 1),
+                    5 => ((0..k).map(|_| next() as u8).collect(), 1 + next() as usize % 50),
+                    _ if !bytes.is_empty() => {
+                        let back = 1 + next() as usize % bytes.len().min(40_000);
+                        let start = bytes.len() - back;
+                        let len = (1 + next() as usize % 600).min(back);
+                        (bytes[start..start + len].to_vec(), 1)
+                    }
+                    _ => continue,
+                };
+                bytes.extend(piece.0.repeat(piece.1));
+                pushes.push(piece);
+            }
+            let mut streams = Vec::new();
+            for far in [false, true] {
+                let mut deflater = deflater(far);
+                for (piece, reps) in &pushes {
+                    if *reps > 1 {
+                        deflater.push_pattern(piece, *reps);
+                    } else {
+                        for run in piece.chunk_by(|a, b| a == b) {
+                            deflater.push(run[0], run.len());
+                        }
+                    }
+                }
+                let stream = deflater.finish().to_vec();
+                inflates_to(&stream, &bytes, &format!("case {case}, far {far}"));
+                matched += usize::from(far && !deflater.made.is_empty());
+                streams.push(stream.len());
+            }
+            without += streams[0];
+            with += streams[1];
+        }
+        assert!(matched > 190, "far matches in {matched} streams of 200");
+        assert!(
+            with * 10 < without * 9,
+            "{with} bytes with far matches, {without} without"
+        );
     }
 
     /// A long run costs at most a literal and 13 bits per 258 bytes after it (what deflate's fixed
