@@ -50,11 +50,11 @@ fn inflate_idat(png: &[u8], len: usize) -> Vec<u8> {
 }
 
 /// The most a scene's `fast` files may weigh against its `default` files (the verified frames
-/// together). `fast` codes each row with `Sub` or `Up` from runs of equal pixels, so a row that is
-/// the row above is a few bytes; what `default`'s zlib 6 still finds beyond that are repeats many
-/// rows back (a slanted edge's anti-aliasing, again every few rows), which a run coder does not look
-/// for. README's Output section gives the measured figures.
-const FAST_OVER_DEFAULT: f64 = 1.20;
+/// together): issue 27's bound. `fast` codes each row with `Sub`, `Up` or `Paeth` from runs of equal
+/// pixels, so a row that is the row above is a few bytes, and finds the repeats rows back that
+/// `default`'s zlib 6 finds (a slanted edge's anti-aliasing, again every few rows) by matching runs
+/// far back; the worst scene is about 1.06. README's Output section gives the measured figures.
+const FAST_OVER_DEFAULT: f64 = 1.10;
 
 /// Every scene's verified frames at `fast`, as `render` writes them (RGB over an opaque background):
 /// the png crate decodes each to the frame's pixels, zlib-rs inflates its stream (Adler-32 checked),
