@@ -9,6 +9,7 @@ mod animation;
 mod exr;
 mod ffmpeg;
 mod file;
+mod huffman;
 mod json;
 mod key;
 pub mod manifest;
